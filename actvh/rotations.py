@@ -12,13 +12,14 @@ import re
 
 import numpy as np
 
-# identity, the nine single-axis rotations, then six ordered pairs of 90-degree turns.
+# identity, the nine single-axis rotations, then six ordered pairs of turns that differ from
+# those and from each other (of the 24 rotations of a cube, 14 are not single-axis turns).
 TRAINING_ROTATIONS: tuple[str, ...] = (
     "r0",
     "x90", "x180", "x270",
     "y90", "y180", "y270",
     "z90", "z180", "z270",
-    "x90y90", "x90z90", "y90x90", "y90z90", "z90x90", "z90y90",
+    "x90y90", "x90y270", "x270y90", "x270y270", "x90z90", "x270z90",
 )
 
 _TOKEN = re.compile(r"([xyz])(90|180|270)")

@@ -1,0 +1,18 @@
+# Act-VH: active visuo-haptic object shape completion, reproduced in simulation.
+# The logic lives in the actvh package; the rules are in workflow/rules/.
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/dataset.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        all_targets(),

@@ -1,0 +1,31 @@
+# The paper's sizes (8 x 512 network, 8 shapes x 8000 points, 3500 epochs, 16 rotations), for a GPU
+# or a cluster. Use on top of the default: snakemake --configfile config/config.yaml config/paper.yaml
+dataset:
+  samples_per_mesh: 100000
+
+# The paper's IGR (protocol.md): 8 x 512, latent 256, skip at layer 4, 8 shapes x 8000 points,
+# 3500 epochs, lr 0.005 / 0.001 halved every 500 epochs, 1000 points per completion step.
+igr:
+  latent_size: 256
+  width: 512
+  depth: 8
+  skip_in: [4]
+  softplus_beta: 100
+  epochs: 3500
+  shapes_per_batch: 8
+  points_per_shape: 8000
+  points_pool: 100000
+  lr_network: 0.005
+  lr_latent: 0.001
+  lr_step_epochs: 500
+  lr_gamma: 0.5
+  latent_weight: 0.001
+  precision: fp32
+  device: cuda
+  threads: 4
+  mem_mb: 32000
+  runtime_min: 4320
+  completion:
+    points_per_step: 1000
+    lr: 0.005
+    latent_weight: 0.01

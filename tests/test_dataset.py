@@ -1,0 +1,164 @@
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+from actvh import dataset as ds
+from actvh.config_check import ConfigError, check_config
+
+
+def _unmerged(mesh):
+    """The same surface with every face carrying its own three vertices (as STL files do)."""
+    v = mesh.vertices[mesh.faces].reshape(-1, 3)
+    return trimesh.Trimesh(v, np.arange(len(v)).reshape(-1, 3), process=False)
+
+
+def test_cleaning_merges_vertices_and_drops_stray_components(box_mesh):
+    stray = trimesh.Trimesh([[1, 1, 1], [1.001, 1, 1], [1, 1.001, 1]], [[0, 1, 2]], process=False)
+    raw = trimesh.util.concatenate([_unmerged(box_mesh), stray])
+    assert not raw.is_watertight
+    mesh, rep = ds.clean_mesh(raw, "box", min_component_faces=5)  # the 12-face box is the largest: kept
+    assert rep.status == "ok" and rep.watertight and mesh.is_watertight
+    assert rep.dropped_components == 1 and rep.dropped_faces == 1
+    assert rep.bodies == 1 and rep.faces == 12
+    assert mesh.volume == pytest.approx(0.10 * 0.06 * 0.04, rel=1e-9)
+
+
+def test_cleaning_fixes_inverted_winding(box_mesh):
+    inverted = box_mesh.copy()
+    inverted.invert()
+    mesh, rep = ds.clean_mesh(inverted, "box")
+    assert rep.status == "ok" and mesh.volume > 0
+
+
+def _sheet(n=8):
+    """An open, wavy square sheet of 2 n^2 faces: a hole that hole filling cannot close."""
+    u, v = np.meshgrid(np.linspace(0, 0.1, n + 1), np.linspace(0, 0.1, n + 1))
+    verts = np.c_[u.ravel(), v.ravel(), 0.01 * np.sin(40 * u.ravel())]
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
+    return trimesh.Trimesh(verts, np.r_[np.c_[a, b, d], np.c_[a, d, c]])
+
+
+def test_open_surface_is_excluded_with_reason():
+    sheet = _sheet()
+    _, rep = ds.clean_mesh(sheet, "leaky", min_component_faces=1)
+    assert rep.status == "excluded"
+    assert "not watertight" in rep.reason
+
+
+def test_normalisation_round_trip(box_mesh):
+    centre, scale = ds.normalisation(box_mesh)
+    norm = ds.to_normalised(box_mesh.vertices, centre, scale)
+    assert norm.min() == pytest.approx(-1.0) and norm.max() == pytest.approx(1.0)
+    np.testing.assert_allclose(np.ptp(norm, axis=0).max(), 2.0)
+    np.testing.assert_allclose(ds.to_metres(norm, centre, scale), box_mesh.vertices, atol=1e-6)
+    T = ds.normalisation_matrix(centre, scale)
+    homog = np.c_[box_mesh.vertices, np.ones(len(box_mesh.vertices))] @ T.T
+    np.testing.assert_allclose(homog[:, :3], norm, atol=1e-12)
+
+
+def test_surface_samples_lie_on_mesh_with_outward_normals(sphere_mesh):
+    pts, nrm = ds.sample_surface(sphere_mesh, 2000, seed=1)
+    _, dist, _ = trimesh.proximity.closest_point(sphere_mesh, pts)
+    assert dist.max() < 1e-6
+    np.testing.assert_allclose(np.linalg.norm(nrm, axis=1), 1.0, atol=1e-5)
+    outward = np.einsum("ij,ij->i", nrm, pts - sphere_mesh.center_mass)
+    assert (outward > 0).all()
+    again, _ = ds.sample_surface(sphere_mesh, 2000, seed=1)
+    np.testing.assert_array_equal(pts, again)
+
+
+def test_rotated_samples_stay_normalised_and_rotate(box_mesh):
+    centre, scale = ds.normalisation(box_mesh)
+    norm = box_mesh.copy()
+    norm.apply_transform(ds.normalisation_matrix(centre, scale))
+    labels = ["r0", "y90", "x90z90"]
+    pts, nrm = ds.rotated_samples(norm, labels, 3000, seed=0)
+    assert pts.shape == nrm.shape == (3, 3000, 3)
+    for i, label in enumerate(labels):
+        assert np.abs(pts[i]).max() <= 1.0 + 1e-5
+        rotated = norm.copy()
+        R = np.eye(4)
+        R[:3, :3] = ds.rotation_matrix(label)
+        rotated.apply_transform(R)
+        _, dist, tri = trimesh.proximity.closest_point(rotated, pts[i])
+        assert dist.max() < 1e-5
+        # Normals agree with the rotated mesh's faces (away from edges, where the closest face is ambiguous).
+        agree = np.einsum("ij,ij->i", rotated.face_normals[tri], nrm[i])
+        assert np.median(agree) > 0.999
+    # y90 of a box 0.10 x 0.06 x 0.04: its x extent (2) becomes the z extent.
+    assert np.ptp(pts[1][:, 2]) == pytest.approx(2.0, abs=1e-3)
+
+
+def test_families_and_runs():
+    assert ds.family("065-h_cups") == ds.family("065-a_cups") == "065"
+    assert ds.family("036_wood_block") == "036"
+    assert ds.family("my_mug") == "my_mug"
+    assert ds.split_run("021_bleach_cleanser@y90") == ("021_bleach_cleanser", "y90")
+    assert ds.split_run("014_lemon") == ("014_lemon", "r0")
+    with pytest.raises(ValueError):
+        ds.split_run("014_lemon@y45")
+
+
+def test_split_rules_catch_family_leakage_and_unknown_names():
+    known = {"065-a_cups", "065-h_cups", "014_lemon", "013_apple"}
+    assert ds.check_split(["013_apple"], ["065-h_cups", "014_lemon@y90"], known) == []
+    problems = ds.check_split(["065-a_cups", "014_lemon", "999_nothing"], ["065-h_cups", "014_lemon"], known)
+    text = "\n".join(problems)
+    assert "train_objects: '065-a_cups' is of the family '065'" in text
+    assert "train_objects: '014_lemon' is also a test object" in text
+    assert "train_objects: unknown object '999_nothing'" in text
+
+
+def test_default_config_split_has_no_leakage(repo):
+    import yaml
+
+    cfg = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    check_config(cfg)  # raises on any problem
+    test_fams = {ds.family(ds.split_run(r)[0]) for r in cfg["test_objects"]}
+    assert not any(ds.family(o) in test_fams for o in cfg["train_objects"])
+    assert len(cfg["train_objects"]) == 57 and len(cfg["test_objects"]) == 17
+
+
+def test_custom_object_errors_name_object_and_file(tmp_path, box_mesh):
+    missing = tmp_path / "nothing.stl"
+    with pytest.raises(ConfigError, match=r"custom_objects.mine: mesh file .*nothing.stl.* does not exist"):
+        check_config({"custom_objects": {"mine": str(missing)}, "train_objects": ["mine"]})
+    garbage = tmp_path / "garbage.stl"
+    garbage.write_bytes(b"solid x\n this is not a mesh\n")
+    with pytest.raises(ds.ObjectError, match=r"object 'junk'.*garbage.stl"):
+        ds.load_object_mesh("junk", {"junk": str(garbage)})
+    with pytest.raises(ConfigError, match="already a YCB object name"):
+        check_config({"custom_objects": {"014_lemon": str(garbage)}})
+
+
+def test_prepare_and_sample_custom_object(tmp_path, box_mesh):
+    path = tmp_path / "box.stl"
+    box_mesh.export(path)
+    out = tmp_path / "box"
+    rep = ds.prepare_object("box", out, {"box": str(path)})
+    assert rep.status == "ok" and rep.source == "custom"
+    info = ds.read_info(out)
+    assert info["extent_x_m"] == pytest.approx(0.10)
+    tr = json.loads((out / "transform.json").read_text())
+    mesh_m = ds.load_clean_mesh(out)
+    mesh_n = ds.load_clean_mesh(out, normalised=True)
+    np.testing.assert_allclose(ds.to_metres(mesh_n.vertices, np.array(tr["centre_m"]), tr["scale"]),
+                               mesh_m.vertices, atol=1e-6)
+    ds.write_samples(out, ["r0", "z90"], 500, 0, out / "samples.npz")
+    data = np.load(out / "samples.npz")
+    assert data["points"].shape == (2, 500, 3) and data["points"].dtype == np.float32
+    assert list(data["rotations"]) == ["r0", "z90"]
+
+
+def test_excluded_object_cannot_be_sampled(tmp_path):
+    path = tmp_path / "sheet.ply"
+    _sheet().export(path)
+    out = tmp_path / "sheet"
+    rep = ds.prepare_object("sheet", out, {"sheet": str(path)}, min_component_faces=1)
+    assert rep.status == "excluded"
+    with pytest.raises(ds.ObjectError, match=r"object 'sheet' \(file .*sheet.ply.*\) was excluded"):
+        ds.write_samples(out, ["r0"], 100, 0, out / "samples.npz")
+    assert not (out / "samples.npz").exists()

@@ -1,0 +1,74 @@
+"""The workflow's configuration checks and the dataset stage, run through snakemake."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import trimesh
+
+from workflow_utils import run_snakemake
+
+
+def _tiny(tmp_path, **extra):
+    box = trimesh.creation.box(extents=(0.08, 0.05, 0.03))
+    box.export(tmp_path / "box.stl")
+    cfg = {
+        "train_objects": ["013_apple", "my_box"],
+        "test_objects": ["014_lemon", "014_lemon@y90"],
+        "custom_objects": {"my_box": "box.stl"},
+        "dataset": {"samples_per_mesh": 300, "rotations": ["r0", "x90"], "manifest_objects": "split"},
+    }
+    cfg.update(extra)
+    return cfg
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"no_such_key": 1}, "no_such_key"),
+        ({"dataset": {"samples_per_mesh": "many"}}, "samples_per_mesh"),
+        ({"train_objects": ["013_apple", "065-a_cups"], "test_objects": ["065-h_cups"]},
+         "train_objects: '065-a_cups' is of the family '065'"),
+        ({"test_objects": ["999_nothing"]}, "test_objects: unknown object '999_nothing'"),
+        ({"test_objects": ["014_lemon@y45"]}, "014_lemon@y45"),
+        ({"custom_objects": {"ghost": "ghost.stl"}}, "custom_objects.ghost: mesh file 'ghost.stl' does not exist"),
+    ],
+)
+def test_bad_config_stops_before_any_job(tmp_path, change, message):
+    res = run_snakemake(tmp_path, _tiny(tmp_path, **change), "-n", timeout=120)
+    assert res.returncode != 0
+    assert message in res.stdout + res.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_dry_run_plans_a_job_per_object(tmp_path):
+    res = run_snakemake(tmp_path, _tiny(tmp_path), "-n", "results/dataset/manifest.csv", timeout=120)
+    assert res.returncode == 0, res.stderr
+    # 013_apple, my_box, 014_lemon: the manifest covers the split only here.
+    assert "prepare_object        3" in res.stdout or "prepare_object 3" in " ".join(res.stdout.split())
+
+
+@pytest.mark.slow
+def test_dataset_stage_end_to_end(tmp_path):
+    targets = ["results/dataset/manifest.csv", "results/dataset/my_box/samples.npz",
+               "results/dataset/014_lemon/samples.npz"]
+    res = run_snakemake(tmp_path, _tiny(tmp_path), *targets, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    df = pd.read_csv(tmp_path / "results/dataset/manifest.csv")
+    assert set(df["object"]) == {"013_apple", "my_box", "014_lemon"}
+    assert (df["status"] == "ok").all() and df["watertight"].all()
+    assert dict(zip(df["object"], df["split"])) == {"013_apple": "train", "my_box": "train", "014_lemon": "test"}
+    box = df.set_index("object").loc["my_box"]
+    assert (box["extent_x_m"], box["extent_y_m"], box["extent_z_m"]) == pytest.approx((0.08, 0.05, 0.03))
+    data = np.load(tmp_path / "results/dataset/my_box/samples.npz")
+    assert data["points"].shape == (2, 300, 3)
+    assert np.abs(data["points"]).max() <= 1 + 1e-5
+    info = json.loads((tmp_path / "results/dataset/014_lemon/info.json").read_text())
+    assert info["source"] == "ycb" and info["family"] == "014"
+    for name in ("prepare", "sample"):
+        assert (tmp_path / f"results/logs/dataset/my_box.{name}.log").stat().st_size > 0
+        assert (tmp_path / f"results/benchmarks/dataset/my_box.{name}.tsv").exists()
+    # Rerunning is a no-op: nothing is redone.
+    again = run_snakemake(tmp_path, _tiny(tmp_path), *targets, timeout=300)
+    assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr
