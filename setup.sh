@@ -19,5 +19,5 @@ fi
 [ -x .venv/bin/python ] || python3 -m venv .venv
 .venv/bin/python -m pip install -q --upgrade pip
 .venv/bin/python -m pip install -q --no-deps -r environment.txt
-.venv/bin/python -m pip install -q --no-deps --no-build-isolation -e .
+.venv/bin/python -m pip install -q --no-deps -e .
 .venv/bin/python -c "import actvh, torch, open3d, mujoco, trimesh, snakemake; print('actvh environment ready: torch', torch.__version__, 'mujoco', mujoco.__version__)"

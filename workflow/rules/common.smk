@@ -23,6 +23,10 @@ SPLIT_OBJECTS = sorted(set(TRAIN_OBJECTS) | set(TEST_OBJECTS))
 MANIFEST_OBJECTS = ALL_OBJECTS if config["dataset"]["manifest_objects"] == "all" else SPLIT_OBJECTS
 
 
+# The software environment of every rule (used with --sdm conda; see workflow/envs/actvh.yaml).
+CONDA_ENV = "../envs/actvh.yaml"
+
+
 wildcard_constraints:
     object="[A-Za-z0-9_.-]+",
     run="[A-Za-z0-9_.-]+(@[a-z0-9]+)?",

@@ -18,6 +18,8 @@ rule prepare_object:
     benchmark:
         "results/benchmarks/dataset/{object}.prepare.tsv"
     threads: 1
+    conda:
+        CONDA_ENV
     resources:
         mem_mb=1000,
         runtime=5,
@@ -41,6 +43,8 @@ rule sample_object:
     benchmark:
         "results/benchmarks/dataset/{object}.sample.tsv"
     threads: 1
+    conda:
+        CONDA_ENV
     resources:
         mem_mb=2000,
         runtime=10,
@@ -62,6 +66,8 @@ rule dataset_manifest:
     benchmark:
         "results/benchmarks/dataset/manifest.tsv"
     threads: 1
+    conda:
+        CONDA_ENV
     resources:
         mem_mb=1000,
         runtime=5,

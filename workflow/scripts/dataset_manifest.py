@@ -10,4 +10,4 @@ log = setup_logging(snakemake.log[0])
 df = write_manifest(snakemake.input, snakemake.params.train, snakemake.params.test, snakemake.output[0])
 text = summary(df)
 log.info("\n%s", text)
-print(text, file=sys.stderr)
+print(text)  # shown on the console too
