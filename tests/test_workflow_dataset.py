@@ -72,3 +72,10 @@ def test_dataset_stage_end_to_end(tmp_path):
     # Rerunning is a no-op: nothing is redone.
     again = run_snakemake(tmp_path, _tiny(tmp_path), *targets, timeout=300)
     assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr
+
+
+def test_slurm_profile_is_accepted(tmp_path, repo):
+    res = run_snakemake(tmp_path, _tiny(tmp_path), "-n", "--profile", str(repo / "profiles" / "slurm"),
+                        "results/dataset/manifest.csv", timeout=120)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "prepare_object" in res.stdout
