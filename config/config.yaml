@@ -96,13 +96,13 @@ igr:
   softplus_beta: 100
   geometric_init: true
   radius_init: 1.0
-  epochs: 150
+  epochs: 100
   shapes_per_batch: 32
   points_per_shape: 256
   points_pool: 16384
   lr_network: 0.005
   lr_latent: 0.01
-  lr_step_epochs: 50
+  lr_step_epochs: 35
   lr_gamma: 0.5
   normal_weight: 1.0
   eikonal_weight: 0.1
@@ -134,3 +134,76 @@ igr:
     offset_lr: 0.005
     offset_min: -0.1
     offset_max: 0.8
+
+# Touch episodes (Algorithm 1; docs/episodes.md): N touches per episode, repetitions per run and
+# policy; every key in the schema's episodes block (protocol values).
+touches: 5
+repetitions: 3
+policies: [actvh, random, gpis]
+episodes:
+  seed: 0
+  max_attempts: 5
+  resolution: 40
+  bounds: 1.2
+  min_camera_points: 50
+  table_margin_m: 0.003
+  threads: 1
+  touch_disc: {radius_m: 0.006, rings: 25, fraction: 0.075, noise_m: 0.0005}
+  actvh: {bandwidth_voxels: 2.0, n_faces: 10, far_side_bonus: 10.0, flatness_floor: 1.0, min_touch_distance_m: 0.05}
+  random: {n_faces: 10, max_checks: 200}
+  gpis: {resolution: 40, padding: 0.6, gpis: {max_points: 350}}
+# The long exploration (paper Fig. 8): 50 touches of Act-VH on three objects x 3 repetitions,
+# in results/episodes/actvh_long/ (build with: snakemake --cores 2 episodes).
+long_exploration:
+  runs: ["003_cracker_box", "021_bleach_cleanser", "035_power_drill"]
+  touches: 50
+  repetitions: 3
+  policy: actvh
+  folder: actvh_long
+
+# Reconstruction methods and metrics (protocol values; see method_params in the schema for each
+# method's settings). Add your own baseline: a module mybaselines/mymethod.py with
+# reconstruct(points_m, normals_m, params), then method_packages: [mybaselines] and its name here.
+methods: [igr, bpa, poisson, hull, alpha, gpis]
+method_packages: []
+method_params:
+  alpha:
+    alpha: 1.0          # protocol (metres): in effect the convex hull
+metrics:
+  chamfer_samples: 100000
+  jaccard_resolution: 40
+  jaccard_grid: common  # or per_mesh: the authors' per-mesh bounding cube
+figures:
+  curve_touches: 5
+  summary_touches: [0, 5]
+  mesh_touches: 5
+
+# The simulator (docs/simulator.md; every key in the schema's sim block). The camera stands in
+# front of the robot, facing it, so the side it cannot see faces the robot's finger.
+sim:
+  object: {xy_m: [0.62, 0.0], yaw_deg: 0.0}
+  camera:
+    position_m: [1.25, 0.0, 0.45]
+    look_at_m: null       # the object's bounding-box centre
+    width: 640
+    height: 480
+    focal_px: null        # RealSense D4xx: 385 px at 640 wide
+    render: raycast       # or egl (needs MUJOCO_GL=egl)
+  noise: {enabled: false}
+  cloud: {voxel_m: 0.003, outlier_neighbours: 20, outlier_std: 2.0}
+  touch: {start_offset_m: 0.05, beyond_m: 0.10, speed_m_s: 0.05, torque_noise_nm: 0.02}
+  contact: {threshold: 1.25, drift: 0.25, torque_unit_nm: 1.0, rate_hz: 100.0}
+  collision: {method: coacd, threshold: 0.05, max_hulls: 16}
+
+# Grasping experiment (paper section IV-C, in simulation; docs/grasping.md): grasps planned on the
+# IGR and convex-hull reconstructions of the Act-VH episodes after 0, 3 and 5 touches, executed
+# with the Kinova Gen3 and a Robotiq 2F-85 on the true object (a free body, 500 kg/m^3).
+grasping:
+  policy: actvh
+  objects: [003_cracker_box, 004_sugar_box, 005_tomato_soup_can, 014_lemon, 021_bleach_cleanser,
+            "021_bleach_cleanser@y90", 035_power_drill, 050_medium_clamp, 057_racquetball, 065-h_cups]
+  methods: [igr, hull]
+  touches: [0, 3, 5]
+  repetitions: 3
+  planner: {n_points: 300, mu: 0.5, n_edges: 8, max_evaluated: 80}
+  execution: {density_kg_m3: 500.0, friction: 0.8, lift_m: 0.1, rotate_deg: 90.0, collision: decompose}

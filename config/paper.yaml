@@ -29,3 +29,9 @@ igr:
     points_per_step: 1000
     lr: 0.005
     latent_weight: 0.01
+method_params:
+  gpis:
+    max_points: 350
+    resolution: 100
+metrics:
+  chamfer_samples: 100000

@@ -25,3 +25,36 @@ igr:
   precision: bf16
   threads: 1
   runtime_min: 20
+
+# Episodes: 2 touches, one repetition, every policy; no long exploration.
+touches: 2
+repetitions: 1
+policies: [actvh, random, gpis]
+episodes:
+  gpis: {resolution: 30, gpis: {max_points: 200}}
+long_exploration: {runs: []}
+
+# Methods: all six; GPIS on a coarser grid and fewer points so a job takes seconds.
+methods: [igr, bpa, poisson, hull, alpha, gpis]
+method_params:
+  gpis:
+    max_points: 200
+    resolution: 50
+metrics:
+  chamfer_samples: 20000
+  jaccard_resolution: 40
+figures:
+  curve_touches: 5
+  summary_touches: [0, 5]
+
+# Simulator: the defaults (docs/simulator.md), a coarser decomposition so it takes seconds.
+sim:
+  collision: {method: coacd, threshold: 0.08, max_hulls: 8}
+
+# Grasping: both test runs, after 0 and 2 touches, one repetition (a few minutes).
+grasping:
+  objects: ["004_sugar_box", "014_lemon@r0"]
+  methods: [igr, hull]
+  touches: [0, 2]
+  repetitions: 1
+  planner: {n_points: 200, max_evaluated: 50}

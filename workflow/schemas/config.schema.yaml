@@ -56,6 +56,117 @@ properties:
         description: Base seed of the surface sampling (the object name and rotation are mixed in).
         type: integer
         default: 0
+  sim:
+    description: >
+      The visuo-haptic simulator (actvh.sim, docs/simulator.md): table, taped-down object, Kinova Gen3
+      with a finger, RealSense-like depth camera, torque-based touches. World frame metres, z up,
+      table top at z = 0, robot base at the origin by default, +x away from the robot.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      table:
+        description: The table box (top at z = 0).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          centre_xy_m: {description: "Centre of the table top (x, y), metres.", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [0.45, 0.0]}
+          size_xy_m: {description: "Table top size (x, y), metres.", type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2, default: [1.4, 1.2]}
+          thickness_m: {description: "Table thickness, metres.", type: number, exclusiveMinimum: 0, default: 0.05}
+      robot:
+        description: The Kinova Gen3 (robosuite assets) and its rigid finger.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          base_xy_m: {description: "Arm base on the table top (x, y), metres.", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [0.0, 0.0]}
+          finger_length_m: {description: "Flange-to-fingertip distance, metres (paper about 0.18).", type: number, minimum: 0.05, maximum: 0.5, default: 0.18}
+          finger_radius_m: {description: "Radius of the finger rod and its hemispherical tip, metres.", type: number, exclusiveMinimum: 0, maximum: 0.03, default: 0.006}
+      object:
+        description: >
+          Placement of the object: its (rotated) bounding-box centre over xy_m, lowest point on the table,
+          welded to the world (taped down).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          xy_m: {description: "Object bounding-box centre (x, y), metres, in front of the robot and within its reach.", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [0.62, 0.0]}
+          yaw_deg: {description: "Extra turn about the vertical axis after the test-run rotation, degrees.", type: number, default: 0.0}
+      camera:
+        description: The depth camera (Intel RealSense D4xx intrinsics), in front of the robot facing it.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          position_m: {description: "Optical centre, world metres.", type: array, items: {type: number}, minItems: 3, maxItems: 3, default: [1.25, 0.0, 0.45]}
+          look_at_m: {description: "Point the camera looks at, world metres; null = the object's bounding-box centre.", type: ["array", "null"], items: {type: number}, minItems: 3, maxItems: 3, default: null}
+          width: {description: "Image width, pixels.", type: integer, minimum: 8, default: 640}
+          height: {description: "Image height, pixels.", type: integer, minimum: 8, default: 480}
+          focal_px: {description: "Focal length, pixels (square pixels, centred principal point); null = D4xx 385 px at 640 wide, scaled with the width.", type: ["number", "null"], exclusiveMinimum: 0, default: null}
+          min_depth_m: {description: "Nearest valid depth, metres.", type: number, minimum: 0, default: 0.2}
+          max_depth_m: {description: "Farthest valid depth, metres.", type: number, exclusiveMinimum: 0, default: 3.0}
+          render: {description: "Depth renderer - raycast (mujoco.mj_multiRay, no OpenGL) or egl (MuJoCo OpenGL through EGL; needs MUJOCO_GL=egl).", type: string, enum: [raycast, egl], default: raycast}
+      noise:
+        description: D4xx depth noise model (off by default).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled: {description: "Add depth noise to the captured depth.", type: boolean, default: false}
+          subpixel_px: {description: "Stereo subpixel error, pixels (sigma_z = z^2 * subpixel / (focal * baseline)).", type: number, minimum: 0, default: 0.08}
+          baseline_m: {description: "Stereo baseline, metres (D435 0.05).", type: number, exclusiveMinimum: 0, default: 0.05}
+          depth_unit_m: {description: "Depth quantisation step, metres (0 = none).", type: number, minimum: 0, default: 0.001}
+          grazing_cos: {description: "Pixels whose |cos| of incidence is below this are dropped.", type: number, minimum: 0, maximum: 1, default: 0.1}
+          dropout: {description: "Fraction of pixels dropped at random.", type: number, minimum: 0, maximum: 1, default: 0.01}
+      cloud:
+        description: Post-processing of the object cloud.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          voxel_m: {description: "Voxel size of the downsampling, metres (one measured point per voxel; 0 = off).", type: number, minimum: 0, default: 0.003}
+          outlier_neighbours: {description: "Neighbours of the statistical outlier removal (0 = off).", type: integer, minimum: 0, default: 20}
+          outlier_std: {description: "Standard deviations above the mean neighbour distance that make an outlier.", type: number, exclusiveMinimum: 0, default: 2.0}
+      touch:
+        description: A touch - start 5 cm out along the approach, straight line to the target and 10 cm beyond.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          start_offset_m: {description: "Start pose distance before the target along the approach, metres (paper 0.05).", type: number, minimum: 0, default: 0.05}
+          beyond_m: {description: "How far past the target the line goes, metres (paper 0.10).", type: number, minimum: 0, default: 0.10}
+          speed_m_s: {description: "Finger speed along the line, m/s.", type: number, exclusiveMinimum: 0, default: 0.05}
+          return_speed_m_s: {description: "Speed of the return to the start pose, m/s.", type: number, exclusiveMinimum: 0, default: 0.10}
+          waypoint_m: {description: "Spacing of the IK waypoints on the line, metres.", type: number, exclusiveMinimum: 0, default: 0.005}
+          timestep_s: {description: "MuJoCo timestep (one control step), seconds.", type: number, exclusiveMinimum: 0, default: 0.002}
+          gain_rad_s: {description: "Natural frequency of the computed-torque joint control, rad/s (Kp = w^2, Kd = 2w).", type: number, exclusiveMinimum: 0, default: 40.0}
+          torque_noise_nm: {description: "Standard deviation of the joint-torque sensor noise, N m.", type: number, minimum: 0, default: 0.02}
+          ik_restarts: {description: "Random restarts of the start-pose inverse kinematics.", type: integer, minimum: 0, default: 4}
+          timeout_s: {description: "Wall-clock limit of one touch, seconds (outcome timeout).", type: number, exclusiveMinimum: 0, default: 10.0}
+      contact:
+        description: >
+          Contact detection - one-sided CUSUM per joint on |measured torque - free-motion model|
+          (protocol threshold 1.25, drift 0.25, in units of torque_unit_nm).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threshold: {description: "CUSUM alarm level (units of torque_unit_nm).", type: number, exclusiveMinimum: 0, default: 1.25}
+          drift: {description: "CUSUM drift subtracted per sample (units of torque_unit_nm).", type: number, minimum: 0, default: 0.25}
+          torque_unit_nm: {description: "N m per detector unit (scales the protocol's numbers to the simulator's torques).", type: number, exclusiveMinimum: 0, default: 1.0}
+          rate_hz: {description: "Sampling rate of the detector, Hz.", type: number, exclusiveMinimum: 0, default: 100.0}
+      collision:
+        description: Convex decomposition of the object for collisions, cached in results/sim/<object>/.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          method: {description: "coacd or vhacd (vhacdx).", type: string, enum: [coacd, vhacd], default: coacd}
+          threshold: {description: "CoACD concavity threshold (fraction of the bounding-box diagonal).", type: number, exclusiveMinimum: 0, default: 0.05}
+          max_hulls: {description: "Most convex parts per object.", type: integer, minimum: 1, default: 16}
+          max_hull_vertices: {description: "Most vertices per part (vhacd).", type: integer, minimum: 4, default: 64}
+          seed: {description: "Seed of the decomposition (coacd).", type: integer, default: 0}
   igr:
     description: >
       The IGR shape prior (network, training, completion; docs/igr.md). Defaults are sized for a
@@ -102,7 +213,7 @@ properties:
         description: Training epochs, each a pass over all shapes (paper 3500).
         type: integer
         minimum: 1
-        default: 150
+        default: 100
       shapes_per_batch:
         description: Shapes per mini-batch (paper 8).
         type: integer
@@ -132,7 +243,7 @@ properties:
         description: Both learning rates are multiplied by lr_gamma every this many epochs (paper 500).
         type: integer
         minimum: 1
-        default: 50
+        default: 35
       lr_gamma:
         description: Learning-rate factor of each step of the schedule (paper 0.5).
         type: number
@@ -294,3 +405,262 @@ properties:
             description: Largest shift along the view direction, normalised units.
             type: number
             default: 0.8
+  touches:
+    description: Touch steps N of an episode (paper 5); outputs are written for k = 0..N touches.
+    type: integer
+    minimum: 0
+    default: 5
+  repetitions:
+    description: Episodes per policy and test run (paper 3), folders 0..n-1; seeds differ per repetition.
+    type: integer
+    minimum: 1
+    default: 3
+  policies:
+    description: Touch policies of the main experiment (actvh.policies), one episode folder each.
+    type: array
+    items: {type: string, enum: [actvh, random, gpis]}
+    default: [actvh, random, gpis]
+  episodes:
+    description: The touch episodes (actvh.episode, actvh.policies; docs/episodes.md).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      seed: {description: "Base seed; each episode's seed is a SHA-256 of it, the run, the policy and the repetition.", type: integer, default: 0}
+      max_attempts: {description: "Candidates tried per touch step until one makes contact (no contact / unreachable: the next is tried).", type: integer, minimum: 1, default: 5}
+      resolution: {description: "Voxels per axis of the shape-sample occupancy grids and the reconstruction (protocol 40).", type: integer, minimum: 4, default: 40}
+      bounds: {description: "Half-side of those grids in the normalised frame (protocol 1.2).", type: number, exclusiveMinimum: 0, default: 1.2}
+      min_camera_points: {description: "An episode fails, naming the object, when the camera sees fewer object points.", type: integer, minimum: 1, default: 50}
+      table_margin_m: {description: "Contacts perceived lower than this above the table top are table hits: recorded, not added to the cloud.", type: number, minimum: 0, default: 0.003}
+      threads: {description: "CPU threads of an episode job (torch).", type: integer, minimum: 1, default: 1}
+      mem_mb: {description: "Memory resource of an episode job, MB.", type: integer, minimum: 100, default: 3000}
+      runtime_min: {description: "Runtime resource of an episode job, minutes (the long exploration scales it by its touches).", type: integer, minimum: 1, default: 30}
+      touch_disc:
+        description: The points a touch adds (protocol "Uncertainty and the next touch").
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          radius_m: {description: "Radius of the touch disc, metres (protocol 6 mm).", type: number, exclusiveMinimum: 0, default: 0.006}
+          rings: {description: "Concentric rings of the disc (protocol 25).", type: integer, minimum: 1, default: 25}
+          fraction: {description: "Points per touch as a fraction of the camera cloud's points (protocol about 7.5 %).", type: number, exclusiveMinimum: 0, default: 0.075}
+          noise_m: {description: "Uniform noise on each coordinate of a disc point, +- metres (protocol 0.5 mm).", type: number, minimum: 0, default: 0.0005}
+      actvh:
+        description: The Act-VH policy (actvh.policies.actvh, actvh.uncertainty).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          bandwidth_voxels: {description: "MeanShift bandwidth of the candidate clusters, voxels (protocol 2).", type: number, exclusiveMinimum: 0, default: 2.0}
+          n_faces: {description: "Nearest reconstruction faces giving a cluster's flatness and approach (protocol 10).", type: integer, minimum: 1, default: 10}
+          far_side_bonus: {description: "Added to the size (voxels) of a cluster beyond the object's centre as seen from the camera.", type: number, minimum: 0, default: 10.0}
+          flatness_floor: {description: "Added to the flatness (radians) in the score's denominator, so a perfectly flat cluster does not divide by zero.", type: number, exclusiveMinimum: 0, default: 1.0}
+          variance_rtol: {description: "Voxels within this relative tolerance of the maximum variance are candidates.", type: number, minimum: 0, default: 1.0e-6}
+          min_touch_distance_m: {description: "Clusters closer than this to an earlier touch are skipped (protocol 5 cm).", type: number, minimum: 0, default: 0.05}
+          max_candidates: {description: "Ranked candidates returned per step.", type: integer, minimum: 1, default: 10}
+          min_height_m: {description: "Targets lower than this above the table top are skipped.", type: number, default: 0.005}
+      random:
+        description: The random policy (actvh.policies.random_policy).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          n_faces: {description: "Nearest reconstruction faces giving the approach (as Act-VH).", type: integer, minimum: 1, default: 10}
+          max_candidates: {description: "Reachable candidates returned per step.", type: integer, minimum: 1, default: 10}
+          max_checks: {description: "Surface voxels checked for reachability per step at most.", type: integer, minimum: 1, default: 200}
+          min_height_m: {description: "Targets lower than this above the table top are skipped.", type: number, default: 0.005}
+      gpis:
+        description: The GPIS policy (actvh.policies.gpis_policy, actvh.gpis).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          resolution: {description: "Grid points per axis where the GP's mean and std are evaluated.", type: integer, minimum: 4, default: 40}
+          padding: {description: "The grid spans the GP's training points grown by this, GPIS-frame units (cloud spans 2).", type: number, minimum: 0, default: 0.6}
+          max_candidates: {description: "Reachable candidates returned per step.", type: integer, minimum: 1, default: 10}
+          spacing_m: {description: "Candidates are at least this far apart, metres.", type: number, minimum: 0, default: 0.01}
+          max_checks: {description: "Candidates checked for reachability per step at most.", type: integer, minimum: 1, default: 200}
+          min_height_m: {description: "Targets lower than this above the table top are skipped.", type: number, default: 0.005}
+          gpis: {description: "Settings passed to actvh.gpis.fit_gpis (max_points, offset, noise, length_scale, signal_std, optimise, subsample).", type: object, default: {}}
+  long_exploration:
+    description: The long exploration (paper Fig. 8), written to results/episodes/<folder>/<run>/<rep>/.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      runs: {description: "Test runs explored (paper: three objects); empty: no long exploration.", type: array, items: {type: string}, default: []}
+      touches: {description: "Touch steps of each long episode (paper 50).", type: integer, minimum: 0, default: 50}
+      repetitions: {description: "Repetitions per run (paper 3).", type: integer, minimum: 1, default: 3}
+      policy: {description: "Policy of the long episodes.", type: string, enum: [actvh, random, gpis], default: actvh}
+      folder: {description: "Episode folder name under results/episodes (set figures.long_exploration.policy to it for Fig. 8).", type: string, pattern: "^[A-Za-z0-9_]+$", default: actvh_long}
+  methods:
+    description: >
+      Reconstruction methods scored on every episode (modules actvh/methods/<name>.py, modules of a
+      package in method_packages, or names given a 'module' in method_params).
+    type: array
+    items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
+    default: [igr, bpa, poisson, hull, alpha, gpis]
+  method_packages:
+    description: Importable Python packages (e.g. a folder in the working directory) searched for method modules besides actvh.methods.
+    type: array
+    items: {type: string}
+    default: []
+  method_params:
+    description: >
+      Parameters per method name, overriding the module's DEFAULTS (protocol values). The key
+      'module' runs another module under this name, e.g. alpha_3cm {module: alpha, alpha: 0.03}.
+      A method's unknown parameters are errors when the job starts.
+    type: object
+    default: {}
+    additionalProperties: {type: object}
+    properties:
+      bpa:
+        description: Ball pivoting (Open3D).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          radius_factor: {description: "Ball radius r = factor x mean nearest-neighbour distance (protocol 3).", type: number, exclusiveMinimum: 0, default: 3.0}
+          radii: {description: "Radii as multiples of r (protocol r and 2r).", type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, default: [1.0, 2.0]}
+          max_points: {description: "The cloud is halved until at most this many points remain (protocol 7000).", type: integer, minimum: 3, default: 7000}
+      poisson:
+        description: Screened Poisson (Open3D).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          depth: {description: "Octree depth (protocol 8).", type: integer, minimum: 1, default: 8}
+          width: {description: "Open3D width (0: use depth).", type: number, minimum: 0, default: 0}
+          scale: {description: "Bounding-cube scale (protocol 1.1).", type: number, exclusiveMinimum: 0, default: 1.1}
+          linear_fit: {description: "Open3D linear_fit.", type: boolean, default: false}
+          crop: {description: "Crop the mesh to the cloud's bounding box (protocol true).", type: boolean, default: true}
+      hull:
+        description: Convex hull (no parameters).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties: {}
+      alpha:
+        description: Alpha shape (Open3D).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          alpha: {description: "Alpha in metres (protocol 1.0, in effect the hull).", type: number, exclusiveMinimum: 0, default: 1.0}
+      gpis:
+        description: Gaussian-process implicit surface (actvh.gpis.DEFAULTS).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          max_points: {description: "At most this many cloud points train the GP (protocol 350).", type: integer, minimum: 4, default: 350}
+          offset: {description: "Inside/outside points at +-offset along the normals, GPIS frame (protocol 0.01).", type: number, exclusiveMinimum: 0, default: 0.01}
+          noise: {description: "Noise standard deviation (protocol 1e-3).", type: number, exclusiveMinimum: 0, default: 0.001}
+          length_scale: {description: "Initial length scale of the exponential kernel, GPIS frame.", type: number, exclusiveMinimum: 0, default: 0.5}
+          signal_std: {description: "Initial signal standard deviation.", type: number, exclusiveMinimum: 0, default: 0.5}
+          optimise: {description: "Fit hyper-parameters by marginal likelihood (protocol true).", type: boolean, default: true}
+          subsample: {description: "'uniform' (authors' every-3rd-then-halve) or 'random'.", type: string, enum: [uniform, random], default: uniform}
+          resolution: {description: "Grid points per axis for the level set (protocol 100).", type: integer, minimum: 8, default: 100}
+          padding: {description: "Grid margin around the training points, GPIS frame (authors 0.6).", type: number, minimum: 0, default: 0.6}
+          level: {description: "Level of the surface (protocol 0).", type: number, default: 0.0}
+          batch: {description: "Grid points per prediction batch (memory).", type: integer, minimum: 1, default: 20000}
+      igr:
+        description: The episode's own IGR reconstruction (no parameters).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties: {}
+  metrics:
+    description: Chamfer distance and Jaccard similarity (actvh.metrics).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      chamfer_samples: {description: "Surface samples per mesh for the Chamfer distance (protocol 100,000).", type: integer, minimum: 100, default: 100000}
+      jaccard_resolution: {description: "Voxels per axis for the Jaccard similarity (protocol 40).", type: integer, minimum: 2, default: 40}
+      jaccard_grid: {description: "'common': one world-aligned cube spanning both meshes; 'per_mesh': each mesh in its own bounding cube (the authors' binvox).", type: string, enum: [common, per_mesh], default: common}
+      jaccard_supersample: {description: "Fine voxels per voxel and axis used to carve the solid.", type: integer, minimum: 1, default: 4}
+      jaccard_fill_fraction: {description: "A voxel is occupied when this fraction of it is solid; 0 means any part (binvox: surface voxels count).", type: number, minimum: 0, maximum: 1, default: 0.0}
+      seed: {description: "Seed of the Chamfer surface sampling (reconstruction seed, ground truth seed + 1).", type: integer, default: 0}
+  figures:
+    description: The paper's figures and the summary table (actvh.figures).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      curve_touches: {description: "Largest number of touches on the x axis of Fig. 5a.", type: integer, minimum: 0, default: 5}
+      spread: {description: "Spread shown around the means of Fig. 5a and 8: std, sem (standard error) or none.", type: string, enum: [std, sem, none], default: std}
+      summary_touches: {description: "Touch counts of the summary table.", type: array, items: {type: integer, minimum: 0}, default: [0, 5]}
+      mesh_policy: {description: "Policy (episode folder) of the episodes shown in Fig. 6 and 7.", type: string, default: actvh}
+      mesh_rep: {description: "Repetition shown in Fig. 6 and 7.", type: string, default: "0"}
+      mesh_touches: {description: "Touches after which Fig. 6 shows the reconstructions (paper 5).", type: integer, minimum: 0, default: 5}
+      mesh_runs: {description: "The three runs of Fig. 6; empty means the first three test runs.", type: array, items: {type: string}, default: []}
+      sequence_run: {description: "The run of Fig. 7 (IGR after each touch); empty means the first test run.", type: string, default: ""}
+      max_faces: {description: "Meshes are decimated to about this many faces for drawing.", type: integer, minimum: 100, default: 4000}
+      long_method: {description: "Method scored on the long exploration for Fig. 8 (paper IGR); Fig. 8 is drawn when long_exploration.runs is not empty.", type: string, default: igr}
+  grasping:
+    description: >
+      The grasping experiment (paper section IV-C, in simulation; actvh.grasping, docs/grasping.md):
+      grasps planned on each method's reconstruction after some touches, executed with the Kinova Gen3
+      and a Robotiq 2F-85 on the true object.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      policy: {description: "Policy whose episodes and reconstructions are grasped (paper: Act-VH).", type: string, default: actvh}
+      objects:
+        description: >
+          Test runs grasped (each must be in test_objects); empty means the ten default objects of
+          actvh.grasping.experiment.DEFAULT_OBJECTS that are test runs.
+        type: array
+        items: {type: string}
+        default: []
+      methods: {description: "Reconstruction methods grasped on (paper: IGR, i.e. Act-VH, and the convex hull).", type: array, items: {type: string}, minItems: 1, default: [igr, hull]}
+      touches: {description: "Touch counts after which a grasp is tried (each at most the episodes' touches).", type: array, items: {type: integer, minimum: 0}, minItems: 1, default: [0, 3, 5]}
+      repetitions: {description: "Episode repetitions grasped (0..n-1); 0 means every repetition of the episodes.", type: integer, minimum: 0, default: 3}
+      planner:
+        description: Antipodal grasp sampling and ranking (actvh.grasping.planner.PlannerSettings).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          n_points: {description: "Surface points tried as first contacts.", type: integer, minimum: 1, default: 300}
+          mu: {description: "Friction coefficient of the antipodal test and of the epsilon quality.", type: number, exclusiveMinimum: 0, default: 0.5}
+          n_edges: {description: "Edges of the linearised friction cones.", type: integer, minimum: 3, default: 8}
+          n_approach: {description: "Approach directions tried around each pair's axis.", type: integer, minimum: 1, default: 8}
+          depths_m: {description: "Shifts of the grasp centre back along the approach (m), tried in order until one is collision-free.", type: array, items: {type: number}, minItems: 1, default: [0.0, -0.01, -0.02]}
+          max_width_m: {description: "Widest antipodal pair accepted (m; the 2F-85 opens 85 mm).", type: number, exclusiveMinimum: 0, maximum: 0.085, default: 0.08}
+          min_width_m: {description: "Narrowest antipodal pair accepted (m).", type: number, minimum: 0, default: 0.003}
+          collision_margin_m: {description: "Clearance kept between the open gripper (box model) and the mesh (m).", type: number, minimum: 0, default: 0.003}
+          table_clearance_m: {description: "Lowest allowed point of the gripper above the table top (m).", type: number, minimum: 0, default: 0.005}
+          max_approach_up: {description: "Largest upward (+z) component of the approach direction.", type: number, minimum: -1, maximum: 1, default: 0.2}
+          patch_grid: {description: "Rays per side of each pad's grid when closing the jaws on the mesh.", type: integer, minimum: 2, default: 3}
+          patch_tolerance_m: {description: "Mesh points this close to a pad's first contact belong to its contact patch (m).", type: number, minimum: 0, default: 0.001}
+          patch_max_points: {description: "Contacts kept per pad for the quality.", type: integer, minimum: 1, default: 3}
+          max_evaluated: {description: "Collision-free candidates whose epsilon quality is computed (the cost of planning).", type: integer, minimum: 1, default: 80}
+          max_grasps: {description: "Grasps returned, best first.", type: integer, minimum: 1, default: 50}
+          cloud_points: {description: "Mesh surface points (evenly spread) used for the collision checks.", type: integer, minimum: 100, default: 3000}
+      execution:
+        description: The simulated trial (actvh.grasping.execute.ExecutionSettings); the table, arm base and convex decomposition follow sim.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          density_kg_m3: {description: "Object density (kg/m^3); its mass is density x volume.", type: number, exclusiveMinimum: 0, default: 500.0}
+          friction: {description: "Sliding friction of the object and the finger pads.", type: number, exclusiveMinimum: 0, default: 0.8}
+          torsional_friction_m: {description: "Torsional friction of the object (MuJoCo, metres).", type: number, minimum: 0, default: 0.005}
+          collision: {description: "Object collision shape: decompose (the simulator's cached convex parts) or hull (one convex hull).", type: string, enum: [decompose, hull], default: decompose}
+          timestep_s: {description: "Physics time step (s).", type: number, exclusiveMinimum: 0, default: 0.002}
+          pregrasp_m: {description: "The hand starts this far back along the approach (m); the planner checks this swept volume.", type: number, minimum: 0, default: 0.1}
+          lift_m: {description: "Lift height (m; paper 0.10).", type: number, exclusiveMinimum: 0, default: 0.1}
+          rotate_deg: {description: "Last-joint rotation, first + then - (degrees; paper 90).", type: number, minimum: 0, default: 90.0}
+          held_fraction: {description: "Success needs both fingers on the object and it raised by this fraction of lift_m.", type: number, minimum: 0, maximum: 1, default: 0.5}
+          max_ik_grasps: {description: "Planned grasps tried for reachability (inverse kinematics), best first.", type: integer, minimum: 1, default: 10}
+          approach_s: {description: "Duration of the approach (simulated s).", type: number, exclusiveMinimum: 0, default: 1.0}
+          close_s: {description: "Duration of the closing (simulated s).", type: number, exclusiveMinimum: 0, default: 1.0}
+          lift_s: {description: "Duration of the lift (simulated s).", type: number, exclusiveMinimum: 0, default: 1.5}
+          rotate_s: {description: "Duration of each 90-degree wrist turn (simulated s; 3 s peaks near 1 rad/s).", type: number, exclusiveMinimum: 0, default: 3.0}
+          settle_s: {description: "Time the object settles before the approach (simulated s).", type: number, minimum: 0, default: 0.3}
+          gripper_close_ctrl: {description: "Closed command of the 2F-85's knuckles (rad; robosuite 0.8).", type: number, exclusiveMinimum: 0, maximum: 0.8, default: 0.8}
+          arm_kp: {description: "Stiffness of the arm's joint position servos (N m/rad; torque limits as robosuite's motors).", type: number, exclusiveMinimum: 0, default: 300.0}
+          rigid_linkage: {description: "Keep the pads parallel with joint equalities (true) instead of robosuite's soft tendons (false).", type: boolean, default: true}

@@ -1,0 +1,269 @@
+"""Gaussian-process implicit surface (GPIS), the protocol's baseline and the GPIS touch policy's core.
+
+Protocol ("Baselines", from the authors' MATLAB code, ``GPIS/gpis.m`` with TacoPig):
+
+* the cloud is thinned to at most ``max_points`` (350) points by the authors' scheme
+  (keep every 3rd point, then halve until <= 350), centred on its mean and scaled so that its
+  longest bounding-box side spans 2 (the "GPIS frame");
+* for every kept point ``x`` with unit outward normal ``n`` two more training points are added:
+  ``x + d n`` (outside, target ``+d``) and ``x - d n`` (inside, target ``-d``), ``d = 0.01`` in
+  the GPIS frame; surface points have target 0.  (The authors' code uses the opposite sign, inside
+  positive; we use the signed-distance convention of :mod:`actvh.igr`, negative inside. The zero
+  level set is the same.)
+* kernel: exponential (Matern nu = 1/2) with one length scale per axis times a signal variance,
+  a constant prior mean equal to the mean target, fixed noise standard deviation 1e-3;
+  hyper-parameters by maximising the log marginal likelihood (scikit-learn, L-BFGS-B) starting
+  from length scales 0.5 and signal std 0.5 like the authors;
+* the mesh is the zero level set of the predictive mean on a ``resolution``^3 grid (100) over the
+  training points' bounding box grown by ``padding`` (0.6) in the GPIS frame, by marching cubes.
+  The GP does not assume a closed volume, so the surface may be open or have spurious pieces far
+  from the data; like the authors we keep it as it is.
+
+Public API (used by :mod:`actvh.methods.gpis` and the GPIS touch policy)::
+
+    model = fit_gpis(points_m, normals_m, seed=0)        # GPIS
+    mean_m, std_m = model.predict(x_m)                    # (n,), (n,) metres
+    mesh = model.mesh()                                   # trimesh.Trimesh, metres, world frame
+"""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+import trimesh
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import ConstantKernel, Matern
+
+log = logging.getLogger(__name__)
+
+#: Protocol defaults (protocol.md "Baselines").
+DEFAULTS = {
+    "max_points": 350,
+    "offset": 0.01,
+    "noise": 1e-3,
+    "length_scale": 0.5,
+    "signal_std": 0.5,
+    "optimise": True,
+    "subsample": "uniform",
+    "resolution": 100,
+    "padding": 0.6,
+    "level": 0.0,
+    "batch": 20000,
+}
+
+
+class GPISError(ValueError):
+    """Raised when the input cloud cannot train a GPIS (too few points, bad normals)."""
+
+
+def subsample_indices(n: int, max_points: int, method: str = "uniform", seed: int = 0) -> np.ndarray:
+    """Indices of at most ``max_points`` of ``n`` points.
+
+    ``"uniform"`` is the authors' Open3D scheme: every 3rd point, then every 2nd until at most
+    ``max_points`` remain (deterministic, spread over the cloud's index order, so touch points
+    appended at the end keep their share). ``"random"``: a uniform random subset drawn with
+    ``seed``. Returns sorted int indices, shape (m,), m <= max_points.
+    """
+    if max_points < 1:
+        raise GPISError(f"gpis max_points must be >= 1, got {max_points}")
+    if method == "uniform":
+        idx = np.arange(n)
+        if n > max_points:
+            idx = idx[::3]
+        while idx.size > max_points:
+            idx = idx[::2]
+        return idx
+    if method == "random":
+        if n <= max_points:
+            return np.arange(n)
+        rng = np.random.default_rng(seed)
+        return np.sort(rng.choice(n, size=max_points, replace=False))
+    raise GPISError(f"gpis subsample must be 'uniform' or 'random', got {method!r}")
+
+
+@dataclass
+class GPIS:
+    """A fitted GPIS.
+
+    Attributes
+    ----------
+    gp : sklearn GaussianProcessRegressor, fitted in the GPIS frame.
+    centre_m : (3,) float, metres; the GPIS frame is ``x_g = (x_m - centre_m) * scale``.
+    scale : float, 1 / metres.
+    prior_mean : float, constant prior mean (GPIS-frame units).
+    train_x : (m, 3) float, GPIS frame; the training inputs (surface, outside, inside).
+    train_y : (m,) float, GPIS frame; targets (0, +offset, -offset).
+    params : dict, the settings used (DEFAULTS updated by the caller).
+    """
+
+    gp: GaussianProcessRegressor
+    centre_m: np.ndarray
+    scale: float
+    prior_mean: float
+    train_x: np.ndarray
+    train_y: np.ndarray
+    params: dict = field(default_factory=dict)
+
+    def to_frame(self, x_m: np.ndarray) -> np.ndarray:
+        """World metres (n, 3) -> GPIS frame (n, 3)."""
+        return (np.asarray(x_m, dtype=float) - self.centre_m) * self.scale
+
+    def to_metres(self, x_g: np.ndarray) -> np.ndarray:
+        """GPIS frame (n, 3) -> world metres (n, 3)."""
+        return np.asarray(x_g, dtype=float) / self.scale + self.centre_m
+
+    @property
+    def kernel_(self):
+        """The fitted kernel (hyper-parameters after marginal-likelihood optimisation)."""
+        return self.gp.kernel_
+
+    def predict_frame(self, x_g: np.ndarray, return_std: bool = True, batch: int | None = None):
+        """Predictive mean and std at points in the GPIS frame.
+
+        x_g : (n, 3) float, GPIS frame. Returns ``mean (n,)`` and, if ``return_std``, ``std (n,)``,
+        both in GPIS-frame units (negative inside). Evaluated in batches of ``batch`` points so
+        memory stays at ``batch * m`` floats.
+        """
+        x_g = np.asarray(x_g, dtype=float).reshape(-1, 3)
+        batch = int(batch or self.params.get("batch", DEFAULTS["batch"]))
+        mean = np.empty(len(x_g))
+        std = np.empty(len(x_g)) if return_std else None
+        for s in range(0, len(x_g), batch):
+            sl = slice(s, s + batch)
+            if return_std:
+                m, sd = self.gp.predict(x_g[sl], return_std=True)
+                std[sl] = sd
+            else:
+                m = self._mean_only(x_g[sl])
+            mean[sl] = m + self.prior_mean
+        return (mean, std) if return_std else mean
+
+    def _mean_only(self, x_g: np.ndarray) -> np.ndarray:
+        """Posterior mean minus the prior mean, (n,), for the kernel C * Matern(nu=1/2).
+
+        Same value as ``gp.predict`` (to ~1e-12) without its extra copies; used for the
+        100^3 mesh grid, where speed matters.
+        """
+        from scipy.spatial.distance import cdist
+
+        kernel = self.gp.kernel_
+        constant = kernel.k1.constant_value
+        length = np.asarray(kernel.k2.length_scale, dtype=float)
+        k = cdist(x_g / length, self.gp.X_train_ / length)
+        np.negative(k, out=k)
+        np.exp(k, out=k)
+        return constant * (k @ self.gp.alpha_)
+
+    def predict(self, x_m: np.ndarray, return_std: bool = True, batch: int | None = None):
+        """Predictive mean and std of the implicit function at world points.
+
+        x_m : (n, 3) float, metres. Returns ``mean_m (n,)`` (signed-distance-like value in metres,
+        negative inside, zero on the surface) and ``std_m (n,)`` (predictive standard deviation of
+        the latent function, metres) -- the GPIS-frame values divided by ``scale``.
+        """
+        out = self.predict_frame(self.to_frame(x_m), return_std=return_std, batch=batch)
+        if return_std:
+            return out[0] / self.scale, out[1] / self.scale
+        return out / self.scale
+
+    def grid(self, resolution: int | None = None, padding: float | None = None):
+        """The evaluation grid: axes (3 arrays of length R) in the GPIS frame.
+
+        Spans the training points' bounding box grown by ``padding`` on every side.
+        """
+        resolution = int(resolution or self.params.get("resolution", DEFAULTS["resolution"]))
+        padding = float(self.params.get("padding", DEFAULTS["padding"]) if padding is None else padding)
+        lo = self.train_x.min(axis=0) - padding
+        hi = self.train_x.max(axis=0) + padding
+        return [np.linspace(lo[i], hi[i], resolution) for i in range(3)]
+
+    def mesh(self, resolution: int | None = None, padding: float | None = None,
+             level: float | None = None) -> trimesh.Trimesh:
+        """Zero level set of the predictive mean, metres, world frame.
+
+        Marching cubes (scikit-image) on the ``grid``; raises :class:`GPISError` when the mean
+        does not cross ``level`` on the grid.
+        """
+        from skimage.measure import marching_cubes
+
+        level = float(self.params.get("level", DEFAULTS["level"]) if level is None else level)
+        axes = self.grid(resolution, padding)
+        gx, gy, gz = np.meshgrid(*axes, indexing="ij")
+        pts = np.stack([gx.ravel(), gy.ravel(), gz.ravel()], axis=1)
+        values = self.predict_frame(pts, return_std=False).reshape(gx.shape)
+        if not (values.min() < level < values.max()):
+            raise GPISError(
+                f"GPIS mean has no {level} crossing on the grid (range {values.min():.3g}..{values.max():.3g})")
+        spacing = tuple(float(a[1] - a[0]) for a in axes)
+        verts, faces, _, _ = marching_cubes(values, level=level, spacing=spacing)
+        verts = verts + np.array([a[0] for a in axes])
+        # Negative inside: skimage orients faces towards increasing values, i.e. outwards.
+        mesh = trimesh.Trimesh(self.to_metres(verts), faces, process=True)
+        return mesh
+
+
+def fit_gpis(points_m: np.ndarray, normals_m: np.ndarray, seed: int = 0, **params) -> GPIS:
+    """Fit a GPIS to a cloud with outward normals.
+
+    Parameters
+    ----------
+    points_m : (n, 3) float, metres, world frame.
+    normals_m : (n, 3) float, unit outward normals (any length is normalised; zero rows are an error).
+    seed : int, used by the ``"random"`` subsample and the optimiser restarts.
+    **params : overrides of :data:`DEFAULTS` (``max_points, offset, noise, length_scale, signal_std,
+        optimise, subsample, resolution, padding, level, batch``).
+
+    Returns a fitted :class:`GPIS`. Raises :class:`GPISError` for fewer than 4 points, shape
+    mismatch, non-finite values or zero normals, or unknown parameters.
+    """
+    unknown = set(params) - set(DEFAULTS)
+    if unknown:
+        raise GPISError(f"unknown gpis parameter(s) {sorted(unknown)}; known: {sorted(DEFAULTS)}")
+    p = {**DEFAULTS, **params}
+    points_m = np.asarray(points_m, dtype=float)
+    normals_m = np.asarray(normals_m, dtype=float)
+    if points_m.ndim != 2 or points_m.shape[1] != 3 or normals_m.shape != points_m.shape:
+        raise GPISError(f"gpis needs points (n, 3) and normals of the same shape, got "
+                        f"{points_m.shape} and {normals_m.shape}")
+    if len(points_m) < 4:
+        raise GPISError(f"gpis needs at least 4 points, got {len(points_m)}")
+    if not (np.isfinite(points_m).all() and np.isfinite(normals_m).all()):
+        raise GPISError("gpis input has non-finite points or normals")
+    lengths = np.linalg.norm(normals_m, axis=1)
+    if (lengths < 1e-12).any():
+        raise GPISError(f"gpis input has {(lengths < 1e-12).sum()} zero-length normals")
+    normals_m = normals_m / lengths[:, None]
+
+    idx = subsample_indices(len(points_m), int(p["max_points"]), p["subsample"], seed)
+    pts, nrm = points_m[idx], normals_m[idx]
+    centre = pts.mean(axis=0)
+    extent = float((pts.max(axis=0) - pts.min(axis=0)).max())
+    if extent <= 0:
+        raise GPISError("gpis input points are all identical")
+    scale = 2.0 / extent
+    xs = (pts - centre) * scale
+    d = float(p["offset"])
+    train_x = np.concatenate([xs, xs + d * nrm, xs - d * nrm])
+    train_y = np.concatenate([np.zeros(len(xs)), np.full(len(xs), d), np.full(len(xs), -d)])
+    prior_mean = float(train_y.mean())
+
+    kernel = ConstantKernel(float(p["signal_std"]) ** 2, (1e-6, 1e3)) * Matern(
+        length_scale=[float(p["length_scale"])] * 3, length_scale_bounds=(1e-3, 1e2), nu=0.5)
+    gp = GaussianProcessRegressor(
+        kernel=kernel,
+        alpha=float(p["noise"]) ** 2,
+        optimizer="fmin_l_bfgs_b" if p["optimise"] else None,
+        normalize_y=False,
+        random_state=seed,
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        gp.fit(train_x, train_y - prior_mean)
+    log.info("GPIS fitted on %d points (%d surface): kernel %s, log-ML %.1f",
+             len(train_x), len(xs), gp.kernel_, gp.log_marginal_likelihood_value_)
+    return GPIS(gp=gp, centre_m=centre, scale=scale, prior_mean=prior_mean,
+                train_x=train_x, train_y=train_y, params=p)

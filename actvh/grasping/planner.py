@@ -1,0 +1,362 @@
+"""Antipodal parallel-jaw grasp planning for the Robotiq 2F-85 on a (reconstructed) mesh.
+
+A grasp is a pose of the *grasp frame*: origin midway between the two finger pads (the pad
+centres), ``z`` the approach direction (the direction the hand moves in to reach the grasp),
+``y`` the closing axis (the line between the pads), ``x = y cross z``.  For the Robotiq 2F-85 of
+the robosuite assets this frame is the gripper's adapter frame shifted ``PAD_CENTRE_DEPTH_M``
+along its z axis (see :mod:`actvh.grasping.execute`).
+
+Planning (all in the world frame, metres, table top at z = 0):
+
+1. sample surface points with their outward normals on the mesh; from each, cast a ray into the
+   object inside the friction cone of the inward normal; the exit point is the second contact
+   when its normal also lies inside the friction cone (an antipodal pair) and the pair is
+   narrower than the stroke;
+2. around each pair's axis, try ``n_approach`` approach directions (those that move up from
+   below the table are dropped) and a few depths along the approach;
+3. reject poses whose open gripper (a box model of the 2F-85's collision geometry, swept back
+   along the approach by the pre-grasp distance) contains points of the mesh, or that reach
+   below the table;
+4. close the jaws on the mesh: rays from a grid over each pad, along the closing axis, give the
+   contact patch of each pad (the hits within ``patch_tolerance_m`` of the first one) with the
+   mesh's normals there;
+5. rank by the epsilon quality of those contacts (:mod:`actvh.grasping.quality`).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+import trimesh
+
+from actvh.grasping.quality import characteristic_radius, epsilon_quality
+
+log = logging.getLogger(__name__)
+
+__all__ = ["Grasp", "PlannerSettings", "gripper_boxes", "plan_grasps", "PAD_CENTRE_DEPTH_M"]
+
+#: distance (m) from the 2F-85 adapter (wrist flange) to the pad centres, along the approach
+PAD_CENTRE_DEPTH_M = 0.1315
+#: half the open distance between the inner pad faces (m); the stroke is 2x this (85 mm)
+PAD_OPEN_HALF_M = 0.0427
+#: pad half-extents (m) along x (width) and z (length, along the approach) in the grasp frame
+PAD_HALF_X_M = 0.010
+PAD_Z_RANGE_M = (-0.0179, 0.0156)
+
+# The parallel four-bar moves the pads forward (along the approach) as they close: gap between the
+# pads (m) -> forward shift of the pad centres from the open pose (m), measured on the MuJoCo
+# model (robosuite's 2F-85 with its linkage made rigid, see actvh.grasping.execute).
+_GAP_M = np.array([0.0009, 0.0066, 0.0123, 0.0180, 0.0237, 0.0293, 0.0349, 0.0405, 0.0459, 0.0513,
+                   0.0566, 0.0617, 0.0668, 0.0717, 0.0764, 0.0810, 0.0854])
+_FORWARD_M = np.array([0.0140, 0.0141, 0.0141, 0.0140, 0.0137, 0.0133, 0.0128, 0.0121, 0.0113, 0.0103,
+                       0.0092, 0.0080, 0.0066, 0.0052, 0.0036, 0.0018, 0.0])
+
+
+def pad_forward_m(width_m: float) -> float:
+    """Forward shift (m, along the approach) of the pad centres when the jaws close to ``width_m``."""
+    return float(np.interp(width_m, _GAP_M, _FORWARD_M))
+
+
+# The open 2F-85 as axis-aligned boxes in the grasp frame: (x_half, y_min, y_max, z_min, z_max),
+# measured from the collision geoms of robosuite's robotiq_gripper_85.xml with the fingers open;
+# entries with ``mirror`` are repeated with y negated for the other finger.
+_BOXES = [
+    # name, x_half, y_min, y_max, z_min, z_max, mirror
+    ("palm", 0.0375, -0.0424, 0.0424, -0.1342, -0.0415, False),
+    ("wrist", 0.045, -0.045, 0.045, -0.26, -0.1342, False),
+    ("outer_finger", 0.0135, 0.0231, 0.0742, -0.0867, -0.0276, True),
+    ("inner_knuckle", 0.0195, 0.0067, 0.0558, -0.0761, -0.0206, True),
+    ("inner_finger", 0.0075, 0.0443, 0.0742, -0.0396, 0.0109, True),
+    ("fingertip", 0.011, PAD_OPEN_HALF_M, 0.0494, -0.0199, 0.0176, True),
+]
+
+
+def gripper_boxes(margin_m: float = 0.0, sweep_m: float = 0.0) -> np.ndarray:
+    """The open gripper as boxes in the grasp frame.
+
+    Parameters
+    ----------
+    margin_m : float
+        Grown on every side (metres).
+    sweep_m : float
+        Each box is extended this far back along -z (the volume swept on the approach from the
+        pre-grasp pose).
+
+    Returns
+    -------
+    (b, 2, 3) float, metres
+        ``[lower corner, upper corner]`` per box.
+    """
+    out = []
+    for _, xh, y0, y1, z0, z1, mirror in _BOXES:
+        variants = [(y0, y1), (-y1, -y0)] if mirror else [(y0, y1)]
+        for a, b in variants:
+            lo = np.array([-xh, a, z0 - sweep_m]) - margin_m
+            hi = np.array([xh, b, z1]) + margin_m
+            out.append([lo, hi])
+    return np.asarray(out)
+
+
+@dataclass
+class PlannerSettings:
+    """Settings of :func:`plan_grasps` (the ``grasping.planner`` config block)."""
+
+    n_points: int = 300  #: surface points tried as first contacts
+    mu: float = 0.5  #: friction coefficient for the antipodal test and the quality
+    n_edges: int = 8  #: friction-cone edges
+    n_approach: int = 8  #: approach directions around each pair's axis
+    depths_m: tuple = (0.0, -0.01, -0.02)  #: shifts of the grasp centre along the approach
+    max_width_m: float = 0.080  #: widest pair accepted (the stroke is 85 mm)
+    min_width_m: float = 0.003  #: narrowest pair accepted
+    collision_margin_m: float = 0.003  #: clearance kept between the open gripper and the mesh
+    pregrasp_m: float = 0.10  #: pre-grasp distance back along the approach (swept volume)
+    table_z_m: float = 0.0  #: table top height
+    table_clearance_m: float = 0.005  #: lowest allowed gripper box corner above the table
+    max_approach_up: float = 0.2  #: largest upward (+z) component of the approach direction
+    patch_grid: int = 3  #: rays per side of each pad's grid
+    patch_tolerance_m: float = 0.001  #: hits this close to the first one belong to the patch
+    patch_max_points: int = 3  #: contacts kept per pad (spread over the patch)
+    max_evaluated: int = 80  #: collision-free candidates whose quality is computed
+    max_grasps: int = 50  #: grasps returned (best first)
+    cloud_points: int = 3000  #: mesh surface points used for collision checks
+
+    @classmethod
+    def from_config(cls, block: dict | None) -> "PlannerSettings":
+        block = dict(block or {})
+        known = set(cls.__dataclass_fields__)
+        unknown = set(block) - known
+        if unknown:
+            raise ValueError(f"grasping.planner: unknown keys {sorted(unknown)}; known: {sorted(known)}")
+        if "depths_m" in block:
+            block["depths_m"] = tuple(block["depths_m"])
+        return cls(**block)
+
+
+@dataclass
+class Grasp:
+    """A planned grasp (world frame, metres).
+
+    ``rotation`` (3, 3) has the grasp frame's axes as columns: x, y (closing axis), z (approach).
+    ``contacts`` (m, 3) and ``contact_normals`` (m, 3, inward) are where the jaws meet the mesh.
+    """
+
+    centre_m: np.ndarray
+    rotation: np.ndarray
+    width_m: float
+    quality: float
+    contacts: np.ndarray = field(repr=False)
+    contact_normals: np.ndarray = field(repr=False)
+
+    @property
+    def approach(self) -> np.ndarray:
+        """(3,) unit direction of motion onto the grasp."""
+        return self.rotation[:, 2]
+
+    @property
+    def axis(self) -> np.ndarray:
+        """(3,) unit closing axis."""
+        return self.rotation[:, 1]
+
+    def pose(self) -> np.ndarray:
+        """(4, 4) grasp-frame-to-world transform."""
+        T = np.eye(4)
+        T[:3, :3] = self.rotation
+        T[:3, 3] = self.centre_m
+        return T
+
+
+def _perpendicular_basis(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    helper = np.array([0.0, 0.0, 1.0]) if abs(axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    u = np.cross(axis, helper)
+    u /= np.linalg.norm(u)
+    return u, np.cross(axis, u)
+
+
+def _antipodal_pairs(mesh, settings, rng):
+    """(p, 3) first contacts, (p, 3) second contacts, (p, 3) unit axes from first to second."""
+    points, faces = trimesh.sample.sample_surface(mesh, settings.n_points, seed=int(rng.integers(2**31)))
+    normals = mesh.face_normals[faces]
+    cos_cone = np.cos(np.arctan(settings.mu))
+    # direction into the object: -n perturbed within half the friction cone
+    half = np.arctan(settings.mu) * 0.5
+    tilt = rng.uniform(0.0, half, len(points))
+    spin = rng.uniform(0.0, 2 * np.pi, len(points))
+    dirs = np.empty_like(points)
+    for i, n in enumerate(normals):
+        u, v = _perpendicular_basis(-n)
+        dirs[i] = np.cos(tilt[i]) * -n + np.sin(tilt[i]) * (np.cos(spin[i]) * u + np.sin(spin[i]) * v)
+    origins = points + 1e-5 * dirs
+    locs, ray_idx, tri_idx = mesh.ray.intersects_location(origins, dirs, multiple_hits=True)
+    first, second, axes = [], [], []
+    if len(locs) == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3))
+    dist = np.einsum("ij,ij->i", locs - origins[ray_idx], dirs[ray_idx])
+    order = np.lexsort((dist, ray_idx))
+    seen = set()
+    for j in order:
+        r = ray_idx[j]
+        if r in seen or dist[j] < settings.min_width_m:
+            continue
+        # the first hit beyond min width where the ray leaves the object
+        n2 = mesh.face_normals[tri_idx[j]]
+        if np.dot(n2, dirs[r]) <= 0:  # entering again (should not happen before an exit)
+            continue
+        seen.add(r)
+        if dist[j] > settings.max_width_m:
+            continue
+        if np.dot(n2, dirs[r]) < cos_cone or np.dot(-normals[r], dirs[r]) < cos_cone:
+            continue
+        first.append(points[r])
+        second.append(locs[j])
+        axes.append(dirs[r])
+    return np.asarray(first).reshape(-1, 3), np.asarray(second).reshape(-1, 3), np.asarray(axes).reshape(-1, 3)
+
+
+def _in_boxes(local_pts: np.ndarray, boxes: np.ndarray) -> bool:
+    """True when any of ``local_pts`` (n, 3) lies inside any of ``boxes`` (b, 2, 3)."""
+    near = np.all((local_pts > boxes[:, 0].min(axis=0)) & (local_pts < boxes[:, 1].max(axis=0)), axis=1)
+    local_pts = local_pts[near]
+    if len(local_pts) == 0:
+        return False
+    lo, hi = boxes[:, 0][:, None, :], boxes[:, 1][:, None, :]
+    inside = np.all((local_pts[None] > lo) & (local_pts[None] < hi), axis=2)
+    return bool(inside.any())
+
+
+def _spread(points: np.ndarray, k: int) -> np.ndarray:
+    """Indices of at most ``k`` of ``points`` (n, 3) chosen by farthest-point sampling."""
+    if len(points) <= k:
+        return np.arange(len(points))
+    chosen = [int(np.argmax(np.linalg.norm(points - points.mean(axis=0), axis=1)))]
+    dist = np.linalg.norm(points - points[chosen[0]], axis=1)
+    while len(chosen) < k:
+        nxt = int(np.argmax(dist))
+        chosen.append(nxt)
+        dist = np.minimum(dist, np.linalg.norm(points - points[nxt], axis=1))
+    return np.asarray(chosen)
+
+
+def _close_jaws(mesh, centre, R, settings, forward_m: float = 0.0):
+    """Contact patches of the two pads closing on the mesh.
+
+    Returns (contacts (m, 3), inward normals (m, 3), width, lateral offset) or None when a pad
+    meets nothing.  The lateral offset (metres, along the grasp x axis) is the mean position of
+    the pads' first contacts: a grasp whose contacts sit at the edge of the pads is re-centred by
+    it.
+    """
+    g = settings.patch_grid
+    xs = np.linspace(-PAD_HALF_X_M * 0.8, PAD_HALF_X_M * 0.8, g)
+    zs = np.linspace(PAD_Z_RANGE_M[0] * 0.85, PAD_Z_RANGE_M[1] * 0.85, g) + forward_m
+    grid = np.array([[x, z] for x in xs for z in zs])
+    contacts, normals, faces_y, firsts = [], [], [], []
+    for side in (-1.0, 1.0):
+        local = np.column_stack([grid[:, 0], np.full(len(grid), side * PAD_OPEN_HALF_M), grid[:, 1]])
+        origins = centre + local @ R.T
+        d = -side * R[:, 1]
+        dirs = np.tile(d, (len(grid), 1))
+        locs, ray_idx, tri_idx = mesh.ray.intersects_location(origins, dirs, multiple_hits=False)
+        if len(locs) == 0:
+            return None
+        depth = (locs - origins[ray_idx]) @ d
+        ok = depth < PAD_OPEN_HALF_M * 2
+        if not ok.any():
+            return None
+        locs, depth, tri_idx, ray_idx = locs[ok], depth[ok], tri_idx[ok], ray_idx[ok]
+        keep = np.flatnonzero(depth <= depth.min() + settings.patch_tolerance_m)
+        first = depth <= depth.min() + 0.25 * settings.patch_tolerance_m
+        firsts.append(grid[ray_idx[first], 0].mean())
+        keep = keep[_spread(locs[keep], settings.patch_max_points)]
+        contacts.append(locs[keep])
+        normals.append(-mesh.face_normals[tri_idx[keep]])
+        faces_y.append(side * (PAD_OPEN_HALF_M - depth.min()))
+    width = faces_y[1] - faces_y[0]
+    if width <= 0:
+        return None
+    return np.vstack(contacts), np.vstack(normals), float(width), float(np.mean(firsts))
+
+
+def plan_grasps(mesh: trimesh.Trimesh, settings: PlannerSettings | None = None, seed: int = 0,
+                name: str = "mesh") -> list[Grasp]:
+    """Plan parallel-jaw grasps on ``mesh`` (world frame, metres), best first.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+        The (reconstructed) object, world frame, metres, table top at ``settings.table_z_m``.
+    settings : PlannerSettings
+    seed : int
+        Seed of the surface sampling and the ray perturbations.
+    name : str
+        Used in error messages and logs.
+
+    Returns
+    -------
+    list of Grasp
+        At most ``settings.max_grasps`` collision-free grasps with positive quality, sorted by
+        quality (descending).  Empty when none is found.
+    """
+    settings = settings or PlannerSettings()
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise ValueError(f"plan_grasps({name}): need a non-empty triangle mesh")
+    rng = np.random.default_rng(seed)
+    cloud = trimesh.sample.sample_surface_even(mesh, settings.cloud_points, seed=int(rng.integers(2**31)))[0]
+    if len(cloud) < settings.cloud_points // 2:  # sample_surface_even rejects too many on odd meshes
+        cloud = trimesh.sample.sample_surface(mesh, settings.cloud_points, seed=int(rng.integers(2**31)))[0]
+    centre_obj = mesh.center_mass if mesh.is_watertight and mesh.volume > 0 else cloud.mean(axis=0)
+    radius = characteristic_radius(mesh.vertices, centre_obj)
+    boxes = gripper_boxes(settings.collision_margin_m, settings.pregrasp_m)
+    boxes_table = gripper_boxes(0.0, 0.0)
+    boxes_table[-2:, 1, 2] += _FORWARD_M.max()  # fingertips, carried forward when closing
+    corners_idx = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+
+    p1, p2, axes = _antipodal_pairs(mesh, settings, rng)
+    log.info("%s: %d antipodal pairs from %d points", name, len(p1), settings.n_points)
+    grasps: list[Grasp] = []
+    evaluated = 0
+    for i in rng.permutation(len(p1)):
+        if evaluated >= settings.max_evaluated:
+            break
+        a, b, axis = p1[i], p2[i], axes[i]
+        mid = 0.5 * (a + b)
+        u, v = _perpendicular_basis(axis)
+        for k in range(settings.n_approach):
+            th = 2 * np.pi * (k + rng.uniform()) / settings.n_approach
+            z = np.cos(th) * u + np.sin(th) * v
+            if z[2] > settings.max_approach_up:
+                continue
+            y = axis
+            x = np.cross(y, z)
+            R = np.column_stack([x, y, z])
+            for depth in settings.depths_m:
+                centre = mid + depth * z
+                # table: every corner of the open gripper above the table
+                corners = boxes_table[:, corners_idx, [0, 1, 2]].reshape(-1, 3)
+                if (centre + corners @ R.T)[:, 2].min() < settings.table_z_m + settings.table_clearance_m:
+                    continue
+                if _in_boxes((cloud - centre) @ R, boxes):
+                    continue
+                closed = _close_jaws(mesh, centre, R, settings)
+                if closed is None:
+                    continue
+                if abs(closed[3]) > 0.001:  # contacts off the pad centre: slide the grasp over
+                    centre = centre + closed[3] * x
+                    if _in_boxes((cloud - centre) @ R, boxes):
+                        continue
+                # where the pads really meet the object: the linkage carries them forward
+                closed = _close_jaws(mesh, centre, R, settings, pad_forward_m(closed[2]))
+                if closed is None:
+                    continue
+                contacts, normals, width, _ = closed
+                if width > 2 * PAD_OPEN_HALF_M or width < settings.min_width_m:
+                    continue
+                evaluated += 1
+                q = epsilon_quality(contacts, normals, centre_obj, radius, settings.mu, settings.n_edges)
+                if q <= 0:
+                    break
+                grasps.append(Grasp(centre, R, width, q, contacts, normals))
+                break  # the first collision-free depth for this approach
+    grasps.sort(key=lambda g: -g.quality)
+    log.info("%s: %d force-closure grasps among %d collision-free candidates", name, len(grasps), evaluated)
+    return grasps[: settings.max_grasps]

@@ -1,0 +1,29 @@
+"""The IGR shape prior of Act-VH (paper section III-B): a multi-shape implicit geometric
+regularisation network (auto-decoder), its training, and shape completion with shape samples
+by latent optimisation. See ``docs/igr.md``.
+
+Public API (``docs/architecture.md``): :func:`load_model`, :func:`complete`, :class:`Completion`,
+:class:`NormFrame`, :func:`reconstruct_mesh`, :func:`occupancy_grids`, :class:`NoSurfaceError`,
+:func:`train`, :class:`IGRModel`, :class:`IGRNetwork`, :func:`gradient`, :func:`igr_loss`.
+"""
+
+from .complete import (
+    Completion,
+    NoSurfaceError,
+    NormFrame,
+    complete,
+    estimate_normals,
+    grid_points,
+    occupancy_grids,
+    reconstruct_mesh,
+    sdf_grid,
+)
+from .loss import LossWeights, igr_loss
+from .network import IGRModel, IGRNetwork, build_network, gradient, load_model
+from .train import load_training_samples, train
+
+__all__ = [
+    "Completion", "NoSurfaceError", "NormFrame", "complete", "estimate_normals", "grid_points",
+    "occupancy_grids", "reconstruct_mesh", "sdf_grid", "LossWeights", "igr_loss", "IGRModel",
+    "IGRNetwork", "build_network", "gradient", "load_model", "load_training_samples", "train",
+]

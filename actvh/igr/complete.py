@@ -1,0 +1,338 @@
+"""Shape completion by latent optimisation, shape samples, meshes and occupancy grids.
+
+A cloud in metres is mapped to the network frame (:class:`NormFrame`: centred on its bounding
+box, longest side spanning 2, as the training meshes were). A latent is optimised from
+N(0, init_std^2) (or warm-started from a previous latent plus N(0, warm_start_std^2) noise) with
+the IGR loss plus ``gamma * ||z||`` on random mini-batches of the cloud; every ``sample_every``
+steps the current latent is kept as a shape sample and the last latent is the reconstruction.
+
+One-view clouds: the bounding box of the visible half lies nearer the camera than the object's
+(10-43 mm on the YCB objects). When ``view_direction`` is given and no frame is fixed, a shift
+``t`` of the frame centre along the view direction (normalised units, kept in
+``[offset_min, offset_max]``) is optimised jointly with the latent; the returned frame includes
+it. Later completions of the same object pass ``frame=`` to reuse that frame (no shift is then
+optimised) and ``init_latent=`` to warm-start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+
+from .loss import LossWeights, eikonal_points, igr_loss
+from .network import IGRModel
+
+#: schema defaults of ``igr.completion``.
+COMPLETION_DEFAULTS: dict[str, Any] = {
+    "steps": 300,
+    "sample_every": 50,
+    "points_per_step": 256,
+    "lr": 0.005,
+    "latent_weight": 0.01,
+    "normal_weight": 1.0,
+    "eikonal_weight": 0.1,
+    "init_std": None,
+    "warm_start_std": 0.001,
+    "precision": "fp32",
+    "optimise_offset": True,
+    "offset_lr": 0.005,
+    "offset_min": -0.1,
+    "offset_max": 0.8,
+}
+
+
+class NoSurfaceError(RuntimeError):
+    """The SDF of a latent has no zero crossing on the grid: the completion has no surface."""
+
+
+@dataclass
+class NormFrame:
+    """Map between metres and the network frame: ``x_norm = (x_m - centre_m) * scale``.
+
+    centre_m : (3,) float, metres.  scale : float, 1/metres.
+    """
+
+    centre_m: np.ndarray
+    scale: float
+
+    def __post_init__(self) -> None:
+        self.centre_m = np.asarray(self.centre_m, dtype=float).reshape(3)
+        self.scale = float(self.scale)
+        if not (np.isfinite(self.centre_m).all() and np.isfinite(self.scale) and self.scale > 0):
+            raise ValueError(f"invalid NormFrame: centre_m {self.centre_m}, scale {self.scale}")
+
+    @classmethod
+    def from_points(cls, points_m: np.ndarray) -> "NormFrame":
+        """Frame of a cloud (n, 3) metres: bounding-box centre, longest side spanning 2."""
+        pts = np.asarray(points_m, dtype=float)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        extent = float((hi - lo).max())
+        if extent <= 0:
+            raise ValueError("cannot normalise a cloud whose points all coincide (zero extent)")
+        return cls((lo + hi) / 2.0, 2.0 / extent)
+
+    def to_norm(self, points_m: np.ndarray) -> np.ndarray:
+        """(n, 3) metres -> (n, 3) normalised."""
+        return (np.asarray(points_m, dtype=float) - self.centre_m) * self.scale
+
+    def to_metres(self, points_norm: np.ndarray) -> np.ndarray:
+        """(n, 3) normalised -> (n, 3) metres."""
+        return np.asarray(points_norm, dtype=float) / self.scale + self.centre_m
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"centre_m": self.centre_m.tolist(), "scale": self.scale}
+
+
+@dataclass
+class Completion:
+    """Result of :func:`complete`.
+
+    latent : (d,) float32, the reconstruction's latent.
+    shape_samples : (S, d) float32, the latents kept every ``sample_every`` steps (S = steps // sample_every;
+        the last one equals ``latent`` when ``sample_every`` divides ``steps``).
+    sample_steps : (S,) int, the step after which each sample was kept.
+    frame : NormFrame of the completion (including the optimised shift along the view axis).
+    losses : (steps,) float, the loss of each step.
+    offset_norm : float, the optimised shift along the view direction, normalised units (0 when fixed).
+    """
+
+    latent: np.ndarray
+    shape_samples: np.ndarray
+    sample_steps: np.ndarray
+    frame: NormFrame
+    losses: np.ndarray
+    offset_norm: float = 0.0
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+def completion_config(model: IGRModel, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """``igr.completion`` of the model's config with defaults and ``overrides`` (non-None values) applied."""
+    cfg = dict(COMPLETION_DEFAULTS)
+    cfg.update(model.config.get("completion", {}) or {})
+    for k, v in (overrides or {}).items():
+        if v is not None:
+            if k not in COMPLETION_DEFAULTS:
+                raise ValueError(f"unknown completion setting {k!r}")
+            cfg[k] = v
+    return cfg
+
+
+def estimate_normals(points_m: np.ndarray, camera_position_m: np.ndarray | None = None, knn: int = 20) -> np.ndarray:
+    """Unit normals (n, 3) of a cloud (n, 3) metres, estimated with Open3D and oriented consistently:
+    towards ``camera_position_m`` when given (a one-view cloud), else by a consistent tangent plane
+    propagation, flipped so that most normals point away from the centroid."""
+    import open3d as o3d
+
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points_m, dtype=float)))
+    pcd.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(knn=knn))
+    if camera_position_m is not None:
+        pcd.orient_normals_towards_camera_location(np.asarray(camera_position_m, dtype=float).reshape(3))
+        normals = np.asarray(pcd.normals)
+    else:
+        pcd.orient_normals_consistent_tangent_plane(min(knn, 15))
+        normals = np.asarray(pcd.normals)
+        outward = np.einsum("ij,ij->i", normals, np.asarray(points_m) - np.mean(points_m, axis=0))
+        if np.mean(outward > 0) < 0.5:
+            normals = -normals
+    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+
+
+def _check_cloud(points_m: np.ndarray, normals_m: np.ndarray | None, batch: int) -> tuple[np.ndarray, np.ndarray | None]:
+    pts = np.asarray(points_m, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 3:
+        raise ValueError(f"complete: points_m must be (n, 3), got shape {pts.shape}")
+    if len(pts) == 0:
+        raise ValueError("complete: the point cloud is empty")
+    if not np.isfinite(pts).all():
+        raise ValueError(f"complete: the point cloud has {int((~np.isfinite(pts)).any(axis=1).sum())} points "
+                         "with NaN/inf coordinates")
+    if len(pts) < batch:
+        raise ValueError(f"complete: the cloud has {len(pts)} points, fewer than a mini-batch "
+                         f"(igr.completion.points_per_step = {batch})")
+    nrm = None
+    if normals_m is not None:
+        nrm = np.asarray(normals_m, dtype=float)
+        if nrm.shape != pts.shape:
+            raise ValueError(f"complete: normals_m {nrm.shape} must have the shape of points_m {pts.shape}")
+        if not np.isfinite(nrm).all():
+            raise ValueError("complete: normals_m contain NaN/inf")
+        nrm = nrm / np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-12)
+    return pts, nrm
+
+
+def complete(
+    model: IGRModel,
+    points_m: np.ndarray,
+    normals_m: np.ndarray | None = None,
+    steps: int | None = None,
+    sample_every: int | None = None,
+    init_latent: np.ndarray | None = None,
+    frame: NormFrame | None = None,
+    seed: int = 0,
+    view_direction: np.ndarray | None = None,
+    camera_position_m: np.ndarray | None = None,
+    **overrides: Any,
+) -> Completion:
+    """Complete a cloud by optimising a latent; keep shape samples along the way.
+
+    Parameters
+    ----------
+    model : a loaded :class:`IGRModel`.
+    points_m : (n, 3) cloud, metres (any frame; the result maps back to it).
+    normals_m : (n, 3) unit outward normals, or None to estimate them (:func:`estimate_normals`).
+    steps : optimisation steps G (default ``igr.completion.steps``, 300).
+    sample_every : L, a shape sample is kept after every L steps (default 50).
+    init_latent : (d,) warm start (plus N(0, warm_start_std^2) noise); None: N(0, init_std^2).
+    frame : a fixed :class:`NormFrame` (e.g. the first completion's); None: from the cloud's bounding box,
+        plus an optimised shift along ``view_direction`` when that is given.
+    seed : seed of the latent init, the noise and the mini-batches.
+    view_direction : (3,) unit vector from the camera towards the object (one-view clouds).
+    camera_position_m : (3,) camera position, used to orient estimated normals.
+    overrides : any ``igr.completion`` key (points_per_step, lr, latent_weight, precision, ...).
+
+    Raises ``ValueError`` for an empty cloud, NaN coordinates or fewer points than a mini-batch.
+    """
+    cfg = completion_config(model, {"steps": steps, "sample_every": sample_every, **overrides})
+    steps, every, batch = int(cfg["steps"]), int(cfg["sample_every"]), int(cfg["points_per_step"])
+    if steps < 1 or every < 1:
+        raise ValueError(f"complete: steps ({steps}) and sample_every ({every}) must be positive")
+    pts_m, nrm = _check_cloud(points_m, normals_m, batch)
+    if nrm is None:
+        nrm = estimate_normals(pts_m, camera_position_m)
+    device = model.device
+    d = model.latent_size
+    gen = torch.Generator().manual_seed(int(seed))
+
+    fixed = frame is not None
+    base = frame if fixed else NormFrame.from_points(pts_m)
+    pts_n = torch.as_tensor(base.to_norm(pts_m), dtype=torch.float32)
+    nrm_t = torch.as_tensor(nrm, dtype=torch.float32)
+    optimise_offset = (not fixed) and view_direction is not None and bool(cfg["optimise_offset"])
+    v = None
+    if view_direction is not None:
+        v = np.asarray(view_direction, dtype=float).reshape(3)
+        if not np.isfinite(v).all() or np.linalg.norm(v) == 0:
+            raise ValueError(f"complete: view_direction {v} is not a finite non-zero vector")
+        v = v / np.linalg.norm(v)
+
+    if init_latent is None:
+        std = cfg["init_std"] if cfg["init_std"] is not None else 1.0 / max(1, d)
+        z0 = torch.randn(d, generator=gen) * float(std)
+    else:
+        z_init = torch.as_tensor(np.asarray(init_latent, dtype=np.float32)).reshape(-1)
+        if z_init.numel() != d:
+            raise ValueError(f"complete: init_latent has {z_init.numel()} values, the model's latent has {d}")
+        z0 = z_init + torch.randn(d, generator=gen) * float(cfg["warm_start_std"])
+    z = z0.clone().to(device).requires_grad_(True)
+    params = [{"params": [z], "lr": float(cfg["lr"])}]
+    offset = torch.zeros((), requires_grad=optimise_offset)
+    if optimise_offset:
+        params.append({"params": [offset], "lr": float(cfg["offset_lr"])})
+    opt = torch.optim.Adam(params)
+    v_t = torch.as_tensor(v if v is not None else np.zeros(3), dtype=torch.float32)
+    weights = LossWeights(normal=float(cfg["normal_weight"]), eikonal=float(cfg["eikonal_weight"]),
+                          latent=float(cfg["latent_weight"]))
+    # Eikonal samples as in training (igr.local_sigma, global_extent, uniform_fraction)
+    sigma = float(model.config.get("local_sigma", model.train_config.get("local_sigma", 0.01)))
+    extent = float(model.config.get("global_extent", model.train_config.get("global_extent", 1.8)))
+    fraction = float(model.config.get("uniform_fraction", model.train_config.get("uniform_fraction", 0.125)))
+    net = model.network
+    net.eval()
+    for p in net.parameters():
+        p.requires_grad_(False)
+    losses = np.empty(steps)
+    samples, sample_steps = [], []
+    n = len(pts_n)
+    try:
+        for step in range(steps):
+            idx = torch.randperm(n, generator=gen)[:batch]
+            surf = pts_n[idx]
+            if optimise_offset:
+                surf = surf - offset * v_t
+            eik = eikonal_points(surf.detach()[None], sigma, extent, fraction, generator=gen)
+            loss, terms = igr_loss(net, z[None], surf[None].to(device), nrm_t[idx][None].to(device),
+                                   eik.to(device), weights, str(cfg["precision"]))
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            if optimise_offset:
+                with torch.no_grad():
+                    offset.clamp_(float(cfg["offset_min"]), float(cfg["offset_max"]))
+            losses[step] = terms["total"]
+            if (step + 1) % every == 0:
+                samples.append(z.detach().cpu().numpy().copy())
+                sample_steps.append(step + 1)
+    finally:
+        for p in net.parameters():
+            p.requires_grad_(True)
+    t = float(offset.detach()) if optimise_offset else 0.0
+    out_frame = base if fixed else NormFrame(base.centre_m + (v if v is not None else 0.0) * t / base.scale,
+                                             base.scale)
+    return Completion(
+        latent=z.detach().cpu().numpy().astype(np.float32),
+        shape_samples=np.asarray(samples, dtype=np.float32).reshape(len(samples), d),
+        sample_steps=np.asarray(sample_steps, dtype=int),
+        frame=out_frame,
+        losses=losses,
+        offset_norm=t,
+        info={"points": n, "points_per_step": batch, "offset_optimised": optimise_offset},
+    )
+
+
+def grid_points(resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
+    """Voxel centres (R^3, 3) float32 of the grid over [-bounds, bounds]^3, ordered so that
+    ``reshape(R, R, R)`` gives index (i, j, k) along (x, y, z); centre ``-bounds + (i + 0.5) * 2 * bounds / R``."""
+    h = 2.0 * bounds / resolution
+    c = -bounds + (np.arange(resolution) + 0.5) * h
+    gx, gy, gz = np.meshgrid(c, c, c, indexing="ij")
+    return np.stack([gx, gy, gz], axis=-1).reshape(-1, 3).astype(np.float32)
+
+
+def sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
+    """SDF (R, R, R) float32 of a latent (d,) at the voxel centres of :func:`grid_points`."""
+    return model.sdf(latent, grid_points(resolution, bounds)).reshape(resolution, resolution, resolution)
+
+
+def reconstruct_mesh(model: IGRModel, latent: np.ndarray, frame: NormFrame, resolution: int = 40,
+                     bounds: float = 1.2):
+    """Mesh (trimesh.Trimesh, metres, the cloud's frame) of a latent's zero level set.
+
+    SDF at the voxel centres of a ``resolution^3`` grid over ``[-bounds, bounds]^3`` (normalised),
+    marching cubes, the largest connected component, holes filled, outward faces, mapped to metres
+    with ``frame``. Raises :class:`NoSurfaceError` when the SDF has no zero crossing on the grid.
+    """
+    import trimesh
+    from skimage import measure
+
+    vol = sdf_grid(model, latent, resolution, bounds)
+    if not np.isfinite(vol).all():
+        raise NoSurfaceError("the SDF has NaN/inf values on the grid")
+    if vol.min() >= 0 or vol.max() <= 0:
+        raise NoSurfaceError(f"the SDF has no zero crossing on the {resolution}^3 grid over [-{bounds}, {bounds}]^3 "
+                             f"(min {vol.min():.4f}, max {vol.max():.4f})")
+    h = 2.0 * bounds / resolution
+    verts, faces, _, _ = measure.marching_cubes(vol, level=0.0, spacing=(h, h, h))
+    verts = verts + (-bounds + 0.5 * h)
+    mesh = trimesh.Trimesh(verts, faces, process=True)
+    parts = mesh.split(only_watertight=False)
+    if len(parts) > 1:
+        mesh = max(parts, key=lambda m: len(m.faces))
+    trimesh.repair.fill_holes(mesh)
+    trimesh.repair.fix_normals(mesh)
+    if mesh.is_volume and mesh.volume < 0:
+        mesh.invert()
+    mesh.vertices = frame.to_metres(mesh.vertices)
+    return mesh
+
+
+def occupancy_grids(model: IGRModel, latents: np.ndarray, resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
+    """Occupancy (S, R, R, R) bool of latents (S, d) in the normalised frame: SDF < 0 at the voxel
+    centres of :func:`grid_points` (voxel (i, j, k) centred at ``-bounds + (i + 0.5) * 2 * bounds / R``, ...)."""
+    lat = np.asarray(latents, dtype=np.float32)
+    if lat.ndim == 1:
+        lat = lat[None]
+    pts = grid_points(resolution, bounds)
+    return np.stack([model.sdf(z, pts).reshape(resolution, resolution, resolution) < 0 for z in lat])

@@ -1,0 +1,217 @@
+"""The multi-shape IGR network (Gropp et al. 2020, as used by Act-VH section III-B).
+
+An auto-decoder: an MLP ``f(x; theta, z)`` maps a point ``x`` (normalised frame, [-1, 1]) and a
+shape latent ``z`` (one learned vector per training shape) to a signed distance (normalised units,
+negative inside). Input is ``[z, x]``; a skip connection re-injects the input at the ``skip_in``
+layers (concatenated, divided by sqrt 2); Softplus(beta) activations; geometric initialisation makes
+the untrained network (with ``z = 0``) the SDF of a sphere of radius ``radius_init``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+#: the network keys of the ``igr:`` config block; a checkpoint must match them all.
+NETWORK_KEYS = ("latent_size", "width", "depth", "skip_in", "softplus_beta", "geometric_init", "radius_init")
+#: their schema defaults (the default config's network; the paper's is 256 / 512 / 8 / [4]).
+NETWORK_DEFAULTS = {"latent_size": 128, "width": 192, "depth": 6, "skip_in": [3], "softplus_beta": 100.0,
+                    "geometric_init": True, "radius_init": 1.0}
+
+
+class IGRNetwork(nn.Module):
+    """MLP ``f(z, x) -> sdf``.
+
+    Parameters
+    ----------
+    latent_size : int
+        Size ``d`` of the shape latent (0 for a single-shape network).
+    width : int
+        Hidden layer width.
+    depth : int
+        Number of hidden layers.
+    skip_in : sequence of int
+        Hidden layers (1-based, as in IGR) whose input gets the network input concatenated.
+    softplus_beta : float
+        Beta of the Softplus activations (100 in the paper).
+    geometric_init : bool
+        Initialise so that the network is the SDF of a sphere of radius ``radius_init``.
+    radius_init : float
+        Radius of that sphere, normalised units.
+    """
+
+    def __init__(
+        self,
+        latent_size: int = 256,
+        width: int = 512,
+        depth: int = 8,
+        skip_in: tuple[int, ...] | list[int] = (4,),
+        softplus_beta: float = 100.0,
+        geometric_init: bool = True,
+        radius_init: float = 1.0,
+    ) -> None:
+        super().__init__()
+        if depth < 1 or width < 1 or latent_size < 0:
+            raise ValueError(f"invalid IGR network size: depth={depth}, width={width}, latent_size={latent_size}")
+        for s in skip_in:
+            if not 1 <= s < depth:
+                raise ValueError(f"igr.skip_in layer {s} must lie in 1..{depth - 1} for depth {depth}")
+        self.latent_size = int(latent_size)
+        self.d_in = 3 + self.latent_size
+        self.skip_in = tuple(int(s) for s in skip_in)
+        dims = [self.d_in] + [int(width)] * int(depth) + [1]
+        self.layers = nn.ModuleList()
+        for layer in range(len(dims) - 1):
+            out_dim = dims[layer + 1] - self.d_in if (layer + 1) in self.skip_in else dims[layer + 1]
+            if out_dim < 1:
+                raise ValueError(f"igr.width {width} must exceed the input size {self.d_in} before a skip layer")
+            lin = nn.Linear(dims[layer], out_dim)
+            if geometric_init:
+                if layer == len(dims) - 2:
+                    nn.init.normal_(lin.weight, mean=math.sqrt(math.pi) / math.sqrt(dims[layer]), std=1e-5)
+                    nn.init.constant_(lin.bias, -float(radius_init))
+                else:
+                    nn.init.constant_(lin.bias, 0.0)
+                    nn.init.normal_(lin.weight, 0.0, math.sqrt(2.0) / math.sqrt(out_dim))
+            self.layers.append(lin)
+        self.activation = nn.Softplus(beta=float(softplus_beta))
+
+    def forward(self, latent: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
+        """SDF values.
+
+        Parameters
+        ----------
+        latent : (..., d) or (d,) tensor, broadcast against ``points``.
+        points : (..., 3) tensor, normalised frame.
+
+        Returns
+        -------
+        (...,) tensor of signed distances, normalised units.
+        """
+        if self.latent_size:
+            latent = latent.to(points.dtype).expand(*points.shape[:-1], self.latent_size)
+            x_in = torch.cat([latent, points], dim=-1)
+        else:
+            x_in = points
+        x = x_in
+        last = len(self.layers) - 1
+        for i, lin in enumerate(self.layers):
+            if i in self.skip_in:
+                x = torch.cat([x, x_in], dim=-1) / math.sqrt(2.0)
+            x = lin(x)
+            if i < last:
+                x = self.activation(x)
+        return x[..., 0]
+
+
+def gradient(outputs: torch.Tensor, inputs: torch.Tensor, create_graph: bool = True) -> torch.Tensor:
+    """Gradient of ``outputs`` (any shape) with respect to ``inputs`` (..., 3), same shape as ``inputs``.
+
+    ``create_graph=True`` keeps the graph so that a loss on the gradient (normal and Eikonal
+    terms) can be back-propagated.
+    """
+    (g,) = torch.autograd.grad(
+        outputs,
+        inputs,
+        grad_outputs=torch.ones_like(outputs),
+        create_graph=create_graph,
+        retain_graph=create_graph,
+        only_inputs=True,
+    )
+    return g
+
+
+def network_config(igr_config: dict[str, Any]) -> dict[str, Any]:
+    """The network keys of an ``igr:`` config block, with the schema defaults (:data:`NETWORK_DEFAULTS`) filled in."""
+    defaults = NETWORK_DEFAULTS
+    out = {k: igr_config.get(k, defaults[k]) for k in NETWORK_KEYS}
+    out["skip_in"] = [int(s) for s in out["skip_in"]]
+    return out
+
+
+def build_network(igr_config: dict[str, Any], seed: int = 0) -> IGRNetwork:
+    """An initialised :class:`IGRNetwork` from the ``igr:`` config block; weights depend only on ``seed``."""
+    cfg = network_config(igr_config)
+    gen_state = torch.random.get_rng_state()
+    torch.manual_seed(seed)
+    try:
+        net = IGRNetwork(**cfg)
+    finally:
+        torch.random.set_rng_state(gen_state)
+    return net
+
+
+@dataclass
+class IGRModel:
+    """A trained multi-shape IGR model.
+
+    Attributes
+    ----------
+    network : IGRNetwork
+    latents : (n_shapes, d) tensor, the learned training-shape latents.
+    shape_names : list of str, ``"<object>@<rotation>"`` per row of ``latents``.
+    config : dict, the ``igr:`` block in use (its ``completion`` settings drive :func:`complete`).
+    train_config : dict, the ``igr:`` block that trained the checkpoint.
+    epoch : int, epochs trained.
+    device : torch.device
+    """
+
+    network: IGRNetwork
+    latents: torch.Tensor
+    shape_names: list[str] = field(default_factory=list)
+    config: dict[str, Any] = field(default_factory=dict)
+    train_config: dict[str, Any] = field(default_factory=dict)
+    epoch: int = 0
+    device: torch.device = torch.device("cpu")
+
+    @property
+    def latent_size(self) -> int:
+        return self.network.latent_size
+
+    def sdf(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray, chunk: int = 65536) -> np.ndarray:
+        """SDF (n,) float32 of one latent (d,) at points (n, 3), normalised frame, no gradients."""
+        z = torch.as_tensor(np.asarray(latent, dtype=np.float32), device=self.device)
+        pts = np.asarray(points_norm, dtype=np.float32)
+        out = np.empty(len(pts), dtype=np.float32)
+        self.network.eval()
+        with torch.no_grad():
+            for a in range(0, len(pts), chunk):
+                p = torch.as_tensor(pts[a:a + chunk], device=self.device)
+                out[a:a + chunk] = self.network(z, p).float().cpu().numpy()
+        return out
+
+
+def load_model(path, igr_config: dict[str, Any], device: str = "cpu") -> IGRModel:
+    """Load a checkpoint written by :func:`actvh.igr.train.train` (``results/igr/model.pt``).
+
+    Raises ``ValueError`` naming the key when the checkpoint's network does not match the
+    network keys of ``igr_config`` (latent_size, width, depth, skip_in, softplus_beta, ...),
+    and ``FileNotFoundError`` when the file is missing.
+    """
+    import os
+
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"IGR checkpoint {path} does not exist")
+    ckpt = torch.load(path, map_location=device, weights_only=False)
+    if not isinstance(ckpt, dict) or "network" not in ckpt or "latents" not in ckpt:
+        raise ValueError(f"{path} is not an IGR checkpoint (no 'network'/'latents' entries)")
+    want = network_config(igr_config)
+    have = network_config(ckpt.get("config", {}))
+    bad = [f"igr.{k}: checkpoint {have[k]!r}, config {want[k]!r}" for k in NETWORK_KEYS if have[k] != want[k]]
+    if bad:
+        raise ValueError(f"IGR checkpoint {path} does not match the configured network: " + "; ".join(bad))
+    net = IGRNetwork(**have)
+    try:
+        net.load_state_dict(ckpt["network"])
+    except RuntimeError as exc:
+        raise ValueError(f"IGR checkpoint {path}: network weights do not fit the configured network: {exc}") from exc
+    net.to(device).eval()
+    latents = torch.as_tensor(ckpt["latents"]).to(device)
+    return IGRModel(network=net, latents=latents, shape_names=list(ckpt.get("shape_names", [])),
+                    config=dict(igr_config), train_config=dict(ckpt.get("config", {})), epoch=int(ckpt.get("epoch", 0)),
+                    device=torch.device(device))

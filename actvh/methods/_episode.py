@@ -1,0 +1,133 @@
+"""Run one method on every cloud of one episode and score it against the true mesh.
+
+Reads ``results/episodes/<policy>/<run>/<rep>/`` (``cloud_k{k}.ply`` with normals,
+``object_world.ply``) and writes, in ``out_dir`` (``results/reconstructions/<policy>/<run>/<rep>/<method>/``),
+``k{k}.ply`` or ``k{k}.failed.json`` for every k, and ``metrics.csv`` with one row per k.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import trimesh
+
+from actvh import metrics as M
+from actvh.methods import Method, MethodFailed, check_mesh
+
+log = logging.getLogger(__name__)
+
+COLUMNS = ["policy", "run", "object", "rotation", "rep", "method", "touches", "chamfer_mm", "jaccard",
+           "status", "reason", "seconds", "n_points", "n_faces", "mesh"]
+
+
+class EpisodeError(FileNotFoundError):
+    """The episode folder lacks a file the evaluation needs."""
+
+
+def read_cloud(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """points (n, 3) metres and unit normals (n, 3) of a PLY cloud; error when normals are missing."""
+    import open3d as o3d
+
+    path = Path(path)
+    if not path.exists():
+        raise EpisodeError(f"cloud {path} does not exist")
+    pcd = o3d.io.read_point_cloud(str(path))
+    pts = np.asarray(pcd.points, dtype=float)
+    if not pcd.has_normals():
+        raise EpisodeError(f"cloud {path} has no normals (nx, ny, nz)")
+    nrm = np.asarray(pcd.normals, dtype=float)
+    return pts, nrm
+
+
+def episode_ks(episode_dir: str | Path) -> list[int]:
+    """The touch counts k with a ``cloud_k{k}.ply`` in the episode folder, sorted."""
+    ks = []
+    for p in Path(episode_dir).glob("cloud_k*.ply"):
+        m = re.fullmatch(r"cloud_k(\d+)\.ply", p.name)
+        if m:
+            ks.append(int(m.group(1)))
+    return sorted(ks)
+
+
+def load_mesh(path: str | Path) -> trimesh.Trimesh:
+    """A triangle mesh from a file (metres)."""
+    mesh = trimesh.load(path, force="mesh", process=False)
+    return trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
+
+
+def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Path,
+                     metric_params: dict | None = None, ids: dict | None = None, seed: int = 0,
+                     ks: list[int] | None = None) -> pd.DataFrame:
+    """Reconstruct every ``cloud_k{k}.ply`` of ``episode_dir`` with ``method``, score, write files.
+
+    ids : ``{"policy", "run", "object", "rotation", "rep"}`` copied into every row.
+    Returns the table written to ``out_dir/metrics.csv`` (columns :data:`COLUMNS`). A failure or a
+    degenerate mesh gives ``k{k}.failed.json`` and a row with status ``failed``/``degenerate``, its
+    reason and empty metrics; a metric that cannot be computed gives status ``metric_failed``.
+    """
+    episode_dir = Path(episode_dir)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    p = M.metric_params(metric_params)
+    gt_path = episode_dir / "object_world.ply"
+    if not gt_path.exists():
+        raise EpisodeError(f"episode {episode_dir} has no object_world.ply (the true mesh)")
+    gt = load_mesh(gt_path)
+    gt_points = M.sample_surface(gt, p["chamfer_samples"], p["seed"] + 1)
+    ks = episode_ks(episode_dir) if ks is None else list(ks)
+    if not ks:
+        raise EpisodeError(f"episode {episode_dir} has no cloud_k{{k}}.ply")
+    rows = []
+    for k in ks:
+        points, normals = read_cloud(episode_dir / f"cloud_k{k}.ply")
+        row = dict(ids or {}, method=method.name, touches=k, chamfer_mm=np.nan, jaccard=np.nan,
+                   status="ok", reason="", n_points=len(points), n_faces=0, mesh="")
+        ply, failed = out_dir / f"k{k}.ply", out_dir / f"k{k}.failed.json"
+        t0 = time.perf_counter()
+        mesh = None
+        try:
+            mesh = method(points, normals, {"episode_dir": episode_dir, "k": k, "seed": seed + k})
+            why = check_mesh(mesh)
+            if why:
+                row.update(status="degenerate", reason=why)
+        except MethodFailed as err:
+            row.update(status="failed", reason=str(err))
+        except Exception as err:  # a crash of a third-party method must not stop the run
+            row.update(status="failed", reason=f"{type(err).__name__}: {err}")
+        row["seconds"] = time.perf_counter() - t0
+        if row["status"] == "ok":
+            row["n_faces"] = len(mesh.faces)
+            mesh.export(ply)
+            failed.unlink(missing_ok=True)
+            row["mesh"] = ply.name
+            try:
+                row.update({key: float(v) for key, v in M.evaluate(mesh, gt, p, gt_points).items()})
+            except M.MetricError as err:
+                row.update(status="metric_failed", reason=str(err))
+        else:
+            ply.unlink(missing_ok=True)
+            failed.write_text(json.dumps({"status": row["status"], "reason": row["reason"],
+                                          "seconds": row["seconds"], "k": k}, indent=1))
+            row["mesh"] = failed.name
+        log.info("%s k=%d: %s %s (%.2f s) chamfer %.2f mm jaccard %.3f", method.name, k, row["status"],
+                 row["reason"], row["seconds"], row["chamfer_mm"], row["jaccard"])
+        rows.append(row)
+    table = pd.DataFrame(rows).reindex(columns=COLUMNS)
+    table.to_csv(out_dir / "metrics.csv", index=False)
+    return table
+
+
+def collect_metrics(paths: list[str | Path]) -> pd.DataFrame:
+    """Concatenate per-(episode, method) ``metrics.csv`` files into the tidy table (sorted)."""
+    frames = [pd.read_csv(p, keep_default_na=True, dtype={"reason": str, "rep": str}) for p in paths]
+    if not frames:
+        return pd.DataFrame(columns=COLUMNS)
+    table = pd.concat(frames, ignore_index=True).reindex(columns=COLUMNS)
+    table["reason"] = table["reason"].fillna("")
+    return table.sort_values(["policy", "run", "rep", "method", "touches"], kind="stable").reset_index(drop=True)

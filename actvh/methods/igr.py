@@ -1,0 +1,32 @@
+"""IGR: the episode's own reconstruction after k touches (``igr_k{k}.ply`` of the episode folder,
+written by :mod:`actvh.episode` from the latent that chose the touches); nothing is recomputed."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from actvh.methods import MethodFailed
+
+DEFAULTS: dict = {}
+
+
+def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict, context: dict) -> trimesh.Trimesh:
+    """Reads ``<episode_dir>/igr_k{k}.ply`` (metres, world frame); ``igr_k{k}.failed.json`` -> failure."""
+    episode = Path(context["episode_dir"])
+    k = int(context["k"])
+    failed = episode / f"igr_k{k}.failed.json"
+    path = episode / f"igr_k{k}.ply"
+    if failed.exists():
+        try:
+            reason = json.loads(failed.read_text()).get("reason", "no reason given")
+        except (json.JSONDecodeError, AttributeError):
+            reason = f"unreadable {failed.name}"
+        raise MethodFailed(f"IGR reconstruction failed in the episode: {reason}")
+    if not path.exists():
+        raise MethodFailed(f"episode has neither {path.name} nor {failed.name}")
+    mesh = trimesh.load(path, force="mesh", process=False)
+    return trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)

@@ -1,0 +1,207 @@
+"""Reconstruction metrics of the paper: Chamfer distance (mm) and Jaccard similarity of voxelised meshes.
+
+Chamfer distance (exactly the authors' ``distance_utils.chamfer_distance`` on
+``trimesh.sample.sample_surface(mesh, 100000)``): ``n_samples`` points sampled uniformly on each
+surface, ``mean_i min_j |a_i - b_j| + mean_j min_i |b_j - a_i|`` (Euclidean, not squared), in
+millimetres for meshes in metres.
+
+Jaccard similarity: both meshes are voxelised at ``resolution``^3 and compared as
+``|A and B| / |A or B|``. Two grids are offered:
+
+* ``"common"`` (default): one world-aligned cubic grid for both meshes, centred on the union of
+  their bounding boxes, its side the longest side of that union. A shifted or mis-scaled
+  reconstruction is penalised.
+* ``"per_mesh"``: the authors' variant (``binvox -d 40`` per mesh): each mesh in its own cubic grid
+  anchored at its bounding-box minimum with its own longest side, grids compared index by index.
+  Insensitive to a translation or a uniform scale of the reconstruction.
+
+Voxelisation (both grids), in the spirit of binvox's carving: the surface is sampled densely and
+marked on a fine grid ``supersample`` times finer; every fine voxel that can be reached from the
+grid boundary along one of the six axis directions without crossing a surface voxel is outside,
+everything else (surface and enclosed) is solid. An open mesh (BPA, cropped Poisson, GPIS) thus
+becomes a shell plus whatever it encloses as seen along the axes, as with binvox. With
+``fill_fraction = 0`` (default, binvox's rule) a coarse voxel is occupied when any of its fine voxels
+is solid, i.e. it touches the surface or lies inside; with ``fill_fraction = 0.5`` when at least half
+of it is inside (less biased for closed meshes: the analytic tests use it, but thin open shells
+then vanish).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+from scipy.spatial import cKDTree
+
+#: Defaults of config ``metrics`` (protocol.md "Metrics").
+DEFAULTS = {
+    "chamfer_samples": 100000,
+    "jaccard_resolution": 40,
+    "jaccard_grid": "common",
+    "jaccard_supersample": 4,
+    "jaccard_fill_fraction": 0.0,
+    "seed": 0,
+}
+
+
+class MetricError(ValueError):
+    """Raised for meshes the metrics cannot use (empty, no area, non-finite)."""
+
+
+def _check_mesh(mesh: trimesh.Trimesh, what: str) -> None:
+    if mesh is None or len(mesh.faces) == 0 or len(mesh.vertices) == 0:
+        raise MetricError(f"{what} mesh is empty")
+    if not np.isfinite(mesh.vertices).all():
+        raise MetricError(f"{what} mesh has non-finite vertices")
+    if not mesh.area > 0:
+        raise MetricError(f"{what} mesh has zero surface area")
+
+
+def sample_surface(mesh: trimesh.Trimesh, n: int, seed: int = 0) -> np.ndarray:
+    """``n`` points (n, 3) uniformly on the surface (area-weighted), metres."""
+    pts, _ = trimesh.sample.sample_surface(mesh, int(n), seed=seed)
+    return np.asarray(pts, dtype=float)
+
+
+def chamfer_points(a: np.ndarray, b: np.ndarray) -> float:
+    """Sum of the two directional mean nearest-neighbour distances of point sets (n, 3), (m, 3).
+
+    Same units as the input (not squared)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    # sliding-midpoint trees: the default median split is pathologically slow (a minute for 100k
+    # points) when the queries lie far from a thin, open point set, e.g. the unseen back of an object
+    d_ab, _ = cKDTree(b, balanced_tree=False, compact_nodes=False).query(a, k=1)
+    d_ba, _ = cKDTree(a, balanced_tree=False, compact_nodes=False).query(b, k=1)
+    return float(d_ab.mean() + d_ba.mean())
+
+
+def chamfer_mm(rec: trimesh.Trimesh, gt: trimesh.Trimesh, n_samples: int = 100000, seed: int = 0,
+               gt_points: np.ndarray | None = None) -> float:
+    """Chamfer distance in millimetres between two meshes in metres (protocol: 100,000 samples each).
+
+    The two meshes are sampled with seeds ``seed`` and ``seed + 1``; pass ``gt_points`` (m, 3)
+    (e.g. ``sample_surface(gt, n_samples, seed + 1)``) to reuse the ground truth's samples.
+    """
+    _check_mesh(rec, "reconstructed")
+    if gt_points is None:
+        _check_mesh(gt, "ground-truth")
+        gt_points = sample_surface(gt, n_samples, seed + 1)
+    a = sample_surface(rec, n_samples, seed)
+    return 1000.0 * chamfer_points(a, gt_points)
+
+
+# --------------------------------------------------------------------------- voxels
+def _surface_points(mesh: trimesh.Trimesh, spacing: float) -> np.ndarray:
+    """Points on every face at most ``spacing`` apart (vertices, barycentric lattice per face)."""
+    tri = mesh.triangles  # (F, 3, 3)
+    edge = np.max(np.linalg.norm(tri[:, [1, 2, 0]] - tri, axis=2), axis=1)  # (F,)
+    steps = np.maximum(1, np.ceil(edge / spacing).astype(int))
+    out = [mesh.vertices]
+    for s in np.unique(steps):
+        faces = tri[steps == s]
+        i, j = np.meshgrid(np.arange(s + 1), np.arange(s + 1), indexing="ij")
+        keep = (i + j) <= s
+        u = (i[keep] / s)[:, None]
+        v = (j[keep] / s)[:, None]
+        w = 1.0 - u - v
+        # (n_faces, n_bary, 3)
+        pts = (w[None] * faces[:, None, 0] + u[None] * faces[:, None, 1] + v[None] * faces[:, None, 2])
+        out.append(pts.reshape(-1, 3))
+    return np.concatenate(out)
+
+
+def voxelize(mesh: trimesh.Trimesh, origin: np.ndarray, side: float, resolution: int = 40,
+             supersample: int = 4, fill_fraction: float = 0.0) -> np.ndarray:
+    """Solid occupancy (R, R, R) bool of ``mesh`` on the cubic grid ``[origin, origin + side]^3``.
+
+    origin : (3,) metres, the grid's minimum corner; side : metres. Voxel (i, j, k) spans
+    ``origin + side / R * [i, i + 1]`` etc. See the module docstring for the carving rule.
+    """
+    _check_mesh(mesh, "voxelised")
+    if not side > 0:
+        raise MetricError(f"voxel grid side must be > 0, got {side}")
+    fine = int(resolution) * int(supersample)
+    h = side / fine
+    pts = _surface_points(mesh, 0.5 * h)
+    idx = np.floor((pts - origin) / h).astype(np.int64)
+    # points on the grid's far faces (or a rounding error outside) belong to the edge voxels
+    inside = np.all((idx >= -1) & (idx <= fine), axis=1)
+    idx = np.clip(idx[inside], 0, fine - 1)
+    surf = np.zeros((fine, fine, fine), dtype=bool)
+    surf[idx[:, 0], idx[:, 1], idx[:, 2]] = True
+    outside = np.zeros_like(surf)
+    for axis in range(3):
+        # a surface voxel at or before this one, coming from the low side / from the high side
+        outside |= ~np.logical_or.accumulate(surf, axis=axis)
+        outside |= ~np.flip(np.logical_or.accumulate(np.flip(surf, axis), axis=axis), axis)
+    solid = ~outside
+    r, s = int(resolution), int(supersample)
+    frac = solid.reshape(r, s, r, s, r, s).mean(axis=(1, 3, 5))
+    if fill_fraction <= 0:
+        return frac > 0  # binvox's rule: any voxel touching the surface or inside it
+    return frac >= fill_fraction
+
+
+def common_grid(a: trimesh.Trimesh, b: trimesh.Trimesh) -> tuple[np.ndarray, float]:
+    """(origin (3,), side) of the cube centred on the union of both bounding boxes, side = its longest side."""
+    lo = np.minimum(a.bounds[0], b.bounds[0])
+    hi = np.maximum(a.bounds[1], b.bounds[1])
+    side = float((hi - lo).max())
+    centre = 0.5 * (lo + hi)
+    return centre - 0.5 * side, side
+
+
+def own_grid(mesh: trimesh.Trimesh) -> tuple[np.ndarray, float]:
+    """(origin, side) of binvox's per-mesh cube: anchored at the bounding-box minimum, longest side."""
+    lo, hi = mesh.bounds
+    return lo.copy(), float((hi - lo).max())
+
+
+def jaccard_voxels(a: np.ndarray, b: np.ndarray) -> float:
+    """Intersection over union of two boolean arrays of the same shape (0 when both are empty)."""
+    union = np.count_nonzero(a | b)
+    return float(np.count_nonzero(a & b) / union) if union else 0.0
+
+
+def jaccard(rec: trimesh.Trimesh, gt: trimesh.Trimesh, resolution: int = 40, grid: str = "common",
+            supersample: int = 4, fill_fraction: float = 0.0) -> float:
+    """Jaccard similarity in [0, 1] of two meshes in metres, voxelised at ``resolution``^3.
+
+    grid : ``"common"`` (one world-aligned grid spanning both) or ``"per_mesh"`` (the authors').
+    """
+    _check_mesh(rec, "reconstructed")
+    _check_mesh(gt, "ground-truth")
+    kw = dict(resolution=resolution, supersample=supersample, fill_fraction=fill_fraction)
+    if grid == "common":
+        origin, side = common_grid(rec, gt)
+        va = voxelize(rec, origin, side, **kw)
+        vb = voxelize(gt, origin, side, **kw)
+    elif grid == "per_mesh":
+        va = voxelize(rec, *own_grid(rec), **kw)
+        vb = voxelize(gt, *own_grid(gt), **kw)
+    else:
+        raise MetricError(f"metrics.jaccard_grid must be 'common' or 'per_mesh', got {grid!r}")
+    return jaccard_voxels(va, vb)
+
+
+def metric_params(params: dict | None = None) -> dict:
+    """:data:`DEFAULTS` updated by config ``metrics``; unknown keys are a :class:`MetricError`."""
+    unknown = set(params or {}) - set(DEFAULTS)
+    if unknown:
+        raise MetricError(f"unknown metrics setting(s) {sorted(unknown)} in config 'metrics'; "
+                          f"known: {sorted(DEFAULTS)}")
+    return {**DEFAULTS, **(params or {})}
+
+
+def evaluate(rec: trimesh.Trimesh, gt: trimesh.Trimesh, params: dict | None = None,
+             gt_points: np.ndarray | None = None) -> dict:
+    """``{"chamfer_mm": float, "jaccard": float}`` with config ``metrics`` settings ``params``.
+
+    gt_points : optional cached ``sample_surface(gt, chamfer_samples, seed + 1)``.
+    """
+    p = metric_params(params)
+    return {
+        "chamfer_mm": chamfer_mm(rec, gt, p["chamfer_samples"], p["seed"], gt_points),
+        "jaccard": jaccard(rec, gt, p["jaccard_resolution"], p["jaccard_grid"],
+                           p["jaccard_supersample"], p["jaccard_fill_fraction"]),
+    }

@@ -1,0 +1,61 @@
+"""The Act-VH touch policy: touch where the IGR shape samples disagree most.
+
+The clusters of maximum-variance voxels come scored from :func:`actvh.uncertainty.rank_clusters`;
+this policy drops clusters closer than ``min_touch_distance_m`` (5 cm) to an earlier touch and
+those without an inverse-kinematics solution (``state.is_reachable``), and returns the rest,
+best first, up to ``max_candidates``. Targets lower than ``min_height_m`` above the table top
+(z = 0) are dropped too: the finger would hit the table.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from actvh import uncertainty
+from actvh.policies.base import PolicyState, TouchCandidate, check_params, far_from_touches
+
+DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.005}
+
+
+class ActVHPolicy:
+    """Uncertainty-driven touches (protocol "Uncertainty and the next touch")."""
+
+    name = "actvh"
+
+    def __init__(self, **params):
+        self.params = check_params(self.name, params, DEFAULTS)
+        self.last_info: dict = {}
+
+    def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
+        """Candidates (<= max_candidates) from the ranked clusters; ``rng`` is not used (deterministic)."""
+        p = self.params
+        self.last_info = {}
+        if state.mesh_m is None or state.variance is None or state.occupied is None:
+            self.last_info = {"reason": "no reconstruction surface to choose a touch on"}
+            return []
+        clusters = uncertainty.rank_clusters(
+            state.variance, state.occupied, state.frame, state.bounds, state.mesh_m,
+            state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS})
+        near = unreachable = low = 0
+        out: list[TouchCandidate] = []
+        for c in clusters:
+            if c.target_m[2] < p["min_height_m"]:
+                low += 1
+                continue
+            if not far_from_touches(c.target_m, state.touches_m, p["min_touch_distance_m"]):
+                near += 1
+                continue
+            if not state.is_reachable(c.target_m, c.approach):
+                unreachable += 1
+                continue
+            out.append(TouchCandidate(c.target_m, c.approach, c.score, dict(c.info)))
+            if len(out) >= p["max_candidates"]:
+                break
+        self.last_info = {"clusters": len(clusters), "skipped_near_touch": near,
+                          "skipped_unreachable": unreachable, "skipped_low": low}
+        if not out:
+            self.last_info["reason"] = (
+                f"no usable cluster: {len(clusters)} clusters, {near} within "
+                f"{p['min_touch_distance_m']} m of earlier touches, {low} below "
+                f"{p['min_height_m']} m, {unreachable} unreachable")
+        return out

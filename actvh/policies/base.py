@@ -1,0 +1,115 @@
+"""The interface every touch policy implements, and the state it sees.
+
+A policy looks at the current step of an episode (:class:`PolicyState`) and proposes touches
+(:class:`TouchCandidate`), ranked best first. The episode (:mod:`actvh.episode`) executes them
+in that order until one makes contact, recording every attempt.
+
+Frames and units: targets are in the world frame, metres; approach directions are unit vectors
+of the finger's motion (from its start pose towards the target), so an approach along minus the
+outward surface normal moves into the surface. Voxel grids are in the network's normalised frame
+of the episode (``x_norm = (x_m - frame.centre_m) * frame.scale``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol, runtime_checkable
+
+import numpy as np
+
+
+@dataclass
+class TouchCandidate:
+    """One proposed touch.
+
+    target_m : (3,) float, metres, world frame -- where the surface is expected.
+    approach : (3,) float, unit vector, the direction of the finger's motion.
+    score : float, the policy's own score (higher is better; only the order matters).
+    info : dict, JSON-serialisable details (cluster size, flatness, std, ...).
+    """
+
+    target_m: np.ndarray
+    approach: np.ndarray
+    score: float = 0.0
+    info: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        self.target_m = np.asarray(self.target_m, dtype=float).reshape(3)
+        a = np.asarray(self.approach, dtype=float).reshape(3)
+        n = np.linalg.norm(a)
+        if not np.isfinite(n) or n < 1e-12:
+            raise ValueError(f"touch candidate at {self.target_m} has a zero or non-finite approach {a}")
+        self.approach = a / n
+        self.score = float(self.score)
+
+
+@dataclass
+class PolicyState:
+    """What a policy may look at before touch ``k + 1``.
+
+    k : int, touches made so far (contacts added to the cloud).
+    points_m : (n, 3) float, metres, world frame -- the current cloud (camera + touch discs).
+    normals_m : (n, 3) float, unit outward normals of ``points_m``.
+    touch_mask : (n,) bool, which points came from touches.
+    camera_position_m : (3,) float, metres.
+    view_direction : (3,) float, unit vector from the camera towards the object.
+    frame : object with ``centre_m (3,)`` and ``scale`` (the episode's normalised frame).
+    bounds : float, half-side of the voxel grids in the normalised frame.
+    mesh_m : trimesh.Trimesh or None -- the current IGR reconstruction, metres, world frame
+        (None when the SDF had no surface).
+    occupied : (R, R, R) bool or None -- the reconstruction's occupancy grid.
+    variance : (R, R, R) float or None -- per-voxel variance of the shape samples' occupancy.
+    touches_m : (t, 3) float, metres -- contact points of earlier touches (perceived).
+    reachable : callable ``(target_m, approach) -> bool`` or None (None: everything is reachable).
+    """
+
+    k: int
+    points_m: np.ndarray
+    normals_m: np.ndarray
+    touch_mask: np.ndarray
+    camera_position_m: np.ndarray
+    view_direction: np.ndarray
+    frame: Any
+    bounds: float = 1.2
+    mesh_m: Any = None
+    occupied: np.ndarray | None = None
+    variance: np.ndarray | None = None
+    touches_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    reachable: Callable[[np.ndarray, np.ndarray], bool] | None = None
+
+    def is_reachable(self, target_m: np.ndarray, approach: np.ndarray) -> bool:
+        """``reachable(target_m, approach)``, True when no reachability check is set."""
+        return True if self.reachable is None else bool(self.reachable(target_m, approach))
+
+
+@runtime_checkable
+class Policy(Protocol):
+    """A touch policy: ``propose(state, rng)`` returns candidates ranked best first.
+
+    Implementations return at most their ``max_candidates`` setting, already filtered for
+    reachability (``state.is_reachable``) where the policy's definition asks for it; an empty
+    list means the policy found nothing to touch (the reason goes in ``last_info``).
+    """
+
+    name: str
+    last_info: dict
+
+    def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
+        ...
+
+
+def far_from_touches(target_m: np.ndarray, touches_m: np.ndarray, min_distance_m: float) -> bool:
+    """True when ``target_m`` (3,) is at least ``min_distance_m`` from every earlier touch (t, 3)."""
+    touches_m = np.asarray(touches_m, dtype=float).reshape(-1, 3)
+    if len(touches_m) == 0 or min_distance_m <= 0:
+        return True
+    return bool(np.linalg.norm(touches_m - target_m, axis=1).min() >= min_distance_m)
+
+
+def check_params(name: str, params: dict, defaults: dict) -> dict:
+    """Defaults updated by ``params``; unknown keys raise ValueError naming ``policies.<name>``."""
+    params = dict(params or {})
+    unknown = set(params) - set(defaults)
+    if unknown:
+        raise ValueError(f"episodes.{name}: unknown setting(s) {sorted(unknown)}; known: {sorted(defaults)}")
+    return {**defaults, **params}

@@ -1,0 +1,63 @@
+"""The random touch policy: uniformly sampled surface voxels of the current reconstruction.
+
+Protocol / paper: "a random policy that touched the first reachable voxel from the set of
+uniformly sampled voxels on the surface of the reconstruction". The surface voxels of the
+reconstruction's occupancy grid are shuffled with ``rng``; each is projected onto the
+reconstruction mesh (the target) and approached along minus the mean normal of the ``n_faces``
+nearest faces, like Act-VH. The first ``max_candidates`` reachable ones are returned in the
+shuffled order, so the first is "the first reachable one" and the rest are fall-backs when a
+touch misses. Targets lower than ``min_height_m`` above the table top are skipped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from actvh import uncertainty
+from actvh.policies.base import PolicyState, TouchCandidate, check_params
+
+DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.005}
+
+
+class RandomPolicy:
+    """Random reachable points on the reconstruction's surface."""
+
+    name = "random"
+
+    def __init__(self, **params):
+        self.params = check_params(self.name, params, DEFAULTS)
+        self.last_info: dict = {}
+
+    def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
+        """Up to ``max_candidates`` reachable surface points, checking at most ``max_checks`` voxels."""
+        p = self.params
+        self.last_info = {}
+        if state.mesh_m is None or state.occupied is None or not np.any(state.occupied):
+            self.last_info = {"reason": "no reconstruction surface to sample touches on"}
+            return []
+        surf = np.argwhere(uncertainty.surface_voxels(state.occupied))
+        order = rng.permutation(len(surf))
+        faces = uncertainty.MeshFaces(state.mesh_m)
+        resolution = state.occupied.shape[0]
+        out: list[TouchCandidate] = []
+        checked = unreachable = 0
+        for i in order[: p["max_checks"]]:
+            checked += 1
+            centre = uncertainty.to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds),
+                                           state.frame)[0]
+            target = faces.closest_point(centre)[0]
+            if target[2] < p["min_height_m"]:
+                continue
+            approach, flat = faces.approach_and_flatness(target, p["n_faces"])
+            if not state.is_reachable(target, approach):
+                unreachable += 1
+                continue
+            out.append(TouchCandidate(target, approach, score=-float(len(out)),
+                                      info={"voxel": surf[i].tolist(), "flatness_rad": flat}))
+            if len(out) >= p["max_candidates"]:
+                break
+        self.last_info = {"surface_voxels": int(len(surf)), "checked": checked,
+                          "skipped_unreachable": unreachable}
+        if not out:
+            self.last_info["reason"] = f"none of {checked} sampled surface voxels is reachable"
+        return out

@@ -1,0 +1,255 @@
+"""The simulated benchmark scene (paper section IV-B): table, taped-down object, Kinova Gen3
+with a finger, depth camera. Built in code with ``mujoco.MjSpec``.
+
+Layout (world frame, metres, z up, table top at z = 0): the arm base stands on the table at
+``sim.robot.base_xy_m`` (origin by default); the object stands at ``sim.object.xy_m``
+(0.62 m in front of the robot, +x); the camera is "in front of the robot" as in the paper's
+real setup: on the far side of the object, facing the robot, above the table
+(``sim.camera.position_m``, default (1.25, 0, 0.45)). So the surface the camera cannot see
+faces the robot, which can reach it with the finger.
+
+The object: the real-size mesh is rotated (test-run label, :mod:`actvh.rotations`) about its
+bounding-box centre, turned by ``sim.object.yaw_deg`` about z, and moved so that its
+bounding-box centre is over ``xy_m`` and its lowest point on the table top. It is welded to the
+world (taped down). The exact mesh is the visual geometry the camera sees; a cached convex
+decomposition (:mod:`actvh.sim.collision`) is what the finger touches.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import trimesh
+
+from ..rotations import rotation_matrix
+from . import camera as cam
+from .collision import load_or_compute
+from .config import resolve_sim_config
+from .robot import CONAFFINITY_ENV, GROUP_COLLISION, ArmIK, ArmInfo, load_arm
+
+OBJECT_VISUAL = "object_visual"
+TABLE = "table"
+CAMERA = "depth_camera"
+
+
+def split_run(name: str, rotation: str = "r0") -> tuple[str, str]:
+    """``"021_bleach_cleanser@y90"`` -> ``("021_bleach_cleanser", "y90")``; a plain name keeps ``rotation``."""
+    if "@" in name:
+        obj, label = name.split("@", 1)
+        if rotation not in ("r0", "", label):
+            raise ValueError(f"test run {name!r} carries rotation {label!r} but rotation={rotation!r} was given")
+        return obj, label
+    return name, rotation
+
+
+def placement_transform(mesh_m: trimesh.Trimesh, rotation: str, xy_m, yaw_deg: float = 0.0) -> np.ndarray:
+    """(4, 4) world-from-mesh transform: rotate about the bounding-box centre, yaw about z, put
+    the bounding-box centre over ``xy_m`` and the lowest point at z = 0."""
+    R = rotation_matrix(rotation)
+    yaw = np.radians(yaw_deg)
+    Rz = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
+    R = Rz @ R
+    centre = mesh_m.bounds.mean(axis=0)
+    rotated = (np.asarray(mesh_m.vertices) - centre) @ R.T
+    lo, hi = rotated.min(axis=0), rotated.max(axis=0)
+    offset = np.array([xy_m[0] - (lo[0] + hi[0]) / 2, xy_m[1] - (lo[1] + hi[1]) / 2, -lo[2]])
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = offset - R @ centre
+    return T
+
+
+def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.asarray(R, float).ravel())
+    return q
+
+
+@dataclass
+class Scene:
+    """A built scene. Create with :func:`build_scene`.
+
+    Attributes:
+        name: object name; rotation: its rotation label.
+        model, data: the compiled MuJoCo model and its state.
+        arm: names of the arm elements (:class:`actvh.sim.robot.ArmInfo`).
+        ik: the finger-tip inverse kinematics (:class:`actvh.sim.robot.ArmIK`).
+        object_mesh_world: the true object as placed (world frame, metres).
+        transform: (4, 4) world-from-mesh transform of the object.
+        config: the resolved ``sim`` block.
+        intrinsics: camera intrinsics; camera_position_m (3,), camera_rotation (3, 3) MuJoCo
+            camera axes as columns; look_at_m (3,).
+        collision_info: the decomposition's ``collision.json`` (+ ``cached``).
+        build_seconds: wall time of :func:`build_scene`.
+    """
+
+    name: str
+    rotation: str
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    arm: ArmInfo
+    ik: ArmIK
+    object_mesh_world: trimesh.Trimesh
+    transform: np.ndarray
+    config: dict
+    intrinsics: cam.Intrinsics
+    camera_position_m: np.ndarray
+    camera_rotation: np.ndarray
+    look_at_m: np.ndarray
+    collision_info: dict
+    build_seconds: float = 0.0
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    # ids used by capture and touch
+    @property
+    def object_geom(self) -> int:
+        return self.model.geom(OBJECT_VISUAL).id
+
+    def set_arm(self, q) -> None:
+        """Put the arm at joints ``q`` (7,) rad, at rest, and update the kinematics."""
+        mujoco.mj_resetData(self.model, self.data)  # also time = 0, no warm start left over
+        self.data.qpos[:] = q
+        mujoco.mj_forward(self.model, self.data)
+
+    def capture(self, seed: int = 0) -> cam.CameraCloud:
+        """Render the depth camera with the arm at home and return the object's cloud.
+
+        Args:
+            seed: seeds the depth noise (used only when ``sim.noise.enabled``).
+
+        Returns:
+            :class:`actvh.sim.camera.CameraCloud` (world frame, metres).
+        """
+        t0 = time.perf_counter()
+        c = self.config["camera"]
+        self.set_arm(self.arm.home_qpos)
+        bbox = self.object_mesh_world.bounds
+        if c["render"] == "egl":
+            u, v, z, cos_inc = cam.egl_depth(self.model, self.data, self.intrinsics, CAMERA,
+                                             self.object_geom, self._cache)
+        else:
+            u, v, z, cos_inc = cam.raycast_depth(self.model, self.data, self.intrinsics,
+                                                 self.camera_position_m, self.camera_rotation,
+                                                 self.object_geom, bbox, max_depth_m=c["max_depth_m"] + 0.5)
+        keep = (z >= c["min_depth_m"]) & (z <= c["max_depth_m"])
+        u, v, z, cos_inc = u[keep], v[keep], z[keep], cos_inc[keep]
+        noise = self.config["noise"]
+        if noise["enabled"]:
+            rng = np.random.default_rng(seed)
+            z, keep = cam.add_depth_noise(z, cos_inc, self.intrinsics, noise, rng)
+            u, v, z = u[keep], v[keep], z[keep]
+        points = cam.backproject(self.intrinsics, self.camera_position_m, self.camera_rotation, u, v, z)
+        raw = len(points)
+        cl = self.config["cloud"]
+        points = cam.voxel_downsample(points, cl["voxel_m"])
+        points = cam.remove_statistical_outliers(points, cl["outlier_neighbours"], cl["outlier_std"])
+        view = self.look_at_m - self.camera_position_m
+        return cam.CameraCloud(points_m=points, camera_position_m=self.camera_position_m.copy(),
+                               view_direction=view / np.linalg.norm(view), raw_points=raw,
+                               seconds=time.perf_counter() - t0)
+
+    def touch(self, target_m, approach, seed: int = 0):
+        """Touch ``target_m`` (3,) world metres moving along the unit ``approach`` (3,).
+
+        See :func:`actvh.sim.touch.execute_touch`; never raises for a touch that cannot be made
+        (the outcome says why), only for malformed input.
+        """
+        from .touch import execute_touch
+
+        return execute_touch(self, target_m, approach, seed=seed)
+
+    def reachable(self, target_m, approach) -> bool:
+        """Whether a touch at ``target_m`` along ``approach`` has an inverse-kinematics path
+        from its start pose to the target with no arm link colliding (no dynamics; cheap)."""
+        from .touch import plan_touch
+
+        return plan_touch(self, target_m, approach, seed=0).ok
+
+
+def build_scene(mesh_m: trimesh.Trimesh, name: str, sim_config: dict | None = None, rotation: str = "r0",
+                cache_dir: str | Path | None = None) -> Scene:
+    """Build the scene for one object (or test run).
+
+    Args:
+        mesh_m: the real-size object mesh, metres, its source frame.
+        name: object name (``"003_cracker_box"``) or test run (``"021_bleach_cleanser@y90"``,
+            whose rotation is then used).
+        sim_config: the ``sim:`` config block (partial blocks are completed with the defaults of
+            :data:`actvh.sim.config.DEFAULT_SIM_CONFIG`).
+        rotation: rotation label of the test run (``"r0"`` when the name carries none).
+        cache_dir: folder of the cached convex decomposition (``results/sim/<object>``), or None
+            to compute it without caching.
+    """
+    t0 = time.perf_counter()
+    cfg = resolve_sim_config(sim_config)
+    obj_name, rotation = split_run(name, rotation)
+    if not isinstance(mesh_m, trimesh.Trimesh) or len(mesh_m.faces) == 0:
+        raise ValueError(f"build_scene({obj_name!r}): the mesh is empty or not a trimesh.Trimesh")
+    extent = mesh_m.extents
+    if extent.max() > 1.0 or extent.max() < 0.005:
+        raise ValueError(f"build_scene({obj_name!r}): mesh extent {extent.round(3)} m is not a real-size object in metres")
+    parts, collision_info = load_or_compute(mesh_m, cache_dir, cfg["collision"])
+
+    T = placement_transform(mesh_m, rotation, cfg["object"]["xy_m"], cfg["object"]["yaw_deg"])
+    world_mesh = mesh_m.copy()
+    world_mesh.apply_transform(T)
+
+    spec = mujoco.MjSpec()
+    spec.modelname = f"actvh_{obj_name}"
+    spec.option.timestep = float(cfg["touch"]["timestep_s"])
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.visual.global_.offwidth = max(1280, int(cfg["camera"]["width"]))
+    spec.visual.global_.offheight = max(960, int(cfg["camera"]["height"]))
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    wb = spec.worldbody
+    wb.add_light(name="sun", pos=[0.5, -0.5, 2.5], dir=[-0.1, 0.2, -1], diffuse=[0.7, 0.7, 0.7], castshadow=True)
+    wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1], pos=[0, 0, -0.75],
+                rgba=[0.55, 0.57, 0.6, 1], contype=0, conaffinity=0)
+    tb = cfg["table"]
+    wb.add_geom(name=TABLE, type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[tb["size_xy_m"][0] / 2, tb["size_xy_m"][1] / 2, tb["thickness_m"] / 2],
+                pos=[tb["centre_xy_m"][0], tb["centre_xy_m"][1], -tb["thickness_m"] / 2],
+                rgba=[0.72, 0.6, 0.45, 1], contype=0, conaffinity=CONAFFINITY_ENV, group=0)
+
+    # the object: static body, exact visual mesh + convex collision parts (group 3, hidden)
+    body = wb.add_body(name="object")
+    vis = spec.add_mesh(name="object_mesh", uservert=np.asarray(world_mesh.vertices, float).ravel().tolist(),
+                        userface=np.asarray(world_mesh.faces, np.int32).ravel().tolist())
+    vis.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+    body.add_geom(name=OBJECT_VISUAL, type=mujoco.mjtGeom.mjGEOM_MESH, meshname="object_mesh",
+                  rgba=[0.2, 0.45, 0.8, 1], contype=0, conaffinity=0, group=0)
+    for i, part in enumerate(parts):
+        pv = trimesh.transform_points(np.asarray(part.vertices), T)
+        spec.add_mesh(name=f"object_part_{i}", uservert=pv.ravel().tolist(),
+                      userface=np.asarray(part.faces, np.int32).ravel().tolist(),
+                      inertia=mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX)
+        body.add_geom(name=f"object_collision_{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"object_part_{i}",
+                      rgba=[0.9, 0.2, 0.2, 0.4], contype=0, conaffinity=CONAFFINITY_ENV, group=GROUP_COLLISION)
+
+    rb = cfg["robot"]
+    arm = load_arm(spec, tool="finger", base_pos_m=(rb["base_xy_m"][0], rb["base_xy_m"][1], 0.0),
+                   finger_length_m=rb["finger_length_m"], finger_radius_m=rb["finger_radius_m"])
+
+    c = cfg["camera"]
+    intr = cam.realsense_intrinsics(int(c["width"]), int(c["height"]), c["focal_px"])
+    cam_pos = np.asarray(c["position_m"], float)
+    look_at = world_mesh.bounds.mean(axis=0) if c["look_at_m"] is None else np.asarray(c["look_at_m"], float)
+    cam_rot = cam.look_at_rotation(cam_pos, look_at)
+    wb.add_camera(name=CAMERA, pos=cam_pos.tolist(), quat=_quat_from_matrix(cam_rot).tolist(), fovy=intr.fovy_deg)
+    try:
+        model = spec.compile()
+    except Exception as err:  # mujoco raises ValueError with the compiler message
+        raise ValueError(f"build_scene({obj_name!r}): MuJoCo could not compile the scene: {err}") from err
+    data = mujoco.MjData(model)
+    ik = ArmIK(model, arm.tip_site, arm.ready_qpos)
+    scene = Scene(name=obj_name, rotation=rotation, model=model, data=data, arm=arm, ik=ik,
+                  object_mesh_world=world_mesh, transform=T, config=cfg, intrinsics=intr,
+                  camera_position_m=cam_pos, camera_rotation=cam_rot, look_at_m=look_at,
+                  collision_info=collision_info)
+    scene.set_arm(arm.home_qpos)
+    scene.build_seconds = time.perf_counter() - t0
+    return scene

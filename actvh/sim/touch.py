@@ -1,0 +1,385 @@
+"""A touch: inverse kinematics to a start pose, a straight Cartesian line, contact detection
+from joint torques, and the return.
+
+Plan (:func:`plan_touch`): the finger tip's path is the segment from ``start = target -
+start_offset * approach`` (5 cm) to ``target + beyond * approach`` (10 cm past it), in
+waypoints every ``waypoint_m``; the finger axis points along ``approach`` (roll free). Each
+waypoint is solved with :class:`actvh.sim.robot.ArmIK`, warm-started from the previous one.
+The touch is *unreachable* when the start or any waypoint up to the target has no IK
+solution, the joint path jumps (a branch switch), or an arm link (anything but the finger)
+would collide with the table or object on the way to the target. Waypoints past the target
+that have no solution shorten the overshoot instead (at least 1 cm must remain).
+
+Execution (:func:`execute_touch`): the arm is put at the start pose (the move there is not
+simulated) and follows the joint path, a cubic spline over the waypoints under a smooth
+speed profile (``speed_m_s``), with computed-torque control
+``tau = ID(q, qd, qdd_ref + Kp e + Kd de)`` (``Kp = w^2``, ``Kd = 2w``, ``w = gain_rad_s``),
+the inverse dynamics from a contact-free copy of the model. The joint-torque "sensor" reads
+the commanded torque plus Gaussian noise (``torque_noise_nm``). The free-motion model is the
+torque the same controller needs on the planned path, ``ID(q, qd, qdd_ref)``, so the deviation
+``tau_meas - ID(q, qd, qdd_ref) = M(q)(Kp e + Kd de) + noise`` stays near zero in free motion
+and grows as soon as something stops the finger.
+
+Contact detection: a one-sided CUSUM per joint on the deviation's magnitude in units of
+``torque_unit_nm`` (protocol: threshold 1.25, drift 0.25), sampled at ``rate_hz``:
+``S_j <- max(0, S_j + |r_j| / unit - drift)``, contact when any ``S_j > threshold``. At the
+alarm the perceived contact is the finger tip from forward kinematics of the measured joints;
+the true contact is where MuJoCo's first finger contact was. The arm then moves back along
+the path to the start at ``return_speed_m_s`` (simulated) and is reset home.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+OUTCOMES = ("contact", "no_contact", "unreachable", "timeout")
+
+
+@dataclass
+class TouchResult:
+    """Outcome of one touch.
+
+    Attributes:
+        outcome: ``contact`` | ``no_contact`` (the path cleared the object) | ``unreachable``
+            (no IK path, or an arm link would collide first) | ``timeout``.
+        perceived_m: (3,) finger tip at detection, world metres, or None.
+        true_m: (3,) first simulator contact of the finger, world metres, or None.
+        error_mm: distance between them, mm (nan when either is missing).
+        seconds: wall time of the touch.
+        reason: a short human-readable explanation.
+        touched: ``"object"`` or ``"table"`` (what the finger hit first), or None.
+        detection_delay_s: simulated time from the first true contact to the alarm (nan if none).
+        contact_force_n: normal force of the finger contact at the alarm, N (nan if none).
+        q_contact: (7,) joints at the alarm (for pictures), or None.
+        target_m, approach: the request.
+    """
+
+    outcome: str
+    perceived_m: np.ndarray | None
+    true_m: np.ndarray | None
+    error_mm: float
+    seconds: float
+    reason: str = ""
+    touched: str | None = None
+    detection_delay_s: float = float("nan")
+    contact_force_n: float = float("nan")
+    q_contact: np.ndarray | None = None
+    target_m: np.ndarray | None = None
+    approach: np.ndarray | None = None
+    extras: dict = field(default_factory=dict)
+
+
+class Cusum:
+    """Per-channel one-sided CUSUM on |r| (Page 1954): alarm when a sum exceeds ``threshold``.
+
+    Args:
+        channels: number of signals (7 joints).
+        threshold, drift: in units of ``unit`` (protocol 1.25 and 0.25).
+        unit: scale dividing the raw signal (N m per unit).
+    """
+
+    def __init__(self, channels: int, threshold: float, drift: float, unit: float = 1.0):
+        self.threshold, self.drift, self.unit = float(threshold), float(drift), float(unit)
+        self.sums = np.zeros(channels)
+
+    def update(self, residual: np.ndarray) -> bool:
+        """Feed one sample (channels,); True when the alarm fires."""
+        self.sums = np.maximum(0.0, self.sums + np.abs(residual) / self.unit - self.drift)
+        return bool(np.any(self.sums > self.threshold))
+
+
+@dataclass
+class TouchPlan:
+    """Joint path of a touch. ``ok`` False means unreachable (``reason`` says why)."""
+
+    ok: bool
+    reason: str
+    s_m: np.ndarray | None = None  # (w,) arc length of the waypoints from the start, m
+    q: np.ndarray | None = None  # (w, 7) joints of the waypoints, rad
+    s_target_m: float = 0.0
+    start_m: np.ndarray | None = None
+    direction: np.ndarray | None = None
+
+
+def _validate(target_m, approach) -> tuple[np.ndarray, np.ndarray]:
+    target = np.asarray(target_m, dtype=float).reshape(-1)
+    direction = np.asarray(approach, dtype=float).reshape(-1)
+    if target.shape != (3,) or not np.all(np.isfinite(target)):
+        raise ValueError(f"touch: target_m must be 3 finite numbers (metres), got {target_m!r}")
+    norm = np.linalg.norm(direction)
+    if direction.shape != (3,) or not np.isfinite(norm) or norm < 1e-9:
+        raise ValueError(f"touch: approach must be a non-zero 3-vector, got {approach!r}")
+    return target, direction / norm
+
+
+def _arm_collides(scene, q, scratch: mujoco.MjData) -> str | None:
+    """Name of an arm-link geom touching the environment at joints q, else None."""
+    m = scene.model
+    scratch.qpos[:] = q
+    mujoco.mj_kinematics(m, scratch)
+    mujoco.mj_collision(m, scratch)
+    tool = scene._cache.setdefault("tool_geoms", {m.geom(g).id for g in scene.arm.tool_geoms})
+    arm_bodies = scene._cache.setdefault("arm_bodies", _arm_body_ids(scene))
+    for i in range(scratch.ncon):
+        c = scratch.contact[i]
+        for g in (c.geom1, c.geom2):
+            if m.geom_bodyid[g] in arm_bodies and g not in tool:
+                return m.geom(g).name
+    return None
+
+
+def _arm_body_ids(scene) -> set[int]:
+    m = scene.model
+    return {b for b in range(m.nbody) if m.body(b).name.startswith(scene.arm.prefix)}
+
+
+def plan_touch(scene, target_m, approach, seed: int = 0) -> TouchPlan:
+    """IK path of a touch (see the module docstring). Never raises for an unreachable touch.
+
+    The start pose is solved from the ready posture, then from up to ``touch.ik_restarts``
+    random postures (seeded); a start solution whose path collides is dropped and the next
+    restart tried, so an elbow-down solution that hits the table does not hide an elbow-up one.
+    """
+    target, direction = _validate(target_m, approach)
+    tc = scene.config["touch"]
+    rng = np.random.default_rng(seed)
+    start = target - tc["start_offset_m"] * direction
+    ik = scene.ik
+    lo = np.where(np.isfinite(ik._lower), ik._lower, -np.pi)
+    hi = np.where(np.isfinite(ik._upper), ik._upper, np.pi)
+    reasons = []
+    for attempt in range(int(tc["ik_restarts"]) + 1):
+        guess = None if attempt == 0 else np.clip(ik.home_qpos + rng.normal(0.0, 0.8, 7), lo, hi)
+        sol = ik.solve(start, direction, q_init=guess)
+        if not sol.success:
+            reasons.append(f"no IK solution at the start pose ({sol.position_error_m * 1000:.0f} mm off)")
+            continue
+        plan = _plan_from(scene, sol.q, start, direction)
+        if plan.ok:
+            return plan
+        reasons.append(plan.reason)
+    # report the most informative reason: a collision beats a missing IK solution
+    hits = [r for r in reasons if "collide" in r or "contact" in r or "jump" in r or "target" in r]
+    return TouchPlan(False, hits[0] if hits else reasons[0])
+
+
+def _plan_from(scene, q_start, start, direction) -> TouchPlan:
+    tc = scene.config["touch"]
+    ik = scene.ik
+    length = tc["start_offset_m"] + tc["beyond_m"]
+    n = max(2, int(np.ceil(length / tc["waypoint_m"])) + 1)
+    s = np.linspace(0.0, length, n)
+    scratch = scene._cache.setdefault("scratch", mujoco.MjData(scene.model))
+    scratch.qpos[:] = q_start
+    mujoco.mj_kinematics(scene.model, scratch)
+    mujoco.mj_collision(scene.model, scratch)
+    if scratch.ncon:
+        c = scratch.contact[0]
+        return TouchPlan(False, f"the start pose is in contact ({scene.model.geom(c.geom1).name} / "
+                         f"{scene.model.geom(c.geom2).name})")
+    qs = [q_start]
+    for si in s[1:]:
+        sol = ik.solve(start + si * direction, direction, q_init=qs[-1], max_iterations=60)
+        jump = np.max(np.abs(sol.q - qs[-1]))
+        if not sol.success or jump > 0.5:
+            if si > tc["start_offset_m"] + 0.01:  # past the target: shorten the overshoot
+                break
+            why = "no IK solution" if not sol.success else f"a joint jump of {jump:.2f} rad"
+            return TouchPlan(False, f"{why} {si - tc['start_offset_m']:+.3f} m from the target")
+        qs.append(sol.q)
+    s = s[: len(qs)]
+    q = np.array(qs)
+    for si, qi in zip(s, q):
+        if si > tc["start_offset_m"] - 0.005:
+            break
+        hit = _arm_collides(scene, qi, scratch)
+        if hit is not None:
+            return TouchPlan(False, f"arm link {hit} would collide {tc['start_offset_m'] - si:.3f} m before the target")
+    return TouchPlan(True, "", s_m=s, q=q, s_target_m=float(tc["start_offset_m"]), start_m=start, direction=direction)
+
+
+def _profile(length: float, speed: float, ramp_s: float = 0.15):
+    """Smooth arc-length profile s(t) over [0, length]: velocity ramps up and down with a
+    cosine over ``ramp_s``. Returns (duration, f) with f(t) -> (s, sd, sdd)."""
+    ramp_s = min(ramp_s, length / speed / 2)
+    cruise = max(length - speed * ramp_s, 0.0) / speed  # each ramp covers speed*ramp/2
+    duration = cruise + 2 * ramp_s
+
+    def f(t):
+        t = min(max(t, 0.0), duration)
+        if t < ramp_s:
+            x = t / ramp_s
+            sd = speed * 0.5 * (1 - np.cos(np.pi * x))
+            sdd = speed * 0.5 * np.pi / ramp_s * np.sin(np.pi * x)
+            s = speed * 0.5 * (t - ramp_s / np.pi * np.sin(np.pi * x))
+        elif t < ramp_s + cruise:
+            sd, sdd = speed, 0.0
+            s = speed * ramp_s / 2 + speed * (t - ramp_s)
+        else:
+            tt = t - ramp_s - cruise
+            x = tt / ramp_s
+            sd = speed * 0.5 * (1 + np.cos(np.pi * x))
+            sdd = -speed * 0.5 * np.pi / ramp_s * np.sin(np.pi * x)
+            s = speed * ramp_s / 2 + speed * cruise + speed * 0.5 * (tt + ramp_s / np.pi * np.sin(np.pi * x))
+        return min(s, length), sd, sdd
+
+    return duration, f
+
+
+class _Controller:
+    """Computed-torque joint control with the torque sensor and free-motion model."""
+
+    def __init__(self, scene, gain: float, noise_nm: float, rng: np.random.Generator):
+        m = scene.model
+        cache = scene._cache
+        if "model_free" not in cache:
+            mf = copy.deepcopy(m)
+            mf.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+            cache["model_free"] = mf
+            cache["data_free"] = mujoco.MjData(mf)
+        self.mf, self.df = cache["model_free"], cache["data_free"]
+        self.kp, self.kd = gain ** 2, 2 * gain
+        self.noise_nm, self.rng = noise_nm, rng
+        self.lo, self.hi = m.actuator_ctrlrange[:, 0].copy(), m.actuator_ctrlrange[:, 1].copy()
+        self._tmp = np.zeros(m.nv)
+
+    def step(self, data, q_ref, qd_ref, qdd_ref) -> tuple[np.ndarray, np.ndarray]:
+        """Command torques into data.ctrl; return (measured torque, deviation) (7,) N m."""
+        e = q_ref - data.qpos
+        ed = qd_ref - data.qvel
+        fb = self.kp * e + self.kd * ed
+        df = self.df
+        df.qpos[:] = data.qpos
+        df.qvel[:] = data.qvel
+        df.qacc[:] = qdd_ref
+        mujoco.mj_inverse(self.mf, df)
+        tau_free = df.qfrc_inverse.copy()
+        mujoco.mj_mulM(self.mf, df, self._tmp, fb)
+        tau = np.clip(tau_free + self._tmp, self.lo, self.hi)
+        data.ctrl[:] = tau
+        measured = tau + self.rng.normal(0.0, self.noise_nm, tau.shape) if self.noise_nm > 0 else tau
+        return measured, measured - tau_free
+
+
+def _finger_contact(scene, data):
+    """(position (3,), normal force N, touched 'object'|'table') of the first finger contact, or None."""
+    m = scene.model
+    tool = scene._cache.setdefault("tool_geoms", {m.geom(g).id for g in scene.arm.tool_geoms})
+    table = m.geom("table").id
+    force = np.zeros(6)
+    for i in range(data.ncon):
+        c = data.contact[i]
+        if c.geom1 in tool or c.geom2 in tool:
+            other = c.geom2 if c.geom1 in tool else c.geom1
+            if other not in tool and m.geom_bodyid[other] not in scene._cache["arm_bodies"]:
+                mujoco.mj_contactForce(m, data, i, force)
+                return c.pos.copy(), float(abs(force[0])), "table" if other == table else "object"
+    return None
+
+
+def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
+    """Plan and simulate one touch (see the module docstring). Reproducible for a seed.
+
+    Args:
+        scene: a :class:`actvh.sim.scene.Scene`.
+        target_m: (3,) target point, world metres.
+        approach: (3,) direction of motion (from the start pose towards the target).
+        seed: seeds the IK restarts and the torque-sensor noise.
+    """
+    t0 = time.perf_counter()
+    target, direction = _validate(target_m, approach)
+    tc, cc = scene.config["touch"], scene.config["contact"]
+
+    def result(outcome, reason, **kw):
+        return TouchResult(outcome=outcome, reason=reason, seconds=time.perf_counter() - t0,
+                           target_m=target, approach=direction,
+                           **{"perceived_m": None, "true_m": None, "error_mm": float("nan"), **kw})
+
+    plan = plan_touch(scene, target, direction, seed=seed)
+    if not plan.ok:
+        return result("unreachable", plan.reason)
+    scene._cache.setdefault("arm_bodies", _arm_body_ids(scene))
+    m, d = scene.model, scene.data
+    rng = np.random.default_rng([seed, 1])
+    spline = CubicSpline(plan.s_m, plan.q, axis=0, bc_type="natural")
+    dspline, ddspline = spline.derivative(1), spline.derivative(2)
+    length = float(plan.s_m[-1])
+    duration, prof = _profile(length, tc["speed_m_s"])
+    ctrl = _Controller(scene, tc["gain_rad_s"], tc["torque_noise_nm"], rng)
+    detector = Cusum(7, cc["threshold"], cc["drift"], cc["torque_unit_nm"])
+    dt = m.opt.timestep
+    every = max(1, int(round(1.0 / (cc["rate_hz"] * dt))))
+    tip = m.site(scene.arm.tip_site).id
+
+    scene.set_arm(plan.q[0])
+    settle = 0.1
+    t_end = settle + duration + 0.5
+    first_contact = None  # (time, pos, force, touched)
+    alarm = None
+    step = 0
+    wall_limit = t0 + float(tc["timeout_s"])
+    max_dev = 0.0
+    while d.time < t_end:
+        t = d.time - settle
+        s, sd, sdd = prof(t)
+        q_ref = spline(s)
+        qd_ref = dspline(s) * sd
+        qdd_ref = ddspline(s) * sd ** 2 + dspline(s) * sdd
+        _, dev = ctrl.step(d, q_ref, qd_ref, qdd_ref)
+        if step % every == 0:
+            max_dev = max(max_dev, float(np.max(np.abs(dev))))
+            if detector.update(dev):
+                alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), s)
+        mujoco.mj_step(m, d)
+        step += 1
+        if first_contact is None and d.ncon:
+            fc = _finger_contact(scene, d)
+            if fc is not None:
+                first_contact = (d.time, *fc)
+        if alarm is not None:
+            break
+        if step % 200 == 0 and time.perf_counter() > wall_limit:
+            scene.set_arm(scene.arm.home_qpos)
+            return result("timeout", f"wall-clock limit {tc['timeout_s']} s reached")
+    extras = {"max_deviation_nm": max_dev, "planned_length_m": length, "sim_time_s": float(d.time)}
+    if alarm is None:
+        reached = np.linalg.norm(d.site_xpos[tip] - (plan.start_m + length * direction))
+        scene.set_arm(scene.arm.home_qpos)
+        if reached > 0.01:
+            return result("timeout", f"no contact detected but the finger stopped {reached * 1000:.0f} mm short "
+                          "of the path's end", extras=extras)
+        why = "path cleared the object" if first_contact is None else \
+            f"the finger touched the {first_contact[3]} but the torques stayed under the threshold"
+        return result("no_contact", why, touched=None if first_contact is None else first_contact[3],
+                      extras=extras)
+    t_alarm, perceived, q_alarm, s_alarm = alarm
+    force_now = _finger_contact(scene, d)
+    # the return: back along the path to the start, simulated
+    back_len = max(float(s_alarm), 1e-3)
+    back_dur, back = _profile(back_len, tc["return_speed_m_s"], ramp_s=0.1)
+    t_back = d.time
+    hold_q = d.qpos.copy()
+    while d.time - t_back < back_dur + 0.05:
+        sb, sbd, sbdd = back(d.time - t_back)
+        sb_path = s_alarm - sb
+        # blend from the held pose (the finger against the surface) into the path
+        q_ref = spline(sb_path) + (hold_q - spline(s_alarm)) * max(0.0, 1 - sb / back_len)
+        ctrl.step(d, q_ref, -dspline(sb_path) * sbd, np.zeros(m.nv))
+        mujoco.mj_step(m, d)
+    extras["return_s"] = float(d.time - t_back)
+    scene.set_arm(scene.arm.home_qpos)
+    if first_contact is None:
+        return result("contact", "torque alarm without a simulator contact (false alarm)",
+                      perceived_m=perceived, q_contact=q_alarm, extras=extras)
+    t_c, true_pos, _, touched = first_contact
+    return result("contact", f"contact with the {touched}", perceived_m=perceived, true_m=true_pos,
+                  error_mm=float(np.linalg.norm(perceived - true_pos) * 1000), touched=touched,
+                  detection_delay_s=float(t_alarm - t_c),
+                  contact_force_n=float("nan") if force_now is None else force_now[1],
+                  q_contact=q_alarm, extras=extras)

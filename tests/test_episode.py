@@ -1,0 +1,185 @@
+"""End-to-end touch episodes: a tiny IGR model trained here, a small box in the simulator."""
+
+import csv
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import trimesh
+
+from actvh import igr
+from actvh.episode import (CSV_COLUMNS, ObjectNotSeenError, episode_seed, episode_settings, run_episode,
+                           sub_seed)
+from actvh.sim import build_scene
+from actvh.touch_cloud import read_cloud
+
+TINY = {
+    "latent_size": 8, "width": 32, "depth": 3, "skip_in": [2], "epochs": 12, "shapes_per_batch": 3,
+    "points_per_shape": 256, "points_pool": 1024, "lr_step_epochs": 50, "precision": "fp32",
+    "checkpoint_every": 100, "seed": 0,
+    "completion": {"steps": 40, "steps_after_touch": 20, "sample_every": 10, "points_per_step": 128},
+}
+BOX = (0.06, 0.08, 0.10)
+SIM = {"camera": {"width": 320, "height": 240}}
+
+
+def _normalised_samples(mesh, n, seed):
+    m = mesh.copy()
+    m.apply_translation(-m.bounds.mean(axis=0))
+    m.apply_scale(2.0 / m.extents.max())
+    pts, fi = trimesh.sample.sample_surface(m, n, seed=seed)
+    return pts.astype(np.float32), m.face_normals[fi].astype(np.float32)
+
+
+@pytest.fixture(scope="module")
+def tiny_model(tmp_path_factory):
+    """A tiny IGR trained from scratch on three boxes (a few seconds)."""
+    shapes = [trimesh.creation.box(extents=e) for e in [(1, 1, 1), (0.6, 0.8, 1.0), (0.5, 1.0, 0.7)]]
+    data = [_normalised_samples(s, 1024, i) for i, s in enumerate(shapes)]
+    pts = np.stack([d[0] for d in data])
+    nrm = np.stack([d[1] for d in data])
+    path = tmp_path_factory.mktemp("igr") / "model.pt"
+    igr.train([], TINY, path, data=(pts, nrm, ["a@r0", "b@r0", "c@r0"]))
+    return igr.load_model(path, TINY)
+
+
+@pytest.fixture(scope="module")
+def box_scene(tmp_path_factory):
+    return build_scene(trimesh.creation.box(extents=BOX), "tiny_box", SIM,
+                       cache_dir=tmp_path_factory.mktemp("sim"))
+
+
+@pytest.fixture(scope="module")
+def episode(tiny_model, box_scene, tmp_path_factory):
+    out = tmp_path_factory.mktemp("episode") / "actvh" / "tiny_box" / "0"
+    info = run_episode(box_scene, tiny_model, "actvh", out, run="tiny_box", rep=0, touches=2)
+    return out, info
+
+
+def test_episode_writes_every_output(episode):
+    out, info = episode
+    n = 2
+    for k in range(n + 1):
+        assert (out / f"cloud_k{k}.ply").is_file()
+        assert (out / f"touch_points_k{k}.npy").is_file()
+        assert (out / f"uncertainty_k{k}.npz").is_file()
+        assert (out / f"igr_k{k}.ply").is_file() != (out / f"igr_k{k}.failed.json").is_file()
+    assert (out / "touches.csv").is_file() and (out / "object_world.ply").is_file()
+    on_disk = json.loads((out / "episode.json").read_text())
+    assert on_disk["policy"] == "actvh" and on_disk["run"] == "tiny_box" and on_disk["rep"] == 0
+    assert on_disk["seed"] == episode_seed(0, "tiny_box", "actvh", 0) == info["seed"]
+    assert on_disk["touches"] == n and len(on_disk["steps"]) == n + 1
+    assert on_disk["status"] in ("ok", "partial", "no_contact")
+
+    # the clouds grow by one disc per contact, and the masks mark exactly those points
+    sizes = []
+    for k in range(n + 1):
+        pts, nrm = read_cloud(out / f"cloud_k{k}.ply")
+        mask = np.load(out / f"touch_points_k{k}.npy")
+        assert mask.shape == (len(pts),) and mask.dtype == bool
+        assert np.allclose(np.linalg.norm(nrm, axis=1), 1.0, atol=1e-6)
+        sizes.append((len(pts), int(mask.sum())))
+    assert sizes[0][1] == 0 and sizes[0][0] == on_disk["camera_points"]
+    with open(out / "touches.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert list(rows[0]) == CSV_COLUMNS
+    added = [r for r in rows if r["added"] == "True"]
+    assert len(added) == on_disk["contacts"]
+    assert sizes[-1][1] == on_disk["contacts"] * on_disk["points_per_touch"]
+    # every touch of the box found it: the perceived contacts lie within 1 cm of the box surface
+    obj = trimesh.load(out / "object_world.ply")
+    assert np.allclose(obj.extents, BOX)
+    for r in added:
+        p = np.array([float(r[f"perceived_{a}_m"]) for a in "xyz"])
+        _, dist, _ = trimesh.proximity.closest_point(obj, p[None])
+        assert dist[0] < 0.01
+        assert r["outcome"] == "contact" and float(r["seconds_touch"]) > 0
+    assert all(float(r["seconds_completion"]) > 0 for r in rows if r["attempt"] == "0")
+
+    u = np.load(out / "uncertainty_k0.npz")
+    assert u["variance"].shape == (40, 40, 40) and u["occupied"].dtype == bool
+    assert u["variance"].min() >= 0 and u["variance"].max() <= 0.25
+    assert np.allclose(u["centre_m"], on_disk["frame"]["centre_m"]) and float(u["bounds"]) == 1.2
+
+
+def test_episode_got_contacts_on_the_box(episode):
+    _, info = episode
+    # a box right in front of the robot: Act-VH's touches make contact
+    assert info["contacts"] >= 1, info["steps"]
+
+
+def test_rerunning_gives_the_same_touches(tiny_model, box_scene, episode, tmp_path):
+    out, _ = episode
+    again = run_episode(box_scene, tiny_model, "actvh", tmp_path / "again", run="tiny_box", rep=0, touches=1)
+    with open(out / "touches.csv") as f:
+        first = [r for r in csv.DictReader(f) if r["k"] == "0"]
+    with open(tmp_path / "again" / "touches.csv") as f:
+        second = list(csv.DictReader(f))
+    assert again["seed"] == episode_seed(0, "tiny_box", "actvh", 0)
+    for a, b in zip(first, second):
+        for key in ("target_x_m", "target_y_m", "target_z_m", "approach_x", "approach_y", "approach_z", "outcome"):
+            assert a[key] == b[key], key
+    p1, _ = read_cloud(out / "cloud_k1.ply")
+    p2, _ = read_cloud(tmp_path / "again" / "cloud_k1.ply")
+    assert np.allclose(p1, p2)
+
+
+class _MissEverything:
+    """The box scene, but every touch clears the object (to test a step without contact)."""
+
+    def __init__(self, scene):
+        self._scene = scene
+
+    def __getattr__(self, name):
+        return getattr(self._scene, name)
+
+    def touch(self, target_m, approach, seed=0):
+        from actvh.sim import TouchResult
+
+        return TouchResult("no_contact", None, None, float("nan"), 0.01, reason="path cleared the object")
+
+
+def test_a_step_without_contact_is_recorded_and_the_episode_goes_on(tiny_model, box_scene, tmp_path):
+    info = run_episode(_MissEverything(box_scene), tiny_model, "random", tmp_path, run="tiny_box", rep=1,
+                       touches=1, settings={"max_attempts": 3})
+    assert info["contacts"] == 0 and info["status"] == "no_contact"
+    assert "no_contact" in info["steps"][0]["reason"]
+    with open(tmp_path / "touches.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["attempt"] for r in rows] == ["0", "1", "2"]
+    assert all(r["outcome"] == "no_contact" and r["added"] == "False" for r in rows)
+    p0, _ = read_cloud(tmp_path / "cloud_k0.ply")
+    p1, _ = read_cloud(tmp_path / "cloud_k1.ply")
+    assert np.array_equal(p0, p1)
+
+
+def test_an_object_the_camera_does_not_see_fails_naming_it(tiny_model, tmp_path):
+    scene = build_scene(trimesh.creation.box(extents=BOX), "hidden_box",
+                        {"camera": {"width": 160, "height": 120, "look_at_m": [0.5, 3.0, 2.0]}},
+                        cache_dir=tmp_path / "sim")
+    with pytest.raises(ObjectNotSeenError, match="hidden_box"):
+        run_episode(scene, tiny_model, "actvh", tmp_path / "ep", run="hidden_box", rep=0, touches=1)
+
+
+def test_seeds_are_stable_across_processes_and_differ_per_episode():
+    seeds = {episode_seed(0, r, p, k) for r in ("a", "a@y90") for p in ("actvh", "random") for k in (0, 1)}
+    assert len(seeds) == 8
+    code = "from actvh.episode import episode_seed; print(episode_seed(0, '021_bleach_cleanser@y90', 'gpis', 2))"
+    outs = set()
+    for hs in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": hs}
+        outs.add(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                check=True).stdout.strip())
+    assert outs == {str(episode_seed(0, "021_bleach_cleanser@y90", "gpis", 2))}
+    assert 0 <= sub_seed(123, "touch", 0, 1) < 2**31 - 1
+
+
+def test_settings_are_checked():
+    assert episode_settings({"max_attempts": 2})["touch_disc"]["rings"] == 25
+    with pytest.raises(ValueError, match="episodes: unknown setting"):
+        episode_settings({"max_attempt": 2})
+    with pytest.raises(ValueError, match="episodes.touch_disc: unknown"):
+        episode_settings({"touch_disc": {"radius": 1}})

@@ -1,0 +1,154 @@
+"""Tests of actvh.figures: curves and summary numbers, PNG + PDF output, and the figure rules."""
+
+import json
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from PIL import Image
+
+from actvh import figures as F
+from actvh.methods import evaluate_episode, get_method
+
+sys.path.insert(0, str(Path(__file__).parent))
+from test_methods import make_episode  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def fake_table(seed=0):
+    """Metrics of 2 policies x 2 methods x 2 runs x 2 reps x touches 0..5, one failure."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for policy, gain in [("actvh", 0.04), ("random", 0.02)]:
+        for method, base in [("igr", 0.6), ("hull", 0.5)]:
+            for run in ["a", "b@y90"]:
+                for rep in ["0", "1"]:
+                    for k in range(6):
+                        rows.append(dict(policy=policy, run=run, object=run.split("@")[0], rep=rep,
+                                         method=method, touches=k, status="ok", reason="",
+                                         jaccard=base + gain * k + rng.normal(0, 0.01),
+                                         chamfer_mm=20 - 2 * gain * 50 * k + rng.normal(0, 0.5),
+                                         seconds=1.0))
+    t = pd.DataFrame(rows)
+    bad = (t.policy == "random") & (t.method == "hull") & (t.touches == 5) & (t.run == "a") & (t.rep == "0")
+    t.loc[bad, ["status", "reason", "jaccard", "chamfer_mm"]] = ["failed", "qhull", np.nan, np.nan]
+    return t
+
+
+def test_touch_curves_match_manual_means():
+    t = fake_table()
+    c = F.touch_curves(t, max_touches=5)
+    assert len(c) == 2 * 2 * 6
+    sel = t[(t.policy == "actvh") & (t.method == "igr") & (t.touches == 3)]
+    row = c[(c.policy == "actvh") & (c.method == "igr") & (c.touches == 3)].iloc[0]
+    assert row.jaccard_mean == pytest.approx(sel.jaccard.mean())
+    assert row.chamfer_mm_std == pytest.approx(sel.chamfer_mm.std(ddof=1))
+    assert row.jaccard_sem == pytest.approx(sel.jaccard.std(ddof=1) / 2)
+    # the failed row is left out of the mean, not counted as zero
+    r5 = c[(c.policy == "random") & (c.method == "hull") & (c.touches == 5)].iloc[0]
+    assert r5.jaccard_n == 3
+    assert len(F.touch_curves(t, max_touches=2).touches.unique()) == 3
+
+
+def test_summary_table_and_markdown():
+    t = fake_table()
+    s = F.summary_table(t, touches=(0, 5))
+    assert set(s.touches) == {0, 5} and len(s) == 8
+    r = s[(s.policy == "random") & (s.method == "hull") & (s.touches == 5)].iloc[0]
+    assert (r.n_ok, r.n_not_ok) == (3, 1)
+    ok = t[(t.policy == "random") & (t.method == "hull") & (t.touches == 5) & (t.status == "ok")]
+    assert r.chamfer_mm_mean == pytest.approx(ok.chamfer_mm.mean())
+    md = F.summary_markdown(s)
+    assert md.count("\n") == 2 + 8 and "| Act-VH | IGR | 0 |" in md
+
+
+def _check_outputs(paths):
+    png, pdf = paths
+    assert png.suffix == ".png" and pdf.suffix == ".pdf"
+    assert pdf.read_bytes()[:4] == b"%PDF"
+    img = np.asarray(Image.open(png).convert("L"))
+    assert img.shape[0] > 200 and img.std() > 5  # not a blank canvas
+    return img
+
+
+def test_plot_touch_curves_writes_png_and_pdf(tmp_path):
+    paths = F.plot_touch_curves(fake_table(), tmp_path / "fig5a", 5, "std")
+    _check_outputs(paths)
+    with pytest.raises(ValueError, match="spread"):
+        F.plot_touch_curves(fake_table(), tmp_path / "x", spread="iqr")
+    with pytest.raises(ValueError, match="no rows"):
+        F.plot_touch_curves(fake_table().assign(status="failed"), tmp_path / "y")
+
+
+@pytest.fixture(scope="module")
+def evaluated(tmp_path_factory):
+    root = tmp_path_factory.mktemp("fig")
+    ep = make_episode(root / "episodes/actvh/box/0", touches=2, igr_fail_k=(1,))
+    rec = root / "reconstructions/actvh/box/0"
+    for m in ["igr", "hull"]:
+        evaluate_episode(ep, get_method(m), rec / m, {"chamfer_samples": 2000})
+    return ep, rec
+
+
+def test_mesh_grid_and_sequence(evaluated, tmp_path):
+    ep, rec = evaluated
+    touches = F.read_touch_points(ep, 2)
+    assert len(touches) == 120  # two discs of 60 points
+    mesh, why = F.load_reconstruction(rec / "igr", 1)
+    assert mesh is None and "no zero crossing" in why
+    rows = [{"run": "box", "episode_dir": ep, "reconstruction_dir": rec}] * 2
+    _check_outputs(F.plot_mesh_grid(rows, ["igr", "hull"], tmp_path / "fig6", k=1))
+    img = _check_outputs(F.plot_sequence(ep, rec / "igr", tmp_path / "fig7", run="box"))
+    # touch points are drawn in green
+    rgb = np.asarray(Image.open(tmp_path / "fig7.png").convert("RGB")).astype(int)
+    green = (rgb[..., 1] > 150) & (rgb[..., 0] < 120) & (rgb[..., 2] < 120)
+    assert green.sum() > 20, img.shape
+
+
+def test_decimate_limits_faces():
+    import trimesh
+
+    s = trimesh.creation.icosphere(5)
+    assert len(F.decimate(s, 1000).faces) <= 1100
+
+
+@pytest.mark.slow
+def test_figure_rules_build_every_target(tmp_path):
+    work = tmp_path / "work"
+    for policy in ["actvh", "random", "actvh_long"]:
+        for rep in ["0"]:
+            make_episode(work / f"results/episodes/{policy}/box/{rep}", touches=2, igr_fail_k=(1,))
+    config = {
+        "test_objects": ["box"],
+        "methods": ["igr", "hull"],
+        "metrics": {"chamfer_samples": 2000},
+        "policies": ["actvh", "random"],
+        "repetitions": 1,
+        "long_exploration": {"runs": ["box"], "touches": 2, "repetitions": 1, "folder": "actvh_long"},
+        "figures": {"mesh_touches": 2, "curve_touches": 2, "summary_touches": [0, 2]},
+    }
+    (work / "config.yaml").write_text(json.dumps(config))
+    (work / "Snakefile").write_text(textwrap.dedent(f"""
+        from snakemake.utils import validate
+        configfile: "config.yaml"
+        validate(config, schema="{REPO}/workflow/schemas/config.schema.yaml", set_default=True)
+        include: "{REPO}/workflow/rules/evaluate.smk"
+        include: "{REPO}/workflow/rules/figures.smk"
+        rule all:
+            input: evaluation_targets()
+    """))
+    res = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "1", "--quiet", "all"],
+                         cwd=work, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    for name in ["fig5a_reconstruction", "fig6_meshes", "fig7_igr_sequence", "fig8_long_exploration"]:
+        _check_outputs([work / f"results/figures/{name}.png", work / f"results/figures/{name}.pdf"])
+    summary = pd.read_csv(work / "results/figures/summary.csv")
+    assert set(summary.policy) == {"actvh", "random"} and set(summary.touches) == {0, 2}
+    table = pd.read_csv(work / "results/metrics.csv")
+    assert set(table.policy) == {"actvh", "random", "actvh_long"}
+    assert (table[(table.method == "igr") & (table.touches == 1)].status == "failed").all()

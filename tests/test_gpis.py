@@ -1,0 +1,105 @@
+"""Tests of actvh.gpis: a GPIS fitted to a sphere must reproduce it, with sensible uncertainty."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from actvh.gpis import DEFAULTS, GPISError, fit_gpis, subsample_indices
+
+CENTRE = np.array([0.4, -0.1, 0.06])
+RADIUS = 0.05
+
+
+def sphere_cloud(n=2000, seed=0, keep=None):
+    mesh = trimesh.creation.icosphere(4, radius=RADIUS)
+    pts, fi = trimesh.sample.sample_surface(mesh, n, seed=seed)
+    nrm = mesh.face_normals[fi]
+    if keep is not None:
+        m = keep(pts)
+        pts, nrm = pts[m], nrm[m]
+    return pts + CENTRE, nrm
+
+
+@pytest.fixture(scope="module")
+def full_sphere():
+    pts, nrm = sphere_cloud()
+    return fit_gpis(pts, nrm, seed=0, max_points=200, resolution=40)
+
+
+def test_subsample_follows_authors_scheme():
+    idx = subsample_indices(5000, 350)
+    # every 3rd point: 1667, then halve: 834, 417, 209
+    assert idx.size == 209 and idx.size <= 350
+    assert np.all(np.diff(idx) == 24)
+    assert subsample_indices(300, 350).size == 300
+    r = subsample_indices(5000, 350, "random", seed=1)
+    assert r.size == 350 and len(np.unique(r)) == 350
+    assert np.array_equal(r, subsample_indices(5000, 350, "random", seed=1))
+    with pytest.raises(GPISError, match="subsample"):
+        subsample_indices(10, 5, "bogus")
+
+
+def test_training_set_and_frame(full_sphere):
+    g = full_sphere
+    m = len(g.train_x) // 3
+    assert m <= 200
+    # surface, outside (+d along normal, target +d), inside (target -d)
+    assert np.allclose(g.train_y[:m], 0) and np.allclose(g.train_y[m:2 * m], DEFAULTS["offset"])
+    assert np.allclose(g.train_y[2 * m:], -DEFAULTS["offset"])
+    assert np.allclose(np.linalg.norm(g.train_x[m:2 * m] - g.train_x[:m], axis=1), 0.01)
+    # frame: longest side of the kept surface points spans 2
+    ext = g.train_x[:m].max(0) - g.train_x[:m].min(0)
+    assert ext.max() == pytest.approx(2.0)
+    assert np.allclose(g.to_metres(g.to_frame(CENTRE[None])), CENTRE)
+
+
+def test_hyperparameters_maximise_marginal_likelihood(full_sphere):
+    gp = full_sphere.gp
+    initial = gp.log_marginal_likelihood(gp.kernel.theta)
+    assert gp.log_marginal_likelihood_value_ > initial
+    assert not np.allclose(gp.kernel_.theta, gp.kernel.theta)
+    assert gp.alpha == pytest.approx(1e-6)  # noise std 1e-3
+
+
+def test_mean_sign_and_std(full_sphere):
+    g = full_sphere
+    q = np.array([CENTRE, CENTRE + [RADIUS, 0, 0], CENTRE + [3 * RADIUS, 0, 0]])
+    mean, std = g.predict(q)
+    assert mean.shape == (3,) and std.shape == (3,)
+    assert mean[0] < 0 < mean[2]
+    assert abs(mean[1]) < 2e-3  # on the surface: within 2 mm
+    # uncertainty grows away from the data
+    assert std[1] < std[2]
+    # fast mean path equals scikit-learn's prediction
+    ref = g.gp.predict(g.to_frame(q)) + g.prior_mean
+    assert np.allclose(g.predict(q, return_std=False) * g.scale, ref, atol=1e-9)
+
+
+def test_mesh_reproduces_sphere(full_sphere):
+    mesh = full_sphere.mesh()
+    r = np.linalg.norm(mesh.vertices - CENTRE, axis=1)
+    assert len(mesh.faces) > 500
+    assert np.median(np.abs(r - RADIUS)) < 1.5e-3  # 1.5 mm on a 5 cm sphere
+    # marching cubes orients faces outwards (negative inside)
+    assert mesh.volume > 0
+
+
+def test_partial_cloud_more_uncertain_on_missing_side():
+    pts, nrm = sphere_cloud(keep=lambda p: p[:, 0] < 0.01)
+    g = fit_gpis(pts, nrm, max_points=150)
+    _, std = g.predict(np.array([CENTRE - [RADIUS, 0, 0], CENTRE + [RADIUS, 0, 0]]))
+    assert std[1] > 2 * std[0]
+
+
+def test_bad_input_errors():
+    pts, nrm = sphere_cloud(50)
+    with pytest.raises(GPISError, match="at least 4"):
+        fit_gpis(pts[:3], nrm[:3])
+    with pytest.raises(GPISError, match="same shape"):
+        fit_gpis(pts, nrm[:10])
+    bad = nrm.copy()
+    bad[0] = 0
+    with pytest.raises(GPISError, match="zero-length"):
+        fit_gpis(pts, bad)
+    with pytest.raises(GPISError, match="unknown gpis parameter"):
+        fit_gpis(pts, nrm, kernel="rbf")

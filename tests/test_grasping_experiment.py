@@ -1,0 +1,91 @@
+"""The grasping experiment on a synthetic episode, its table, Fig. 9 and its config block."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import trimesh
+import yaml
+
+from actvh.grasping.execute import ExecutionSettings
+from actvh.grasping.experiment import COLUMNS, DEFAULT_OBJECTS, grasp_episode, trial_seed
+from actvh.grasping.figures import plot_grasping, success_summary
+from actvh.grasping.planner import PlannerSettings
+
+REPO = Path(__file__).resolve().parents[1]
+FAST_PLANNER = {"n_points": 150, "max_evaluated": 40, "cloud_points": 800}
+
+
+def _box(extents, xy=(0.55, 0.0)):
+    m = trimesh.creation.box(extents)
+    m.apply_translation([xy[0], xy[1], extents[2] / 2])
+    return m
+
+
+def test_grasp_episode_rows_per_touch_count(tmp_path):
+    episode = tmp_path / "episodes" / "actvh" / "box" / "0"
+    recon = tmp_path / "reconstructions" / "actvh" / "box" / "0" / "hull"
+    episode.mkdir(parents=True)
+    recon.mkdir(parents=True)
+    _box((0.05, 0.06, 0.10)).export(episode / "object_world.ply")
+    _box((0.052, 0.062, 0.10)).export(recon / "k0.ply")  # a slightly fat reconstruction
+    (recon / "k3.failed.json").write_text(json.dumps({"reason": "no surface"}))
+    out = tmp_path / "trials.csv"
+    table = grasp_episode(recon, episode / "object_world.ply", run="box", rep=0, method="hull",
+                          touches=[0, 3], planner=FAST_PLANNER, execution={"collision": "hull"}, out_csv=out)
+    assert list(table.columns) == COLUMNS
+    assert table.touches.tolist() == [0, 3]
+    first, failed = table.iloc[0], table.iloc[1]
+    assert bool(first.success) and first.reason == "success" and first.quality > 0
+    assert first.seconds == pytest.approx(first.seconds_plan + first.seconds_execute)
+    assert first.mass_kg == pytest.approx(0.05 * 0.06 * 0.10 * 500, rel=1e-3)
+    assert not failed.success and failed.reason == "no_reconstruction"
+    assert pd.read_csv(out).shape == table.shape
+    with pytest.raises(FileNotFoundError, match="k5"):
+        grasp_episode(recon, episode / "object_world.ply", run="box", rep=0, method="hull", touches=[5],
+                      planner=FAST_PLANNER, execution={"collision": "hull"})
+
+
+def _table():
+    rows = []
+    for method, rate in (("igr", [0.5, 1.0]), ("hull", [0.0, 0.5])):
+        for k, r in zip((0, 5), rate):
+            for obj in ("a", "b"):
+                for rep in range(2):
+                    ok = (obj == "a" and rep == 0 and r > 0) or (r == 1.0)
+                    rows.append({"object": obj, "method": method, "touches": k, "rep": rep, "success": ok,
+                                 "reason": "success" if ok else "not_lifted", "seconds": 2.0})
+    return pd.DataFrame(rows)
+
+
+def test_summary_and_figure(tmp_path):
+    table = _table()
+    s = success_summary(table).set_index(["method", "touches"])
+    assert s.loc[("igr", 5), "success_rate"] == 1.0
+    assert s.loc[("hull", 0), "success_rate"] == 0.0
+    assert s.loc[("hull", 5), "success_rate"] == 0.25
+    assert s.loc[("hull", 0), "reason_not_lifted"] == 4
+    plot_grasping(table, tmp_path / "fig9.png", tmp_path / "fig9.pdf")
+    assert (tmp_path / "fig9.png").stat().st_size > 10_000 and (tmp_path / "fig9.pdf").is_file()
+    with pytest.raises(ValueError, match="empty"):
+        success_summary(table.iloc[:0])
+
+
+def test_config_block_matches_the_settings():
+    schema = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+    block = schema["properties"]["grasping"]
+    assert block["additionalProperties"] is False
+    for key, cls in (("planner", PlannerSettings), ("execution", ExecutionSettings)):
+        props = block["properties"][key]["properties"]
+        defaults = cls()
+        for name, entry in props.items():
+            assert name in cls.__dataclass_fields__, f"grasping.{key}.{name} is not a setting"
+            assert "description" in entry and "default" in entry
+            value = getattr(defaults, name)
+            assert (list(value) if isinstance(value, tuple) else value) == entry["default"], f"grasping.{key}.{name}"
+    config = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    assert set(config["grasping"]["objects"]) == set(DEFAULT_OBJECTS)
+    assert set(DEFAULT_OBJECTS) <= set(config["test_objects"])
+    assert trial_seed("a", 0, "igr", 5) == trial_seed("a", 0, "igr", 5) != trial_seed("a", 0, "igr", 3)

@@ -1,0 +1,164 @@
+"""Tests of actvh.igr.complete: latent optimisation, shape samples, frames, meshes, occupancy, errors."""
+
+import numpy as np
+import pytest
+import torch
+
+from actvh.igr import (IGRModel, IGRNetwork, NoSurfaceError, NormFrame, complete, estimate_normals, grid_points,
+                       load_model, occupancy_grids, reconstruct_mesh, sdf_grid, train)
+from actvh.igr.synthetic import sphere_samples, synthetic_dataset
+
+CFG = {"latent_size": 8, "width": 64, "depth": 4, "skip_in": [2], "epochs": 50, "shapes_per_batch": 4,
+       "points_per_shape": 256, "points_pool": 2048, "lr_step_epochs": 1000, "precision": "fp32",
+       "checkpoint_every": 50, "seed": 0, "completion": {"points_per_step": 128}}
+SIZE_M = 0.05  # the synthetic shapes are scaled to metres by this factor (longest side about 0.1 m)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("igr")
+    data = synthetic_dataset(2048, seed=0)
+    torch.set_num_threads(1)
+    train([], CFG, out / "model.pt", data=data)
+    return load_model(out / "model.pt", CFG), data
+
+
+def cube_cloud_m(data, offset=(0.3, -0.2, 0.1)):
+    """The cube training shape (index 2) in metres, moved away from the origin."""
+    return data[0][2] * SIZE_M + np.asarray(offset), data[1][2]
+
+
+def test_latent_optimisation_reduces_the_loss_on_a_training_shape(trained):
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    c = complete(model, pts, nrm, steps=150, sample_every=50, seed=0)
+    assert c.losses.shape == (150,)
+    assert c.losses[-20:].mean() < 0.7 * c.losses[:5].mean()
+    assert c.latent.shape == (8,) and c.latent.dtype == np.float32
+    # the frame is the cloud's bounding box: centre and longest side spanning 2
+    lo, hi = pts.min(0), pts.max(0)
+    assert np.allclose(c.frame.centre_m, (lo + hi) / 2) and c.frame.scale == pytest.approx(2 / (hi - lo).max())
+    assert c.offset_norm == 0.0
+
+
+def test_shape_samples_are_kept_every_L_steps_and_the_last_is_the_latent(trained):
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    c = complete(model, pts, nrm, steps=60, sample_every=20, seed=1)
+    assert c.shape_samples.shape == (3, 8)
+    assert list(c.sample_steps) == [20, 40, 60]
+    assert np.array_equal(c.shape_samples[-1], c.latent)
+    assert not np.array_equal(c.shape_samples[0], c.shape_samples[1])
+    c2 = complete(model, pts, nrm, steps=50, sample_every=20, seed=1)
+    assert c2.shape_samples.shape == (2, 8) and list(c2.sample_steps) == [20, 40]
+
+
+def test_same_seed_same_completion_other_seed_differs(trained):
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    a = complete(model, pts, nrm, steps=30, sample_every=10, seed=5)
+    b = complete(model, pts, nrm, steps=30, sample_every=10, seed=5)
+    c = complete(model, pts, nrm, steps=30, sample_every=10, seed=6)
+    assert np.array_equal(a.latent, b.latent) and np.array_equal(a.shape_samples, b.shape_samples)
+    assert np.array_equal(a.losses, b.losses)
+    assert not np.array_equal(a.latent, c.latent)
+
+
+def test_fixed_frame_and_warm_start_are_used(trained):
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    first = complete(model, pts, nrm, steps=40, sample_every=20, seed=0, view_direction=[0, 0, 1.0])
+    frame = NormFrame(np.array([0.3, -0.2, 0.1]), 1 / SIZE_M)
+    later = complete(model, pts, nrm, steps=1, sample_every=1, seed=0, init_latent=first.latent, frame=frame,
+                     view_direction=[0, 0, 1.0], warm_start_std=0.0, lr=1e-12)
+    assert later.frame is frame and later.offset_norm == 0.0
+    assert np.allclose(later.latent, first.latent, atol=1e-6)  # warm start, no noise, no step to speak of
+    noisy = complete(model, pts, nrm, steps=1, sample_every=1, seed=0, init_latent=first.latent, frame=frame,
+                     lr=1e-12, warm_start_std=0.01)
+    assert 0 < np.abs(noisy.latent - first.latent).max() < 0.1
+    with pytest.raises(ValueError, match="init_latent has 3 values"):
+        complete(model, pts, nrm, steps=1, init_latent=np.zeros(3))
+
+
+def test_offset_along_the_view_axis_moves_the_frame_only_along_it(trained):
+    model, data = trained
+    pts, nrm = cube_cloud_m(data, offset=(0, 0, 0))
+    keep = pts[:, 0] <= 0  # camera on the -x side: the far half is missing
+    v = np.array([1.0, 0.0, 0.0])
+    c = complete(model, pts[keep], nrm[keep], steps=150, sample_every=50, seed=0, view_direction=v, offset_lr=0.01)
+    base = NormFrame.from_points(pts[keep])
+    shift = c.frame.centre_m - base.centre_m
+    assert c.info["offset_optimised"]
+    assert np.allclose(shift[1:], 0) and c.frame.scale == base.scale
+    assert -0.1 <= c.offset_norm <= 0.8 and shift[0] == pytest.approx(c.offset_norm / base.scale)
+    # the true centre (0) lies behind the visible half's box centre (-0.035 m): the shift goes that way
+    assert c.offset_norm > 0
+
+
+def test_reconstruct_mesh_is_in_metres_around_the_cloud(trained):
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    c = complete(model, pts, nrm, steps=200, sample_every=50, seed=0)
+    mesh = reconstruct_mesh(model, c.latent, c.frame)
+    assert len(mesh.faces) > 100 and mesh.volume > 0
+    assert np.all(np.abs(mesh.bounds - np.array([pts.min(0), pts.max(0)])) < 0.3 * SIZE_M * 2)
+    assert len(mesh.split(only_watertight=False)) == 1
+
+
+def test_no_surface_is_an_error_not_an_empty_mesh():
+    torch.manual_seed(0)
+    tiny_sphere = IGRNetwork(latent_size=4, width=64, depth=3, skip_in=[1], radius_init=0.001)
+    model = IGRModel(network=tiny_sphere, latents=torch.zeros(1, 4))
+    # the network is positive everywhere on the grid (the sphere is far smaller than a voxel)
+    with torch.no_grad():
+        for lin in tiny_sphere.layers[:-1]:
+            lin.weight.zero_()
+    with pytest.raises(NoSurfaceError, match="no zero crossing"):
+        reconstruct_mesh(model, np.zeros(4), NormFrame(np.zeros(3), 1.0))
+
+
+def test_occupancy_grids_are_sdf_below_zero_at_voxel_centres(trained):
+    model, _ = trained
+    latents = model.latents.numpy()[:2]
+    occ = occupancy_grids(model, latents, resolution=16, bounds=1.2)
+    assert occ.shape == (2, 16, 16, 16) and occ.dtype == bool
+    assert np.array_equal(occ[1], sdf_grid(model, latents[1], 16, 1.2) < 0)
+    g = grid_points(16, 1.2).reshape(16, 16, 16, 3)
+    assert np.allclose(g[3, 5, 7], -1.2 + (np.array([3, 5, 7]) + 0.5) * 2.4 / 16)
+    # shape 0 is the sphere of radius 0.9, shape 1 the sphere of radius 0.6
+    r = np.linalg.norm(g, axis=-1)
+    assert (occ[0] == (r < 0.9)).mean() > 0.9 and (occ[1] == (r < 0.6)).mean() > 0.9
+    assert occ[0].sum() > occ[1].sum()
+
+
+def test_bad_clouds_give_clear_errors(trained):
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    with pytest.raises(ValueError, match="empty"):
+        complete(model, np.zeros((0, 3)), steps=1)
+    bad = pts.copy()
+    bad[3] = np.nan
+    with pytest.raises(ValueError, match="1 points with NaN"):
+        complete(model, bad, nrm, steps=1)
+    with pytest.raises(ValueError, match="fewer than a mini-batch"):
+        complete(model, pts[:100], nrm[:100], steps=1)
+    with pytest.raises(ValueError, match=r"must be \(n, 3\)"):
+        complete(model, pts[:, :2], steps=1)
+
+
+def test_estimated_normals_are_oriented_outward_or_towards_the_camera():
+    rng = np.random.default_rng(0)
+    pts, true = sphere_samples(2000, 0.05, rng)
+    n = estimate_normals(pts)
+    assert np.mean(np.einsum("ij,ij->i", n, true) > 0.9) > 0.95
+    cam = np.array([0.0, 0.0, 1.0])
+    front = pts[:, 2] > 0.01
+    n_cam = estimate_normals(pts[front], camera_position_m=cam)
+    assert np.mean(np.einsum("ij,ij->i", n_cam, true[front]) > 0.9) > 0.95
+
+
+def test_completion_without_normals_estimates_them(trained):
+    model, data = trained
+    pts, _ = cube_cloud_m(data)
+    c = complete(model, pts, None, steps=20, sample_every=10, seed=0)
+    assert np.isfinite(c.losses).all() and c.shape_samples.shape == (2, 8)

@@ -1,0 +1,83 @@
+"""Tests of actvh.igr.network: the gradient helper, geometric initialisation, checkpoint loading."""
+
+import numpy as np
+import pytest
+import torch
+
+from actvh.igr import IGRNetwork, build_network, gradient, load_model
+
+
+def test_gradient_of_analytic_sphere_sdf_has_unit_norm_and_radial_direction():
+    torch.manual_seed(0)
+    x = (torch.rand(500, 3) * 2 - 1).requires_grad_(True)
+    f = x.norm(dim=-1) - 0.5
+    g = gradient(f, x)
+    assert g.shape == x.shape
+    assert torch.allclose(g.norm(dim=-1), torch.ones(500), atol=1e-5)
+    assert torch.allclose(g, x.detach() / x.detach().norm(dim=-1, keepdim=True), atol=1e-5)
+
+
+def test_gradient_of_network_matches_finite_differences():
+    net = build_network({"latent_size": 4, "width": 32, "depth": 3, "skip_in": [1], "softplus_beta": 10}, seed=3)
+    z = torch.zeros(4, dtype=torch.float64)
+    net = net.double()
+    x = torch.rand(20, 3, dtype=torch.float64, requires_grad=True)
+    g = gradient(net(z, x), x)
+    eps = 1e-6
+    fd = torch.stack([(net(z, x.detach() + eps * e) - net(z, x.detach() - eps * e)) / (2 * eps)
+                      for e in torch.eye(3, dtype=torch.float64)], dim=-1)
+    assert torch.allclose(g, fd, atol=1e-6)
+
+
+def test_geometric_init_is_a_sphere_of_radius_one():
+    net = build_network({"latent_size": 16, "width": 512, "depth": 4, "skip_in": [2]}, seed=0)
+    z = torch.zeros(16)
+    u = torch.randn(2000, 3, generator=torch.Generator().manual_seed(1))
+    u = u / u.norm(dim=-1, keepdim=True)
+    with torch.no_grad():
+        means = [float(net(z, r * u).mean()) for r in (0.5, 1.0, 1.5)]
+        on_sphere = net(z, u)
+    assert abs(means[1]) < 0.1  # zero level set near radius 1
+    assert means[0] < -0.25 and means[2] > 0.25  # inside negative, outside positive
+    assert float(on_sphere.abs().mean()) < 0.15
+    # the radius of the zero crossing along rays, by bisection, is about 1
+    lo, hi = torch.full((2000,), 0.3), torch.full((2000,), 2.0)
+    with torch.no_grad():
+        for _ in range(30):
+            mid = (lo + hi) / 2
+            inside = net(z, mid[:, None] * u) < 0
+            lo, hi = torch.where(inside, mid, lo), torch.where(inside, hi, mid)
+    assert abs(float(lo.mean()) - 1.0) < 0.1
+
+
+def test_invalid_network_sizes_raise():
+    with pytest.raises(ValueError, match="skip_in"):
+        IGRNetwork(latent_size=8, width=32, depth=4, skip_in=[4])
+    with pytest.raises(ValueError, match="width"):
+        IGRNetwork(latent_size=64, width=32, depth=4, skip_in=[2])
+
+
+def test_build_network_is_deterministic_for_a_seed():
+    cfg = {"latent_size": 8, "width": 32, "depth": 3, "skip_in": [1]}
+    a, b, c = build_network(cfg, seed=1), build_network(cfg, seed=1), build_network(cfg, seed=2)
+    for (_, pa), (_, pb), (_, pc) in zip(a.state_dict().items(), b.state_dict().items(), c.state_dict().items()):
+        assert torch.equal(pa, pb)
+    assert not torch.equal(a.layers[0].weight, c.layers[0].weight)
+
+
+def test_load_model_rejects_a_checkpoint_of_another_network(tmp_path):
+    cfg = {"latent_size": 8, "width": 32, "depth": 3, "skip_in": [1]}
+    net = build_network(cfg)
+    path = tmp_path / "model.pt"
+    torch.save({"network": net.state_dict(), "latents": torch.zeros(2, 8), "config": cfg, "shape_names": ["a", "b"]},
+               path)
+    model = load_model(path, cfg)
+    assert model.latents.shape == (2, 8) and model.latent_size == 8
+    assert np.isfinite(model.sdf(np.zeros(8), np.zeros((5, 3)))).all()
+    with pytest.raises(ValueError, match="igr.width: checkpoint 32, config 64"):
+        load_model(path, {**cfg, "width": 64})
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        load_model(tmp_path / "missing.pt", cfg)
+    torch.save({"foo": 1}, tmp_path / "bad.pt")
+    with pytest.raises(ValueError, match="not an IGR checkpoint"):
+        load_model(tmp_path / "bad.pt", cfg)

@@ -1,0 +1,252 @@
+"""Tests of actvh.methods: the registry, the six methods, the episode evaluation and the workflow rule."""
+
+import json
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import open3d as o3d
+import pandas as pd
+import pytest
+import trimesh
+
+from actvh import methods as R
+from actvh.methods import MethodError, available_methods, check_mesh, evaluate_episode, get_method
+
+REPO = Path(__file__).resolve().parents[1]
+BOX_EXTENTS = (0.08, 0.05, 0.12)
+BOX_CENTRE = np.array([0.45, 0.0, 0.06])
+
+
+def true_box() -> trimesh.Trimesh:
+    b = trimesh.creation.box(extents=BOX_EXTENTS)
+    b.apply_translation(BOX_CENTRE)
+    return b
+
+
+def partial_cloud(n=3000, seed=0):
+    """The camera side of the box (x < centre + 1 cm) with outward normals and 0.5 mm noise."""
+    box = true_box()
+    pts, fi = trimesh.sample.sample_surface(box, 3 * n, seed=seed)
+    nrm = box.face_normals[fi]
+    keep = (pts[:, 0] < BOX_CENTRE[0] + 0.01) & (pts[:, 2] > 0.002)
+    pts, nrm = pts[keep][:n], nrm[keep][:n]
+    pts = pts + np.random.default_rng(seed).normal(0, 5e-4, pts.shape)
+    return pts, nrm
+
+
+def touch_disc(centre, normal, n=60, radius=0.006):
+    """Points of a touch on a face: a disc around ``centre`` in the plane normal to ``normal``."""
+    normal = np.asarray(normal, float)
+    u = np.cross(normal, [0, 0, 1.0] if abs(normal[2]) < 0.9 else [1.0, 0, 0])
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)
+    r = radius * np.sqrt(np.linspace(0, 1, n))
+    t = np.linspace(0, 20 * np.pi, n)
+    pts = np.asarray(centre) + r[:, None] * (np.cos(t)[:, None] * u + np.sin(t)[:, None] * v)
+    return pts, np.tile(normal, (n, 1))
+
+
+def write_cloud(path, pts, nrm):
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+    pcd.normals = o3d.utility.Vector3dVector(nrm)
+    o3d.io.write_point_cloud(str(path), pcd)
+
+
+def make_episode(folder: Path, touches: int = 2, igr_fail_k=(1,), seed=0) -> Path:
+    """A synthetic episode folder in the layout of docs/architecture.md ("episodes")."""
+    folder.mkdir(parents=True, exist_ok=True)
+    box = true_box()
+    box.export(folder / "object_world.ply")
+    pts, nrm = partial_cloud(seed=seed)
+    mask = np.zeros(len(pts), bool)
+    far = [(BOX_CENTRE + [BOX_EXTENTS[0] / 2, dy, dz], [1.0, 0, 0])
+           for dy, dz in [(0.0, 0.0), (0.015, 0.03), (-0.015, -0.03), (0.0, 0.04), (0.01, -0.04)]]
+    for k in range(touches + 1):
+        if k > 0:
+            p, n = touch_disc(*far[(k - 1) % len(far)])
+            pts, nrm = np.vstack([pts, p]), np.vstack([nrm, n])
+            mask = np.concatenate([mask, np.ones(len(p), bool)])
+        write_cloud(folder / f"cloud_k{k}.ply", pts, nrm)
+        np.save(folder / f"touch_points_k{k}.npy", mask)
+        if k in igr_fail_k:
+            (folder / f"igr_k{k}.failed.json").write_text(json.dumps({"reason": "no zero crossing"}))
+        else:
+            igr = trimesh.creation.box(extents=np.array(BOX_EXTENTS) * (1.1 - 0.03 * k))
+            igr.apply_translation(BOX_CENTRE)
+            igr.export(folder / f"igr_k{k}.ply")
+    (folder / "episode.json").write_text(json.dumps({"policy": "actvh", "touches": touches, "status": "ok"}))
+    return folder
+
+
+@pytest.fixture(scope="module")
+def cloud():
+    return partial_cloud()
+
+
+def test_registry_lists_the_six_methods():
+    assert set(available_methods()) >= {"igr", "bpa", "poisson", "hull", "alpha", "gpis"}
+    assert not any(n.startswith("_") for n in available_methods())
+
+
+def test_get_method_merges_defaults_and_checks_names():
+    m = get_method("bpa", {"max_points": 500})
+    assert m.params == {"radius_factor": 3.0, "radii": [1.0, 2.0], "max_points": 500}
+    assert get_method("alpha").params["alpha"] == 1.0
+    with pytest.raises(MethodError, match="unknown method 'nope'.*available"):
+        get_method("nope")
+    with pytest.raises(MethodError, match=r"method_params.bpa"):
+        get_method("bpa", {"radius": 2})
+    alias = get_method("alpha_3cm", {"module": "alpha", "alpha": 0.03})
+    assert alias.name == "alpha_3cm" and alias.module.__name__ == "actvh.methods.alpha"
+    assert alias.params == {"alpha": 0.03}
+
+
+@pytest.mark.parametrize("name,params", [
+    ("bpa", {}), ("poisson", {}), ("hull", {}), ("alpha", {}), ("alpha", {"alpha": 0.03}),
+    ("gpis", {"max_points": 150, "resolution": 40}),
+])
+def test_builtin_methods_reconstruct_the_box(cloud, name, params):
+    pts, nrm = cloud
+    mesh = get_method(name, params)(pts, nrm, {"seed": 0, "k": 0})
+    assert check_mesh(mesh) is None
+    lo, hi = pts.min(0), pts.max(0)
+    # the visible side is reproduced: every cloud point is near the mesh
+    _, d, _ = trimesh.proximity.closest_point(mesh, pts[::10])
+    assert np.median(d) < 0.004, f"{name}: median distance {np.median(d):.4f} m"
+    if name in ("bpa", "poisson"):  # surface-only methods stay on the cloud's bounding box
+        assert np.all(mesh.vertices >= lo - 0.01) and np.all(mesh.vertices <= hi + 0.01)
+
+
+def test_hull_equals_qhull_volume(cloud):
+    from scipy.spatial import ConvexHull
+
+    pts, nrm = cloud
+    mesh = get_method("hull")(pts, nrm)
+    assert mesh.is_watertight
+    assert mesh.volume == pytest.approx(ConvexHull(pts).volume, rel=1e-9)
+
+
+def test_alpha_one_metre_is_the_hull(cloud):
+    pts, nrm = cloud
+    a = get_method("alpha")(pts, nrm)
+    h = get_method("hull")(pts, nrm)
+    assert abs(a.volume) == pytest.approx(h.volume, rel=0.02)
+
+
+def test_methods_fail_cleanly_on_tiny_clouds():
+    pts = np.zeros((2, 3))
+    nrm = np.tile([0, 0, 1.0], (2, 1))
+    for name in ["bpa", "poisson", "hull", "alpha"]:
+        with pytest.raises(R.MethodFailed):
+            get_method(name)(pts, nrm)
+    with pytest.raises(R.MethodFailed, match="at least 4"):
+        get_method("gpis")(pts, nrm, {"seed": 0})
+
+
+def test_check_mesh_reasons():
+    assert "empty" in check_mesh(trimesh.Trimesh())
+    tiny = trimesh.creation.box(extents=(1e-5, 1e-5, 1e-5))
+    assert "smaller" in check_mesh(tiny)
+    assert "not a trimesh" in check_mesh(None)
+    assert check_mesh(true_box()) is None
+
+
+def test_evaluate_episode_igr_records_failures(tmp_path):
+    ep = make_episode(tmp_path / "episodes/actvh/box/0", touches=2, igr_fail_k=(1,))
+    out = tmp_path / "rec/igr"
+    ids = {"policy": "actvh", "run": "box", "object": "box", "rotation": "r0", "rep": "0"}
+    table = evaluate_episode(ep, get_method("igr"), out, {"chamfer_samples": 5000}, ids)
+    assert list(table.touches) == [0, 1, 2]
+    assert list(table.status) == ["ok", "failed", "ok"]
+    assert "no zero crossing" in table.reason[1]
+    assert np.isnan(table.chamfer_mm[1]) and np.isnan(table.jaccard[1])
+    assert (out / "k1.failed.json").exists() and not (out / "k1.ply").exists()
+    assert (out / "k0.ply").exists() and (out / "k2.ply").exists()
+    # the IGR stand-in is the true box scaled by 1.1 and 1.04: k=2 must score better
+    assert table.jaccard[2] > table.jaccard[0] and table.chamfer_mm[2] < table.chamfer_mm[0]
+    assert table.jaccard[0] == pytest.approx(1 / 1.1 ** 3, abs=0.05)
+    on_disk = pd.read_csv(out / "metrics.csv")
+    assert list(on_disk.columns) == R.COLUMNS and len(on_disk) == 3
+    assert set(on_disk.policy) == {"actvh"}
+
+
+def _degenerate_module(tmp_path, name="flatpkg"):
+    pkg = tmp_path / name
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "flat.py").write_text(textwrap.dedent("""
+        import trimesh
+        DEFAULTS = {}
+        def reconstruct(points_m, normals_m, params):
+            return trimesh.Trimesh()
+    """))
+    (pkg / "crash.py").write_text(textwrap.dedent("""
+        def reconstruct(points_m, normals_m, params):
+            raise ZeroDivisionError("boom")
+    """))
+    return name
+
+
+def test_degenerate_and_crashing_methods_keep_their_rows(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(tmp_path))
+    pkg = _degenerate_module(tmp_path)
+    assert {"flat", "crash"} <= set(available_methods([pkg]))
+    ep = make_episode(tmp_path / "ep", touches=1)
+    flat = evaluate_episode(ep, get_method("flat", packages=[pkg]), tmp_path / "flat", {"chamfer_samples": 2000})
+    assert list(flat.status) == ["degenerate", "degenerate"] and "empty" in flat.reason[0]
+    assert (tmp_path / "flat/k0.failed.json").exists()
+    crash = evaluate_episode(ep, get_method("crash", packages=[pkg]), tmp_path / "crash", {"chamfer_samples": 2000})
+    assert list(crash.status) == ["failed", "failed"] and "ZeroDivisionError: boom" in crash.reason[0]
+    both = R.collect_metrics([tmp_path / "flat/metrics.csv", tmp_path / "crash/metrics.csv"])
+    assert len(both) == 4 and both.chamfer_mm.isna().all()
+
+
+@pytest.mark.slow
+def test_workflow_runs_a_user_method(tmp_path):
+    """One new module and one config line: the rule scores it, the aggregate table has its rows."""
+    work = tmp_path / "work"
+    for policy in ["actvh", "random"]:
+        make_episode(work / f"results/episodes/{policy}/box/0", touches=1)
+    pkg = work / "mybaselines"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "sphere_fit.py").write_text(textwrap.dedent("""
+        import numpy as np, trimesh
+        DEFAULTS = {"scale": 1.0}
+        def reconstruct(points_m, normals_m, params):
+            c = points_m.mean(0)
+            r = params["scale"] * np.linalg.norm(points_m - c, axis=1).mean()
+            return trimesh.creation.icosphere(3, radius=r).apply_translation(c)
+    """))
+    config = {
+        "test_objects": ["box"],
+        "methods": ["hull", "sphere_fit"],
+        "method_packages": ["mybaselines"],
+        "method_params": {"sphere_fit": {"scale": 0.9}},
+        "metrics": {"chamfer_samples": 2000},
+        "policies": ["actvh", "random"],
+        "repetitions": 1,
+    }
+    (work / "config.yaml").write_text(json.dumps(config))
+    (work / "Snakefile").write_text(textwrap.dedent(f"""
+        from snakemake.utils import validate
+        configfile: "config.yaml"
+        validate(config, schema="{REPO}/workflow/schemas/config.schema.yaml", set_default=True)
+        include: "{REPO}/workflow/rules/evaluate.smk"
+        include: "{REPO}/workflow/rules/figures.smk"
+        rule all:
+            input: "results/metrics.csv"
+    """))
+    res = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "1", "--quiet", "all"],
+                         cwd=work, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    table = pd.read_csv(work / "results/metrics.csv")
+    assert len(table) == 2 * 2 * 2  # policies x methods x k
+    assert set(table.method) == {"hull", "sphere_fit"} and (table.status == "ok").all()
+    assert (work / "results/reconstructions/random/box/0/sphere_fit/k1.ply").exists()
+    assert (work / "results/benchmarks/reconstructions/actvh/box/0/hull.tsv").exists()
+    assert "sphere_fit k=1: ok" in (work / "results/logs/reconstructions/actvh/box/0/sphere_fit.log").read_text()

@@ -1,0 +1,201 @@
+"""Tests of the touch policies on a known box (synthetic inputs, no network or simulator)."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import trimesh
+
+from actvh import uncertainty as U
+from actvh.policies import POLICIES, PolicyState, TouchCandidate, make_policy
+from actvh.policies.gpis_policy import heuristic_candidates
+from actvh.touch_cloud import touch_disc
+
+R, B = 40, 1.2
+CENTRE = np.array([0.5, 0.0, 0.04])
+EXTENTS = np.array([0.10, 0.06, 0.08])
+FRAME = SimpleNamespace(centre_m=CENTRE, scale=2.0 / 0.10)
+CAMERA = np.array([0.0, 0.0, 0.5])  # in front (-x) and above
+
+
+def box_mesh():
+    """The box as a dense mesh (faces <= 5 mm), like a marching-cubes reconstruction."""
+    m = trimesh.creation.box(extents=EXTENTS)
+    m.apply_translation(CENTRE)
+    return m.subdivide_to_size(0.005)
+
+
+def box_occupancy():
+    c = -B + (np.arange(R) + 0.5) * 2 * B / R
+    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME)
+    return np.all(np.abs(x - CENTRE) < EXTENTS / 2, axis=1).reshape(R, R, R)
+
+
+def distance_to_box(p):
+    """Distance (m) of points (n, 3) to the box surface."""
+    q = np.abs(np.asarray(p) - CENTRE) - EXTENTS / 2
+    outside = np.linalg.norm(np.maximum(q, 0), axis=-1)
+    inside = np.minimum(q.max(axis=-1), 0)
+    return np.abs(outside + inside)
+
+
+def camera_cloud(n=1500, seed=0):
+    """Points on the faces the camera sees, with outward normals."""
+    mesh = box_mesh()
+    pts, fi = trimesh.sample.sample_surface_even(mesh, 4 * n, seed=seed)
+    nrm = mesh.face_normals[fi]
+    visible = np.einsum("ij,ij->i", nrm, CAMERA - pts) > 0
+    return pts[visible][:n], nrm[visible][:n]
+
+
+def reachable(target, approach):
+    """Stand-in robot: only the half of the box nearer the camera (x < centre) with a downward or
+    horizontal approach (a finger from above or the side) is reachable."""
+    return bool(target[0] < CENTRE[0] + 0.01 and approach[2] <= 0.2)
+
+
+def make_state(points, normals, mask=None, touches=np.zeros((0, 3)), reach=reachable):
+    mesh = box_mesh()
+    occ = box_occupancy()
+    view = CENTRE - CAMERA
+    return PolicyState(
+        k=int(len(touches)), points_m=points, normals_m=normals,
+        touch_mask=np.zeros(len(points), bool) if mask is None else mask,
+        camera_position_m=CAMERA, view_direction=view / np.linalg.norm(view), frame=FRAME, bounds=B,
+        mesh_m=mesh, occupied=occ, variance=np.zeros(occ.shape), touches_m=touches, reachable=reach)
+
+
+def check_on_box(cands, tol=0.006):
+    assert cands, "no candidates"
+    for c in cands:
+        assert isinstance(c, TouchCandidate)
+        assert reachable(c.target_m, c.approach), (c.target_m, c.approach)
+        assert distance_to_box(c.target_m[None])[0] < tol, c.target_m
+        assert np.isclose(np.linalg.norm(c.approach), 1.0)
+
+
+def test_random_policy_returns_reachable_targets_on_the_box():
+    pts, nrm = camera_cloud()
+    policy = make_policy("random", {"max_candidates": 8})
+    cands = policy.propose(make_state(pts, nrm), np.random.default_rng(3))
+    assert len(cands) == 8
+    check_on_box(cands, tol=1e-6)  # targets are projected onto the mesh
+    # approach goes into the surface: against the outward normal of the nearest face
+    for c in cands:
+        closest, _, fi = trimesh.proximity.closest_point(box_mesh(), c.target_m[None])
+        assert np.dot(c.approach, box_mesh().face_normals[fi[0]]) < 0
+    # the same rng gives the same touches; another gives others
+    again = policy.propose(make_state(pts, nrm), np.random.default_rng(3))
+    assert all(np.allclose(a.target_m, b.target_m) for a, b in zip(cands, again))
+    other = policy.propose(make_state(pts, nrm), np.random.default_rng(4))
+    assert not all(np.allclose(a.target_m, b.target_m) for a, b in zip(cands, other))
+
+
+def test_random_policy_without_reachable_voxels_says_why():
+    pts, nrm = camera_cloud()
+    policy = make_policy("random", {"max_checks": 20})
+    cands = policy.propose(make_state(pts, nrm, reach=lambda t, a: False), np.random.default_rng(0))
+    assert cands == []
+    assert "reachable" in policy.last_info["reason"]
+
+
+def test_gpis_policy_heuristic_first_touch_is_reachable_and_behind_the_cloud():
+    pts, nrm = camera_cloud()
+    policy = make_policy("gpis")
+    state = make_state(pts, nrm, reach=lambda t, a: True)
+    cands = policy.propose(state, np.random.default_rng(0))
+    assert policy.last_info["mode"] == "heuristic"
+    far = cands[0]
+    assert far.info["heuristic"] == "far_side"
+    d = state.view_direction.copy()
+    d[2] = 0
+    d /= np.linalg.norm(d)
+    assert np.dot(far.approach, d) == pytest.approx(-1.0)  # from behind, towards the camera
+    assert np.dot(far.target_m - pts.mean(axis=0), d) > 0.02
+    # with the stand-in robot only candidates it can reach come back
+    cands = policy.propose(make_state(pts, nrm), np.random.default_rng(0))
+    assert cands and all(reachable(c.target_m, c.approach) for c in cands)
+
+
+def test_gpis_policy_after_a_touch_returns_reachable_targets_near_the_box():
+    pts, nrm = camera_cloud(300)
+    rng = np.random.default_rng(1)
+    # one touch on the hidden back face (x = max) and one on the far side face (y = max)
+    back = CENTRE + np.array([EXTENTS[0] / 2, 0.0, 0.0])
+    side = CENTRE + np.array([0.0, EXTENTS[1] / 2, 0.0])
+    d1, n1 = touch_disc(back, [-1.0, 0, 0], 45, rng)
+    d2, n2 = touch_disc(side, [0, -1.0, 0], 45, rng)
+    P = np.vstack([pts, d1, d2])
+    N = np.vstack([nrm, n1, n2])
+    mask = np.r_[np.zeros(len(pts), bool), np.ones(len(d1) + len(d2), bool)]
+    # fixed hyper-parameters keep the test fast (the marginal-likelihood fit takes ~30 s)
+    policy = make_policy("gpis", {"resolution": 20, "max_candidates": 5, "gpis": {"optimise": False}})
+    cands = policy.propose(make_state(P, N, mask, touches=np.vstack([back, side])), np.random.default_rng(0))
+    assert policy.last_info["mode"] == "gpis"
+    # targets lie on the GP's surface (|mean| well under a voxel), which away from the data
+    # bulges out of the true box: within 4 cm of it, above the table
+    check_on_box(cands, tol=0.04)
+    assert all(abs(c.info["mean_m"]) < 0.02 and c.target_m[2] >= 0.005 for c in cands)
+    stds = [c.info["std_m"] for c in cands]
+    assert stds == sorted(stds, reverse=True)
+    t = np.array([c.target_m for c in cands])
+    gaps = np.linalg.norm(t[:, None] - t[None], axis=-1)[np.triu_indices(len(t), 1)]
+    assert gaps.min() >= 0.01 - 1e-9  # spacing_m
+
+
+def test_actvh_policy_skips_clusters_near_earlier_touches_and_unreachable_ones():
+    pts, nrm = camera_cloud()
+    state = make_state(pts, nrm, reach=lambda t, a: True)
+    occ = state.occupied
+    c = -B + (np.arange(R) + 0.5) * 2 * B / R
+    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME).reshape(R, R, R, 3)
+    # two uncertain patches: the top face centre and the -y face centre
+    top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
+    front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
+    state.variance = np.where(top | front, 0.25, 0.0)
+    policy = make_policy("actvh")
+    first = policy.propose(state, np.random.default_rng(0))
+    z_top = CENTRE[2] + EXTENTS[2] / 2
+    top_c, front_c = CENTRE + [0, 0, EXTENTS[2] / 2], CENTRE + [0, -EXTENTS[1] / 2, 0]
+    near_top = [np.linalg.norm(c.target_m - top_c) < 0.015 for c in first]
+    near_front = [np.linalg.norm(c.target_m - front_c) < 0.015 for c in first]
+    assert all(a or b for a, b in zip(near_top, near_front))  # every candidate is in a patch
+    assert any(near_top) and any(near_front)
+    for c in first:  # flat faces: the approach is straight into the face
+        assert (c.approach[2] < -0.99) if abs(c.target_m[2] - z_top) < 1e-6 else (c.approach[1] > 0.99)
+    # an earlier touch at the top removes that cluster (within 5 cm)
+    state.touches_m = np.array([[CENTRE[0], CENTRE[1], z_top]])
+    second = policy.propose(state, np.random.default_rng(0))
+    assert second and all(np.linalg.norm(c.target_m - state.touches_m[0]) >= 0.05 for c in second)
+    assert policy.last_info["skipped_near_touch"] >= 1
+    # a robot that cannot reach anything: empty with a reason
+    state.reachable = lambda t, a: False
+    state.touches_m = np.zeros((0, 3))
+    assert policy.propose(state, np.random.default_rng(0)) == []
+    assert "unreachable" in policy.last_info["reason"]
+
+
+def test_policies_without_a_surface_return_nothing_and_say_why():
+    pts, nrm = camera_cloud(200)
+    for name in ("actvh", "random"):
+        state = make_state(pts, nrm)
+        state.mesh_m = None
+        policy = make_policy(name)
+        assert policy.propose(state, np.random.default_rng(0)) == []
+        assert "surface" in policy.last_info["reason"]
+
+
+def test_registry_and_settings():
+    assert set(POLICIES) == {"actvh", "random", "gpis"}
+    with pytest.raises(ValueError, match="unknown policy 'nope'"):
+        make_policy("nope")
+    with pytest.raises(ValueError, match="episodes.random: unknown setting"):
+        make_policy("random", {"bandwidth": 3})
+    with pytest.raises(ValueError, match="zero or non-finite approach"):
+        TouchCandidate([0, 0, 0], [0, 0, 0])
+
+
+def test_heuristic_with_camera_straight_above():
+    pts, _ = camera_cloud(300)
+    cands = heuristic_candidates(pts, [0.0, 0.0, -1.0])
+    assert len(cands) == 4 and cands[-1].approach.tolist() == [0.0, 0.0, -1.0]

@@ -1,0 +1,185 @@
+# The paper's figures (Fig. 5a, 6, 7, 8) and the summary table, from results/metrics.csv and the
+# reconstructions. Needs evaluate.smk (eval_policies, eval_runs, eval_reps).
+
+
+def fig_mesh_runs():
+    """The runs of Fig. 6: figures.mesh_runs, else the first three test runs."""
+    return list(config["figures"]["mesh_runs"] or eval_runs()[:3])
+
+
+def fig_sequence_run():
+    """The run of Fig. 7: figures.sequence_run, else the first test run."""
+    return config["figures"]["sequence_run"] or eval_runs()[0]
+
+
+def figure_targets():
+    """Every figure and table of this file (for the Snakefile's rule all)."""
+    names = ["fig5a_reconstruction", "fig6_meshes", "fig7_igr_sequence"]
+    if long_metrics_files():
+        names.append("fig8_long_exploration")
+    out = [f"results/figures/{n}.{ext}" for n in names for ext in ("png", "pdf")]
+    return out + ["results/figures/summary.csv", "results/figures/summary.md"]
+
+
+rule fig_touch_curves:
+    """Fig. 5a: mean Jaccard and Chamfer against touches, colour per method, line style per policy."""
+    input:
+        "results/metrics.csv",
+    output:
+        png=report(
+            "results/figures/fig5a_reconstruction.png",
+            category="Figures",
+            labels={"figure": "5a: accuracy against touches"},
+        ),
+        pdf="results/figures/fig5a_reconstruction.pdf",
+    log:
+        "results/logs/figures/fig5a.log",
+    benchmark:
+        "results/benchmarks/figures/fig5a.tsv"
+    conda:
+        "../envs/actvh.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    params:
+        policies=eval_policies(),
+        methods=config["methods"],
+        max_touches=config["figures"]["curve_touches"],
+        spread=config["figures"]["spread"],
+    script:
+        "../scripts/fig_touch_curves.py"
+
+
+rule fig_long_exploration:
+    """Fig. 8: the long exploration (50 touches), IGR, three objects x repetitions."""
+    input:
+        "results/metrics.csv",
+    output:
+        png=report(
+            "results/figures/fig8_long_exploration.png",
+            category="Figures",
+            labels={"figure": "8: long exploration"},
+        ),
+        pdf="results/figures/fig8_long_exploration.pdf",
+    log:
+        "results/logs/figures/fig8.log",
+    benchmark:
+        "results/benchmarks/figures/fig8.tsv"
+    conda:
+        "../envs/actvh.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    params:
+        policies=[config["long_exploration"]["folder"]],
+        methods=[config["figures"]["long_method"]],
+        max_touches=None,
+        spread=config["figures"]["spread"],
+        title="Long exploration",
+    script:
+        "../scripts/fig_touch_curves.py"
+
+
+rule summary_table:
+    """The numbers behind Fig. 5a after 0 and 5 touches (CSV and Markdown)."""
+    input:
+        "results/metrics.csv",
+    output:
+        csv=report("results/figures/summary.csv", category="Tables"),
+        md="results/figures/summary.md",
+    log:
+        "results/logs/figures/summary.log",
+    benchmark:
+        "results/benchmarks/figures/summary.tsv"
+    conda:
+        "../envs/actvh.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        touches=config["figures"]["summary_touches"],
+        policies=eval_policies(),
+    script:
+        "../scripts/summary_table.py"
+
+
+rule fig_meshes:
+    """Fig. 6: every method's reconstruction after k touches for three objects, truth beside them."""
+    input:
+        metrics=lambda wc: expand(
+            "results/reconstructions/{policy}/{run}/{rep}/{method}/metrics.csv",
+            policy=config["figures"]["mesh_policy"],
+            run=fig_mesh_runs(),
+            rep=config["figures"]["mesh_rep"],
+            method=config["methods"],
+        ),
+        episodes=lambda wc: expand(
+            "results/episodes/{policy}/{run}/{rep}/episode.json",
+            policy=config["figures"]["mesh_policy"],
+            run=fig_mesh_runs(),
+            rep=config["figures"]["mesh_rep"],
+        ),
+    output:
+        png=report(
+            "results/figures/fig6_meshes.png",
+            category="Figures",
+            labels={"figure": "6: reconstructions after k touches"},
+        ),
+        pdf="results/figures/fig6_meshes.pdf",
+    log:
+        "results/logs/figures/fig6.log",
+    benchmark:
+        "results/benchmarks/figures/fig6.tsv"
+    conda:
+        "../envs/actvh.yaml"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=10,
+    params:
+        runs=fig_mesh_runs(),
+        methods=config["methods"],
+        touches=config["figures"]["mesh_touches"],
+        max_faces=config["figures"]["max_faces"],
+    script:
+        "../scripts/fig_meshes.py"
+
+
+rule fig_igr_sequence:
+    """Fig. 7: the IGR reconstruction after each touch for one object."""
+    input:
+        metrics=lambda wc: "results/reconstructions/{policy}/{run}/{rep}/igr/metrics.csv".format(
+            policy=config["figures"]["mesh_policy"],
+            run=fig_sequence_run(),
+            rep=config["figures"]["mesh_rep"],
+        ),
+        episode=lambda wc: "results/episodes/{policy}/{run}/{rep}/episode.json".format(
+            policy=config["figures"]["mesh_policy"],
+            run=fig_sequence_run(),
+            rep=config["figures"]["mesh_rep"],
+        ),
+    output:
+        png=report(
+            "results/figures/fig7_igr_sequence.png",
+            category="Figures",
+            labels={"figure": "7: IGR after each touch"},
+        ),
+        pdf="results/figures/fig7_igr_sequence.pdf",
+    log:
+        "results/logs/figures/fig7.log",
+    benchmark:
+        "results/benchmarks/figures/fig7.tsv"
+    conda:
+        "../envs/actvh.yaml"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=10,
+    params:
+        run=fig_sequence_run(),
+        max_faces=config["figures"]["max_faces"],
+    script:
+        "../scripts/fig_igr_sequence.py"

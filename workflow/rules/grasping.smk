@@ -1,0 +1,129 @@
+# Grasping experiment (paper section IV-C, in simulation; docs/grasping.md): for each grasped run,
+# repetition and method, plan grasps on the reconstructions after the configured touch counts and
+# execute the best reachable one on the true object; one table and Fig. 9.
+# Needs common.smk (TEST_RUNS, split_run), episodes (episode.json, object_world.ply), evaluate.smk
+# (the reconstructions) and sim.smk (the cached convex decomposition).
+from actvh.grasping.experiment import DEFAULT_OBJECTS  # noqa: E402
+
+GRASP = config["grasping"]
+
+
+def grasp_runs():
+    """Runs grasped: grasping.objects, else the default objects that are test runs."""
+    runs = list(GRASP["objects"]) or [r for r in DEFAULT_OBJECTS if r in TEST_RUNS]
+    unknown = [r for r in runs if r not in TEST_RUNS]
+    if unknown:
+        raise ValueError(f"grasping.objects: {unknown} are not in test_objects {TEST_RUNS}")
+    return runs
+
+
+def grasp_reps():
+    """Repetition folders 0..n-1, n = grasping.repetitions (0: every repetition of the episodes)."""
+    n_episodes = int(config.get("repetitions", 3))
+    n = int(GRASP["repetitions"]) or n_episodes
+    if n > n_episodes:
+        raise ValueError(f"grasping.repetitions = {n} but the episodes have only repetitions = {n_episodes}")
+    return [str(i) for i in range(n)]
+
+
+def grasp_touches():
+    """grasping.touches, checked against the episodes' touches."""
+    most = int(config.get("touches", 5))
+    bad = [k for k in GRASP["touches"] if k > most]
+    if bad:
+        raise ValueError(f"grasping.touches {bad} exceed the episodes' touches = {most}")
+    return list(GRASP["touches"])
+
+
+def grasp_trial_files(wildcards=None):
+    return expand(
+        "results/grasping/{policy}/{run}/{rep}/{method}/trials.csv",
+        policy=GRASP["policy"],
+        run=grasp_runs(),
+        rep=grasp_reps(),
+        method=GRASP["methods"],
+    )
+
+
+def grasping_targets():
+    """The table and the figure (for the Snakefile's rule all)."""
+    return [
+        "results/grasping.csv",
+        "results/figures/fig9_grasping.png",
+        "results/figures/fig9_grasping.pdf",
+        "results/figures/fig9_grasping_summary.csv",
+    ]
+
+
+rule grasp_episode:
+    """Grasp trials of one method on one episode, one per touch count (planning + simulation)."""
+    input:
+        reconstructions="results/reconstructions/{policy}/{run}/{rep}/{method}/metrics.csv",
+        episode="results/episodes/{policy}/{run}/{rep}/episode.json",
+        mesh=lambda w: f"results/dataset/{split_run(w.run)[0]}/mesh.ply",
+        collision=lambda w: f"results/sim/{split_run(w.run)[0]}/collision.npz",
+    output:
+        "results/grasping/{policy}/{run}/{rep}/{method}/trials.csv",
+    params:
+        touches=grasp_touches(),
+        planner=GRASP["planner"],
+        execution=GRASP["execution"],
+        sim=config["sim"],
+    log:
+        "results/logs/grasping/{policy}/{run}/{rep}/{method}.log",
+    benchmark:
+        "results/benchmarks/grasping/{policy}/{run}/{rep}/{method}.tsv"
+    threads: 1
+    conda:
+        CONDA_ENV
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    script:
+        "../scripts/grasp_episode.py"
+
+
+rule grasping_table:
+    """results/grasping.csv: one row per (object, method, touches, rep)."""
+    input:
+        grasp_trial_files,
+    output:
+        "results/grasping.csv",
+    log:
+        "results/logs/grasping/table.log",
+    benchmark:
+        "results/benchmarks/grasping/table.tsv"
+    threads: 1
+    conda:
+        CONDA_ENV
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/grasping_table.py"
+
+
+rule fig_grasping:
+    """Fig. 9: success rate against touches per method, and per object after the most touches."""
+    input:
+        "results/grasping.csv",
+    output:
+        png=report(
+            "results/figures/fig9_grasping.png",
+            category="Figures",
+            labels={"figure": "9: grasping"},
+        ),
+        pdf="results/figures/fig9_grasping.pdf",
+        summary="results/figures/fig9_grasping_summary.csv",
+    log:
+        "results/logs/figures/fig9.log",
+    benchmark:
+        "results/benchmarks/figures/fig9.tsv"
+    threads: 1
+    conda:
+        CONDA_ENV
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig_grasping.py"

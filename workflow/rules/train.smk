@@ -1,0 +1,29 @@
+# IGR stage: train the multi-shape IGR auto-decoder on the samples of every training object.
+
+
+# The IGR checkpoint the episodes use: igr.pretrained when set (a shipped model), else the trained one.
+IGR_MODEL = config["igr"]["pretrained"] or "results/igr/model.pt"
+
+
+rule train_igr:
+    """Train the IGR shape prior (resumes from results/igr/checkpoint.pt after an interruption)."""
+    input:
+        samples=train_samples,
+    output:
+        model="results/igr/model.pt",
+        info="results/igr/model.json",
+        loss_csv="results/igr/loss.csv",
+        loss_png=report("results/igr/loss.png", category="IGR training"),
+    params:
+        igr=config["igr"],
+    log:
+        "results/logs/train_igr.log",
+    benchmark:
+        "results/benchmarks/train_igr.tsv"
+    threads: config["igr"]["threads"]
+    resources:
+        mem_mb=config["igr"]["mem_mb"],
+        runtime=config["igr"]["runtime_min"],
+        **({"gpu": 1} if str(config["igr"]["device"]).startswith("cuda") else {}),
+    script:
+        "../scripts/train_igr.py"

@@ -1,0 +1,25 @@
+"""Snakemake adapter: one touch episode (actvh.episode.run_episode_from_files)."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
+import torch  # noqa: E402
+
+from actvh.episode import run_episode_from_files  # noqa: E402
+from actvh.logs import setup_logging  # noqa: E402
+
+setup_logging(snakemake.log[0])
+torch.set_num_threads(snakemake.threads)
+run_episode_from_files(
+    snakemake.input.mesh,
+    snakemake.input.model,
+    Path(snakemake.output.episode).parent,
+    run=snakemake.wildcards.run,
+    policy=snakemake.params.policy,
+    rep=int(snakemake.wildcards.rep),
+    touches=int(snakemake.params.touches),
+    igr_config=dict(snakemake.params.igr),
+    sim_config=dict(snakemake.params.sim),
+    episodes=dict(snakemake.params.episodes),
+    sim_cache_dir=snakemake.params.sim_cache,
+)

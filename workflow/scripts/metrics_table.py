@@ -1,0 +1,12 @@
+"""Snakemake adapter: concatenate the per-episode metrics.csv into results/metrics.csv."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
+from actvh.logs import setup_logging  # noqa: E402
+from actvh.methods import collect_metrics  # noqa: E402
+
+log = setup_logging(snakemake.log[0])
+table = collect_metrics(list(snakemake.input))
+table.to_csv(snakemake.output[0], index=False)
+log.info("%d rows, %d not ok", len(table), int((table.status != "ok").sum()))
