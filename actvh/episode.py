@@ -52,7 +52,7 @@ DEFAULTS: dict[str, Any] = {
     "resolution": 40,
     "bounds": 1.2,
     "min_camera_points": 50,
-    "table_margin_m": 0.003,
+    "table_margin_m": 0.008,
     "touch_disc": {k: DISC_DEFAULTS[k] for k in ("radius_m", "rings", "fraction", "noise_m")},
 }
 

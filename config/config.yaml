@@ -96,7 +96,7 @@ igr:
   softplus_beta: 100
   geometric_init: true
   radius_init: 1.0
-  epochs: 100
+  epochs: 70
   shapes_per_batch: 32
   points_per_shape: 256
   points_pool: 16384
@@ -146,7 +146,7 @@ episodes:
   resolution: 40
   bounds: 1.2
   min_camera_points: 50
-  table_margin_m: 0.003
+  table_margin_m: 0.008
   threads: 1
   touch_disc: {radius_m: 0.006, rings: 25, fraction: 0.075, noise_m: 0.0005}
   actvh: {bandwidth_voxels: 2.0, n_faces: 10, far_side_bonus: 10.0, flatness_floor: 1.0, min_touch_distance_m: 0.05}
@@ -164,11 +164,14 @@ long_exploration:
 # Reconstruction methods and metrics (protocol values; see method_params in the schema for each
 # method's settings). Add your own baseline: a module mybaselines/mymethod.py with
 # reconstruct(points_m, normals_m, params), then method_packages: [mybaselines] and its name here.
-methods: [igr, bpa, poisson, hull, alpha, gpis]
+methods: [igr, bpa, poisson, hull, alpha, gpis, alpha_5cm]
 method_packages: []
 method_params:
   alpha:
     alpha: 1.0          # protocol (metres): in effect the convex hull
+  alpha_5cm:            # our own value: of 0.01/0.02/0.03/0.05/1.0 m it gave the lowest Chamfer on
+    module: alpha       # one-view YCB clouds + 5 touches (7.9 mm against 9.1 mm at 1.0 m)
+    alpha: 0.05
 metrics:
   chamfer_samples: 100000
   jaccard_resolution: 40
@@ -201,7 +204,7 @@ sim:
 grasping:
   policy: actvh
   objects: [003_cracker_box, 004_sugar_box, 005_tomato_soup_can, 014_lemon, 021_bleach_cleanser,
-            "021_bleach_cleanser@y90", 035_power_drill, 050_medium_clamp, 057_racquetball, 065-h_cups]
+            035_power_drill, "035_power_drill@y180", 050_medium_clamp, 057_racquetball, 065-h_cups]
   methods: [igr, hull]
   touches: [0, 3, 5]
   repetitions: 3

@@ -49,7 +49,7 @@ figures:
 
 # Simulator: the defaults (docs/simulator.md), a coarser decomposition so it takes seconds.
 sim:
-  collision: {method: coacd, threshold: 0.08, max_hulls: 8}
+  collision: {method: coacd, threshold: 0.08, max_hulls: 8, mcts_iterations: 50, resolution: 1000, preprocess_resolution: 30}
 
 # Grasping: both test runs, after 0 and 2 touches, one repetition (a few minutes).
 grasping:

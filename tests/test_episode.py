@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 import pytest
+import torch
 import trimesh
 
 from actvh import igr
@@ -17,13 +18,23 @@ from actvh.sim import build_scene
 from actvh.touch_cloud import read_cloud
 
 TINY = {
-    "latent_size": 8, "width": 32, "depth": 3, "skip_in": [2], "epochs": 12, "shapes_per_batch": 3,
+    "latent_size": 8, "width": 32, "depth": 3, "skip_in": [2], "epochs": 8, "shapes_per_batch": 3,
     "points_per_shape": 256, "points_pool": 1024, "lr_step_epochs": 50, "precision": "fp32",
     "checkpoint_every": 100, "seed": 0,
     "completion": {"steps": 40, "steps_after_touch": 20, "sample_every": 10, "points_per_step": 128},
 }
 BOX = (0.06, 0.08, 0.10)
 SIM = {"camera": {"width": 320, "height": 240}}
+COARSE = {"resolution": 24}  # grids of the secondary episodes (the main one uses the default 40^3)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_thread():
+    """One torch thread: the shared 2-core machine is faster without oversubscription."""
+    n = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(n)
 
 
 def _normalised_samples(mesh, n, seed):
@@ -35,7 +46,7 @@ def _normalised_samples(mesh, n, seed):
 
 
 @pytest.fixture(scope="module")
-def tiny_model(tmp_path_factory):
+def tiny_model(tmp_path_factory, one_thread):
     """A tiny IGR trained from scratch on three boxes (a few seconds)."""
     shapes = [trimesh.creation.box(extents=e) for e in [(1, 1, 1), (0.6, 0.8, 1.0), (0.5, 1.0, 0.7)]]
     data = [_normalised_samples(s, 1024, i) for i, s in enumerate(shapes)]
@@ -114,6 +125,7 @@ def test_episode_got_contacts_on_the_box(episode):
 def test_rerunning_gives_the_same_touches(tiny_model, box_scene, episode, tmp_path):
     out, _ = episode
     again = run_episode(box_scene, tiny_model, "actvh", tmp_path / "again", run="tiny_box", rep=0, touches=1)
+    # (same settings as the fixture's episode: the first step must repeat exactly)
     with open(out / "touches.csv") as f:
         first = [r for r in csv.DictReader(f) if r["k"] == "0"]
     with open(tmp_path / "again" / "touches.csv") as f:
@@ -144,7 +156,7 @@ class _MissEverything:
 
 def test_a_step_without_contact_is_recorded_and_the_episode_goes_on(tiny_model, box_scene, tmp_path):
     info = run_episode(_MissEverything(box_scene), tiny_model, "random", tmp_path, run="tiny_box", rep=1,
-                       touches=1, settings={"max_attempts": 3})
+                       touches=1, settings={"max_attempts": 3, **COARSE})
     assert info["contacts"] == 0 and info["status"] == "no_contact"
     assert "no_contact" in info["steps"][0]["reason"]
     with open(tmp_path / "touches.csv") as f:

@@ -1,6 +1,5 @@
 """Executing planned grasps with the Kinova Gen3 and the Robotiq 2F-85 in MuJoCo."""
 
-import numpy as np
 import pytest
 import trimesh
 

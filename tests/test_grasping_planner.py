@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from actvh.grasping.gripper import angle_for_gap, finger_geometry
 from actvh.grasping.planner import PlannerSettings, gripper_boxes, pad_forward_m, plan_grasps
 
 FAST = PlannerSettings(n_points=150, max_evaluated=40, cloud_points=800)
@@ -45,11 +46,14 @@ def test_box_grasps_are_sensible(box, box_grasps):
         assert s.min() < -0.02 and s.max() > 0.02
 
 
-def test_open_gripper_stays_above_the_table_and_clear_of_the_mesh(box, box_grasps):
-    boxes = gripper_boxes()
+def test_preshaped_gripper_stays_above_the_table_and_clear_of_the_mesh(box, box_grasps):
     corners = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
     pts = trimesh.sample.sample_surface(box, 3000, seed=1)[0]
     for g in box_grasps[:10]:
+        # pre-shaped to the width plus the margin on each side, within the stroke
+        assert g.width_m < g.opening_m <= 0.0855
+        assert g.opening_m == pytest.approx(min(0.0854, g.width_m + 2 * FAST.preshape_margin_m), abs=2e-3)
+        boxes = gripper_boxes(0.0, 0.0, g.opening_m)
         c = boxes[:, corners, [0, 1, 2]].reshape(-1, 3) @ g.rotation.T + g.centre_m
         assert c[:, 2].min() > 0.0
         local = (pts - g.centre_m) @ g.rotation
@@ -76,3 +80,14 @@ def test_planning_is_reproducible_and_validates_input(box):
 def test_pads_move_forward_as_the_jaws_close():
     assert pad_forward_m(0.0854) == pytest.approx(0.0, abs=1e-6)
     assert pad_forward_m(0.03) > pad_forward_m(0.06) > pad_forward_m(0.08) > 0
+
+
+def test_gripper_geometry_from_the_mujoco_model():
+    geo = finger_geometry()
+    assert geo["gap_m"][0] == pytest.approx(0.0854, abs=5e-4)  # the 85 mm stroke
+    assert np.all(np.diff(geo["gap_m"]) < 0) and geo["gap_m"][-1] < 0.002
+    assert angle_for_gap(geo["gap_m"][5]) == pytest.approx(geo["angle"][5])
+    assert angle_for_gap(0.2) == 0.0 and angle_for_gap(0.0) == pytest.approx(0.8)
+    # pre-shaped narrower, the fingertips come closer to the closing axis
+    tips_open, tips_half = gripper_boxes()[-2:], gripper_boxes(opening_m=0.04)[-2:]
+    assert np.abs(tips_half[:, :, 1]).min() < np.abs(tips_open[:, :, 1]).min() - 0.015

@@ -81,3 +81,24 @@ def test_load_model_rejects_a_checkpoint_of_another_network(tmp_path):
     torch.save({"foo": 1}, tmp_path / "bad.pt")
     with pytest.raises(ValueError, match="not an IGR checkpoint"):
         load_model(tmp_path / "bad.pt", cfg)
+
+
+SHIPPED = __import__("pathlib").Path(__file__).resolve().parents[1] / "models" / "igr_default"
+
+
+@pytest.mark.skipif(not (SHIPPED / "model.pt").exists(), reason="no shipped checkpoint in models/igr_default")
+def test_shipped_checkpoint_matches_the_default_config():
+    import json
+
+    import yaml
+
+    root = SHIPPED.parents[1]
+    igr = yaml.safe_load((root / "config" / "config.yaml").read_text())["igr"]
+    model = load_model(SHIPPED / "model.pt", igr)
+    info = json.loads((SHIPPED / "model.json").read_text())
+    assert (SHIPPED / "model.pt").stat().st_size <= 10 * 1024 * 1024
+    assert len(info["commit"]) == 40 and info["epochs"] == model.epoch == igr["epochs"]
+    assert model.latents.shape == (len(model.shape_names), igr["latent_size"])
+    z = model.latents[0].numpy()
+    sdf = model.sdf(z, np.array([[0.0, 0.0, 0.0], [1.5, 1.5, 1.5]]))
+    assert sdf[1] > 0  # far corner of the box is outside every training shape

@@ -250,3 +250,14 @@ def test_workflow_runs_a_user_method(tmp_path):
     assert (work / "results/reconstructions/random/box/0/sphere_fit/k1.ply").exists()
     assert (work / "results/benchmarks/reconstructions/actvh/box/0/hull.tsv").exists()
     assert "sphere_fit k=1: ok" in (work / "results/logs/reconstructions/actvh/box/0/sphere_fit.log").read_text()
+
+
+def test_check_method_config_names_the_culprit():
+    ms = R.check_method_config(["hull", "alpha_3cm"], {"alpha_3cm": {"module": "alpha", "alpha": 0.03}})
+    assert [m.name for m in ms] == ["hull", "alpha_3cm"]
+    with pytest.raises(MethodError, match="unknown method 'bogus'"):
+        R.check_method_config(["hull", "bogus"])
+    with pytest.raises(MethodError, match="twice"):
+        R.check_method_config(["hull", "hull"])
+    with pytest.raises(MethodError, match="method_params.gpis"):
+        R.check_method_config(["gpis"], {"gpis": {"kernel": "rbf"}})

@@ -135,7 +135,7 @@ def test_gpis_policy_after_a_touch_returns_reachable_targets_near_the_box():
     # targets lie on the GP's surface (|mean| well under a voxel), which away from the data
     # bulges out of the true box: within 4 cm of it, above the table
     check_on_box(cands, tol=0.04)
-    assert all(abs(c.info["mean_m"]) < 0.02 and c.target_m[2] >= 0.005 for c in cands)
+    assert all(abs(c.info["mean_m"]) < 0.02 and c.target_m[2] >= 0.01 for c in cands)
     stds = [c.info["std_m"] for c in cands]
     assert stds == sorted(stds, reverse=True)
     t = np.array([c.target_m for c in cands])

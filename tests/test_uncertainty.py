@@ -132,3 +132,19 @@ def test_bad_grids_raise():
         U.occupancy_variance(np.zeros((4, 4, 4)))
     with pytest.raises(ValueError, match="differ in shape"):
         U.candidate_voxels(np.zeros((4, 4, 4)), np.zeros((5, 5, 5), bool))
+
+
+def test_mean_shift_matches_scikit_learn():
+    from sklearn.cluster import MeanShift
+    from sklearn.metrics import adjusted_rand_score
+
+    rng = np.random.default_rng(0)
+    blobs = [rng.integers(0, 40, size=(1, 3)) + rng.integers(-3, 4, size=(60, 3)) for _ in range(8)]
+    X = np.unique(np.vstack(blobs), axis=0).astype(float)
+    ref = MeanShift(bandwidth=2.0, bin_seeding=True).fit(X)
+    labels, modes = U.mean_shift(X, 2.0)
+    assert len(modes) == len(ref.cluster_centers_)
+    assert adjusted_rand_score(ref.labels_, labels) > 0.99
+    # modes are far apart (merged within a bandwidth) and every point is labelled
+    d = np.linalg.norm(modes[:, None] - modes[None], axis=-1)[np.triu_indices(len(modes), 1)]
+    assert d.min() > 2.0 and labels.min() == 0 and labels.max() == len(modes) - 1

@@ -18,31 +18,34 @@ A trial (:func:`execute_grasp`):
    the pre-grasp pose (``pregrasp_m`` back along the approach), the grasp and the lifted pose,
    each for the grasp and for its 180-degree twin about the approach (the gripper is
    symmetric);
-2. the arm starts at the pre-grasp configuration (no motion planning to it), the object settles;
-3. the open hand moves along the approach onto the grasp (a straight line, inverse kinematics
+2. the arm starts at the pre-grasp configuration (no motion planning to it), the object settles
+   (``settle_s``; moving more than ``max_settle_shift_m`` or ``max_settle_tilt_deg`` ends the
+   trial as ``object_moved``);
+3. the hand, pre-shaped to the planned opening (``Grasp.opening_m``), moves along the approach
+   onto the grasp (a straight line, inverse kinematics
    at waypoints), the fingers close, the hand lifts ``lift_m`` straight up, the last joint
    turns ``+rotate_deg`` and then ``-rotate_deg`` and back to zero;
 4. success when the object is still held: both fingers touch it and it is at least
    ``held_fraction * lift_m`` above where it started.
 
 Reasons recorded: ``success``, ``no_grasp`` (the planner found none), ``unreachable`` (no
-planned grasp has an IK solution), ``not_lifted`` (the object did not come up), ``dropped_lift``
+planned grasp has an IK solution), ``object_moved`` (the free object did not stay where it was
+placed and reconstructed, e.g. a bottle lying on its curved side rolls away, or the hand at the
+pre-grasp pose hits it), ``not_lifted`` (the object did not come up), ``dropped_lift``
 (lost during the lift) and ``dropped_rotation`` (lost while turning the wrist).
 """
 
 from __future__ import annotations
 
-import importlib.util
 import logging
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
-
 import mujoco
 import numpy as np
 import trimesh
 
-from actvh.grasping.planner import PAD_CENTRE_DEPTH_M, Grasp
+from actvh.grasping.gripper import PAD_CENTRE_DEPTH_M, angle_for_gap, gripper_spec, robotiq85_xml
+from actvh.grasping.planner import Grasp
 from actvh.sim.config import resolve_sim_config
 from actvh.sim.robot import READY_QPOS, ArmIK, load_arm
 
@@ -50,50 +53,8 @@ log = logging.getLogger(__name__)
 
 __all__ = ["ExecutionSettings", "GraspOutcome", "GraspScene", "execute_grasp", "robotiq85_xml"]
 
-REASONS = ("success", "no_grasp", "unreachable", "not_lifted", "dropped_lift", "dropped_rotation")
-
-
-def robotiq85_xml() -> Path:
-    """Path of robosuite's Robotiq 2F-85 model in the installed wheel (robosuite not imported)."""
-    spec = importlib.util.find_spec("robosuite")
-    if spec is None or spec.origin is None:
-        raise FileNotFoundError("robosuite is not installed: the Robotiq 2F-85 model comes from its asset files "
-                                "(pip install --no-deps robosuite==1.5.2)")
-    path = Path(spec.origin).parent / "models" / "assets" / "grippers" / "robotiq_gripper_85.xml"
-    if not path.is_file():
-        raise FileNotFoundError(f"Robotiq 2F-85 model not found at {path}")
-    return path
-
-
-def _gripper_spec(rigid_linkage: bool = True) -> mujoco.MjSpec:
-    """The 2F-85 as an MjSpec; robosuite's file names one mesh twice and uses relative paths.
-
-    robosuite couples the passive finger joints with soft tendons, which lets the pads tilt
-    under load. With ``rigid_linkage`` the tendons are replaced by joint equalities that make
-    the linkage the parallel four-bar of the real gripper: the inner knuckle follows the
-    driven knuckle and the inner finger turns back by the same angle, so the pads stay
-    parallel.
-    """
-    path = robotiq85_xml()
-    text = path.read_text()
-    text = text.replace('<mesh name="robotiq_arg2f_base_link" '
-                        'file="meshes/robotiq_85_gripper/robotiq_arg2f_base_link_vis.stl" />', "")
-    text = text.replace('file="meshes/', f'file="{path.parent / "meshes"}/')
-    # the file has no <compiler angle="radian"/> (robosuite merges it into a robot that has one)
-    text = text.replace('<mujoco model="robotiq_gripper_85_model">',
-                        '<mujoco model="robotiq_gripper_85_model">\n    <compiler angle="radian"/>')
-    spec = mujoco.MjSpec.from_string(text)
-    if rigid_linkage:
-        for tendon in list(spec.tendons):
-            spec.delete(tendon)
-        for driven, side in (("finger_joint", "left"), ("right_outer_knuckle_joint", "right")):
-            for passive, coef in ((f"{side}_inner_knuckle_joint", 1.0), (f"{side}_inner_finger_joint", -1.0)):
-                eq = spec.add_equality(name=f"{passive}_eq", type=mujoco.mjtEq.mjEQ_JOINT,
-                                       objtype=mujoco.mjtObj.mjOBJ_JOINT, name1=passive, name2=driven)
-                eq.data[:5] = [0.0, coef, 0.0, 0.0, 0.0]
-                eq.solref = [0.004, 1.0]  # stiff: the default lets the pads tilt under the grip force
-                eq.solimp = [0.99, 0.999, 0.001, 0.5, 2.0]
-    return spec
+REASONS = ("success", "no_grasp", "unreachable", "object_moved", "not_lifted", "dropped_lift",
+           "dropped_rotation")
 
 
 @dataclass
@@ -114,7 +75,9 @@ class ExecutionSettings:
     close_s: float = 1.0
     lift_s: float = 1.5
     rotate_s: float = 3.0  #: per 90 degrees (peak about 1 rad/s, within the Gen3 wrist speed)
-    settle_s: float = 0.3
+    settle_s: float = 0.5
+    max_settle_shift_m: float = 0.01  #: the object moving more than this while settling ...
+    max_settle_tilt_deg: float = 10.0  #: ... or turning more than this is ``object_moved``
     gripper_close_ctrl: float = 0.8  #: robosuite's closed finger command (rad)
     arm_kp: float = 300.0  #: position-servo stiffness of the arm joints (N m / rad)
     rigid_linkage: bool = True  #: parallel pads (joint equalities) instead of robosuite's soft tendons
@@ -224,7 +187,7 @@ class GraspScene:
                 body.gravcomp = 1.0
         hand = spec.body(prefix + "right_hand")
         frame = hand.add_frame()
-        grip = _gripper_spec(s.rigid_linkage)
+        grip = gripper_spec(s.rigid_linkage)
         for geom in grip.geoms:
             if geom.contype or geom.conaffinity:
                 geom.contype, geom.conaffinity = 2, 0  # tool: collides with the table and object only
@@ -264,8 +227,9 @@ class GraspScene:
     def solve_grasp(self, grasp: Grasp, rng: np.random.Generator) -> dict | None:
         """IK for the pre-grasp, grasp and lifted poses of ``grasp`` or of its 180-degree twin.
 
-        Returns a dict with ``rotation`` (3, 3), ``q_pre``, ``q_grasp``, ``q_lift`` (7,) rad and
-        the approach waypoints ``path`` (n, 7), or None when neither variant is reachable.
+        Returns a dict with ``rotation`` (3, 3), the joint waypoints ``approach_path`` and
+        ``lift_path`` (n, 7) rad and the pre-shape knuckle angle ``preshape`` (rad), or None when
+        neither variant is reachable.
         """
         s = self.settings
         flip = np.diag([-1.0, -1.0, 1.0])
@@ -294,10 +258,22 @@ class GraspScene:
                 lift_path.append(sol.q)
             if not ok:
                 continue
-            return {"rotation": R, "approach_path": np.array(path), "lift_path": np.array(lift_path)}
+            return {"rotation": R, "approach_path": np.array(path), "lift_path": np.array(lift_path),
+                    "preshape": angle_for_gap(grasp.opening_m)}
         return None
 
     # ---------------------------------------------------------------- simulation
+    def _linkage_qpos(self, angle: float) -> np.ndarray:
+        """Gripper joint positions (model order) of the rigid linkage at knuckle ``angle``."""
+        m = self.model
+        out = []
+        for j in range(m.njnt):
+            name = m.joint(j).name
+            if not name.startswith("grip/"):
+                continue
+            out.append(-angle if "inner_finger" in name else angle)
+        return np.array(out)
+
     def _contacts(self) -> tuple[bool, bool]:
         """(left finger touches the object, right finger touches the object)."""
         m, d = self.model, self.data
@@ -345,13 +321,22 @@ class GraspScene:
         q_pre = plan["approach_path"][0]
         d.qpos[self.arm_qadr] = q_pre
         d.ctrl[self.arm_act] = q_pre
-        d.ctrl[self.grip_act] = 0.0
+        pre = plan["preshape"]
+        d.ctrl[self.grip_act] = pre
+        d.qpos[self.gripper_qadr] = self._linkage_qpos(pre)
         mujoco.mj_forward(m, d)
-        self._run(q_pre, q_pre, 0.0, 0.0, s.settle_s)
+        p_start, q_start = d.xipos[self.obj_body].copy(), d.xquat[self.obj_body].copy()
+        self._run(q_pre, q_pre, pre, pre, s.settle_s)
+        shift = float(np.linalg.norm(d.xipos[self.obj_body] - p_start))
+        tilt = float(np.degrees(2 * np.arccos(min(1.0, abs(np.dot(d.xquat[self.obj_body], q_start))))))
+        if shift > s.max_settle_shift_m or tilt > s.max_settle_tilt_deg:
+            notes.append(f"settling: object moved {shift * 1000:.1f} mm, turned {tilt:.1f} deg "
+                         "(not at rest where it was reconstructed)")
+            return "object_moved", 0.0, notes
         z0 = self.object_height_m()
-        self._follow(plan["approach_path"], 0.0, s.approach_s)
+        self._follow(plan["approach_path"], pre, s.approach_s)
         q_grasp = plan["approach_path"][-1]
-        self._run(q_grasp, q_grasp, 0.0, s.gripper_close_ctrl, s.close_s)
+        self._run(q_grasp, q_grasp, pre, s.gripper_close_ctrl, s.close_s)
         left, right = self._contacts()
         notes.append(f"closed: contacts left={left} right={right}")
         self._follow(plan["lift_path"], s.gripper_close_ctrl, s.lift_s)

@@ -27,7 +27,9 @@ def success_summary(table: pd.DataFrame) -> pd.DataFrame:
             row[f"reason_{reason}"] = int(n)
         rows.append(row)
     out = pd.DataFrame(rows)
-    return out.fillna({c: 0 for c in out.columns if c.startswith("reason_")})
+    reasons = [c for c in out.columns if c.startswith("reason_")]
+    out[reasons] = out[reasons].fillna(0).astype(int)
+    return out
 
 
 def plot_grasping(table: pd.DataFrame, png, pdf=None, per_object_touches: int | None = None) -> None:
@@ -52,7 +54,7 @@ def plot_grasping(table: pd.DataFrame, png, pdf=None, per_object_touches: int | 
         sem = np.sqrt(mean * (1 - mean) / np.maximum(n - 1, 1))
         ax1.errorbar(mean.index, mean.values, yerr=sem.values, marker="o", capsize=3, label=m,
                      color=colours[m])
-        if m in PAPER_SUCCESS_5:
+        if m in PAPER_SUCCESS_5 and 5 in set(table.touches):
             ax1.scatter([5], [PAPER_SUCCESS_5[m]], marker="*", s=120, color=colours[m], edgecolor="k",
                         zorder=5, label=f"{m}, paper (real robot)")
     ax1.set_xlabel("touches")

@@ -14,9 +14,9 @@ Planning (all in the world frame, metres, table top at z = 0):
    narrower than the stroke;
 2. around each pair's axis, try ``n_approach`` approach directions (those that move up from
    below the table are dropped) and a few depths along the approach;
-3. reject poses whose open gripper (a box model of the 2F-85's collision geometry, swept back
-   along the approach by the pre-grasp distance) contains points of the mesh, or that reach
-   below the table;
+3. reject poses whose pre-shaped hand (opened to the pair's width plus a margin; a box per
+   collision geom of the 2F-85, swept back along the approach by the pre-grasp distance)
+   contains points of the mesh, or that reach below the table;
 4. close the jaws on the mesh: rays from a grid over each pad, along the closing axis, give the
    contact patch of each pad (the hits within ``patch_tolerance_m`` of the first one) with the
    mesh's normals there;
@@ -31,50 +31,38 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
+from actvh.grasping.gripper import PAD_CENTRE_DEPTH_M, finger_geometry
 from actvh.grasping.quality import characteristic_radius, epsilon_quality
 
 log = logging.getLogger(__name__)
 
 __all__ = ["Grasp", "PlannerSettings", "gripper_boxes", "plan_grasps", "PAD_CENTRE_DEPTH_M"]
 
-#: distance (m) from the 2F-85 adapter (wrist flange) to the pad centres, along the approach
-PAD_CENTRE_DEPTH_M = 0.1315
 #: half the open distance between the inner pad faces (m); the stroke is 2x this (85 mm)
 PAD_OPEN_HALF_M = 0.0427
 #: pad half-extents (m) along x (width) and z (length, along the approach) in the grasp frame
 PAD_HALF_X_M = 0.010
 PAD_Z_RANGE_M = (-0.0179, 0.0156)
-
-# The parallel four-bar moves the pads forward (along the approach) as they close: gap between the
-# pads (m) -> forward shift of the pad centres from the open pose (m), measured on the MuJoCo
-# model (robosuite's 2F-85 with its linkage made rigid, see actvh.grasping.execute).
-_GAP_M = np.array([0.0009, 0.0066, 0.0123, 0.0180, 0.0237, 0.0293, 0.0349, 0.0405, 0.0459, 0.0513,
-                   0.0566, 0.0617, 0.0668, 0.0717, 0.0764, 0.0810, 0.0854])
-_FORWARD_M = np.array([0.0140, 0.0141, 0.0141, 0.0140, 0.0137, 0.0133, 0.0128, 0.0121, 0.0113, 0.0103,
-                       0.0092, 0.0080, 0.0066, 0.0052, 0.0036, 0.0018, 0.0])
+#: the arm's wrist behind the hand, as a box in the grasp frame (x_half, y_half, z_min, z_max)
+_WRIST_BOX = (0.045, 0.045, -0.26, -0.1342)
 
 
 def pad_forward_m(width_m: float) -> float:
-    """Forward shift (m, along the approach) of the pad centres when the jaws close to ``width_m``."""
-    return float(np.interp(width_m, _GAP_M, _FORWARD_M))
+    """Forward shift (m, along the approach) of the pad centres when the jaws close to ``width_m``.
+
+    The parallel four-bar of the 2F-85 carries the pads forward as they close (measured on the
+    MuJoCo model, :func:`actvh.grasping.gripper.finger_geometry`).
+    """
+    geo = finger_geometry()
+    return float(np.interp(width_m, geo["gap_m"][::-1], geo["forward_m"][::-1]))
 
 
-# The open 2F-85 as axis-aligned boxes in the grasp frame: (x_half, y_min, y_max, z_min, z_max),
-# measured from the collision geoms of robosuite's robotiq_gripper_85.xml with the fingers open;
-# entries with ``mirror`` are repeated with y negated for the other finger.
-_BOXES = [
-    # name, x_half, y_min, y_max, z_min, z_max, mirror
-    ("palm", 0.0375, -0.0424, 0.0424, -0.1342, -0.0415, False),
-    ("wrist", 0.045, -0.045, 0.045, -0.26, -0.1342, False),
-    ("outer_finger", 0.0135, 0.0231, 0.0742, -0.0867, -0.0276, True),
-    ("inner_knuckle", 0.0195, 0.0067, 0.0558, -0.0761, -0.0206, True),
-    ("inner_finger", 0.0075, 0.0443, 0.0742, -0.0396, 0.0109, True),
-    ("fingertip", 0.011, PAD_OPEN_HALF_M, 0.0494, -0.0199, 0.0176, True),
-]
+def gripper_boxes(margin_m: float = 0.0, sweep_m: float = 0.0, opening_m: float | None = None) -> np.ndarray:
+    """The hand, opened to ``opening_m``, as boxes in the grasp frame.
 
-
-def gripper_boxes(margin_m: float = 0.0, sweep_m: float = 0.0) -> np.ndarray:
-    """The open gripper as boxes in the grasp frame.
+    One axis-aligned box per collision geom of the 2F-85 (measured on the MuJoCo model at the
+    tabulated knuckle angle whose gap is the smallest at least ``opening_m``; fully open when
+    None), plus the arm's wrist behind it.
 
     Parameters
     ----------
@@ -83,20 +71,28 @@ def gripper_boxes(margin_m: float = 0.0, sweep_m: float = 0.0) -> np.ndarray:
     sweep_m : float
         Each box is extended this far back along -z (the volume swept on the approach from the
         pre-grasp pose).
+    opening_m : float or None
+        Pre-shaped gap between the pads (metres).
 
     Returns
     -------
     (b, 2, 3) float, metres
-        ``[lower corner, upper corner]`` per box.
+        ``[lower corner, upper corner]`` per box; the fingertip boxes are the last two.
     """
-    out = []
-    for _, xh, y0, y1, z0, z1, mirror in _BOXES:
-        variants = [(y0, y1), (-y1, -y0)] if mirror else [(y0, y1)]
-        for a, b in variants:
-            lo = np.array([-xh, a, z0 - sweep_m]) - margin_m
-            hi = np.array([xh, b, z1]) + margin_m
-            out.append([lo, hi])
-    return np.asarray(out)
+    geo = finger_geometry()
+    if opening_m is None:
+        i = 0
+    else:
+        wide = np.flatnonzero(geo["gap_m"] >= opening_m - 1e-9)
+        i = int(wide[-1]) if len(wide) else 0
+    order = [n for n in geo["names"] if "fingertip" not in n] + [n for n in geo["names"] if "fingertip" in n]
+    boxes = np.array([geo["boxes"][i][geo["names"].index(n)] for n in order])
+    xh, yh, z0, z1 = _WRIST_BOX
+    boxes = np.concatenate([[[[-xh, -yh, z0], [xh, yh, z1]]], boxes])
+    boxes[:, 0] -= margin_m
+    boxes[:, 1] += margin_m
+    boxes[:, 0, 2] -= sweep_m
+    return boxes
 
 
 @dataclass
@@ -121,6 +117,7 @@ class PlannerSettings:
     max_evaluated: int = 80  #: collision-free candidates whose quality is computed
     max_grasps: int = 50  #: grasps returned (best first)
     cloud_points: int = 3000  #: mesh surface points used for collision checks
+    preshape_margin_m: float = 0.01  #: the hand approaches opened to the width + 2 x this (0: fully open)
 
     @classmethod
     def from_config(cls, block: dict | None) -> "PlannerSettings":
@@ -148,6 +145,7 @@ class Grasp:
     quality: float
     contacts: np.ndarray = field(repr=False)
     contact_normals: np.ndarray = field(repr=False)
+    opening_m: float = 2 * PAD_OPEN_HALF_M  #: gap the hand is pre-shaped to for the approach
 
     @property
     def approach(self) -> np.ndarray:
@@ -238,7 +236,7 @@ def _spread(points: np.ndarray, k: int) -> np.ndarray:
     return np.asarray(chosen)
 
 
-def _close_jaws(mesh, centre, R, settings, forward_m: float = 0.0):
+def _close_jaws(mesh, centre, R, settings, forward_m: float = 0.0, half_open_m: float = PAD_OPEN_HALF_M):
     """Contact patches of the two pads closing on the mesh.
 
     Returns (contacts (m, 3), inward normals (m, 3), width, lateral offset) or None when a pad
@@ -252,7 +250,7 @@ def _close_jaws(mesh, centre, R, settings, forward_m: float = 0.0):
     grid = np.array([[x, z] for x in xs for z in zs])
     contacts, normals, faces_y, firsts = [], [], [], []
     for side in (-1.0, 1.0):
-        local = np.column_stack([grid[:, 0], np.full(len(grid), side * PAD_OPEN_HALF_M), grid[:, 1]])
+        local = np.column_stack([grid[:, 0], np.full(len(grid), side * half_open_m), grid[:, 1]])
         origins = centre + local @ R.T
         d = -side * R[:, 1]
         dirs = np.tile(d, (len(grid), 1))
@@ -260,7 +258,7 @@ def _close_jaws(mesh, centre, R, settings, forward_m: float = 0.0):
         if len(locs) == 0:
             return None
         depth = (locs - origins[ray_idx]) @ d
-        ok = depth < PAD_OPEN_HALF_M * 2
+        ok = depth < half_open_m * 2
         if not ok.any():
             return None
         locs, depth, tri_idx, ray_idx = locs[ok], depth[ok], tri_idx[ok], ray_idx[ok]
@@ -270,7 +268,7 @@ def _close_jaws(mesh, centre, R, settings, forward_m: float = 0.0):
         keep = keep[_spread(locs[keep], settings.patch_max_points)]
         contacts.append(locs[keep])
         normals.append(-mesh.face_normals[tri_idx[keep]])
-        faces_y.append(side * (PAD_OPEN_HALF_M - depth.min()))
+        faces_y.append(side * (half_open_m - depth.min()))
     width = faces_y[1] - faces_y[0]
     if width <= 0:
         return None
@@ -306,9 +304,6 @@ def plan_grasps(mesh: trimesh.Trimesh, settings: PlannerSettings | None = None, 
         cloud = trimesh.sample.sample_surface(mesh, settings.cloud_points, seed=int(rng.integers(2**31)))[0]
     centre_obj = mesh.center_mass if mesh.is_watertight and mesh.volume > 0 else cloud.mean(axis=0)
     radius = characteristic_radius(mesh.vertices, centre_obj)
-    boxes = gripper_boxes(settings.collision_margin_m, settings.pregrasp_m)
-    boxes_table = gripper_boxes(0.0, 0.0)
-    boxes_table[-2:, 1, 2] += _FORWARD_M.max()  # fingertips, carried forward when closing
     corners_idx = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
 
     p1, p2, axes = _antipodal_pairs(mesh, settings, rng)
@@ -320,6 +315,7 @@ def plan_grasps(mesh: trimesh.Trimesh, settings: PlannerSettings | None = None, 
             break
         a, b, axis = p1[i], p2[i], axes[i]
         mid = 0.5 * (a + b)
+        pair_width = float(np.linalg.norm(b - a))
         u, v = _perpendicular_basis(axis)
         for k in range(settings.n_approach):
             th = 2 * np.pi * (k + rng.uniform()) / settings.n_approach
@@ -331,31 +327,41 @@ def plan_grasps(mesh: trimesh.Trimesh, settings: PlannerSettings | None = None, 
             R = np.column_stack([x, y, z])
             for depth in settings.depths_m:
                 centre = mid + depth * z
-                # table: every corner of the open gripper above the table
-                corners = boxes_table[:, corners_idx, [0, 1, 2]].reshape(-1, 3)
-                if (centre + corners @ R.T)[:, 2].min() < settings.table_z_m + settings.table_clearance_m:
-                    continue
-                if _in_boxes((cloud - centre) @ R, boxes):
-                    continue
-                closed = _close_jaws(mesh, centre, R, settings)
+                # the hand is pre-shaped to the pair's width plus the margin (or fully open)
+                opening = 2 * PAD_OPEN_HALF_M
+                if settings.preshape_margin_m > 0:
+                    opening = min(opening, pair_width + 2 * settings.preshape_margin_m)
+                # where the pads would meet the mesh if the hand were here
+                closed = _close_jaws(mesh, centre, R, settings, half_open_m=opening / 2)
                 if closed is None:
                     continue
                 if abs(closed[3]) > 0.001:  # contacts off the pad centre: slide the grasp over
                     centre = centre + closed[3] * x
-                    if _in_boxes((cloud - centre) @ R, boxes):
-                        continue
+                width0 = closed[2]
+                # table: every corner of the pre-shaped hand above the table
+                corners = gripper_boxes(0.0, 0.0, opening)[:, corners_idx, [0, 1, 2]].reshape(-1, 3)
+                if (centre + corners @ R.T)[:, 2].min() < settings.table_z_m + settings.table_clearance_m:
+                    continue
+                if _in_boxes((cloud - centre) @ R, gripper_boxes(settings.collision_margin_m,
+                                                                 settings.pregrasp_m, opening)):
+                    continue
                 # where the pads really meet the object: the linkage carries them forward
-                closed = _close_jaws(mesh, centre, R, settings, pad_forward_m(closed[2]))
+                closed = _close_jaws(mesh, centre, R, settings, pad_forward_m(width0), opening / 2)
                 if closed is None:
                     continue
                 contacts, normals, width, _ = closed
+                # the fingertips, carried forward by the linkage, must stay above the table
+                tips = gripper_boxes(0.0, 0.0, width)[-2:]
+                tip_corners = tips[:, corners_idx, [0, 1, 2]].reshape(-1, 3)
+                if (centre + tip_corners @ R.T)[:, 2].min() < settings.table_z_m + settings.table_clearance_m:
+                    continue
                 if width > 2 * PAD_OPEN_HALF_M or width < settings.min_width_m:
                     continue
                 evaluated += 1
                 q = epsilon_quality(contacts, normals, centre_obj, radius, settings.mu, settings.n_edges)
                 if q <= 0:
                     break
-                grasps.append(Grasp(centre, R, width, q, contacts, normals))
+                grasps.append(Grasp(centre, R, width, q, contacts, normals, opening))
                 break  # the first collision-free depth for this approach
     grasps.sort(key=lambda g: -g.quality)
     log.info("%s: %d force-closure grasps among %d collision-free candidates", name, len(grasps), evaluated)

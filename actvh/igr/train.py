@@ -32,7 +32,7 @@ log = logging.getLogger(__name__)
 
 #: schema defaults of the training keys of the ``igr:`` block (the network keys are in network.py).
 TRAIN_DEFAULTS: dict[str, Any] = {
-    "epochs": 100,
+    "epochs": 70,
     "shapes_per_batch": 32,
     "points_per_shape": 256,
     "points_pool": 16384,

@@ -115,6 +115,15 @@ def get_method(name: str, params: dict | None = None, packages: list[str] | tupl
     return Method(name=name, module=module, params={**defaults, **params})
 
 
+def check_method_config(methods: list[str], method_params: dict | None = None,
+                        packages: list[str] | tuple = ()) -> list[Method]:
+    """Resolve every name of config ``methods`` before any job starts; a :class:`MethodError`
+    names the method and the config key at fault. Returns the resolved methods."""
+    if len(set(methods)) != len(methods):
+        raise MethodError(f"config 'methods' lists a method twice: {methods}")
+    return [get_method(name, (method_params or {}).get(name, {}), packages) for name in methods]
+
+
 def check_mesh(mesh, min_extent_m: float = 1e-4) -> str | None:
     """Why a reconstruction is degenerate (a short reason), or None when it is usable."""
     if not isinstance(mesh, trimesh.Trimesh):
@@ -155,6 +164,7 @@ def from_open3d(mesh) -> trimesh.Trimesh:
 
 
 __all__ = ["Method", "MethodError", "MethodFailed", "available_methods", "get_method", "check_mesh",
+           "check_method_config",
            "open3d_cloud", "from_open3d"]
 
 from actvh.methods._episode import COLUMNS, collect_metrics, evaluate_episode, read_cloud  # noqa: E402

@@ -14,7 +14,7 @@ import numpy as np
 from actvh import uncertainty
 from actvh.policies.base import PolicyState, TouchCandidate, check_params, far_from_touches
 
-DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.005}
+DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01}
 
 
 class ActVHPolicy:

@@ -35,7 +35,7 @@ DEFAULTS = {
     "max_candidates": 10,
     "spacing_m": 0.01,
     "max_checks": 200,
-    "min_height_m": 0.005,
+    "min_height_m": 0.01,
     "gpis": {},
 }
 

@@ -16,7 +16,7 @@ import numpy as np
 from actvh import uncertainty
 from actvh.policies.base import PolicyState, TouchCandidate, check_params
 
-DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.005}
+DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.01}
 
 
 class RandomPolicy:

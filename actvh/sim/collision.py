@@ -27,6 +27,9 @@ DEFAULT_COLLISION = {
     "threshold": 0.05,
     "max_hulls": 16,
     "max_hull_vertices": 64,
+    "mcts_iterations": 150,
+    "resolution": 2000,
+    "preprocess_resolution": 50,
     "seed": 0,
 }
 
@@ -46,7 +49,8 @@ def convex_decomposition(mesh: trimesh.Trimesh, params: dict | None = None) -> l
         mesh: the object mesh, metres.
         params: ``sim.collision`` block (see :data:`DEFAULT_COLLISION`): ``method`` coacd|vhacd,
             ``threshold`` (coacd concavity, in units of the mesh's bounding-box diagonal),
-            ``max_hulls``, ``max_hull_vertices``, ``seed``.
+            ``max_hulls``, ``max_hull_vertices``, ``mcts_iterations``, ``resolution`` and
+            ``preprocess_resolution`` (coacd's search and sampling effort), ``seed``.
 
     Returns:
         list of convex ``trimesh.Trimesh`` parts in the mesh's frame, metres.
@@ -65,6 +69,8 @@ def convex_decomposition(mesh: trimesh.Trimesh, params: dict | None = None) -> l
             coacd.Mesh(vertices, faces), threshold=float(p["threshold"]),
             max_convex_hull=int(p["max_hulls"]), preprocess_mode="auto",
             max_ch_vertex=int(p["max_hull_vertices"]), seed=int(p["seed"]),
+            mcts_iterations=int(p["mcts_iterations"]), resolution=int(p["resolution"]),
+            preprocess_resolution=int(p["preprocess_resolution"]),
         )
         for v, f in result:
             parts.append(trimesh.Trimesh(np.asarray(v), np.asarray(f), process=False))

@@ -6,6 +6,21 @@
 #     snakemake --cores 1 -f results/reconstructions/actvh/004_sugar_box/0/bpa/metrics.csv
 
 
+import os as _os
+import sys as _sys
+from pathlib import Path as _Path
+
+# the actvh package of this repository, and user method packages (method_packages) in the working directory
+for _p in [str(_Path(workflow.current_basedir).resolve().parents[1]), _os.getcwd()]:
+    if _p not in _sys.path:
+        _sys.path.insert(0, _p)
+from actvh.methods import check_method_config  # noqa: E402
+
+check_method_config(
+    config["methods"], config["method_params"], config["method_packages"]
+)
+
+
 def eval_policies():
     """Policies of the main experiment (config policies)."""
     return list(config["policies"])

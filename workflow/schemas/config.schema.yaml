@@ -166,6 +166,9 @@ properties:
           threshold: {description: "CoACD concavity threshold (fraction of the bounding-box diagonal).", type: number, exclusiveMinimum: 0, default: 0.05}
           max_hulls: {description: "Most convex parts per object.", type: integer, minimum: 1, default: 16}
           max_hull_vertices: {description: "Most vertices per part (vhacd).", type: integer, minimum: 4, default: 64}
+          mcts_iterations: {description: "CoACD tree-search iterations per cut (fewer is faster, coarser).", type: integer, minimum: 1, default: 150}
+          resolution: {description: "CoACD surface sampling resolution of the concavity metric.", type: integer, minimum: 100, default: 2000}
+          preprocess_resolution: {description: "CoACD manifold pre-processing voxel resolution (meshes that are not watertight).", type: integer, minimum: 10, default: 50}
           seed: {description: "Seed of the decomposition (coacd).", type: integer, default: 0}
   igr:
     description: >
@@ -213,7 +216,7 @@ properties:
         description: Training epochs, each a pass over all shapes (paper 3500).
         type: integer
         minimum: 1
-        default: 100
+        default: 70
       shapes_per_batch:
         description: Shapes per mini-batch (paper 8).
         type: integer
@@ -431,7 +434,7 @@ properties:
       resolution: {description: "Voxels per axis of the shape-sample occupancy grids and the reconstruction (protocol 40).", type: integer, minimum: 4, default: 40}
       bounds: {description: "Half-side of those grids in the normalised frame (protocol 1.2).", type: number, exclusiveMinimum: 0, default: 1.2}
       min_camera_points: {description: "An episode fails, naming the object, when the camera sees fewer object points.", type: integer, minimum: 1, default: 50}
-      table_margin_m: {description: "Contacts perceived lower than this above the table top are table hits: recorded, not added to the cloud.", type: number, minimum: 0, default: 0.003}
+      table_margin_m: {description: "Contacts perceived lower than this above the table top are table hits (the finger tip is 6 mm in radius): recorded, not added to the cloud.", type: number, minimum: 0, default: 0.008}
       threads: {description: "CPU threads of an episode job (torch).", type: integer, minimum: 1, default: 1}
       mem_mb: {description: "Memory resource of an episode job, MB.", type: integer, minimum: 100, default: 3000}
       runtime_min: {description: "Runtime resource of an episode job, minutes (the long exploration scales it by its touches).", type: integer, minimum: 1, default: 30}
@@ -458,7 +461,7 @@ properties:
           variance_rtol: {description: "Voxels within this relative tolerance of the maximum variance are candidates.", type: number, minimum: 0, default: 1.0e-6}
           min_touch_distance_m: {description: "Clusters closer than this to an earlier touch are skipped (protocol 5 cm).", type: number, minimum: 0, default: 0.05}
           max_candidates: {description: "Ranked candidates returned per step.", type: integer, minimum: 1, default: 10}
-          min_height_m: {description: "Targets lower than this above the table top are skipped.", type: number, default: 0.005}
+          min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
       random:
         description: The random policy (actvh.policies.random_policy).
         type: object
@@ -468,7 +471,7 @@ properties:
           n_faces: {description: "Nearest reconstruction faces giving the approach (as Act-VH).", type: integer, minimum: 1, default: 10}
           max_candidates: {description: "Reachable candidates returned per step.", type: integer, minimum: 1, default: 10}
           max_checks: {description: "Surface voxels checked for reachability per step at most.", type: integer, minimum: 1, default: 200}
-          min_height_m: {description: "Targets lower than this above the table top are skipped.", type: number, default: 0.005}
+          min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
       gpis:
         description: The GPIS policy (actvh.policies.gpis_policy, actvh.gpis).
         type: object
@@ -480,7 +483,7 @@ properties:
           max_candidates: {description: "Reachable candidates returned per step.", type: integer, minimum: 1, default: 10}
           spacing_m: {description: "Candidates are at least this far apart, metres.", type: number, minimum: 0, default: 0.01}
           max_checks: {description: "Candidates checked for reachability per step at most.", type: integer, minimum: 1, default: 200}
-          min_height_m: {description: "Targets lower than this above the table top are skipped.", type: number, default: 0.005}
+          min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
           gpis: {description: "Settings passed to actvh.gpis.fit_gpis (max_points, offset, noise, length_scale, signal_std, optimise, subsample).", type: object, default: {}}
   long_exploration:
     description: The long exploration (paper Fig. 8), written to results/episodes/<folder>/<run>/<rep>/.
@@ -640,6 +643,7 @@ properties:
           max_evaluated: {description: "Collision-free candidates whose epsilon quality is computed (the cost of planning).", type: integer, minimum: 1, default: 80}
           max_grasps: {description: "Grasps returned, best first.", type: integer, minimum: 1, default: 50}
           cloud_points: {description: "Mesh surface points (evenly spread) used for the collision checks.", type: integer, minimum: 100, default: 3000}
+          preshape_margin_m: {description: "The hand approaches opened to the pair's width plus this on each side (m); 0 approaches fully open.", type: number, minimum: 0, default: 0.01}
       execution:
         description: The simulated trial (actvh.grasping.execute.ExecutionSettings); the table, arm base and convex decomposition follow sim.
         type: object
@@ -660,7 +664,9 @@ properties:
           close_s: {description: "Duration of the closing (simulated s).", type: number, exclusiveMinimum: 0, default: 1.0}
           lift_s: {description: "Duration of the lift (simulated s).", type: number, exclusiveMinimum: 0, default: 1.5}
           rotate_s: {description: "Duration of each 90-degree wrist turn (simulated s; 3 s peaks near 1 rad/s).", type: number, exclusiveMinimum: 0, default: 3.0}
-          settle_s: {description: "Time the object settles before the approach (simulated s).", type: number, minimum: 0, default: 0.3}
+          settle_s: {description: "Time the object settles before the approach (simulated s).", type: number, minimum: 0, default: 0.5}
+          max_settle_shift_m: {description: "The object moving more than this while settling (m) ends the trial as object_moved.", type: number, minimum: 0, default: 0.01}
+          max_settle_tilt_deg: {description: "The object turning more than this while settling (degrees) ends the trial as object_moved.", type: number, minimum: 0, default: 10.0}
           gripper_close_ctrl: {description: "Closed command of the 2F-85's knuckles (rad; robosuite 0.8).", type: number, exclusiveMinimum: 0, maximum: 0.8, default: 0.8}
           arm_kp: {description: "Stiffness of the arm's joint position servos (N m/rad; torque limits as robosuite's motors).", type: number, exclusiveMinimum: 0, default: 300.0}
           rigid_linkage: {description: "Keep the pads parallel with joint equalities (true) instead of robosuite's soft tendons (false).", type: boolean, default: true}
