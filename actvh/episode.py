@@ -94,7 +94,8 @@ def episode_settings(params: dict | None) -> dict:
     passthrough = {"actvh", "random", "gpis", "threads", "mem_mb", "runtime_min"}
     unknown = set(params) - set(DEFAULTS) - passthrough
     if unknown:
-        raise ValueError(f"episodes: unknown setting(s) {sorted(unknown)}; known: {sorted(set(DEFAULTS) | passthrough)}")
+        known = sorted(set(DEFAULTS) | passthrough)
+        raise ValueError(f"episodes: unknown setting(s) {sorted(unknown)}; known: {known}")
     out = {**DEFAULTS, **params}
     disc = dict(DEFAULTS["touch_disc"])
     bad = set(params.get("touch_disc", {})) - set(disc)
@@ -235,14 +236,18 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     contacts: list[np.ndarray] = []
     latent, frame = None, None
     for k in range(touches + 1):
-        step = _Step(model, points, normals, k, s, completion_cfg, seed, latent, frame, camera)
+        try:
+            step = _Step(model, points, normals, k, s, completion_cfg, seed, latent, frame, camera)
+        except ValueError as exc:  # e.g. a cloud smaller than a completion mini-batch
+            raise ValueError(f"episode {policy_name}/{run}/{rep}, step k = {k}: {exc}") from exc
         latent, frame = step.completion.latent, step.frame
         step.write(out_dir, k, points, normals, mask, bounds)
         record = {"k": k, "points": int(len(points)), "seconds_completion": step.seconds_completion,
                   "seconds_uncertainty": step.seconds_uncertainty,
                   "cpu_seconds_completion": step.cpu_seconds_completion,
                   "cpu_seconds_uncertainty": step.cpu_seconds_uncertainty, "shape_samples": step.n_samples,
-                  "max_variance": float(step.variance.max()), "reconstruction": "ok" if step.mesh is not None else step.failure}
+                  "max_variance": float(step.variance.max()),
+                  "reconstruction": "ok" if step.mesh is not None else step.failure}
         if k == touches:
             steps.append(record)
             break
@@ -276,7 +281,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
                 reason = (f"contact perceived at z = {res.perceived_m[2] * 1000:.1f} mm, under "
                           f"episodes.table_margin_m: the table, not added ({res.reason})")
             rows.append({
-                "k": k, "attempt": attempt, **_xyz("target", "_m", cand.target_m), **_xyz("approach", "", cand.approach),
+                "k": k, "attempt": attempt, **_xyz("target", "_m", cand.target_m),
+                **_xyz("approach", "", cand.approach),
                 **_xyz("perceived", "_m", res.perceived_m), **_xyz("true", "_m", res.true_m),
                 "error_mm": res.error_mm, "outcome": res.outcome, "touched": res.touched or "",
                 "added": ok, "reason": reason, "score": cand.score,

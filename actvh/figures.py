@@ -253,7 +253,8 @@ def plot_mesh_grid(rows: list[dict], methods: list[str], out_base: str | Path, k
                           ha="right", fontsize=7)
         ax = fig.add_subplot(len(rows), n_cols, r * n_cols + n_cols, projection="3d")
         draw_mesh(ax, gt, bounds, (0.6, 0.6, 0.6), None, "ground truth" if r == 0 else "", max_faces=max_faces)
-    fig.suptitle(f"Reconstructions after {k} touches (touches in green)", fontsize=10)
+    fig.suptitle(f"Reconstructions after {k} touches (touches in green)", fontsize=10,
+                 y=1.0 + 0.12 / len(rows))
     fig.subplots_adjust(wspace=0.0, hspace=0.05)
     return save_figure(fig, out_base)
 
@@ -278,6 +279,6 @@ def plot_sequence(episode_dir: str | Path, method_dir: str | Path, out_base: str
                   why, max_faces)
     ax = fig.add_subplot(1, len(ks) + 1, len(ks) + 1, projection="3d")
     draw_mesh(ax, gt, bounds, (0.6, 0.6, 0.6), None, "ground truth", max_faces=max_faces)
-    fig.suptitle(f"IGR reconstruction after each touch{': ' + run if run else ''}", fontsize=10)
+    fig.suptitle(f"IGR reconstruction after each touch{': ' + run if run else ''}", fontsize=10, y=1.1)
     fig.subplots_adjust(wspace=0.0)
     return save_figure(fig, out_base)

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
-from scipy.spatial import cKDTree
+from sklearn.neighbors import KDTree
 
 #: Defaults of config ``metrics`` (protocol.md "Metrics").
 DEFAULTS = {
@@ -68,10 +68,11 @@ def chamfer_points(a: np.ndarray, b: np.ndarray) -> float:
     Same units as the input (not squared)."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
-    # sliding-midpoint trees: the default median split is pathologically slow (a minute for 100k
-    # points) when the queries lie far from a thin, open point set, e.g. the unseen back of an object
-    d_ab, _ = cKDTree(b, balanced_tree=False, compact_nodes=False).query(a, k=1)
-    d_ba, _ = cKDTree(a, balanced_tree=False, compact_nodes=False).query(b, k=1)
+    # scikit-learn's KD-tree: scipy's cKDTree takes up to a minute for 100k points when the
+    # queries lie far from a thin open set (the unseen back of an object) or the points lie on
+    # axis-aligned planes (a box); this one stays at about a second in both cases.
+    d_ab, _ = KDTree(b).query(a, k=1)
+    d_ba, _ = KDTree(a).query(b, k=1)
     return float(d_ab.mean() + d_ba.mean())
 
 

@@ -259,13 +259,14 @@ def rank_clusters(variance: np.ndarray, occupied: np.ndarray, frame, bounds: flo
     object_centre_m = np.asarray(mesh_m.bounds, dtype=float).mean(axis=0)
     centres_m = to_metres(voxel_centres(idx, resolution, bounds), frame)
     clusters = []
-    for lab in np.unique(labels):
-        members = centres_m[labels == lab]
-        centre = members.mean(axis=0)
-        target = faces.closest_point(centre)[0]
+    labs = np.unique(labels)
+    sizes = np.array([(labels == lab).sum() for lab in labs])
+    cluster_centres = np.array([centres_m[labels == lab].mean(axis=0) for lab in labs])
+    targets = faces.closest_point(cluster_centres)
+    for centre, size, target in zip(cluster_centres, sizes, targets):
         approach, flat = faces.approach_and_flatness(target, p["n_faces"])
         far = bool(np.dot(centre - object_centre_m, view) > 0.0)
-        size = int(len(members))
+        size = int(size)
         score = (size + (p["far_side_bonus"] if far else 0.0)) / (flat + p["flatness_floor"])
         clusters.append(ClusterTouch(
             target_m=target, approach=approach, centre_m=centre, size=size, far_side=far,

@@ -5,7 +5,7 @@ iterations, the later ones warm-started with ``steps_after_touch``) in the simul
 where each step's time goes. Uses the trained checkpoint when it exists; otherwise an untrained
 network of the configured size (the time per step depends on the network's size, not its weights).
 
-    python benchmarks/bench_episode.py                        # config/config.yaml, 2 threads
+    python benchmarks/bench_episode.py                        # config/config.yaml, episodes.threads
     python benchmarks/bench_episode.py --object 004_sugar_box --threads 1 --touches 3
 
 Prints one line per step and a summary; ``--json`` writes the numbers to a file.
@@ -42,19 +42,21 @@ def main(argv=None) -> int:
     ap.add_argument("--model", default=str(REPO / "results/igr/model.pt"))
     ap.add_argument("--policy", default="actvh")
     ap.add_argument("--touches", type=int, default=2)
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=None, help="torch threads (default episodes.threads)")
     ap.add_argument("--json", default=None, help="write the timings here")
     args = ap.parse_args(argv)
 
     import torch
     import trimesh
 
+    cfg = _config(Path(args.config))
+    if args.threads is None:
+        args.threads = int(cfg["episodes"]["threads"])
     torch.set_num_threads(args.threads)
     logging.basicConfig(level=logging.WARNING)
     from actvh import igr, sim
     from actvh.episode import run_episode
 
-    cfg = _config(Path(args.config))
     if Path(args.model).is_file():
         model, model_src = igr.load_model(args.model, cfg["igr"]), args.model
     else:

@@ -13,7 +13,7 @@ import trimesh
 
 from actvh import igr
 from actvh.episode import (CSV_COLUMNS, ObjectNotSeenError, episode_seed, episode_settings, run_episode,
-                           sub_seed)
+                           run_episode_from_files, sub_seed)
 from actvh.sim import build_scene
 from actvh.touch_cloud import read_cloud
 
@@ -46,15 +46,20 @@ def _normalised_samples(mesh, n, seed):
 
 
 @pytest.fixture(scope="module")
-def tiny_model(tmp_path_factory, one_thread):
-    """A tiny IGR trained from scratch on three boxes (a few seconds)."""
+def tiny_model_path(tmp_path_factory, one_thread):
+    """A tiny IGR checkpoint trained from scratch on three boxes (a few seconds)."""
     shapes = [trimesh.creation.box(extents=e) for e in [(1, 1, 1), (0.6, 0.8, 1.0), (0.5, 1.0, 0.7)]]
     data = [_normalised_samples(s, 1024, i) for i, s in enumerate(shapes)]
     pts = np.stack([d[0] for d in data])
     nrm = np.stack([d[1] for d in data])
     path = tmp_path_factory.mktemp("igr") / "model.pt"
     igr.train([], TINY, path, data=(pts, nrm, ["a@r0", "b@r0", "c@r0"]))
-    return igr.load_model(path, TINY)
+    return path
+
+
+@pytest.fixture(scope="module")
+def tiny_model(tiny_model_path):
+    return igr.load_model(tiny_model_path, TINY)
 
 
 @pytest.fixture(scope="module")
@@ -195,3 +200,20 @@ def test_settings_are_checked():
         episode_settings({"max_attempt": 2})
     with pytest.raises(ValueError, match="episodes.touch_disc: unknown"):
         episode_settings({"touch_disc": {"radius": 1}})
+
+
+def test_episode_from_files_with_a_rotated_run(tiny_model_path, tmp_path):
+    """The workflow's entry point: mesh file + checkpoint; the run's rotation is applied."""
+    mesh_path = tmp_path / "mesh.ply"
+    trimesh.creation.box(extents=BOX).export(mesh_path)
+    out = tmp_path / "ep"
+    info = run_episode_from_files(mesh_path, tiny_model_path, out, run="tiny_box@y90", policy="random",
+                                  rep=0, touches=0, igr_config=TINY, sim_config=SIM,
+                                  episodes={**COARSE, "random": {"max_checks": 5}}, sim_cache_dir=tmp_path / "sim")
+    assert info["run"] == "tiny_box@y90" and info["touches"] == 0 and len(info["steps"]) == 1
+    assert (out / "cloud_k0.ply").is_file() and (out / "episode.json").is_file()
+    placed = trimesh.load(out / "object_world.ply")
+    assert np.allclose(sorted(placed.extents), sorted(BOX)) and np.isclose(placed.extents[2], BOX[0])  # y90: x -> z
+    with pytest.raises(FileNotFoundError, match="missing.ply"):
+        run_episode_from_files(tmp_path / "missing.ply", tiny_model_path, out, run="tiny_box",
+                               policy="random", rep=0, touches=0, igr_config=TINY, sim_config=SIM, episodes={})

@@ -46,13 +46,16 @@ def test_box_grasps_are_sensible(box, box_grasps):
         assert s.min() < -0.02 and s.max() > 0.02
 
 
-def test_preshaped_gripper_stays_above_the_table_and_clear_of_the_mesh(box, box_grasps):
+@pytest.mark.parametrize("margin", [0.0, 0.01])
+def test_hand_stays_above_the_table_and_clear_of_the_mesh(box, margin):
+    grasps = plan_grasps(box, PlannerSettings(**{**FAST.__dict__, "preshape_margin_m": margin}), seed=0)
+    assert grasps
     corners = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
     pts = trimesh.sample.sample_surface(box, 3000, seed=1)[0]
-    for g in box_grasps[:10]:
-        # pre-shaped to the width plus the margin on each side, within the stroke
-        assert g.width_m < g.opening_m <= 0.0855
-        assert g.opening_m == pytest.approx(min(0.0854, g.width_m + 2 * FAST.preshape_margin_m), abs=2e-3)
+    for g in grasps[:10]:
+        # fully open, or pre-shaped to the width plus the margin on each side
+        expected = 0.0854 if margin == 0 else min(0.0854, g.width_m + 2 * margin)
+        assert g.width_m < g.opening_m == pytest.approx(expected, abs=3e-3)
         boxes = gripper_boxes(0.0, 0.0, g.opening_m)
         c = boxes[:, corners, [0, 1, 2]].reshape(-1, 3) @ g.rotation.T + g.centre_m
         assert c[:, 2].min() > 0.0

@@ -1,7 +1,6 @@
 """Tests of actvh.methods: the registry, the six methods, the episode evaluation and the workflow rule."""
 
 import json
-import shutil
 import subprocess
 import sys
 import textwrap

@@ -12,8 +12,8 @@ Planning (all in the world frame, metres, table top at z = 0):
    object inside the friction cone of the inward normal; the exit point is the second contact
    when its normal also lies inside the friction cone (an antipodal pair) and the pair is
    narrower than the stroke;
-2. around each pair's axis, try ``n_approach`` approach directions (those that move up from
-   below the table are dropped) and a few depths along the approach;
+2. around each pair's axis, try the top-down approach and ``n_approach`` others (those that move
+   up from below the table are dropped) and a few depths along the approach;
 3. reject poses whose pre-shaped hand (opened to the pair's width plus a margin; a box per
    collision geom of the 2F-85, swept back along the approach by the pre-grasp distance)
    contains points of the mesh, or that reach below the table;
@@ -103,7 +103,7 @@ class PlannerSettings:
     mu: float = 0.5  #: friction coefficient for the antipodal test and the quality
     n_edges: int = 8  #: friction-cone edges
     n_approach: int = 8  #: approach directions around each pair's axis
-    depths_m: tuple = (0.0, -0.01, -0.02)  #: shifts of the grasp centre along the approach
+    depths_m: tuple = (0.0, -0.01, -0.02, -0.03)  #: shifts of the grasp centre along the approach
     max_width_m: float = 0.080  #: widest pair accepted (the stroke is 85 mm)
     min_width_m: float = 0.003  #: narrowest pair accepted
     collision_margin_m: float = 0.003  #: clearance kept between the open gripper and the mesh
@@ -117,7 +117,7 @@ class PlannerSettings:
     max_evaluated: int = 80  #: collision-free candidates whose quality is computed
     max_grasps: int = 50  #: grasps returned (best first)
     cloud_points: int = 3000  #: mesh surface points used for collision checks
-    preshape_margin_m: float = 0.01  #: the hand approaches opened to the width + 2 x this (0: fully open)
+    preshape_margin_m: float = 0.0  #: > 0: the hand approaches opened to the width + 2 x this; 0: fully open
 
     @classmethod
     def from_config(cls, block: dict | None) -> "PlannerSettings":
@@ -317,9 +317,12 @@ def plan_grasps(mesh: trimesh.Trimesh, settings: PlannerSettings | None = None, 
         mid = 0.5 * (a + b)
         pair_width = float(np.linalg.norm(b - a))
         u, v = _perpendicular_basis(axis)
-        for k in range(settings.n_approach):
-            th = 2 * np.pi * (k + rng.uniform()) / settings.n_approach
-            z = np.cos(th) * u + np.sin(th) * v
+        approaches = [np.cos(th) * u + np.sin(th) * v
+                      for th in 2 * np.pi * (np.arange(settings.n_approach) + rng.uniform()) / settings.n_approach]
+        down = np.array([0.0, 0.0, -1.0]) - axis * -axis[2]  # straight down, in the plane normal to the axis
+        if np.linalg.norm(down) > 0.3:  # the axis is not near vertical: try the top-down approach first
+            approaches.insert(0, down / np.linalg.norm(down))
+        for z in approaches:
             if z[2] > settings.max_approach_up:
                 continue
             y = axis
@@ -338,8 +341,8 @@ def plan_grasps(mesh: trimesh.Trimesh, settings: PlannerSettings | None = None, 
                 if abs(closed[3]) > 0.001:  # contacts off the pad centre: slide the grasp over
                     centre = centre + closed[3] * x
                 width0 = closed[2]
-                # table: every corner of the pre-shaped hand above the table
-                corners = gripper_boxes(0.0, 0.0, opening)[:, corners_idx, [0, 1, 2]].reshape(-1, 3)
+                # table: every corner of the hand, on its way from the pre-grasp pose, above the table
+                corners = gripper_boxes(0.0, settings.pregrasp_m, opening)[:, corners_idx, [0, 1, 2]].reshape(-1, 3)
                 if (centre + corners @ R.T)[:, 2].min() < settings.table_z_m + settings.table_clearance_m:
                     continue
                 if _in_boxes((cloud - centre) @ R, gripper_boxes(settings.collision_margin_m,

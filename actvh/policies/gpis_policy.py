@@ -15,7 +15,7 @@ approach minus the unit gradient of the mean (finite differences). Candidates ar
 reachable. The mean's gradient is taken by central differences on the grid.
 
 The heuristic first touch (used while the cloud holds no touch yet, and whenever the GP has no
-surface point inside its grid): with ``d`` the camera's viewing direction projected on the table
+surface point inside its grid or none of its candidates is reachable): with ``d`` the camera's viewing direction projected on the table
 plane, ``c`` the cloud's centroid and ``u`` the horizontal axis perpendicular to ``d``, the
 candidates are, in order, the far side ``c + d * max((p - c) . d)`` approached along ``-d`` (from
 behind the object towards the camera), the two sides ``c +/- u * max(|(p - c) . u|)`` approached
@@ -111,9 +111,11 @@ class GPISPolicy:
             if first is not None:
                 mode = "gpis"
                 out, checked, unreachable = self._filter(_chain(first, gen), state)
-        if mode == "heuristic":
-            out, checked, unreachable = self._filter(
+        if not out:  # no touch yet, no GP surface, or none of its points reachable
+            h_out, h_checked, h_unreachable = self._filter(
                 heuristic_candidates(state.points_m, state.view_direction), state)
+            out, checked, unreachable = h_out, checked + h_checked, unreachable + h_unreachable
+            mode = "heuristic" if mode == "heuristic" else "gpis, then heuristic"
         self.last_info = {"mode": mode, "checked": checked, "skipped_unreachable": unreachable}
         if not out:
             self.last_info["reason"] = f"none of {checked} {mode} candidates is reachable"

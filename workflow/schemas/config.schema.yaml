@@ -631,7 +631,7 @@ properties:
           mu: {description: "Friction coefficient of the antipodal test and of the epsilon quality.", type: number, exclusiveMinimum: 0, default: 0.5}
           n_edges: {description: "Edges of the linearised friction cones.", type: integer, minimum: 3, default: 8}
           n_approach: {description: "Approach directions tried around each pair's axis.", type: integer, minimum: 1, default: 8}
-          depths_m: {description: "Shifts of the grasp centre back along the approach (m), tried in order until one is collision-free.", type: array, items: {type: number}, minItems: 1, default: [0.0, -0.01, -0.02]}
+          depths_m: {description: "Shifts of the grasp centre back along the approach (m), tried in order until one is collision-free.", type: array, items: {type: number}, minItems: 1, default: [0.0, -0.01, -0.02, -0.03]}
           max_width_m: {description: "Widest antipodal pair accepted (m; the 2F-85 opens 85 mm).", type: number, exclusiveMinimum: 0, maximum: 0.085, default: 0.08}
           min_width_m: {description: "Narrowest antipodal pair accepted (m).", type: number, minimum: 0, default: 0.003}
           collision_margin_m: {description: "Clearance kept between the open gripper (box model) and the mesh (m).", type: number, minimum: 0, default: 0.003}
@@ -643,7 +643,7 @@ properties:
           max_evaluated: {description: "Collision-free candidates whose epsilon quality is computed (the cost of planning).", type: integer, minimum: 1, default: 80}
           max_grasps: {description: "Grasps returned, best first.", type: integer, minimum: 1, default: 50}
           cloud_points: {description: "Mesh surface points (evenly spread) used for the collision checks.", type: integer, minimum: 100, default: 3000}
-          preshape_margin_m: {description: "The hand approaches opened to the pair's width plus this on each side (m); 0 approaches fully open.", type: number, minimum: 0, default: 0.01}
+          preshape_margin_m: {description: "0: the hand approaches fully open (as the paper's robot). > 0: opened to the pair's width plus this on each side (m), which lets it reach narrow parts but lands the fingers on the object when the reconstruction is too thin.", type: number, minimum: 0, default: 0.0}
       execution:
         description: The simulated trial (actvh.grasping.execute.ExecutionSettings); the table, arm base and convex decomposition follow sim.
         type: object
