@@ -8,7 +8,8 @@ computed once per object, in the mesh's own frame (metres), and stored under
 number of parts, seconds). A rotation of a test run is applied to the parts when the scene is
 built, so every rotation of one object shares one cache.
 
-Methods: ``coacd`` (Wei et al. 2022, collision-aware, default) or ``vhacd`` (``vhacdx``).
+Methods: ``coacd`` (Wei et al. 2022, collision-aware, default), ``vhacd`` (``vhacdx``), or
+``hull`` (the mesh's convex hull: instant, for tests and convex objects).
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ def convex_decomposition(mesh: trimesh.Trimesh, params: dict | None = None) -> l
 
     Args:
         mesh: the object mesh, metres.
-        params: ``sim.collision`` block (see :data:`DEFAULT_COLLISION`): ``method`` coacd|vhacd,
+        params: ``sim.collision`` block (see :data:`DEFAULT_COLLISION`): ``method`` coacd|vhacd|hull,
             ``threshold`` (coacd concavity, in units of the mesh's bounding-box diagonal),
             ``max_hulls``, ``max_hull_vertices``, ``mcts_iterations``, ``resolution`` and
             ``preprocess_resolution`` (coacd's search and sampling effort), ``seed``.
@@ -83,8 +84,10 @@ def convex_decomposition(mesh: trimesh.Trimesh, params: dict | None = None) -> l
         )
         for v, f in result:
             parts.append(trimesh.Trimesh(np.asarray(v), np.asarray(f), process=False))
+    elif p["method"] == "hull":  # one convex hull: instant, exact only for convex objects
+        parts.append(mesh.convex_hull)
     else:
-        raise ValueError(f"sim.collision.method must be 'coacd' or 'vhacd', got {p['method']!r}")
+        raise ValueError(f"sim.collision.method must be 'coacd', 'vhacd' or 'hull', got {p['method']!r}")
     parts = [part.convex_hull for part in parts if len(part.vertices) >= 4]
     parts = [part for part in parts if part.volume > 1e-12]
     if not parts:  # degenerate decomposition: fall back to the hull of the whole mesh

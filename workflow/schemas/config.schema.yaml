@@ -162,7 +162,7 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          method: {description: "coacd or vhacd (vhacdx).", type: string, enum: [coacd, vhacd], default: coacd}
+          method: {description: "coacd, vhacd (vhacdx), or hull (one convex hull - instant, exact only for convex objects).", type: string, enum: [coacd, vhacd, hull], default: coacd}
           threshold: {description: "CoACD concavity threshold (fraction of the bounding-box diagonal).", type: number, exclusiveMinimum: 0, default: 0.05}
           max_hulls: {description: "Most convex parts per object.", type: integer, minimum: 1, default: 16}
           max_hull_vertices: {description: "Most vertices per part (vhacd).", type: integer, minimum: 4, default: 64}
