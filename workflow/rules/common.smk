@@ -1,5 +1,5 @@
 # Config validation, wildcard constraints and input functions shared by every rule file.
-import importlib.util
+import os
 import sys
 from pathlib import Path
 
@@ -44,7 +44,124 @@ def train_samples(wildcards=None):
 
 
 def all_targets():
-    """Everything `snakemake` builds by default; grows as the stages land."""
+    """Everything `snakemake` builds by default: the manifest, the episodes, the metrics table,
+    the figures and the grasping experiment (each stage pulls in what it needs)."""
     targets = ["results/dataset/manifest.csv"]
-    targets += expand("results/dataset/{object}/samples.npz", object=SPLIT_OBJECTS)
+    targets += episode_targets()
+    targets += evaluation_targets()
+    targets += grasping_targets()
     return targets
+
+
+# ---------------------------------------------------------------- episodes
+
+
+def episode_policies():
+    """Policies of the main experiment (config policies)."""
+    return list(config["policies"])
+
+
+def episode_reps(n=None):
+    """Repetition folder names 0..n-1 (n = config repetitions)."""
+    return [str(i) for i in range(int(config["repetitions"] if n is None else n))]
+
+
+def episode_files(touches):
+    """Declared outputs of one episode with N = touches: every per-k cloud, touch mask and
+    uncertainty grid, the touches table, the placed object and episode.json. (igr_k{k}.ply or
+    igr_k{k}.failed.json is written too; which of the two is known only after the run.)"""
+    ks = range(int(touches) + 1)
+    return {
+        "episode": "results/episodes/{policy}/{run}/{rep}/episode.json",
+        "touches": "results/episodes/{policy}/{run}/{rep}/touches.csv",
+        "object_world": "results/episodes/{policy}/{run}/{rep}/object_world.ply",
+        "clouds": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/cloud_k{k}.ply" for k in ks],
+        "touch_masks": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/touch_points_k{k}.npy" for k in ks],
+        "uncertainty": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/uncertainty_k{k}.npz" for k in ks],
+    }
+
+
+def episode_targets(wildcards=None):
+    """episode.json of every episode: policies x test runs x repetitions, plus the long exploration."""
+    targets = expand("results/episodes/{policy}/{run}/{rep}/episode.json",
+                     policy=episode_policies(), run=TEST_RUNS, rep=episode_reps())
+    long = config["long_exploration"]
+    if long["runs"] and long["touches"] > 0:
+        targets += expand("results/episodes/{policy}/{run}/{rep}/episode.json", policy=long["folder"],
+                          run=long["runs"], rep=episode_reps(long["repetitions"]))
+    return targets
+
+
+def episode_mesh(wildcards):
+    """The cleaned real-size mesh of the run's object."""
+    return f"results/dataset/{split_run(wildcards.run)[0]}/mesh.ply"
+
+
+def episode_collision(wildcards):
+    """The object's cached convex decomposition (rule sim_collision), read by build_scene."""
+    return f"results/sim/{split_run(wildcards.run)[0]}/collision.npz"
+
+
+EPISODES = config["episodes"]
+_POLICY_RE = "|".join(sorted(set(config["policies"]))) or "actvh"
+
+
+# ---------------------------------------------------------------- reconstructions and metrics
+# user method packages (method_packages) are imported from the working directory
+if os.getcwd() not in sys.path:
+    sys.path.insert(1, os.getcwd())
+from actvh.methods import check_method_config  # noqa: E402
+
+check_method_config(
+    config["methods"], config["method_params"], config["method_packages"]
+)
+
+
+def method_metrics_files(wildcards=None):
+    """Every per-(episode, method) metrics.csv of the main experiment."""
+    return expand(
+        "results/reconstructions/{policy}/{run}/{rep}/{method}/metrics.csv",
+        policy=episode_policies(),
+        run=TEST_RUNS,
+        rep=episode_reps(),
+        method=config["methods"],
+    )
+
+
+def long_metrics_files(wildcards=None):
+    """metrics.csv of the long exploration (Fig. 8): figures.long_method on long_exploration's episodes."""
+    long = config["long_exploration"]
+    if not long["runs"] or long["touches"] <= 0:
+        return []
+    return expand(
+        "results/reconstructions/{policy}/{run}/{rep}/{method}/metrics.csv",
+        policy=long["folder"],
+        run=long["runs"],
+        rep=episode_reps(long["repetitions"]),
+        method=config["figures"]["long_method"],
+    )
+
+
+def evaluation_targets(wildcards=None):
+    """results/metrics.csv and every figure (for the Snakefile's rule all)."""
+    return ["results/metrics.csv"] + figure_targets()
+
+
+# ---------------------------------------------------------------- figures
+def fig_mesh_runs():
+    """The runs of Fig. 6: figures.mesh_runs, else the first three test runs."""
+    return list(config["figures"]["mesh_runs"] or TEST_RUNS[:3])
+
+
+def fig_sequence_run():
+    """The run of Fig. 7: figures.sequence_run, else the first test run."""
+    return config["figures"]["sequence_run"] or TEST_RUNS[0]
+
+
+def figure_targets():
+    """Every figure and table of this file (for the Snakefile's rule all)."""
+    names = ["fig5a_reconstruction", "fig6_meshes", "fig7_igr_sequence"]
+    if long_metrics_files():
+        names.append("fig8_long_exploration")
+    out = [f"results/figures/{n}.{ext}" for n in names for ext in ("png", "pdf")]
+    return out + ["results/figures/summary.csv", "results/figures/summary.md"]

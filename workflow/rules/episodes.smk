@@ -2,57 +2,6 @@
 # results/episodes/<policy>/<run>/<rep>/ (docs/architecture.md, "episodes").
 # Rerun one episode:  snakemake --cores 2 -f results/episodes/actvh/004_sugar_box/0/episode.json
 # The long exploration (50 touches) writes results/episodes/<long_exploration.folder>/<run>/<rep>/.
-from pathlib import Path
-
-
-def episode_policies():
-    """Policies of the main experiment (config policies)."""
-    return list(config["policies"])
-
-
-def episode_reps(n=None):
-    """Repetition folder names 0..n-1 (n = config repetitions)."""
-    return [str(i) for i in range(int(config["repetitions"] if n is None else n))]
-
-
-def episode_files(touches):
-    """Declared outputs of one episode with N = touches: every per-k cloud, touch mask and
-    uncertainty grid, the touches table, the placed object and episode.json. (igr_k{k}.ply or
-    igr_k{k}.failed.json is written too; which of the two is known only after the run.)"""
-    ks = range(int(touches) + 1)
-    return {
-        "episode": "results/episodes/{policy}/{run}/{rep}/episode.json",
-        "touches": "results/episodes/{policy}/{run}/{rep}/touches.csv",
-        "object_world": "results/episodes/{policy}/{run}/{rep}/object_world.ply",
-        "clouds": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/cloud_k{k}.ply" for k in ks],
-        "touch_masks": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/touch_points_k{k}.npy" for k in ks],
-        "uncertainty": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/uncertainty_k{k}.npz" for k in ks],
-    }
-
-
-def episode_targets(wildcards=None):
-    """episode.json of every episode: policies x test runs x repetitions, plus the long exploration."""
-    targets = expand("results/episodes/{policy}/{run}/{rep}/episode.json",
-                     policy=episode_policies(), run=TEST_RUNS, rep=episode_reps())
-    long = config["long_exploration"]
-    if long["runs"] and long["touches"] > 0:
-        targets += expand("results/episodes/{policy}/{run}/{rep}/episode.json", policy=long["folder"],
-                          run=long["runs"], rep=episode_reps(long["repetitions"]))
-    return targets
-
-
-def episode_mesh(wildcards):
-    """The cleaned real-size mesh of the run's object."""
-    return f"results/dataset/{split_run(wildcards.run)[0]}/mesh.ply"
-
-
-def episode_collision(wildcards):
-    """The object's cached convex decomposition (rule sim_collision), read by build_scene."""
-    return f"results/sim/{split_run(wildcards.run)[0]}/collision.npz"
-
-
-EPISODES = config["episodes"]
-_POLICY_RE = "|".join(sorted(set(config["policies"]))) or "actvh"
 
 
 rule episode:

@@ -1,24 +1,4 @@
 # The paper's figures (Fig. 5a, 6, 7, 8) and the summary table, from results/metrics.csv and the
-# reconstructions. Needs evaluate.smk (eval_policies, eval_runs, eval_reps).
-
-
-def fig_mesh_runs():
-    """The runs of Fig. 6: figures.mesh_runs, else the first three test runs."""
-    return list(config["figures"]["mesh_runs"] or eval_runs()[:3])
-
-
-def fig_sequence_run():
-    """The run of Fig. 7: figures.sequence_run, else the first test run."""
-    return config["figures"]["sequence_run"] or eval_runs()[0]
-
-
-def figure_targets():
-    """Every figure and table of this file (for the Snakefile's rule all)."""
-    names = ["fig5a_reconstruction", "fig6_meshes", "fig7_igr_sequence"]
-    if long_metrics_files():
-        names.append("fig8_long_exploration")
-    out = [f"results/figures/{n}.{ext}" for n in names for ext in ("png", "pdf")]
-    return out + ["results/figures/summary.csv", "results/figures/summary.md"]
 
 
 rule fig_touch_curves:
@@ -43,7 +23,7 @@ rule fig_touch_curves:
         mem_mb=2000,
         runtime=5,
     params:
-        policies=eval_policies(),
+        policies=episode_policies(),
         methods=config["methods"],
         max_touches=config["figures"]["curve_touches"],
         spread=config["figures"]["spread"],
@@ -101,7 +81,7 @@ rule summary_table:
         runtime=5,
     params:
         touches=config["figures"]["summary_touches"],
-        policies=eval_policies(),
+        policies=episode_policies(),
     script:
         "../scripts/summary_table.py"
 
