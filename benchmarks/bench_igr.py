@@ -63,9 +63,9 @@ def training_speed(cfg: dict, steps: int = 5) -> float:
     pts, nrm, _ = synthetic_dataset(p, seed=0)
     surf = torch.as_tensor(np.resize(pts, (b, p, 3)))
     nr = torch.as_tensor(np.resize(nrm, (b, p, 3)))
-    times = []
+    times, cpu = [], []
     for i in range(steps + 1):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         eik = eikonal_points(surf, 0.01, 1.8, 0.125)
         loss, _ = igr_loss(net, z(torch.arange(b)), surf, nr, eik, LossWeights(), tcfg["precision"])
         opt.zero_grad()
@@ -75,7 +75,8 @@ def training_speed(cfg: dict, steps: int = 5) -> float:
         opt_z.step()
         if i:
             times.append(time.perf_counter() - t)
-    return 1.0 / float(np.median(times))
+            cpu.append(time.process_time() - c)
+    return 1.0 / float(np.median(times)), 1.0 / float(np.median(cpu))
 
 
 def completion_speed(cfg: dict, steps: int = 40) -> float:
@@ -84,28 +85,31 @@ def completion_speed(cfg: dict, steps: int = 40) -> float:
     model = IGRModel(network=net, latents=torch.zeros(1, net.latent_size), config=cfg)
     pts, nrm, _ = synthetic_dataset(3000, seed=0)
     complete(model, pts[2] * 0.05, nrm[2], steps=5, sample_every=5)  # warm-up
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     complete(model, pts[2] * 0.05, nrm[2], steps=steps, sample_every=10)
-    return steps / (time.perf_counter() - t)
+    return steps / (time.perf_counter() - t), steps / (time.process_time() - c)
 
 
 def cmd_speed(args) -> None:
     torch.set_num_threads(args.threads)
     rows = []
-    for name, files in [("default", [str(ROOT / "config/config.yaml")]),
-                        ("paper", [str(ROOT / "config/config.yaml"), str(ROOT / "config/paper.yaml")])]:
-        cfg = load_igr_config(files)
+    sizes = {"default": [str(ROOT / "config/config.yaml")],
+             "paper": [str(ROOT / "config/config.yaml"), str(ROOT / "config/paper.yaml")]}
+    for name in args.sizes:
+        cfg = load_igr_config(sizes[name])
+        cfg["device"] = "cpu"
         tc, cc = training_config(cfg), completion_config(IGRModel(build_network(cfg), torch.zeros(1, 1), config=cfg))
         tr = training_speed(cfg, steps=args.train_steps)
         co = completion_speed(cfg, steps=args.completion_steps)
         rows.append((name, f"{cfg['depth']}x{cfg['width']}", cfg["latent_size"],
                      f"{tc['shapes_per_batch']}x{tc['points_per_shape']}", tc["precision"], tr,
-                     cc["points_per_step"], cc["precision"], co, int(cc["steps"]) / co))
-    print(f"threads {args.threads}, torch {torch.__version__}")
-    print("size     net     latent batch       prec  train_steps/s  compl_pts prec  compl_steps/s  s/300steps")
+                     cc["points_per_step"], cc["precision"], co, int(cc["steps"]) / co[0]))
+    print(f"threads {args.threads}, torch {torch.__version__}; wall-clock rates (a shared machine gives less)")
+    print("steps/s as wall (per CPU second of this process)")
+    print("size     net     latent batch       prec  train_steps/s     compl_pts prec  compl_steps/s   s/300steps")
     for r in rows:
-        print(f"{r[0]:8s} {r[1]:7s} {r[2]:6d} {r[3]:11s} {r[4]:5s} {r[5]:13.3f}  {r[6]:9d} {r[7]:5s} {r[8]:13.2f}"
-              f"  {r[9]:9.1f}")
+        print(f"{r[0]:8s} {r[1]:7s} {r[2]:6d} {r[3]:11s} {r[4]:5s} {r[5][0]:6.3f} ({r[5][1]:6.3f})  {r[6]:9d} {r[7]:5s}"
+              f" {r[8][0]:6.2f} ({r[8][1]:6.2f})  {r[9]:9.1f}")
 
 
 # ---------------------------------------------------------------- accuracy
@@ -196,6 +200,7 @@ def main() -> None:
     sub = ap.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("speed")
     s.add_argument("--threads", type=int, default=1)
+    s.add_argument("--sizes", nargs="+", choices=["default", "paper"], default=["default", "paper"])
     s.add_argument("--train-steps", type=int, default=3)
     s.add_argument("--completion-steps", type=int, default=40)
     a = sub.add_parser("accuracy")

@@ -8,6 +8,7 @@ custom_objects: {}
 dataset:
   samples_per_mesh: 20000
   rotations: [r0, x90, y90, z90]
+  manifest_objects: split   # the default config cleans and lists all 78
   min_component_faces: 20
   seed: 0
 

@@ -165,3 +165,56 @@ def figure_targets():
         names.append("fig8_long_exploration")
     out = [f"results/figures/{n}.{ext}" for n in names for ext in ("png", "pdf")]
     return out + ["results/figures/summary.csv", "results/figures/summary.md"]
+
+
+# ---------------------------------------------------------------- grasping
+from actvh.grasping.experiment import DEFAULT_OBJECTS  # noqa: E402
+
+GRASP = config["grasping"]
+
+
+def grasp_runs():
+    """Runs grasped: grasping.objects, else the default objects that are test runs."""
+    runs = list(GRASP["objects"]) or [r for r in DEFAULT_OBJECTS if r in TEST_RUNS]
+    unknown = [r for r in runs if r not in TEST_RUNS]
+    if unknown:
+        raise ValueError(f"grasping.objects: {unknown} are not in test_objects {TEST_RUNS}")
+    return runs
+
+
+def grasp_reps():
+    """Repetition folders 0..n-1, n = grasping.repetitions (0: every repetition of the episodes)."""
+    n_episodes = int(config.get("repetitions", 3))
+    n = int(GRASP["repetitions"]) or n_episodes
+    if n > n_episodes:
+        raise ValueError(f"grasping.repetitions = {n} but the episodes have only repetitions = {n_episodes}")
+    return [str(i) for i in range(n)]
+
+
+def grasp_touches():
+    """grasping.touches, checked against the episodes' touches."""
+    most = int(config.get("touches", 5))
+    bad = [k for k in GRASP["touches"] if k > most]
+    if bad:
+        raise ValueError(f"grasping.touches {bad} exceed the episodes' touches = {most}")
+    return list(GRASP["touches"])
+
+
+def grasp_trial_files(wildcards=None):
+    return expand(
+        "results/grasping/{policy}/{run}/{rep}/{method}/trials.csv",
+        policy=GRASP["policy"],
+        run=grasp_runs(),
+        rep=grasp_reps(),
+        method=GRASP["methods"],
+    )
+
+
+def grasping_targets():
+    """The table and the figure (for the Snakefile's rule all)."""
+    return [
+        "results/grasping.csv",
+        "results/figures/fig9_grasping.png",
+        "results/figures/fig9_grasping.pdf",
+        "results/figures/fig9_grasping_summary.csv",
+    ]
