@@ -45,8 +45,9 @@ metrics:
   chamfer_samples: 20000
   jaccard_resolution: 40
 figures:
-  curve_touches: 5
-  summary_touches: [0, 5]
+  curve_touches: 2
+  summary_touches: [0, 2]
+  mesh_touches: 2
 
 # Simulator: the defaults (docs/simulator.md), a coarser decomposition so it takes seconds.
 sim:

@@ -182,7 +182,7 @@ def test_scene_builds_for_every_configured_object(repo, tmp_path):
     _check_builds(repo, {**cfg, "collision": {"method": "hull"}}, tmp_path)
 
 
-@pytest.mark.slow
+@pytest.mark.manual
 def test_scene_builds_for_every_configured_object_decomposed(repo, tmp_path):
     """Minutes (CoACD for 12 objects); ACTVH_SIM_CACHE=<dir> reuses decompositions kept there."""
     import os

@@ -122,7 +122,7 @@ rule fig_meshes:
     params:
         runs=fig_mesh_runs(),
         methods=config["methods"],
-        touches=config["figures"]["mesh_touches"],
+        touches=min(config["figures"]["mesh_touches"], config["touches"]),
         max_faces=config["figures"]["max_faces"],
     script:
         "../scripts/fig_meshes.py"

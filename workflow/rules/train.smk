@@ -3,6 +3,13 @@
 
 # The IGR checkpoint the episodes use: igr.pretrained when set (a shipped model), else the trained one.
 IGR_MODEL = config["igr"]["pretrained"] or "results/igr/model.pt"
+# Resources of the training job; a GPU only when igr.device is cuda.
+IGR_RESOURCES = {
+    "mem_mb": config["igr"]["mem_mb"],
+    "runtime": config["igr"]["runtime_min"],
+}
+if str(config["igr"]["device"]).startswith("cuda"):
+    IGR_RESOURCES["gpu"] = 1
 
 
 rule train_igr:
@@ -14,16 +21,14 @@ rule train_igr:
         info="results/igr/model.json",
         loss_csv="results/igr/loss.csv",
         loss_png=report("results/igr/loss.png", category="IGR training"),
-    params:
-        igr=config["igr"],
     log:
         "results/logs/train_igr.log",
     benchmark:
         "results/benchmarks/train_igr.tsv"
     threads: config["igr"]["threads"]
     resources:
-        mem_mb=config["igr"]["mem_mb"],
-        runtime=config["igr"]["runtime_min"],
-        **({"gpu": 1} if str(config["igr"]["device"]).startswith("cuda") else {}),
+        **IGR_RESOURCES,
+    params:
+        igr=config["igr"],
     script:
         "../scripts/train_igr.py"
