@@ -160,8 +160,10 @@ def cmd_accuracy(args) -> None:
     torch.set_num_threads(args.threads)
     cfg = load_igr_config(args.configfile)
     model = load_model(args.model, cfg)
-    objects = args.objects or sorted({o.split("@")[0] for o in
-                                      yaml.safe_load(open(args.configfile[0]))["test_objects"]})
+    tests = yaml.safe_load(open(ROOT / "config/config.yaml"))["test_objects"]
+    for f in args.configfile:
+        tests = (yaml.safe_load(open(f)) or {}).get("test_objects", tests)
+    objects = args.objects or sorted({o.split("@")[0] for o in tests})
     view = np.array([1.0, 0.0, 0.0])  # camera on the -x side looking along +x
     rows = []
     for obj in objects:

@@ -1,14 +1,14 @@
 """Tests of actvh.figures: curves and summary numbers, PNG + PDF output, and the figure rules."""
 
-import json
-import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+import trimesh
+
+from workflow_utils import run_snakemake
 from PIL import Image
 
 from actvh import figures as F
@@ -132,18 +132,15 @@ def test_figure_rules_build_every_target(tmp_path):
         "long_exploration": {"runs": ["box"], "touches": 2, "repetitions": 1, "folder": "actvh_long"},
         "figures": {"mesh_touches": 2, "curve_touches": 2, "summary_touches": [0, 2]},
     }
-    (work / "config.yaml").write_text(json.dumps(config))
-    (work / "Snakefile").write_text(textwrap.dedent(f"""
-        from snakemake.utils import validate
-        configfile: "config.yaml"
-        validate(config, schema="{REPO}/workflow/schemas/config.schema.yaml", set_default=True)
-        include: "{REPO}/workflow/rules/evaluate.smk"
-        include: "{REPO}/workflow/rules/figures.smk"
-        rule all:
-            input: evaluation_targets()
-    """))
-    res = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "1", "--quiet", "all"],
-                         cwd=work, capture_output=True, text=True, timeout=600)
+    trimesh.creation.box(extents=(0.1, 0.06, 0.04)).export(work / "box.stl")
+    config["custom_objects"] = {"box": "box.stl"}
+    # The real workflow; the episodes are given, so only the evaluation and figure rules may run.
+    rules = ["reconstruct_episode", "metrics_table", "fig_touch_curves", "fig_long_exploration",
+             "summary_table", "fig_meshes", "fig_igr_sequence"]
+    targets = [f"results/figures/{n}.{e}" for n in ["fig5a_reconstruction", "fig6_meshes", "fig7_igr_sequence",
+                                                    "fig8_long_exploration"] for e in ("png", "pdf")]
+    res = run_snakemake(work, config, "--allowed-rules", *rules, "--", *targets,
+                        "results/figures/summary.csv", "results/figures/summary.md", timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     for name in ["fig5a_reconstruction", "fig6_meshes", "fig7_igr_sequence", "fig8_long_exploration"]:
         _check_outputs([work / f"results/figures/{name}.png", work / f"results/figures/{name}.pdf"])

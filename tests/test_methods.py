@@ -1,8 +1,6 @@
 """Tests of actvh.methods: the registry, the six methods, the episode evaluation and the workflow rule."""
 
 import json
-import subprocess
-import sys
 import textwrap
 from pathlib import Path
 
@@ -10,6 +8,8 @@ import numpy as np
 import open3d as o3d
 import pandas as pd
 import pytest
+
+from workflow_utils import run_snakemake
 import trimesh
 
 from actvh import methods as R
@@ -230,18 +230,11 @@ def test_workflow_runs_a_user_method(tmp_path):
         "policies": ["actvh", "random"],
         "repetitions": 1,
     }
-    (work / "config.yaml").write_text(json.dumps(config))
-    (work / "Snakefile").write_text(textwrap.dedent(f"""
-        from snakemake.utils import validate
-        configfile: "config.yaml"
-        validate(config, schema="{REPO}/workflow/schemas/config.schema.yaml", set_default=True)
-        include: "{REPO}/workflow/rules/evaluate.smk"
-        include: "{REPO}/workflow/rules/figures.smk"
-        rule all:
-            input: "results/metrics.csv"
-    """))
-    res = subprocess.run([sys.executable, "-m", "snakemake", "--cores", "1", "--quiet", "all"],
-                         cwd=work, capture_output=True, text=True, timeout=600)
+    trimesh.creation.box(extents=(0.1, 0.06, 0.04)).export(work / "box.stl")
+    config["custom_objects"] = {"box": "box.stl"}
+    # The real workflow; the episodes are given, so only the evaluation rules may run.
+    res = run_snakemake(work, config, "--allowed-rules", "reconstruct_episode", "metrics_table",
+                        "--", "results/metrics.csv", timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     table = pd.read_csv(work / "results/metrics.csv")
     assert len(table) == 2 * 2 * 2  # policies x methods x k

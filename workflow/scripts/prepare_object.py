@@ -1,5 +1,4 @@
 """Snakemake adapter: clean one object (actvh.dataset.prepare_object)."""
-import logging
 import sys
 from pathlib import Path
 
