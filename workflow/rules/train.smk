@@ -26,6 +26,8 @@ rule train_igr:
     benchmark:
         "results/benchmarks/train_igr.tsv"
     threads: config["igr"]["threads"]
+    conda:
+        CONDA_ENV
     resources:
         **IGR_RESOURCES,
     params:
