@@ -1,0 +1,4 @@
+# Snakemake reads this workflow profile by default (profiles/default beside the Snakefile). After an interruption (Ctrl-C, a killed job,
+# a power cut) the next run reruns the jobs whose outputs are incomplete instead of stopping;
+# training resumes from results/igr/checkpoint.pt, and finished jobs are not redone.
+rerun-incomplete: true
