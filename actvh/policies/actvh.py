@@ -12,19 +12,17 @@ from __future__ import annotations
 import numpy as np
 
 from actvh import uncertainty
-from actvh.policies.base import PolicyState, TouchCandidate, check_params, far_from_touches
+from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01}
 
 
-class ActVHPolicy:
+class ActVHPolicy(PolicyBase):
     """Uncertainty-driven touches (protocol "Uncertainty and the next touch")."""
 
     name = "actvh"
 
-    def __init__(self, **params):
-        self.params = check_params(self.name, params, DEFAULTS)
-        self.last_info: dict = {}
+    defaults = DEFAULTS
 
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
         """Candidates (<= max_candidates) from the ranked clusters; ``rng`` is not used (deterministic)."""

@@ -98,6 +98,17 @@ class Policy(Protocol):
         ...
 
 
+class PolicyBase:
+    """Shared set-up of the built-in policies: settings checked against the class's ``defaults``."""
+
+    name = ""
+    defaults: dict = {}
+
+    def __init__(self, **params):
+        self.params = check_params(self.name, params, self.defaults)
+        self.last_info: dict = {}
+
+
 def far_from_touches(target_m: np.ndarray, touches_m: np.ndarray, min_distance_m: float) -> bool:
     """True when ``target_m`` (3,) is at least ``min_distance_m`` from every earlier touch (t, 3)."""
     touches_m = np.asarray(touches_m, dtype=float).reshape(-1, 3)

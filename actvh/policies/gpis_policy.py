@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from actvh.policies.base import PolicyState, TouchCandidate, check_params
+from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate
 
 DEFAULTS = {
     "resolution": 40,
@@ -75,14 +75,12 @@ def surface_grid_points(mean: np.ndarray) -> np.ndarray:
     return out
 
 
-class GPISPolicy:
+class GPISPolicy(PolicyBase):
     """Maximum predictive std on the GPIS surface; heuristic first touch."""
 
     name = "gpis"
 
-    def __init__(self, **params):
-        self.params = check_params(self.name, params, DEFAULTS)
-        self.last_info: dict = {}
+    defaults = DEFAULTS
 
     def _filter(self, cands, state):
         """The first ``max_candidates`` reachable candidates of an iterable, checking <= ``max_checks``."""

@@ -14,19 +14,17 @@ from __future__ import annotations
 import numpy as np
 
 from actvh import uncertainty
-from actvh.policies.base import PolicyState, TouchCandidate, check_params
+from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate
 
 DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.01}
 
 
-class RandomPolicy:
+class RandomPolicy(PolicyBase):
     """Random reachable points on the reconstruction's surface."""
 
     name = "random"
 
-    def __init__(self, **params):
-        self.params = check_params(self.name, params, DEFAULTS)
-        self.last_info: dict = {}
+    defaults = DEFAULTS
 
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
         """Up to ``max_candidates`` reachable surface points, checking at most ``max_checks`` voxels."""
