@@ -152,22 +152,25 @@ class _Step:
         self.completion = igr.complete(model, points, normals, **kwargs)
         self.frame = self.completion.frame
         self.mesh, self.failure = None, None
+        vol = igr.sdf_grid(model, self.completion.latent, res, bounds)  # fp32: the mesh and its occupancy
         try:
-            self.mesh = igr.reconstruct_mesh(model, self.completion.latent, self.frame, res, bounds)
+            self.mesh = igr.mesh_from_sdf(vol, self.frame, bounds)
         except igr.NoSurfaceError as exc:
             self.failure = str(exc)
         self.seconds_completion = time.perf_counter() - t0
         self.cpu_seconds_completion = time.process_time() - c0
 
         t0, c0 = time.perf_counter(), time.process_time()
+        self.occupied = vol < 0
         samples = self.completion.shape_samples
         if len(samples) == 0:
             samples = self.completion.latent[None]
-        grids = igr.occupancy_grids(model, samples, res, bounds)
-        if np.array_equal(samples[-1], self.completion.latent):
-            self.occupied = grids[-1]
-        else:
-            self.occupied = igr.occupancy_grids(model, self.completion.latent[None], res, bounds)[0]
+        # the last sample is usually the final latent, whose grid is already known
+        others = [z for z in samples if not np.array_equal(z, self.completion.latent)]
+        grids = (igr.occupancy_grids(model, np.asarray(others), res, bounds) if others
+                 else np.zeros((0,) + vol.shape, dtype=bool))
+        if len(others) < len(samples):
+            grids = np.concatenate([grids, self.occupied[None]])
         self.variance = uncertainty.occupancy_variance(grids)
         self.n_samples = len(samples)
         self.seconds_uncertainty = time.perf_counter() - t0

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
-from sklearn.neighbors import KDTree
 
 #: Defaults of config ``metrics`` (protocol.md "Metrics").
 DEFAULTS = {
@@ -62,18 +61,23 @@ def sample_surface(mesh: trimesh.Trimesh, n: int, seed: int = 0) -> np.ndarray:
     return np.asarray(pts, dtype=float)
 
 
+def nearest_distances(queries: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Distance (n,) from each query (n, 3) to its nearest point of ``points`` (m, 3), same units."""
+    import open3d as o3d
+
+    q = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(queries, dtype=float)))
+    p = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, dtype=float)))
+    return np.asarray(q.compute_point_cloud_distance(p))
+
+
 def chamfer_points(a: np.ndarray, b: np.ndarray) -> float:
     """Sum of the two directional mean nearest-neighbour distances of point sets (n, 3), (m, 3).
 
     Same units as the input (not squared)."""
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    # scikit-learn's KD-tree: scipy's cKDTree takes up to a minute for 100k points when the
-    # queries lie far from a thin open set (the unseen back of an object) or the points lie on
-    # axis-aligned planes (a box); this one stays at about a second in both cases.
-    d_ab, _ = KDTree(b).query(a, k=1)
-    d_ba, _ = KDTree(a).query(b, k=1)
-    return float(d_ab.mean() + d_ba.mean())
+    # Open3D's nanoflann KD-tree: 0.3 s for 100,000 + 100,000 points on one core, against 1-2 s for
+    # scikit-learn's and up to a minute for scipy's cKDTree when the queries lie far from a thin open
+    # set (the unseen back of an object) or the points lie on axis-aligned planes (a box).
+    return float(nearest_distances(a, b).mean() + nearest_distances(b, a).mean())
 
 
 def chamfer_mm(rec: trimesh.Trimesh, gt: trimesh.Trimesh, n_samples: int = 100000, seed: int = 0,
@@ -130,17 +134,28 @@ def voxelize(mesh: trimesh.Trimesh, origin: np.ndarray, side: float, resolution:
     idx = np.clip(idx[inside], 0, fine - 1)
     surf = np.zeros((fine, fine, fine), dtype=bool)
     surf[idx[:, 0], idx[:, 1], idx[:, 2]] = True
-    outside = np.zeros_like(surf)
-    for axis in range(3):
-        # a surface voxel at or before this one, coming from the low side / from the high side
-        outside |= ~np.logical_or.accumulate(surf, axis=axis)
-        outside |= ~np.flip(np.logical_or.accumulate(np.flip(surf, axis), axis=axis), axis)
-    solid = ~outside
+    solid = ~_carve_outside(surf)
     r, s = int(resolution), int(supersample)
     frac = solid.reshape(r, s, r, s, r, s).mean(axis=(1, 3, 5))
     if fill_fraction <= 0:
         return frac > 0  # binvox's rule: any voxel touching the surface or inside it
     return frac >= fill_fraction
+
+
+def _carve_outside(surf: np.ndarray) -> np.ndarray:
+    """Voxels of the cubic bool grid ``surf`` reachable from its boundary along an axis line
+    without crossing a surface voxel: those before the line's first or after its last surface voxel."""
+    n = surf.shape[0]
+    outside = np.zeros_like(surf)
+    for axis in range(3):
+        has = surf.any(axis=axis)
+        first = np.where(has, np.argmax(surf, axis=axis), n)
+        last = np.where(has, n - 1 - np.argmax(np.flip(surf, axis), axis=axis), -1)
+        shape = [1, 1, 1]
+        shape[axis] = n
+        idx = np.arange(n).reshape(shape)
+        outside |= (idx < np.expand_dims(first, axis)) | (idx > np.expand_dims(last, axis))
+    return outside
 
 
 def common_grid(a: trimesh.Trimesh, b: trimesh.Trimesh) -> tuple[np.ndarray, float]:

@@ -35,3 +35,5 @@ method_params:
     resolution: 100
 metrics:
   chamfer_samples: 100000
+long_exploration:
+  repetitions: 3

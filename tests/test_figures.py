@@ -135,8 +135,8 @@ def test_figure_rules_build_every_target(tmp_path):
     trimesh.creation.box(extents=(0.1, 0.06, 0.04)).export(work / "box.stl")
     config["custom_objects"] = {"box": "box.stl"}
     # The real workflow; the episodes are given, so only the evaluation and figure rules may run.
-    rules = ["reconstruct_episode", "metrics_table", "fig_touch_curves", "fig_long_exploration",
-             "summary_table", "fig_meshes", "fig_igr_sequence"]
+    rules = ["reconstruct_episode", "reconstruct_long_episode", "metrics_table", "fig_touch_curves",
+             "fig_long_exploration", "summary_table", "fig_meshes", "fig_igr_sequence"]
     targets = [f"results/figures/{n}.{e}" for n in ["fig5a_reconstruction", "fig6_meshes", "fig7_igr_sequence",
                                                     "fig8_long_exploration"] for e in ("png", "pdf")]
     res = run_snakemake(work, config, "--allowed-rules", *rules, "--", *targets,

@@ -240,8 +240,11 @@ def test_workflow_runs_a_user_method(tmp_path):
     assert len(table) == 2 * 2 * 2  # policies x methods x k
     assert set(table.method) == {"hull", "sphere_fit"} and (table.status == "ok").all()
     assert (work / "results/reconstructions/random/box/0/sphere_fit/k1.ply").exists()
-    assert (work / "results/benchmarks/reconstructions/actvh/box/0/hull.tsv").exists()
-    assert "sphere_fit k=1: ok" in (work / "results/logs/reconstructions/actvh/box/0/sphere_fit.log").read_text()
+    # one job per episode runs both methods: one benchmark and one log per episode
+    assert (work / "results/benchmarks/reconstructions/actvh/box/0.tsv").exists()
+    assert not (work / "results/benchmarks/reconstructions/actvh/box/0/hull.tsv").exists()
+    episode_log = (work / "results/logs/reconstructions/actvh/box/0.log").read_text()
+    assert "sphere_fit k=1: ok" in episode_log and "hull k=1: ok" in episode_log
 
 
 def test_check_method_config_names_the_culprit():

@@ -15,6 +15,7 @@ from .complete import (
     estimate_normals,
     grid_points,
     occupancy_grids,
+    mesh_from_sdf,
     reconstruct_mesh,
     sdf_grid,
 )
@@ -24,6 +25,6 @@ from .train import load_training_samples, train
 
 __all__ = [
     "Completion", "NoSurfaceError", "NormFrame", "complete", "estimate_normals", "grid_points",
-    "occupancy_grids", "reconstruct_mesh", "sdf_grid", "LossWeights", "igr_loss", "IGRModel",
+    "occupancy_grids", "mesh_from_sdf", "reconstruct_mesh", "sdf_grid", "LossWeights", "igr_loss", "IGRModel",
     "IGRNetwork", "build_network", "gradient", "load_model", "load_training_samples", "train",
 ]

@@ -304,10 +304,16 @@ def reconstruct_mesh(model: IGRModel, latent: np.ndarray, frame: NormFrame, reso
     marching cubes, the largest connected component, holes filled, outward faces, mapped to metres
     with ``frame``. Raises :class:`NoSurfaceError` when the SDF has no zero crossing on the grid.
     """
+    return mesh_from_sdf(sdf_grid(model, latent, resolution, bounds), frame, bounds)
+
+
+def mesh_from_sdf(vol: np.ndarray, frame: NormFrame, bounds: float = 1.2):
+    """Mesh (metres) of the zero level set of an SDF grid (R, R, R) of :func:`grid_points` (see
+    :func:`reconstruct_mesh`); raises :class:`NoSurfaceError` when it has no zero crossing."""
     import trimesh
     from skimage import measure
 
-    vol = sdf_grid(model, latent, resolution, bounds)
+    resolution = vol.shape[0]
     if not np.isfinite(vol).all():
         raise NoSurfaceError("the SDF has NaN/inf values on the grid")
     if vol.min() >= 0 or vol.max() <= 0:
@@ -335,4 +341,4 @@ def occupancy_grids(model: IGRModel, latents: np.ndarray, resolution: int = 40, 
     if lat.ndim == 1:
         lat = lat[None]
     pts = grid_points(resolution, bounds)
-    return np.stack([model.sdf(z, pts).reshape(resolution, resolution, resolution) < 0 for z in lat])
+    return np.stack([model.sign_sdf(z, pts).reshape(resolution, resolution, resolution) < 0 for z in lat])

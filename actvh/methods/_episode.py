@@ -61,9 +61,21 @@ def load_mesh(path: str | Path) -> trimesh.Trimesh:
     return trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
 
 
+class _Truth:
+    """The episode's true mesh (``object_world.ply``) and its Chamfer samples, loaded once."""
+
+    def __init__(self, episode_dir: Path, p: dict):
+        gt_path = episode_dir / "object_world.ply"
+        if not gt_path.exists():
+            raise EpisodeError(f"episode {episode_dir} has no object_world.ply (the true mesh)")
+        self.mesh = load_mesh(gt_path)
+        self.points = M.sample_surface(self.mesh, p["chamfer_samples"], p["seed"] + 1)
+
+
 def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Path,
                      metric_params: dict | None = None, ids: dict | None = None, seed: int = 0,
-                     ks: list[int] | None = None) -> pd.DataFrame:
+                     ks: list[int] | None = None, _truth: _Truth | None = None,
+                     _clouds: dict | None = None) -> pd.DataFrame:
     """Reconstruct every ``cloud_k{k}.ply`` of ``episode_dir`` with ``method``, score, write files.
 
     ids : ``{"policy", "run", "object", "rotation", "rep"}`` copied into every row.
@@ -75,17 +87,17 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     p = M.metric_params(metric_params)
-    gt_path = episode_dir / "object_world.ply"
-    if not gt_path.exists():
-        raise EpisodeError(f"episode {episode_dir} has no object_world.ply (the true mesh)")
-    gt = load_mesh(gt_path)
-    gt_points = M.sample_surface(gt, p["chamfer_samples"], p["seed"] + 1)
+    truth = _truth if _truth is not None else _Truth(episode_dir, p)
+    gt, gt_points = truth.mesh, truth.points
     ks = episode_ks(episode_dir) if ks is None else list(ks)
     if not ks:
         raise EpisodeError(f"episode {episode_dir} has no cloud_k{{k}}.ply")
+    clouds = _clouds if _clouds is not None else {}
     rows = []
     for k in ks:
-        points, normals = read_cloud(episode_dir / f"cloud_k{k}.ply")
+        if k not in clouds:
+            clouds[k] = read_cloud(episode_dir / f"cloud_k{k}.ply")
+        points, normals = (a.copy() for a in clouds[k])  # a method may change its input
         row = dict(ids or {}, method=method.name, touches=k, chamfer_mm=np.nan, jaccard=np.nan,
                    status="ok", reason="", n_points=len(points), n_faces=0, mesh="")
         ply, failed = out_dir / f"k{k}.ply", out_dir / f"k{k}.failed.json"
@@ -121,6 +133,30 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     table = pd.DataFrame(rows).reindex(columns=COLUMNS)
     table.to_csv(out_dir / "metrics.csv", index=False)
     return table
+
+
+def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out_root: str | Path,
+                             metric_params: dict | None = None, ids: dict | None = None,
+                             seed: int = 0) -> pd.DataFrame:
+    """:func:`evaluate_episode` for each method, into ``out_root/<method.name>/``, in one process.
+
+    The true mesh, its Chamfer samples and the clouds are read once for all methods (one job per
+    episode instead of one per method and episode: the Python and library start-up, about 4 s,
+    is paid once). Returns the methods' tables concatenated.
+    """
+    episode_dir = Path(episode_dir)
+    p = M.metric_params(metric_params)
+    truth = _Truth(episode_dir, p)
+    clouds: dict = {}
+    tables = []
+    for method in methods:
+        t0 = time.perf_counter()
+        table = evaluate_episode(episode_dir, method, Path(out_root) / method.name, p, ids, seed,
+                                 _truth=truth, _clouds=clouds)
+        log.info("%s: %d clouds, %d ok, %.1f s", method.name, len(table), int((table.status == "ok").sum()),
+                 time.perf_counter() - t0)
+        tables.append(table)
+    return pd.concat(tables, ignore_index=True)
 
 
 def collect_metrics(paths: list[str | Path]) -> pd.DataFrame:

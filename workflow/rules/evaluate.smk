@@ -1,33 +1,66 @@
-# Reconstructions and metrics: every configured method on every episode's clouds (one job per
-# policy/run/rep/method, covering all k), then one tidy table results/metrics.csv.
+# Reconstructions and metrics: every configured method on every episode's clouds, one job per
+# episode (policy/run/rep) covering all methods and all k, so that the Python and library start-up
+# (about 4 s) is paid once per episode and not once per method; then one tidy table results/metrics.csv.
 # (episode.json marks a finished episode; the rule reads cloud_k*.ply, object_world.ply, igr_k*).
-# Rerun one method on one episode (README):
+# Rerun the evaluation of one episode (every method; README):
 #     snakemake --cores 1 -f results/reconstructions/actvh/004_sugar_box/0/bpa/metrics.csv
 
 
 rule reconstruct_episode:
-    """One method on every cloud_k{k}.ply of one episode; k{k}.ply or k{k}.failed.json and metrics.csv."""
+    """Every method of config methods on every cloud_k{k}.ply of one episode: <method>/k{k}.ply or
+    k{k}.failed.json and <method>/metrics.csv."""
     input:
         episode="results/episodes/{policy}/{run}/{rep}/episode.json",
     output:
-        metrics="results/reconstructions/{policy}/{run}/{rep}/{method}/metrics.csv",
+        metrics=expand("results/reconstructions/{{policy}}/{{run}}/{{rep}}/{method}/metrics.csv",
+                       method=config["methods"]),
     log:
-        "results/logs/reconstructions/{policy}/{run}/{rep}/{method}.log",
+        "results/logs/reconstructions/{policy}/{run}/{rep}.log",
     benchmark:
-        "results/benchmarks/reconstructions/{policy}/{run}/{rep}/{method}.tsv"
+        "results/benchmarks/reconstructions/{policy}/{run}/{rep}.tsv"
     wildcard_constraints:
-        policy="[A-Za-z0-9_]+",
+        policy=_POLICY_RE,
         run="[A-Za-z0-9_.-]+(@[a-z0-9]+)?",
         rep="[0-9]+",
-        method="[A-Za-z0-9_]+",
     conda:
-        "../envs/actvh.yaml"
+        CONDA_ENV
     threads: 1
     resources:
         mem_mb=4000,
         runtime=60,
     params:
-        method_params=lambda wc: config["method_params"].get(wc.method, {}),
+        methods=config["methods"],
+        method_params=config["method_params"],
+        method_packages=config["method_packages"],
+        metrics=config["metrics"],
+    script:
+        "../scripts/reconstruct_episode.py"
+
+
+rule reconstruct_long_episode:
+    """figures.long_method on every cloud of one long-exploration episode (Fig. 8)."""
+    input:
+        episode="results/episodes/{policy}/{run}/{rep}/episode.json",
+    output:
+        metrics=expand("results/reconstructions/{{policy}}/{{run}}/{{rep}}/{method}/metrics.csv",
+                       method=config["figures"]["long_method"]),
+    log:
+        "results/logs/reconstructions/{policy}/{run}/{rep}.log",
+    benchmark:
+        "results/benchmarks/reconstructions/{policy}/{run}/{rep}.tsv"
+    wildcard_constraints:
+        policy=config["long_exploration"]["folder"],
+        run="[A-Za-z0-9_.-]+(@[a-z0-9]+)?",
+        rep="[0-9]+",
+    conda:
+        CONDA_ENV
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    params:
+        methods=[config["figures"]["long_method"]],
+        method_params=config["method_params"],
         method_packages=config["method_packages"],
         metrics=config["metrics"],
     script:

@@ -1,4 +1,4 @@
-"""Snakemake adapter: one method on every cloud of one episode (actvh.methods.evaluate_episode)."""
+"""Snakemake adapter: every configured method on every cloud of one episode (actvh.methods.evaluate_episode_methods)."""
 import os
 import sys
 from pathlib import Path
@@ -7,21 +7,23 @@ os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 from actvh.dataset import split_run  # noqa: E402
 from actvh.logs import setup_logging  # noqa: E402
-from actvh.methods import evaluate_episode, get_method  # noqa: E402
+from actvh.methods import evaluate_episode_methods, get_method  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 wc = snakemake.wildcards
 if os.getcwd() not in sys.path:  # user method packages live in the working directory
     sys.path.insert(0, os.getcwd())
-method = get_method(wc.method, snakemake.params.method_params, snakemake.params.method_packages)
+params = snakemake.params
+methods = [get_method(name, params.method_params.get(name, {}), params.method_packages) for name in params.methods]
+out_root = Path(snakemake.output.metrics[0]).parent.parent
 obj, rotation = split_run(wc.run)
-table = evaluate_episode(
+table = evaluate_episode_methods(
     Path(snakemake.input.episode).parent,
-    method,
-    Path(snakemake.output.metrics).parent,
-    snakemake.params.metrics,
+    methods,
+    out_root,
+    params.metrics,
     ids={"policy": wc.policy, "run": wc.run, "object": obj, "rotation": rotation, "rep": wc.rep},
-    seed=int(snakemake.params.metrics.get("seed", 0)),
+    seed=int(params.metrics.get("seed", 0)),
 )
-log.info("%s on %s/%s/%s: %d clouds, %d ok", wc.method, wc.policy, wc.run, wc.rep, len(table),
-         int((table.status == "ok").sum()))
+log.info("%s/%s/%s: %d methods, %d clouds each, %d rows ok of %d", wc.policy, wc.run, wc.rep, len(methods),
+         len(table) // max(1, len(methods)), int((table.status == "ok").sum()), len(table))
