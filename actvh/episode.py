@@ -54,6 +54,8 @@ DEFAULTS: dict[str, Any] = {
     "min_camera_points": 50,
     "table_margin_m": 0.008,
     "touch_disc": {k: DISC_DEFAULTS[k] for k in ("radius_m", "rings", "fraction", "noise_m")},
+    # policies whose episodes compute the shape samples' occupancy variance (the others record NaN)
+    "uncertainty_policies": ["actvh"],
 }
 
 CSV_COLUMNS = [
@@ -137,7 +139,8 @@ def _jsonable(x):
 class _Step:
     """Completion, reconstruction and uncertainty of one k (timed)."""
 
-    def __init__(self, model, points, normals, k, settings, completion_cfg, seed, latent, frame, camera):
+    def __init__(self, model, points, normals, k, settings, completion_cfg, seed, latent, frame, camera,
+                 with_variance: bool = True):
         from actvh import igr
 
         res, bounds = int(settings["resolution"]), float(settings["bounds"])
@@ -165,13 +168,16 @@ class _Step:
         samples = self.completion.shape_samples
         if len(samples) == 0:
             samples = self.completion.latent[None]
+        if not with_variance:  # a policy that does not look at the variance (episodes.uncertainty_policies)
+            samples = samples[:0]
         # the last sample is usually the final latent, whose grid is already known
         others = [z for z in samples if not np.array_equal(z, self.completion.latent)]
         grids = (igr.occupancy_grids(model, np.asarray(others), res, bounds) if others
                  else np.zeros((0,) + vol.shape, dtype=bool))
         if len(others) < len(samples):
             grids = np.concatenate([grids, self.occupied[None]])
-        self.variance = uncertainty.occupancy_variance(grids)
+        self.variance = (uncertainty.occupancy_variance(grids) if len(grids)
+                         else np.full(vol.shape, np.nan, dtype=np.float32))
         self.n_samples = len(samples)
         self.seconds_uncertainty = time.perf_counter() - t0
         self.cpu_seconds_uncertainty = time.process_time() - c0
@@ -234,13 +240,14 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     log.info("episode %s/%s/%s: seed %d, %d camera points, %d points per touch, %d touches",
              policy_name, run, rep, seed, n_cam, n_disc, touches)
 
+    with_variance = policy_name in s["uncertainty_policies"]
     rows: list[dict] = []
     steps: list[dict] = []
     contacts: list[np.ndarray] = []
     latent, frame = None, None
     for k in range(touches + 1):
         try:
-            step = _Step(model, points, normals, k, s, completion_cfg, seed, latent, frame, camera)
+            step = _Step(model, points, normals, k, s, completion_cfg, seed, latent, frame, camera, with_variance)
         except ValueError as exc:  # e.g. a cloud smaller than a completion mini-batch
             raise ValueError(f"episode {policy_name}/{run}/{rep}, step k = {k}: {exc}") from exc
         latent, frame = step.completion.latent, step.frame
@@ -249,7 +256,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
                   "seconds_uncertainty": step.seconds_uncertainty,
                   "cpu_seconds_completion": step.cpu_seconds_completion,
                   "cpu_seconds_uncertainty": step.cpu_seconds_uncertainty, "shape_samples": step.n_samples,
-                  "max_variance": float(step.variance.max()),
+                  "max_variance": float(np.nanmax(step.variance)) if with_variance else None,
                   "reconstruction": "ok" if step.mesh is not None else step.failure}
         if k == touches:
             steps.append(record)
@@ -260,7 +267,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
             k=len(contacts), points_m=points, normals_m=normals, touch_mask=mask,
             camera_position_m=np.asarray(camera.camera_position_m, float),
             view_direction=np.asarray(camera.view_direction, float), frame=frame, bounds=bounds,
-            mesh_m=step.mesh, occupied=step.occupied, variance=step.variance,
+            mesh_m=step.mesh, occupied=step.occupied, variance=step.variance if with_variance else None,
             touches_m=np.asarray(contacts).reshape(-1, 3), reachable=scene.reachable)
         cands = policy.propose(state, np.random.default_rng(sub_seed(seed, "policy", k)))
         seconds_policy = time.perf_counter() - t0

@@ -170,7 +170,7 @@ method_params:
   alpha:
     alpha: 1.0          # protocol (metres): in effect the convex hull
   gpis:
-    resolution: 64      # protocol 100^3; 64^3 gives the same Chamfer/Jaccard (+-0.1 mm) in 60 % of the time
+    resolution: 50      # protocol 100^3; 50^3 or 64^3 give the same Chamfer (+-0.1 mm) and Jaccard (+-0.001)
   alpha_5cm:            # our own value: of 0.01/0.02/0.03/0.05/1.0 m it gave the lowest Chamfer on
     module: alpha       # one-view YCB clouds + 5 touches (7.9 mm against 9.1 mm at 1.0 m)
     alpha: 0.05
@@ -178,6 +178,7 @@ metrics:
   chamfer_samples: 100000
   jaccard_resolution: 40
   jaccard_grid: common  # or per_mesh: the authors' per-mesh bounding cube
+  jaccard_supersample: 2  # carving grid 80^3 instead of 160^3: Jaccard within 0.0034 (mean 0.0014) of 4
 figures:
   curve_touches: 5
   summary_touches: [0, 5]

@@ -35,5 +35,6 @@ method_params:
     resolution: 100
 metrics:
   chamfer_samples: 100000
+  jaccard_supersample: 4
 long_exploration:
   repetitions: 3

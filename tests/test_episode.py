@@ -217,3 +217,20 @@ def test_episode_from_files_with_a_rotated_run(tiny_model_path, tmp_path):
     with pytest.raises(FileNotFoundError, match="missing.ply"):
         run_episode_from_files(tmp_path / "missing.ply", tiny_model_path, out, run="tiny_box",
                                policy="random", rep=0, touches=0, igr_config=TINY, sim_config=SIM, episodes={})
+
+
+@pytest.mark.parametrize("listed", [False, True])
+def test_variance_only_for_the_policies_that_use_it(tiny_model, box_scene, tmp_path, listed):
+    """episodes.uncertainty_policies: a random episode skips the shape-sample grids (NaN variance,
+    no samples) unless it is listed; the reconstruction and its occupancy are written either way."""
+    settings = {"uncertainty_policies": ["actvh", "random"] if listed else ["actvh"]}
+    out = tmp_path / "random" / "tiny_box" / "0"
+    info = run_episode(box_scene, tiny_model, "random", out, run="tiny_box", rep=0, touches=1, settings=settings)
+    u = np.load(out / "uncertainty_k0.npz")
+    assert u["occupied"].any() and u["variance"].shape == (40, 40, 40)
+    if listed:
+        assert int(u["n_samples"]) > 1 and np.isfinite(u["variance"]).all()
+        assert info["steps"][0]["max_variance"] is not None
+    else:
+        assert int(u["n_samples"]) == 0 and np.isnan(u["variance"]).all()
+        assert info["steps"][0]["max_variance"] is None

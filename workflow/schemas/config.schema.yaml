@@ -434,6 +434,7 @@ properties:
       resolution: {description: "Voxels per axis of the shape-sample occupancy grids and the reconstruction (protocol 40).", type: integer, minimum: 4, default: 40}
       bounds: {description: "Half-side of those grids in the normalised frame (protocol 1.2).", type: number, exclusiveMinimum: 0, default: 1.2}
       min_camera_points: {description: "An episode fails, naming the object, when the camera sees fewer object points.", type: integer, minimum: 1, default: 50}
+      uncertainty_policies: {description: "Policies whose episodes compute the shape samples' occupancy variance (uncertainty_k{k}.npz 'variance'); the others skip it (NaN, n_samples 0), since they never look at it. Add your own policy here when it uses state.variance.", type: array, items: {type: string}, default: [actvh]}
       table_margin_m: {description: "Contacts perceived lower than this above the table top are table hits (the finger tip is 6 mm in radius): recorded, not added to the cloud.", type: number, minimum: 0, default: 0.008}
       threads: {description: "CPU threads of an episode job (torch).", type: integer, minimum: 1, default: 1}
       mem_mb: {description: "Memory resource of an episode job, MB.", type: integer, minimum: 100, default: 3000}
