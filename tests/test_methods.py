@@ -173,6 +173,31 @@ def test_evaluate_episode_igr_records_failures(tmp_path):
     assert set(on_disk.policy) == {"actvh"}
 
 
+def test_one_job_evaluates_every_method_like_separate_jobs(tmp_path, monkeypatch):
+    """evaluate_episode_methods (the workflow's one job per episode) gives each method the same
+    table and files as evaluating it alone, a crashing method included, and one shared truth."""
+    monkeypatch.syspath_prepend(str(tmp_path))
+    pkg = _degenerate_module(tmp_path)
+    ep = make_episode(tmp_path / "episodes/actvh/box/0", touches=2, igr_fail_k=(1,))
+    ids = {"policy": "actvh", "run": "box", "object": "box", "rotation": "r0", "rep": "0"}
+    methods = [get_method("hull"), get_method("igr"), get_method("crash", packages=[pkg])]
+    params = {"chamfer_samples": 3000}
+    loads = []
+    real_load = R._episode.load_mesh
+    monkeypatch.setattr(R._episode, "load_mesh", lambda path: loads.append(path) or real_load(path))
+    batch = R.evaluate_episode_methods(ep, methods, tmp_path / "batch", params, ids)
+    assert len(loads) == 1  # the true mesh is read once for all methods
+    assert list(batch.method) == ["hull"] * 3 + ["igr"] * 3 + ["crash"] * 3
+    for m in methods:
+        alone = evaluate_episode(ep, m, tmp_path / "alone" / m.name, params, ids)
+        on_disk = pd.read_csv(tmp_path / "batch" / m.name / "metrics.csv")
+        assert list(on_disk.status) == list(alone.status)
+        np.testing.assert_allclose(on_disk.chamfer_mm, alone.chamfer_mm, equal_nan=True)
+        np.testing.assert_allclose(on_disk.jaccard, alone.jaccard, equal_nan=True)
+    assert (tmp_path / "batch/igr/k1.failed.json").exists() and (tmp_path / "batch/hull/k2.ply").exists()
+    assert batch[batch.method == "crash"].status.eq("failed").all()
+
+
 def _degenerate_module(tmp_path, name="flatpkg"):
     pkg = tmp_path / name
     pkg.mkdir()

@@ -132,3 +132,23 @@ def test_evaluate_returns_floats():
     out = M.evaluate(sphere(0.05), sphere(0.06), {"chamfer_samples": 5000})
     assert set(out) == {"chamfer_mm", "jaccard"}
     assert isinstance(out["jaccard"], float) and 15 < out["chamfer_mm"] < 25
+
+
+def _carve_reference(surf):
+    """The axis-line carving by cumulative ORs (the rule of metrics.voxelize, written plainly)."""
+    outside = np.zeros_like(surf)
+    for axis in range(3):
+        outside |= ~np.logical_or.accumulate(surf, axis=axis)
+        outside |= ~np.flip(np.logical_or.accumulate(np.flip(surf, axis), axis=axis), axis)
+    return outside
+
+
+def test_carving_matches_the_cumulative_rule_and_keeps_cavities(rng):
+    for density in (0.0, 0.01, 0.2):
+        surf = rng.random((24, 24, 24)) < density
+        assert np.array_equal(M._carve_outside(surf), _carve_reference(surf))
+    shell = np.zeros((12, 12, 12), dtype=bool)
+    shell[2:10, 2:10, 2:10] = True
+    shell[3:9, 3:9, 3:9] = False  # a closed hollow cube: its inside is not reachable
+    outside = M._carve_outside(shell)
+    assert not outside[3:9, 3:9, 3:9].any() and outside[0].all() and outside[:, :, 11].all()

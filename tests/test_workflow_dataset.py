@@ -3,6 +3,8 @@
 import json
 
 import numpy as np
+import re
+
 import pandas as pd
 import pytest
 import trimesh
@@ -79,3 +81,21 @@ def test_slurm_profile_is_accepted(tmp_path, repo):
                         "results/dataset/manifest.csv", timeout=120)
     assert res.returncode == 0, res.stderr[-2000:]
     assert "prepare_object" in res.stdout
+
+
+def test_slurm_profile_plans_every_job_with_resources(tmp_path, repo):
+    """The whole DAG under the SLURM profile: every job states mem_mb and runtime, and training asks
+    for a GPU when igr.device is cuda (what the executor turns into sbatch --mem, --time, --gpus)."""
+    cfg = _tiny(tmp_path, igr={"device": "cuda"}, repetitions=1, grasping={"objects": ["014_lemon"], "repetitions": 1})
+    res = run_snakemake(tmp_path, cfg, "-n", "--profile", str(repo / "profiles" / "slurm"), timeout=300)
+    assert res.returncode == 0, (res.stdout + res.stderr)[-3000:]
+    blocks = [b for b in re.split(r"\n(?=(?:local)?rule \w+:)", res.stdout) if re.match(r"(local)?rule \w+:", b)]
+    rules = {re.match(r"(?:local)?rule (\w+):", b).group(1) for b in blocks}
+    assert {"train_igr", "episode", "reconstruct_episode", "grasp_episode", "metrics_table"} <= rules
+    for block in blocks:
+        if block.startswith("localrule"):
+            continue
+        resources = re.search(r"resources: (.*)", block).group(1)
+        assert "mem_mb=" in resources and "runtime=" in resources, block[:300]
+    train = next(b for b in blocks if b.startswith("rule train_igr:"))
+    assert "gpu=1" in re.search(r"resources: (.*)", train).group(1)

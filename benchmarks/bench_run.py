@@ -1,0 +1,138 @@
+"""Where a workflow run spent its time, from Snakemake's benchmark files (run by hand, not a test).
+
+    python benchmarks/bench_run.py summary [--results results] [--wall-s 8400] [--cores 2]
+        one row per rule: jobs, summed / median / max wall seconds, summed CPU seconds, peak RSS;
+        the jobs' summed wall against the run's wall time on ``--cores`` cores.
+
+    python benchmarks/bench_run.py startup [--results results] [--repeats 3]
+        the start-up of each kind of job (a fresh Python importing what the job imports before its
+        work begins), its median over ``--repeats`` tries, times the number of such jobs, and its
+        share of the jobs' summed wall time.
+
+Benchmark files live under ``results/benchmarks/`` (see the ``benchmark:`` line of each rule).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+
+#: What each kind of job imports before it does any work (its adapter's and the library's imports).
+STARTUP_IMPORTS = {
+    "prepare_object": "import trimesh, actvh.dataset",
+    "sample_object": "import trimesh, actvh.dataset",
+    "dataset_manifest": "import pandas, actvh.dataset",
+    "train_igr": "import torch, actvh.igr, actvh.igr.train",
+    "sim_collision": "import mujoco, trimesh, coacd, actvh.sim",
+    "sim_scene": "import mujoco, trimesh, actvh.sim",
+    "episode": "import torch, open3d, mujoco, mink, actvh.episode, actvh.igr, actvh.sim, actvh.policies",
+    "long_episode": "import torch, open3d, mujoco, mink, actvh.episode, actvh.igr, actvh.sim, actvh.policies",
+    "reconstruct_episode": "import open3d, sklearn.gaussian_process, actvh.methods, actvh.gpis",
+    "reconstruct_long_episode": "import open3d, actvh.methods",
+    "grasp_episode": "import mujoco, mink, trimesh, actvh.grasping",
+    "figures": "import matplotlib.pyplot, pandas, trimesh, actvh.figures",
+}
+
+
+def rule_of(path: Path, bench: Path, long_folder: str) -> str:
+    """The rule that wrote benchmark file ``path`` (relative to ``bench``)."""
+    parts = path.relative_to(bench).parts
+    top = parts[0]
+    if top == "dataset":
+        if path.name == "manifest.tsv":
+            return "dataset_manifest"
+        return "prepare_object" if path.name.endswith(".prepare.tsv") else "sample_object"
+    if top == "sim":
+        if path.name.endswith(".collision.tsv"):
+            return "sim_collision"
+        return "sim_scene" if path.name.endswith(".scene.tsv") else "sim_checks"
+    if top == "episodes":
+        return "long_episode" if parts[1] == long_folder else "episode"
+    if top == "reconstructions":
+        return "reconstruct_long_episode" if parts[1] == long_folder else "reconstruct_episode"
+    if top == "grasping":
+        return "grasping_table" if path.name == "table.tsv" else "grasp_episode"
+    if top == "figures":
+        return "figures"
+    return path.stem  # train_igr, metrics_table
+
+
+def read_benchmarks(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
+    """One row per benchmark file: rule, file, s (wall), cpu_time, max_rss (MB)."""
+    bench = results / "benchmarks"
+    rows = []
+    for path in sorted(bench.rglob("*.tsv")):
+        table = pd.read_csv(path, sep="\t")
+        if table.empty:
+            continue
+        last = table.iloc[-1]
+        rows.append({"rule": rule_of(path, bench, long_folder), "file": str(path.relative_to(bench)),
+                     "s": float(last["s"]), "cpu_s": float(last.get("cpu_time", float("nan"))),
+                     "max_rss_mb": float(last.get("max_rss", float("nan")))})
+    if not rows:
+        raise SystemExit(f"no benchmark files under {bench}")
+    return pd.DataFrame(rows)
+
+
+def summary(table: pd.DataFrame) -> pd.DataFrame:
+    """Per rule: jobs, sum/median/max wall s, sum CPU s, peak RSS MB; sorted by summed wall."""
+    g = table.groupby("rule")
+    out = pd.DataFrame({"jobs": g.size(), "sum_s": g.s.sum(), "median_s": g.s.median(), "max_s": g.s.max(),
+                        "cpu_s": g.cpu_s.sum(), "peak_rss_mb": g.max_rss_mb.max()})
+    return out.sort_values("sum_s", ascending=False)
+
+
+def startup_seconds(code: str, repeats: int = 3) -> float:
+    """Median wall seconds of a fresh ``python -c code``."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", code], check=True)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="what", required=True)
+    for name in ("summary", "startup"):
+        s = sub.add_parser(name)
+        s.add_argument("--results", default="results")
+        s.add_argument("--long-folder", default="actvh_long")
+    sub.choices["summary"].add_argument("--wall-s", type=float, help="the run's wall time, seconds")
+    sub.choices["summary"].add_argument("--cores", type=int, default=2)
+    sub.choices["startup"].add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args(argv)
+    table = read_benchmarks(Path(args.results), args.long_folder)
+    per_rule = summary(table)
+    pd.set_option("display.width", 160)
+    if args.what == "summary":
+        print(per_rule.round(1).to_string())
+        total = table.s.sum()
+        print(f"\n{len(table)} jobs, summed wall {total:.0f} s ({total / 3600:.2f} h of one core)")
+        if args.wall_s:
+            print(f"run wall {args.wall_s:.0f} s ({args.wall_s / 3600:.2f} h); summed job wall / "
+                  f"({args.cores} cores x run wall) = {total / (args.cores * args.wall_s):.2f}")
+        return
+    rows = []
+    for rule, n in per_rule.jobs.items():
+        code = STARTUP_IMPORTS.get(rule)
+        if code is None:
+            continue
+        s = startup_seconds(code, args.repeats)
+        rows.append({"rule": rule, "jobs": int(n), "startup_s": s, "startup_total_s": s * n,
+                     "job_sum_s": per_rule.sum_s[rule], "share": s * n / per_rule.sum_s[rule]})
+    out = pd.DataFrame(rows).set_index("rule").sort_values("startup_total_s", ascending=False)
+    print(out.round(3).to_string())
+    print(f"\nstart-up {out.startup_total_s.sum():.0f} s of {per_rule.sum_s.sum():.0f} s summed job wall "
+          f"({out.startup_total_s.sum() / per_rule.sum_s.sum():.1%})")
+
+
+if __name__ == "__main__":
+    main()
