@@ -4,6 +4,11 @@
         one row per rule: jobs, summed / median / max wall seconds, summed CPU seconds, peak RSS;
         the jobs' summed wall against the run's wall time on ``--cores`` cores.
 
+    python benchmarks/bench_run.py overhead [--results results]
+        for the episode and evaluation jobs, the job's wall time (benchmark file) minus the time
+        its work took by its own log (episode.json "seconds"; the per-method lines of the evaluation
+        log): start-up, model and scene loading and Snakemake's wrapper, per job and in all.
+
     python benchmarks/bench_run.py startup [--results results] [--repeats 3]
         the start-up of each kind of job (a fresh Python importing what the job imports before its
         work begins), its median over ``--repeats`` tries, times the number of such jobs, and its
@@ -88,6 +93,36 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
     return out.sort_values("sum_s", ascending=False)
 
 
+def job_overheads(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
+    """Per episode and evaluation job: rule, wall s (benchmark), work s (own log), overhead s."""
+    import json
+    import re
+
+    bench = results / "benchmarks"
+    rows = []
+    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
+        policy, run, rep = ep.parts[-4:-1]
+        b = bench / "episodes" / policy / run / f"{rep}.tsv"
+        if not b.exists():
+            continue
+        wall = float(pd.read_csv(b, sep="\t").iloc[-1]["s"])
+        work = float(json.loads(ep.read_text())["seconds"])
+        rows.append({"rule": "long_episode" if policy == long_folder else "episode", "wall_s": wall, "work_s": work})
+    line = re.compile(r": (\w+): \d+ clouds, \d+ ok, ([0-9.]+) s$")
+    for log in sorted((results / "logs" / "reconstructions").glob("*/*/*.log")):
+        policy, run = log.parts[-3:-1]
+        b = bench / "reconstructions" / policy / run / f"{log.stem}.tsv"
+        if not b.exists():
+            continue
+        work = sum(float(m.group(2)) for m in map(line.search, log.read_text().splitlines()) if m)
+        wall = float(pd.read_csv(b, sep="\t").iloc[-1]["s"])
+        rule = "reconstruct_long_episode" if policy == long_folder else "reconstruct_episode"
+        rows.append({"rule": rule, "wall_s": wall, "work_s": work})
+    out = pd.DataFrame(rows)
+    out["overhead_s"] = out.wall_s - out.work_s
+    return out
+
+
 def startup_seconds(code: str, repeats: int = 3) -> float:
     """Median wall seconds of a fresh ``python -c code``."""
     times = []
@@ -101,7 +136,7 @@ def startup_seconds(code: str, repeats: int = 3) -> float:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="what", required=True)
-    for name in ("summary", "startup"):
+    for name in ("summary", "startup", "overhead"):
         s = sub.add_parser(name)
         s.add_argument("--results", default="results")
         s.add_argument("--long-folder", default="actvh_long")
@@ -109,6 +144,15 @@ def main(argv=None) -> None:
     sub.choices["summary"].add_argument("--cores", type=int, default=2)
     sub.choices["startup"].add_argument("--repeats", type=int, default=3)
     args = ap.parse_args(argv)
+    if args.what == "overhead":
+        jobs = job_overheads(Path(args.results), args.long_folder)
+        g = jobs.groupby("rule")
+        out = pd.DataFrame({"jobs": g.size(), "median_wall_s": g.wall_s.median(),
+                            "median_overhead_s": g.overhead_s.median(), "sum_overhead_s": g.overhead_s.sum(),
+                            "share": g.overhead_s.sum() / g.wall_s.sum()})
+        print(out.round(3).to_string())
+        print(f"\nall: {jobs.overhead_s.sum():.0f} s of {jobs.wall_s.sum():.0f} s ({jobs.overhead_s.sum() / jobs.wall_s.sum():.1%})")
+        return
     table = read_benchmarks(Path(args.results), args.long_folder)
     per_rule = summary(table)
     pd.set_option("display.width", 160)
