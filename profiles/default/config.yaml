@@ -2,3 +2,6 @@
 # a power cut) the next run reruns the jobs whose outputs are incomplete instead of stopping;
 # training resumes from results/igr/checkpoint.pt, and finished jobs are not redone.
 rerun-incomplete: true
+# A job that fails (an episode, a grasp) does not stop the others of a multi-hour run: every
+# independent job still runs, and the run ends with an error that lists the failed ones.
+keep-going: true
