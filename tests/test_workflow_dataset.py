@@ -86,7 +86,8 @@ def test_slurm_profile_is_accepted(tmp_path, repo):
 def test_slurm_profile_plans_every_job_with_resources(tmp_path, repo):
     """The whole DAG under the SLURM profile: every job states mem_mb and runtime, and training asks
     for a GPU when igr.device is cuda (what the executor turns into sbatch --mem, --time, --gpus)."""
-    cfg = _tiny(tmp_path, igr={"device": "cuda"}, repetitions=1, grasping={"objects": ["014_lemon"], "repetitions": 1})
+    cfg = _tiny(tmp_path, igr={"device": "cuda"}, repetitions=1, grasping={"objects": ["014_lemon"], "repetitions": 1},
+                long_exploration={"runs": ["014_lemon"]})
     res = run_snakemake(tmp_path, cfg, "-n", "--profile", str(repo / "profiles" / "slurm"), timeout=300)
     assert res.returncode == 0, (res.stdout + res.stderr)[-3000:]
     blocks = [b for b in re.split(r"\n(?=(?:local)?rule \w+:)", res.stdout) if re.match(r"(local)?rule \w+:", b)]
@@ -99,3 +100,7 @@ def test_slurm_profile_plans_every_job_with_resources(tmp_path, repo):
         assert "mem_mb=" in resources and "runtime=" in resources, block[:300]
     train = next(b for b in blocks if b.startswith("rule train_igr:"))
     assert "gpu=1" in re.search(r"resources: (.*)", train).group(1)
+    # the long exploration (a variant of the episode rule): its own folder, 50 touches, a 10x time limit
+    long = next(b for b in blocks if b.startswith("rule long_episode:"))
+    assert "policy=actvh_long" in long and "cloud_k50.ply" in long and "cloud_k51.ply" not in long
+    assert "runtime=300" in re.search(r"resources: (.*)", long).group(1)

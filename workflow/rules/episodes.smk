@@ -35,12 +35,8 @@ rule episode:
         "../scripts/episode.py"
 
 
-rule long_episode:
-    """The long exploration (paper Fig. 8): long_exploration.touches touches of long_exploration.policy."""
-    input:
-        model=IGR_MODEL,
-        mesh=episode_mesh,
-        collision=episode_collision,
+use rule episode as long_episode with:
+    # the long exploration (paper Fig. 8): long_exploration.touches touches of long_exploration.policy
     output:
         **episode_files(config["long_exploration"]["touches"]),
     wildcard_constraints:
@@ -52,18 +48,9 @@ rule long_episode:
         igr=config["igr"],
         sim=config["sim"],
         sim_cache=lambda wc, input: str(Path(input.collision).parent),
-    log:
-        "results/logs/episodes/{policy}/{run}/{rep}.log",
-    benchmark:
-        "results/benchmarks/episodes/{policy}/{run}/{rep}.tsv"
-    threads: EPISODES["threads"]
-    conda:
-        CONDA_ENV
     resources:
         mem_mb=EPISODES["mem_mb"],
         runtime=EPISODES["runtime_min"] * max(1, config["long_exploration"]["touches"] // max(1, config["touches"])),
-    script:
-        "../scripts/episode.py"
 
 
 rule episodes:

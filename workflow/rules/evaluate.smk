@@ -37,34 +37,20 @@ rule reconstruct_episode:
         "../scripts/reconstruct_episode.py"
 
 
-rule reconstruct_long_episode:
-    """figures.long_method on every cloud of one long-exploration episode (Fig. 8)."""
-    input:
-        episode="results/episodes/{policy}/{run}/{rep}/episode.json",
+use rule reconstruct_episode as reconstruct_long_episode with:
+    # figures.long_method on every cloud of one long-exploration episode (Fig. 8)
     output:
         metrics=expand("results/reconstructions/{{policy}}/{{run}}/{{rep}}/{method}/metrics.csv",
                        method=config["figures"]["long_method"]),
-    log:
-        "results/logs/reconstructions/{policy}/{run}/{rep}.log",
-    benchmark:
-        "results/benchmarks/reconstructions/{policy}/{run}/{rep}.tsv"
     wildcard_constraints:
         policy=config["long_exploration"]["folder"],
         run="[A-Za-z0-9_.-]+(@[a-z0-9]+)?",
         rep="[0-9]+",
-    conda:
-        CONDA_ENV
-    threads: 1
-    resources:
-        mem_mb=4000,
-        runtime=60,
     params:
         methods=[config["figures"]["long_method"]],
         method_params=config["method_params"],
         method_packages=config["method_packages"],
         metrics=config["metrics"],
-    script:
-        "../scripts/reconstruct_episode.py"
 
 
 rule metrics_table:
