@@ -85,6 +85,62 @@ def subsample_indices(n: int, max_points: int, method: str = "uniform", seed: in
     raise GPISError(f"gpis subsample must be 'uniform' or 'random', got {method!r}")
 
 
+def exponential_lml(theta: np.ndarray, x: np.ndarray, y: np.ndarray, noise_var: float
+                    ) -> tuple[float, np.ndarray]:
+    """Log marginal likelihood and its gradient for ``C * Matern(nu=1/2, ARD)`` plus fixed noise.
+
+    theta : (1 + 3,) log signal variance and log length scales, scikit-learn's ``kernel.theta``
+    order; x : (n, 3) inputs; y : (n,) targets minus the prior mean; noise_var : added to the
+    diagonal (scikit-learn's ``alpha``). The same value and gradient as
+    ``GaussianProcessRegressor.log_marginal_likelihood(theta, eval_gradient=True)`` for that kernel
+    (a test checks it), in about a third of the time: one pairwise-difference tensor, the inverse
+    from the Cholesky factor (LAPACK potri) instead of n solves. Returns (-inf, 0) when K is not
+    positive definite, like scikit-learn.
+    """
+    from scipy.linalg import cho_solve, lapack
+
+    c = float(np.exp(theta[0]))
+    ls = np.exp(np.asarray(theta[1:], dtype=float))
+    xs = x / ls
+    diff2 = (xs[:, None, :] - xs[None, :, :]) ** 2  # (n, n, 3), squared scaled differences
+    r = np.sqrt(diff2.sum(axis=2))
+    kc = c * np.exp(-r)
+    k = kc.copy()
+    k[np.diag_indices_from(k)] += noise_var
+    chol, info = lapack.dpotrf(k, lower=1, clean=1)
+    if info != 0:
+        return -np.inf, np.zeros_like(theta, dtype=float)
+    alpha = cho_solve((chol, True), y)
+    lml = -0.5 * float(y @ alpha) - float(np.log(np.diag(chol)).sum()) - 0.5 * len(y) * np.log(2 * np.pi)
+    kinv, info = lapack.dpotri(chol, lower=1)
+    if info != 0:
+        return -np.inf, np.zeros_like(theta, dtype=float)
+    kinv = np.tril(kinv) + np.tril(kinv, -1).T
+    w = np.outer(alpha, alpha) - kinv  # d lml / dK = W / 2
+    wk = w * kc
+    grad = np.empty(len(theta))
+    grad[0] = 0.5 * wk.sum()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        wk_r = np.where(r > 0, wk / r, 0.0)
+    grad[1:] = 0.5 * np.einsum("ij,ijd->d", wk_r, diff2)
+    return lml, grad
+
+
+def _fast_optimiser(x: np.ndarray, y: np.ndarray, noise_var: float):
+    """A scikit-learn ``optimizer`` callable: L-BFGS-B (as its default) on :func:`exponential_lml`."""
+    from scipy.optimize import minimize
+
+    def neg(theta):
+        lml, grad = exponential_lml(theta, x, y, noise_var)
+        return -lml, -grad
+
+    def optimiser(obj_func, initial_theta, bounds):
+        res = minimize(neg, initial_theta, method="L-BFGS-B", jac=True, bounds=bounds)
+        return res.x, res.fun
+
+    return optimiser
+
+
 @dataclass
 class GPIS:
     """A fitted GPIS.
@@ -256,7 +312,9 @@ def fit_gpis(points_m: np.ndarray, normals_m: np.ndarray, seed: int = 0, **param
     gp = GaussianProcessRegressor(
         kernel=kernel,
         alpha=float(p["noise"]) ** 2,
-        optimizer="fmin_l_bfgs_b" if p["optimise"] else None,
+        # scikit-learn's default optimiser (L-BFGS-B from the initial kernel) on the same objective,
+        # with a faster exact gradient for this kernel (exponential_lml)
+        optimizer=_fast_optimiser(train_x, train_y - prior_mean, float(p["noise"]) ** 2) if p["optimise"] else None,
         normalize_y=False,
         random_state=seed,
     )

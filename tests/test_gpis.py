@@ -103,3 +103,34 @@ def test_bad_input_errors():
         fit_gpis(pts, bad)
     with pytest.raises(GPISError, match="unknown gpis parameter"):
         fit_gpis(pts, nrm, kernel="rbf")
+
+
+def test_exponential_lml_matches_scikit_learn():
+    """The fast objective the fit optimises: scikit-learn's value and gradient for that kernel."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import ConstantKernel, Matern
+
+    from actvh.gpis import exponential_lml
+
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(120, 3))
+    x[1] = x[0]  # a repeated input: zero distance, zero length-scale gradient
+    y = 0.01 * rng.normal(size=120)
+    kernel = ConstantKernel(0.25) * Matern(length_scale=[0.5, 0.3, 0.7], nu=0.5)
+    gp = GaussianProcessRegressor(kernel=kernel, alpha=1e-6, optimizer=None).fit(x, y)
+    for theta in (kernel.theta, kernel.theta + np.array([0.3, -0.5, 0.2, 1.0])):
+        want, want_grad = gp.log_marginal_likelihood(theta, eval_gradient=True)
+        got, got_grad = exponential_lml(theta, x, y, 1e-6)
+        assert got == pytest.approx(want, rel=1e-9)
+        np.testing.assert_allclose(got_grad, want_grad, rtol=1e-7, atol=1e-9)
+
+
+def test_fit_reaches_the_scikit_learn_optimum(full_sphere):
+    """Same start, same L-BFGS-B, same objective: the same hyper-parameters as scikit-learn's optimiser."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+
+    m = full_sphere
+    ref = GaussianProcessRegressor(kernel=m.gp.kernel, alpha=DEFAULTS["noise"] ** 2, random_state=0)
+    ref.fit(m.train_x, m.train_y - m.prior_mean)
+    np.testing.assert_allclose(m.gp.kernel_.theta, ref.kernel_.theta, rtol=1e-4, atol=1e-4)
+    assert m.gp.log_marginal_likelihood_value_ == pytest.approx(ref.log_marginal_likelihood_value_, rel=1e-6)

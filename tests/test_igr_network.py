@@ -102,3 +102,17 @@ def test_shipped_checkpoint_matches_the_default_config():
     z = model.latents[0].numpy()
     sdf = model.sdf(z, np.array([[0.0, 0.0, 0.0], [1.5, 1.5, 1.5]]))
     assert sdf[1] > 0  # far corner of the box is outside every training shape
+
+
+def test_load_model_flushes_denormals():
+    """Loading a model switches the CPU to flush-to-zero (denormals made completion 4x slower)."""
+    from pathlib import Path
+
+    import yaml
+
+    repo = Path(__file__).resolve().parents[1]
+    torch.set_flush_denormal(False)
+    assert float(torch.tensor([1e-40]) * 1.0) != 0.0
+    cfg = yaml.safe_load((repo / "config/config.yaml").read_text())["igr"]
+    load_model(repo / "models/igr_default/model.pt", cfg)
+    assert float(torch.tensor([1e-40]) * 1.0) == 0.0

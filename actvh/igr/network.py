@@ -24,6 +24,18 @@ NETWORK_DEFAULTS = {"latent_size": 128, "width": 192, "depth": 6, "skip_in": [3]
                     "geometric_init": True, "radius_init": 1.0}
 
 
+def flush_denormals() -> bool:
+    """Have the CPU flush denormal floats to zero in this thread (torch.set_flush_denormal).
+
+    Softplus with beta 100 drives activations and their gradients into the denormal range far from
+    the surface; without flushing, the first 300-step completion of an episode took 26.8 s instead
+    of 6.4 s on one core here (benchmarks/bench_episode.py, 2026-12-15). Values below 1.2e-38
+    become 0, far below any SDF we resolve. Training (bf16) gained nothing and does not call it.
+    Returns whether the CPU supports it. Called by :func:`load_model` and the training loop.
+    """
+    return bool(torch.set_flush_denormal(True))
+
+
 class IGRNetwork(nn.Module):
     """MLP ``f(z, x) -> sdf``.
 
@@ -221,6 +233,7 @@ def load_model(path, igr_config: dict[str, Any], device: str = "cpu") -> IGRMode
 
     if not os.path.exists(path):
         raise FileNotFoundError(f"IGR checkpoint {path} does not exist")
+    flush_denormals()
     ckpt = torch.load(path, map_location=device, weights_only=False)
     if not isinstance(ckpt, dict) or "network" not in ckpt or "latents" not in ckpt:
         raise ValueError(f"{path} is not an IGR checkpoint (no 'network'/'latents' entries)")
