@@ -13,7 +13,8 @@ Protocol ("Baselines", from the authors' MATLAB code, ``GPIS/gpis.m`` with TacoP
 * kernel: exponential (Matern nu = 1/2) with one length scale per axis times a signal variance,
   a constant prior mean equal to the mean target, fixed noise standard deviation 1e-3;
   hyper-parameters by maximising the log marginal likelihood (scikit-learn, L-BFGS-B) starting
-  from length scales 0.5 and signal std 0.5 like the authors;
+  from length scales 0.5 and signal std 0.5 like the authors; the objective and its gradient come
+  from :func:`exponential_lml` (scikit-learn's values, 4x faster for 1050 training points);
 * the mesh is the zero level set of the predictive mean on a ``resolution``^3 grid (100) over the
   training points' bounding box grown by ``padding`` (0.6) in the GPIS frame, by marching cubes.
   The GP does not assume a closed volume, so the surface may be open or have spurious pieces far
