@@ -166,7 +166,7 @@ __all__ = ["Method", "MethodError", "MethodFailed", "available_methods", "get_me
            "check_method_config",
            "open3d_cloud", "from_open3d"]
 
-from actvh.methods._episode import (COLUMNS, collect_metrics, evaluate_episode,  # noqa: E402
+from actvh.methods._episode import (COLUMNS, EpisodeInputs, collect_metrics, evaluate_episode,  # noqa: E402
                                     evaluate_episode_methods, read_cloud)
 
-__all__ += ["COLUMNS", "collect_metrics", "evaluate_episode", "evaluate_episode_methods", "read_cloud"]
+__all__ += ["COLUMNS", "EpisodeInputs", "collect_metrics", "evaluate_episode", "evaluate_episode_methods", "read_cloud"]

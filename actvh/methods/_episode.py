@@ -61,24 +61,37 @@ def load_mesh(path: str | Path) -> trimesh.Trimesh:
     return trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
 
 
-class _Truth:
-    """The episode's true mesh (``object_world.ply``) and its Chamfer samples, loaded once."""
+class EpisodeInputs:
+    """What every method's evaluation of one episode reads, loaded once and shared.
 
-    def __init__(self, episode_dir: Path, p: dict):
-        gt_path = episode_dir / "object_world.ply"
+    ``mesh``: the true mesh (``object_world.ply``); ``points``: its ``chamfer_samples`` Chamfer
+    samples (seed ``seed + 1``); :meth:`cloud` reads ``cloud_k{k}.ply`` once and returns copies.
+    """
+
+    def __init__(self, episode_dir: str | Path, metric_params: dict | None = None):
+        self.episode_dir = Path(episode_dir)
+        p = M.metric_params(metric_params)
+        gt_path = self.episode_dir / "object_world.ply"
         if not gt_path.exists():
-            raise EpisodeError(f"episode {episode_dir} has no object_world.ply (the true mesh)")
+            raise EpisodeError(f"episode {self.episode_dir} has no object_world.ply (the true mesh)")
         self.mesh = load_mesh(gt_path)
         self.points = M.sample_surface(self.mesh, p["chamfer_samples"], p["seed"] + 1)
+        self._clouds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    def cloud(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the points (n, 3) and normals (n, 3) of ``cloud_k{k}.ply`` (a method may change them)."""
+        if k not in self._clouds:
+            self._clouds[k] = read_cloud(self.episode_dir / f"cloud_k{k}.ply")
+        return tuple(a.copy() for a in self._clouds[k])
 
 
 def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Path,
                      metric_params: dict | None = None, ids: dict | None = None, seed: int = 0,
-                     ks: list[int] | None = None, _truth: _Truth | None = None,
-                     _clouds: dict | None = None) -> pd.DataFrame:
+                     ks: list[int] | None = None, inputs: EpisodeInputs | None = None) -> pd.DataFrame:
     """Reconstruct every ``cloud_k{k}.ply`` of ``episode_dir`` with ``method``, score, write files.
 
     ids : ``{"policy", "run", "object", "rotation", "rep"}`` copied into every row.
+    inputs : the episode's :class:`EpisodeInputs` when several methods share them (read here otherwise).
     Returns the table written to ``out_dir/metrics.csv`` (columns :data:`COLUMNS`). A failure or a
     degenerate mesh gives ``k{k}.failed.json`` and a row with status ``failed``/``degenerate``, its
     reason and empty metrics; a metric that cannot be computed gives status ``metric_failed``.
@@ -87,17 +100,15 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     p = M.metric_params(metric_params)
-    truth = _truth if _truth is not None else _Truth(episode_dir, p)
-    gt, gt_points = truth.mesh, truth.points
+    if inputs is None:
+        inputs = EpisodeInputs(episode_dir, p)
+    gt, gt_points = inputs.mesh, inputs.points
     ks = episode_ks(episode_dir) if ks is None else list(ks)
     if not ks:
         raise EpisodeError(f"episode {episode_dir} has no cloud_k{{k}}.ply")
-    clouds = _clouds if _clouds is not None else {}
     rows = []
     for k in ks:
-        if k not in clouds:
-            clouds[k] = read_cloud(episode_dir / f"cloud_k{k}.ply")
-        points, normals = (a.copy() for a in clouds[k])  # a method may change its input
+        points, normals = inputs.cloud(k)
         row = dict(ids or {}, method=method.name, touches=k, chamfer_mm=np.nan, jaccard=np.nan,
                    status="ok", reason="", n_points=len(points), n_faces=0, mesh="")
         ply, failed = out_dir / f"k{k}.ply", out_dir / f"k{k}.failed.json"
@@ -146,13 +157,12 @@ def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out
     """
     episode_dir = Path(episode_dir)
     p = M.metric_params(metric_params)
-    truth = _Truth(episode_dir, p)
-    clouds: dict = {}
+    inputs = EpisodeInputs(episode_dir, p)
     tables = []
     for method in methods:
         t0 = time.perf_counter()
         table = evaluate_episode(episode_dir, method, Path(out_root) / method.name, p, ids, seed,
-                                 _truth=truth, _clouds=clouds)
+                                 inputs=inputs)
         log.info("%s: %d clouds, %d ok, %.1f s", method.name, len(table), int((table.status == "ok").sum()),
                  time.perf_counter() - t0)
         tables.append(table)
