@@ -200,7 +200,8 @@ class IGRModel:
 
     def sign_sdf(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray, band: float = 0.05,
                  chunk: int = 65536) -> np.ndarray:
-        """SDF (n,) float32 whose sign equals :meth:`sdf`'s, about 1.7x faster on a CPU.
+        """SDF (n,) float32 whose sign equals :meth:`sdf`'s, faster on a CPU (one 40^3 grid
+        0.55-0.6 s instead of 0.8 s here, 2026-12-13).
 
         The network is evaluated under bf16 autocast everywhere, then again in fp32 wherever the
         bf16 value lies within ``band`` of zero (normalised units). bf16 errs by at most about
