@@ -370,9 +370,13 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     if not Path(mesh_path).is_file():
         raise FileNotFoundError(f"episode {policy}/{run}/{rep}: object mesh {mesh_path} does not exist")
     mesh = trimesh.load(mesh_path, force="mesh", process=False)
-    model = igr.load_model(model_path, igr_config)
-    scene = sim.build_scene(mesh, run, sim_config, cache_dir=sim_cache_dir)
-    episodes = dict(episodes or {})
-    return run_episode(scene, model, policy, out_dir, run=run, rep=rep, touches=touches,
-                       settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
-                       policy_params=episodes.get(policy, {}))
+    # Flush-to-zero from the model's loading to the episode's end, as in the default study's run
+    # (commit d4fed9d), so that the same config still gives the same touches; nothing in an
+    # episode uses cKDTree.query_pairs (see igr.denormals_flushed).
+    with igr.denormals_flushed():
+        model = igr.load_model(model_path, igr_config)
+        scene = sim.build_scene(mesh, run, sim_config, cache_dir=sim_cache_dir)
+        episodes = dict(episodes or {})
+        return run_episode(scene, model, policy, out_dir, run=run, rep=rep, touches=touches,
+                           settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
+                           policy_params=episodes.get(policy, {}))

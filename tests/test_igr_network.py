@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from actvh.igr import IGRNetwork, build_network, gradient, load_model
+from actvh.igr import IGRModel, IGRNetwork, build_network, gradient, load_model
 
 
 def test_gradient_of_analytic_sphere_sdf_has_unit_norm_and_radial_direction():
@@ -104,15 +104,22 @@ def test_shipped_checkpoint_matches_the_default_config():
     assert sdf[1] > 0  # far corner of the box is outside every training shape
 
 
-def test_load_model_flushes_denormals():
-    """Loading a model switches the CPU to flush-to-zero (denormals made completion 4x slower)."""
-    from pathlib import Path
+def test_network_evaluations_flush_denormals_and_restore():
+    """Denormals flushed inside network evaluations (4x faster completion here), not after them
+    (scipy's cKDTree.query_pairs segfaults under flush-to-zero)."""
+    from actvh.igr.network import denormals_flushed
 
-    import yaml
+    def flushed():
+        return float(torch.tensor([1e-40]) * 1.0) == 0.0
 
-    repo = Path(__file__).resolve().parents[1]
-    torch.set_flush_denormal(False)
-    assert float(torch.tensor([1e-40]) * 1.0) != 0.0
-    cfg = yaml.safe_load((repo / "config/config.yaml").read_text())["igr"]
-    load_model(repo / "models/igr_default/model.pt", cfg)
-    assert float(torch.tensor([1e-40]) * 1.0) == 0.0
+    assert not flushed()
+    with denormals_flushed():
+        assert flushed()
+        with denormals_flushed():
+            assert flushed()
+        assert flushed()  # the inner block leaves the outer one's setting
+    assert not flushed()
+    net = build_network({"latent_size": 4, "width": 16, "depth": 2, "skip_in": []})
+    model = IGRModel(network=net, latents=torch.zeros((1, 4)), shape_names=["a"], config={})
+    model.sdf(np.zeros(4), np.zeros((3, 3)))
+    assert not flushed()

@@ -20,11 +20,11 @@ from .complete import (
     sdf_grid,
 )
 from .loss import LossWeights, igr_loss
-from .network import IGRModel, IGRNetwork, build_network, gradient, load_model
+from .network import IGRModel, IGRNetwork, build_network, denormals_flushed, gradient, load_model
 from .train import load_training_samples, train
 
 __all__ = [
     "Completion", "NoSurfaceError", "NormFrame", "complete", "estimate_normals", "grid_points",
     "occupancy_grids", "mesh_from_sdf", "reconstruct_mesh", "sdf_grid", "LossWeights", "igr_loss", "IGRModel",
-    "IGRNetwork", "build_network", "gradient", "load_model", "load_training_samples", "train",
+    "IGRNetwork", "build_network", "denormals_flushed", "gradient", "load_model", "load_training_samples", "train",
 ]

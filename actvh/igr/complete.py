@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 from .loss import LossWeights, eikonal_points, igr_loss
-from .network import IGRModel
+from .network import IGRModel, denormals_flushed
 
 #: schema defaults of ``igr.completion``.
 COMPLETION_DEFAULTS: dict[str, Any] = {
@@ -247,24 +247,25 @@ def complete(
     samples, sample_steps = [], []
     n = len(pts_n)
     try:
-        for step in range(steps):
-            idx = torch.randperm(n, generator=gen)[:batch]
-            surf = pts_n[idx]
-            if optimise_offset:
-                surf = surf - offset * v_t
-            eik = eikonal_points(surf.detach()[None], sigma, extent, fraction, generator=gen)
-            loss, terms = igr_loss(net, z[None], surf[None].to(device), nrm_t[idx][None].to(device),
-                                   eik.to(device), weights, str(cfg["precision"]))
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            opt.step()
-            if optimise_offset:
-                with torch.no_grad():
-                    offset.clamp_(float(cfg["offset_min"]), float(cfg["offset_max"]))
-            losses[step] = terms["total"]
-            if (step + 1) % every == 0:
-                samples.append(z.detach().cpu().numpy().copy())
-                sample_steps.append(step + 1)
+        with denormals_flushed():  # 4x faster here (actvh.igr.network.denormals_flushed)
+            for step in range(steps):
+                idx = torch.randperm(n, generator=gen)[:batch]
+                surf = pts_n[idx]
+                if optimise_offset:
+                    surf = surf - offset * v_t
+                eik = eikonal_points(surf.detach()[None], sigma, extent, fraction, generator=gen)
+                loss, terms = igr_loss(net, z[None], surf[None].to(device), nrm_t[idx][None].to(device),
+                                       eik.to(device), weights, str(cfg["precision"]))
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+                if optimise_offset:
+                    with torch.no_grad():
+                        offset.clamp_(float(cfg["offset_min"]), float(cfg["offset_max"]))
+                losses[step] = terms["total"]
+                if (step + 1) % every == 0:
+                    samples.append(z.detach().cpu().numpy().copy())
+                    sample_steps.append(step + 1)
     finally:
         for p in net.parameters():
             p.requires_grad_(True)

@@ -10,6 +10,8 @@ the untrained network (with ``z = 0``) the SDF of a sphere of radius ``radius_in
 from __future__ import annotations
 
 import math
+import threading
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -24,16 +26,31 @@ NETWORK_DEFAULTS = {"latent_size": 128, "width": 192, "depth": 6, "skip_in": [3]
                     "geometric_init": True, "radius_init": 1.0}
 
 
-def flush_denormals() -> bool:
-    """Have the CPU flush denormal floats to zero in this thread (torch.set_flush_denormal).
+_FLUSH = threading.local()
+
+
+@contextmanager
+def denormals_flushed():
+    """While the block runs, the CPU flushes denormal floats to zero in this thread.
 
     Softplus with beta 100 drives activations and their gradients into the denormal range far from
     the surface; without flushing, the first 300-step completion of an episode took 26.8 s instead
     of 6.4 s on one core here (benchmarks/bench_episode.py, 2026-12-15). Values below 1.2e-38
-    become 0, far below any SDF we resolve. Training (bf16) gained nothing and does not call it.
-    Returns whether the CPU supports it. Called by :func:`load_model` and the training loop.
+    become 0, far below any SDF we resolve. Used around network evaluations only (completion,
+    :meth:`IGRModel.sdf`, :meth:`IGRModel.sign_sdf`): scipy's ``cKDTree.query_pairs`` crashes
+    under flush-to-zero (seen in trimesh's ``sample_surface_even``). Training (bf16) gained
+    nothing and does not use it. Nested blocks are fine.
     """
-    return bool(torch.set_flush_denormal(True))
+    depth = getattr(_FLUSH, "depth", 0)
+    if depth == 0:
+        torch.set_flush_denormal(True)
+    _FLUSH.depth = depth + 1
+    try:
+        yield
+    finally:
+        _FLUSH.depth = depth
+        if depth == 0:
+            torch.set_flush_denormal(False)
 
 
 class IGRNetwork(nn.Module):
@@ -191,12 +208,11 @@ class IGRModel:
         pts = np.asarray(points_norm, dtype=np.float32)
         out = np.empty(len(pts), dtype=np.float32)
         self.network.eval()
-        with torch.no_grad():
+        with torch.no_grad(), denormals_flushed():
             for a in range(0, len(pts), chunk):
                 p = torch.as_tensor(pts[a:a + chunk], device=self.device)
                 out[a:a + chunk] = self.network(z, p).float().cpu().numpy()
         return out
-
 
     def sign_sdf(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray, band: float = 0.05,
                  chunk: int = 65536) -> np.ndarray:
@@ -212,7 +228,7 @@ class IGRModel:
         pts = np.asarray(points_norm, dtype=np.float32)
         out = np.empty(len(pts), dtype=np.float32)
         self.network.eval()
-        with torch.no_grad():
+        with torch.no_grad(), denormals_flushed():
             with torch.autocast(device_type=self.device.type, dtype=torch.bfloat16):
                 for a in range(0, len(pts), chunk):
                     p = torch.as_tensor(pts[a:a + chunk], device=self.device)
@@ -234,7 +250,6 @@ def load_model(path, igr_config: dict[str, Any], device: str = "cpu") -> IGRMode
 
     if not os.path.exists(path):
         raise FileNotFoundError(f"IGR checkpoint {path} does not exist")
-    flush_denormals()
     ckpt = torch.load(path, map_location=device, weights_only=False)
     if not isinstance(ckpt, dict) or "network" not in ckpt or "latents" not in ckpt:
         raise ValueError(f"{path} is not an IGR checkpoint (no 'network'/'latents' entries)")
