@@ -164,7 +164,9 @@ long_exploration:
 # Reconstruction methods and metrics (protocol values; see method_params in the schema for each
 # method's settings). Add your own baseline: a module mybaselines/mymethod.py with
 # reconstruct(points_m, normals_m, params), then method_packages: [mybaselines] and its name here.
-methods: [igr, bpa, poisson, hull, alpha, gpis, alpha_5cm]
+# The paper's six methods. alpha_5cm below is our own extra (an alpha shape that is not the hull):
+# add it to the list to evaluate it too (about 4 s more per episode's evaluation).
+methods: [igr, bpa, poisson, hull, alpha, gpis]
 method_packages: []
 method_params:
   alpha:
@@ -175,7 +177,8 @@ method_params:
     module: alpha       # one-view YCB clouds + 5 touches (7.9 mm against 9.1 mm at 1.0 m)
     alpha: 0.05
 metrics:
-  chamfer_samples: 100000
+  chamfer_samples: 30000   # protocol 100,000 (paper.yaml): 5x faster per mesh; on 168 meshes of 5 episodes
+                           # Chamfer 0.33 mm higher on average (0.09-0.79; IGR 0.26, hull 0.23, BPA 0.49)
   jaccard_resolution: 40
   jaccard_grid: common  # or per_mesh: the authors' per-mesh bounding cube
   jaccard_supersample: 2  # carving grid 80^3 instead of 160^3: Jaccard within 0.0034 (mean 0.0014) of 4

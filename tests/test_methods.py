@@ -1,6 +1,7 @@
 """Tests of actvh.methods: the registry, the six methods, the episode evaluation and the workflow rule."""
 
 import json
+import shutil
 import textwrap
 from pathlib import Path
 
@@ -281,3 +282,30 @@ def test_check_method_config_names_the_culprit():
         R.check_method_config(["hull", "hull"])
     with pytest.raises(MethodError, match="method_params.gpis"):
         R.check_method_config(["gpis"], {"gpis": {"kernel": "rbf"}})
+
+
+def test_a_repeated_cloud_reuses_the_result_of_a_cloud_only_method(tmp_path, monkeypatch):
+    """A step without contact leaves cloud k equal to cloud k-1: a cloud-only method is not run
+    again and its row and mesh equal what running it would give; other methods run as before."""
+    ep = make_episode(tmp_path / "episodes/actvh/box/0", touches=2, igr_fail_k=())
+    shutil.copyfile(ep / "cloud_k1.ply", ep / "cloud_k2.ply")  # touch 2 made no contact
+    params = {"chamfer_samples": 3000}
+    hull, igr = get_method("hull"), get_method("igr")
+    assert hull.cloud_only and not igr.cloud_only
+    assert get_method("gpis").cloud_only and not get_method("gpis", {"subsample": "random"}).cloud_only
+    calls = []
+    real = hull.module.reconstruct
+    monkeypatch.setattr(hull.module, "reconstruct", lambda *a: calls.append(1) or real(*a))
+    table = evaluate_episode(ep, hull, tmp_path / "hull", params)
+    assert len(calls) == 2  # k = 0 and 1; k = 2 reused
+    k1, k2 = table.iloc[1], table.iloc[2]
+    assert k2.chamfer_mm == k1.chamfer_mm and k2.jaccard == k1.jaccard and k2.status == "ok"
+    assert "repeated" in k2.reason and k2.seconds == 0.0
+    assert (tmp_path / "hull/k2.ply").read_bytes() == (tmp_path / "hull/k1.ply").read_bytes()
+    monkeypatch.setattr(hull.module, "CLOUD_ONLY", False)
+    fresh = evaluate_episode(ep, hull, tmp_path / "fresh", params)
+    assert len(calls) == 5
+    assert fresh.iloc[2].chamfer_mm == pytest.approx(k2.chamfer_mm, abs=1e-9)
+    assert fresh.iloc[2].jaccard == pytest.approx(k2.jaccard, abs=1e-12)
+    igr_table = evaluate_episode(ep, igr, tmp_path / "igr", params)
+    assert igr_table.iloc[2].reason == ""  # the igr mesh of k = 2 is its own

@@ -15,6 +15,11 @@ is recorded as a failure too). ``method_params.<name>.module`` may name another 
 module can run under several names with different settings (``alpha_3cm: {module: alpha,
 alpha: 0.03}``).
 
+A module may set ``CLOUD_ONLY = True`` (or a function of ``params`` returning a bool) when its
+mesh depends on the points, normals and parameters alone, not on ``context`` nor on chance: then
+the evaluation of an episode reuses the mesh and metrics of touch count k - 1 for k when the two
+clouds are identical (a touch step without contact), instead of reconstructing again.
+
 Adding a baseline: write ``mypkg/mymethod.py`` with ``reconstruct``, then add ``method_packages:
 [mypkg]`` and ``mymethod`` to ``methods:`` in the config (see README).
 """
@@ -48,6 +53,12 @@ class Method:
     name: str
     module: ModuleType
     params: dict = field(default_factory=dict)
+
+    @property
+    def cloud_only(self) -> bool:
+        """The module's ``CLOUD_ONLY`` (default False): the same cloud always gives the same mesh."""
+        flag = getattr(self.module, "CLOUD_ONLY", False)
+        return bool(flag(dict(self.params)) if callable(flag) else flag)
 
     @property
     def takes_context(self) -> bool:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import logging
 import re
+import shutil
 import time
 from pathlib import Path
 
@@ -95,6 +96,9 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     Returns the table written to ``out_dir/metrics.csv`` (columns :data:`COLUMNS`). A failure or a
     degenerate mesh gives ``k{k}.failed.json`` and a row with status ``failed``/``degenerate``, its
     reason and empty metrics; a metric that cannot be computed gives status ``metric_failed``.
+    For a method with ``cloud_only`` (see :mod:`actvh.methods`), a cloud identical to the previous
+    k's (a step without contact) reuses that k's mesh and metrics: ``seconds`` 0 and the reason
+    ``cloud of k=... repeated``.
     """
     episode_dir = Path(episode_dir)
     out_dir = Path(out_dir)
@@ -107,11 +111,19 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     if not ks:
         raise EpisodeError(f"episode {episode_dir} has no cloud_k{{k}}.ply")
     rows = []
+    reuse = method.cloud_only
+    previous = None  # (k, points, normals, row) of the last cloud, for a method whose mesh depends on it alone
     for k in ks:
         points, normals = inputs.cloud(k)
+        ply, failed = out_dir / f"k{k}.ply", out_dir / f"k{k}.failed.json"
+        if reuse and previous is not None and np.array_equal(points, previous[1]) \
+                and np.array_equal(normals, previous[2]):
+            row = _repeat_row(previous[0], previous[3], k, out_dir)
+            log.info("%s k=%d: the cloud of k=%d again (no contact): its result reused", method.name, k, previous[0])
+            rows.append(row)
+            continue
         row = dict(ids or {}, method=method.name, touches=k, chamfer_mm=np.nan, jaccard=np.nan,
                    status="ok", reason="", n_points=len(points), n_faces=0, mesh="")
-        ply, failed = out_dir / f"k{k}.ply", out_dir / f"k{k}.failed.json"
         t0 = time.perf_counter()
         mesh = None
         try:
@@ -141,9 +153,28 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
         log.info("%s k=%d: %s %s (%.2f s) chamfer %.2f mm jaccard %.3f", method.name, k, row["status"],
                  row["reason"], row["seconds"], row["chamfer_mm"], row["jaccard"])
         rows.append(row)
+        previous = (k, points, normals, row)
     table = pd.DataFrame(rows).reindex(columns=COLUMNS)
     table.to_csv(out_dir / "metrics.csv", index=False)
     return table
+
+
+def _repeat_row(k_prev: int, row_prev: dict, k: int, out_dir: Path) -> dict:
+    """The row and files of touch count ``k`` copied from ``k_prev`` (same cloud, same method result)."""
+    row = dict(row_prev, touches=k, seconds=0.0)
+    if row["status"] == "ok":
+        row["reason"] = f"cloud of k={k_prev} repeated: its result reused"
+    src = out_dir / row_prev["mesh"]
+    dst = out_dir / (f"k{k}.ply" if row_prev["mesh"].endswith(".ply") else f"k{k}.failed.json")
+    other = out_dir / (f"k{k}.failed.json" if dst.suffix == ".ply" else f"k{k}.ply")
+    if dst.suffix == ".ply":
+        shutil.copyfile(src, dst)
+    else:
+        info = json.loads(src.read_text())
+        dst.write_text(json.dumps(dict(info, k=k, seconds=0.0), indent=1))
+    other.unlink(missing_ok=True)
+    row["mesh"] = dst.name
+    return row
 
 
 def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out_root: str | Path,

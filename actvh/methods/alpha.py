@@ -9,6 +9,7 @@ import trimesh
 from actvh.methods import MethodFailed, from_open3d, open3d_cloud
 
 DEFAULTS = {"alpha": 1.0}
+CLOUD_ONLY = True  # Open3D's alpha shape is deterministic: a repeated cloud reuses its result
 
 
 def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict) -> trimesh.Trimesh:

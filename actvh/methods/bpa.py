@@ -12,6 +12,7 @@ import trimesh
 from actvh.methods import MethodFailed, from_open3d, open3d_cloud
 
 DEFAULTS = {"radius_factor": 3.0, "radii": [1.0, 2.0], "max_points": 7000}
+CLOUD_ONLY = True  # Open3D's ball pivoting is deterministic: a repeated cloud reuses its result
 
 
 def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict) -> trimesh.Trimesh:

@@ -12,6 +12,11 @@ from actvh.methods import MethodFailed
 DEFAULTS = dict(GPIS_DEFAULTS)
 
 
+def CLOUD_ONLY(params: dict) -> bool:  # noqa: N802 (the methods' flag, see actvh.methods)
+    """Only the "random" subsample uses the seed (seed + k); the optimiser has no restarts."""
+    return params.get("subsample", "uniform") == "uniform"
+
+
 def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict, context: dict) -> trimesh.Trimesh:
     """points_m (n, 3) metres, normals_m (n, 3) unit outward -> mesh in metres."""
     try:

@@ -8,6 +8,7 @@ import trimesh
 from actvh.methods import MethodFailed
 
 DEFAULTS: dict = {}
+CLOUD_ONLY = True  # Qhull is deterministic: a repeated cloud reuses its result
 
 
 def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict) -> trimesh.Trimesh:

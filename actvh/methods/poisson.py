@@ -8,6 +8,7 @@ import trimesh
 from actvh.methods import MethodFailed, from_open3d, open3d_cloud
 
 DEFAULTS = {"depth": 8, "width": 0, "scale": 1.1, "linear_fit": False, "crop": True}
+CLOUD_ONLY = True  # Open3D's Poisson is deterministic on one thread: a repeated cloud reuses its result
 
 
 def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict) -> trimesh.Trimesh:

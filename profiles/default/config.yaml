@@ -5,3 +5,6 @@ rerun-incomplete: true
 # A job that fails (an episode, a grasp) does not stop the others of a multi-hour run: every
 # independent job still runs, and the run ends with an error that lists the failed ones.
 keep-going: true
+# Job selection by the greedy scheduler, not the ILP: with hundreds of ready jobs the ILP (and its
+# input-size checks) kept Snakemake's own process at 15-20 % of one of the two cores.
+scheduler: greedy

@@ -36,7 +36,8 @@ rule episode:
 
 
 use rule episode as long_episode with:
-    # the long exploration (paper Fig. 8): long_exploration.touches touches of long_exploration.policy
+    # the long exploration (paper Fig. 8): long_exploration.touches touches of long_exploration.policy;
+    # started first (priority), so that these few long jobs do not end the run with one core idle
     output:
         **episode_files(config["long_exploration"]["touches"]),
     wildcard_constraints:
@@ -51,6 +52,7 @@ use rule episode as long_episode with:
     resources:
         mem_mb=EPISODES["mem_mb"],
         runtime=EPISODES["runtime_min"] * max(1, config["long_exploration"]["touches"] // max(1, config["touches"])),
+    priority: 10
 
 
 rule episodes:
