@@ -178,12 +178,14 @@ class GPIS:
         """The fitted kernel (hyper-parameters after marginal-likelihood optimisation)."""
         return self.gp.kernel_
 
-    def predict_frame(self, x_g: np.ndarray, return_std: bool = True, batch: int | None = None):
+    def predict_frame(self, x_g: np.ndarray, return_std: bool = True, batch: int | None = None,
+                      exact: bool = False):
         """Predictive mean and std at points in the GPIS frame.
 
         x_g : (n, 3) float, GPIS frame. Returns ``mean (n,)`` and, if ``return_std``, ``std (n,)``,
         both in GPIS-frame units (negative inside). Evaluated in batches of ``batch`` points so
-        memory stays at ``batch * m`` floats.
+        memory stays at ``batch * m`` floats. The mean alone comes from a faster formula (equal
+        to ~1e-12) unless ``exact``: then it is scikit-learn's, the same bits as with the std.
         """
         x_g = np.asarray(x_g, dtype=float).reshape(-1, 3)
         batch = int(batch or self.params.get("batch", DEFAULTS["batch"]))
@@ -194,6 +196,8 @@ class GPIS:
             if return_std:
                 m, sd = self.gp.predict(x_g[sl], return_std=True)
                 std[sl] = sd
+            elif exact:
+                m = self.gp.predict(x_g[sl])
             else:
                 m = self._mean_only(x_g[sl])
             mean[sl] = m + self.prior_mean
