@@ -138,13 +138,14 @@ def test_fit_reaches_the_scikit_learn_optimum(full_sphere):
 
 def test_exact_mean_and_std_on_a_subset_equal_the_full_prediction(full_sphere):
     """The GPIS policy takes the mean on the whole grid and the std on its surface points only:
-    the same bits as predicting both everywhere."""
+    the same values as predicting both everywhere (the same bits on one BLAS thread, as in the
+    workflow's episodes; multi-threaded BLAS may round the std differently)."""
     axes = full_sphere.grid(20, 0.6)
     g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     mean, std = full_sphere.predict_frame(g, batch=1000)
     assert np.array_equal(full_sphere.predict_frame(g, return_std=False, exact=True, batch=1000), mean)
     sub = np.flatnonzero(np.abs(mean) < 0.05)
     assert 0 < len(sub) < len(g)
-    assert np.array_equal(full_sphere.predict_frame(g[sub], batch=1000)[1], std[sub])
+    np.testing.assert_allclose(full_sphere.predict_frame(g[sub], batch=1000)[1], std[sub], rtol=1e-10, atol=1e-14)
     fast = full_sphere.predict_frame(g, return_std=False)
     np.testing.assert_allclose(fast, mean, atol=1e-9)

@@ -125,7 +125,7 @@ class GPISPolicy(PolicyBase):
         axes = gp.grid(p["resolution"], p["padding"])
         g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
         # the mean everywhere, the std (its costly part: a triangular solve per point) only on the
-        # surface points that are ranked: 4-6x faster than both on the whole grid, the same values
+        # surface points that are ranked: 2.3x faster per step, the same values (bits, on one thread)
         mean = gp.predict_frame(g, return_std=False, exact=True)
         shape = (len(axes[0]), len(axes[1]), len(axes[2]))
         surf = surface_grid_points(mean.reshape(shape)).ravel()
