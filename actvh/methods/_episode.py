@@ -153,7 +153,7 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
         log.info("%s k=%d: %s %s (%.2f s) chamfer %.2f mm jaccard %.3f", method.name, k, row["status"],
                  row["reason"], row["seconds"], row["chamfer_mm"], row["jaccard"])
         rows.append(row)
-        previous = (k, points, normals, row)
+        previous = (k, *inputs.cloud(k), row)  # fresh copies: the method may have changed its input
     table = pd.DataFrame(rows).reindex(columns=COLUMNS)
     table.to_csv(out_dir / "metrics.csv", index=False)
     return table
