@@ -12,8 +12,10 @@ One episode = one (policy, test run, repetition)::
 
 ``k`` counts touch *steps*: a step whose attempts all fail (no contact, unreachable, no
 candidate) is recorded with the reason and the episode goes on, so ``cloud_k{k+1}`` then equals
-``cloud_k{k}``. The normalised frame is fixed by the first completion (its shift along the view
-axis included), so every step's grids align. Contacts perceived lower than
+``cloud_k{k}``. By default (``igr.completion.refit_frame``) the normalised frame is estimated
+anew from each step's cloud (bounding box plus a shift along the view axis), so each step's grids
+live in that step's frame, recorded in ``uncertainty_k{k}.npz``; with ``refit_frame: false`` the
+first completion's frame is kept for the whole episode. Contacts perceived lower than
 ``table_margin_m`` above the table top (z = 0) are table hits: recorded, not added to the cloud
 (the table height is known to the robot).
 
@@ -108,6 +110,35 @@ def episode_settings(params: dict | None) -> dict:
     return out
 
 
+def completion_normals(points_m: np.ndarray, normals_m: np.ndarray, touch_mask: np.ndarray,
+                       touch_normals: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """Normals (n, 3) and per-point normal weights (n,) or None that the completion gets for a cloud.
+
+    points_m, normals_m : (n, 3) the episode's cloud (metres) and its normals (camera points: estimated
+    towards the camera; touch points: minus the approach). touch_mask : (n,) bool, touch points.
+    touch_normals (``igr.completion.touch_normals``): ``approach`` -- as they are, weight 1 (the paper);
+    ``none`` -- weight 0 on touch points (position only); ``estimated`` -- touch points get normals
+    estimated on the merged cloud (Open3D, 30 neighbours), oriented to agree with minus the approach.
+    """
+    mask = np.asarray(touch_mask, dtype=bool)
+    if touch_normals == "approach" or not mask.any():
+        return normals_m, None
+    if touch_normals == "none":
+        return normals_m, np.where(mask, 0.0, 1.0)
+    if touch_normals == "estimated":
+        from actvh import igr
+
+        pts = np.asarray(points_m, dtype=float)
+        # orientation is fixed below; any viewpoint keeps Open3D from the slow consistent propagation
+        est = igr.estimate_normals(pts, camera_position_m=pts.mean(axis=0) + 10.0, knn=30)
+        flip = np.einsum("ij,ij->i", est, normals_m) < 0
+        est[flip] = -est[flip]
+        out = np.array(normals_m, dtype=float, copy=True)
+        out[mask] = est[mask]
+        return out, None
+    raise ValueError(f"igr.completion.touch_normals must be none, approach or estimated, got {touch_normals!r}")
+
+
 def _clear_outputs(out_dir: Path) -> None:
     """Remove files of an earlier run of this episode (only the names this module writes)."""
     for pattern in ("cloud_k*.ply", "touch_points_k*.npy", "igr_k*.ply", "igr_k*.failed.json",
@@ -139,20 +170,30 @@ def _jsonable(x):
 class _Step:
     """Completion, reconstruction and uncertainty of one k (timed)."""
 
-    def __init__(self, model, points, normals, k, settings, completion_cfg, seed, latent, frame, camera,
+    def __init__(self, model, points, normals, mask, k, settings, completion_cfg, seed, previous, camera,
                  with_variance: bool = True):
         from actvh import igr
 
         res, bounds = int(settings["resolution"]), float(settings["bounds"])
+        cfg = igr.completion_config(model)
+        cfg.update({key: v for key, v in completion_cfg.items() if v is not None})
         t0, c0 = time.perf_counter(), time.process_time()
-        steps = completion_cfg.get("steps", 300) if k == 0 else completion_cfg.get("steps_after_touch", 150)
-        kwargs = dict(steps=int(steps), sample_every=completion_cfg.get("sample_every"),
-                      seed=sub_seed(seed, "complete", k))
-        if k == 0:
-            kwargs.update(view_direction=camera.view_direction, camera_position_m=camera.camera_position_m)
+        steps = cfg["steps"] if k == 0 else cfg["steps_after_touch"]
+        normals_c, weights = completion_normals(points, normals, mask, cfg["touch_normals"])
+        kwargs = dict(steps=int(steps), sample_every=cfg["sample_every"], seed=sub_seed(seed, "complete", k),
+                      normal_weights=weights, camera_position_m=camera.camera_position_m)
+        if not with_variance:  # a policy that does not look at the variance: the reconstruction's chain only
+            kwargs["chains"] = 1
+        if previous is not None:
+            kwargs["init_latent"] = previous.chain_latents
+        if k == 0 or bool(cfg["refit_frame"]):
+            kwargs["view_direction"] = camera.view_direction
+            if previous is not None:
+                kwargs["init_centres_m"] = previous.chain_centres_m
         else:
-            kwargs.update(init_latent=latent, frame=frame)
-        self.completion = igr.complete(model, points, normals, **kwargs)
+            kwargs.update(frame=previous.frame, init_offsets=previous.chain_offsets_norm,
+                          view_direction=camera.view_direction)
+        self.completion = igr.complete(model, points, normals_c, **kwargs)
         self.frame = self.completion.frame
         self.mesh, self.failure = None, None
         vol = igr.sdf_grid(model, self.completion.latent, res, bounds)  # fp32: the mesh and its occupancy
@@ -166,16 +207,18 @@ class _Step:
         t0, c0 = time.perf_counter(), time.process_time()
         self.occupied = vol < 0
         samples = self.completion.shape_samples
+        offsets = self.completion.sample_offsets_norm
         if len(samples) == 0:
-            samples = self.completion.latent[None]
+            samples, offsets = self.completion.latent[None], np.zeros((1, 3))
         if not with_variance:  # a policy that does not look at the variance (episodes.uncertainty_policies)
-            samples = samples[:0]
-        # the last sample is usually the final latent, whose grid is already known
-        others = [z for z in samples if not np.array_equal(z, self.completion.latent)]
-        grids = (igr.occupancy_grids(model, np.asarray(others), res, bounds) if others
+            samples, offsets = samples[:0], offsets[:0]
+        # a sample equal to the final latent in the same frame has the reconstruction's grid already
+        same = [bool(np.array_equal(z, self.completion.latent) and not np.any(o)) for z, o in zip(samples, offsets)]
+        others = [i for i, s_ in enumerate(same) if not s_]
+        grids = (igr.occupancy_grids(model, samples[others], res, bounds, offsets_norm=offsets[others]) if others
                  else np.zeros((0,) + vol.shape, dtype=bool))
         if len(others) < len(samples):
-            grids = np.concatenate([grids, self.occupied[None]])
+            grids = np.concatenate([grids, np.repeat(self.occupied[None], len(samples) - len(others), axis=0)])
         self.variance = (uncertainty.occupancy_variance(grids) if len(grids)
                          else np.full(vol.shape, np.nan, dtype=np.float32))
         self.n_samples = len(samples)
@@ -244,19 +287,22 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     rows: list[dict] = []
     steps: list[dict] = []
     contacts: list[np.ndarray] = []
-    latent, frame = None, None
+    previous = None
     for k in range(touches + 1):
         try:
-            step = _Step(model, points, normals, k, s, completion_cfg, seed, latent, frame, camera, with_variance)
+            step = _Step(model, points, normals, mask, k, s, completion_cfg, seed, previous, camera, with_variance)
         except ValueError as exc:  # e.g. a cloud smaller than a completion mini-batch
             raise ValueError(f"episode {policy_name}/{run}/{rep}, step k = {k}: {exc}") from exc
-        latent, frame = step.completion.latent, step.frame
+        previous = step.completion
+        frame = step.frame
         step.write(out_dir, k, points, normals, mask, bounds)
         record = {"k": k, "points": int(len(points)), "seconds_completion": step.seconds_completion,
                   "seconds_uncertainty": step.seconds_uncertainty,
                   "cpu_seconds_completion": step.cpu_seconds_completion,
                   "cpu_seconds_uncertainty": step.cpu_seconds_uncertainty, "shape_samples": step.n_samples,
                   "max_variance": float(np.nanmax(step.variance)) if with_variance else None,
+                  "frame": {"centre_m": frame.centre_m, "scale": frame.scale},
+                  "completion": dict(step.completion.info),
                   "reconstruction": "ok" if step.mesh is not None else step.failure}
         if k == touches:
             steps.append(record)
@@ -370,13 +416,11 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     if not Path(mesh_path).is_file():
         raise FileNotFoundError(f"episode {policy}/{run}/{rep}: object mesh {mesh_path} does not exist")
     mesh = trimesh.load(mesh_path, force="mesh", process=False)
-    # Flush-to-zero from the model's loading to the episode's end, as in the default study's run
-    # (commit d4fed9d), so that the same config still gives the same touches; nothing in an
-    # episode uses cKDTree.query_pairs (see igr.denormals_flushed).
-    with igr.denormals_flushed():
-        model = igr.load_model(model_path, igr_config)
-        scene = sim.build_scene(mesh, run, sim_config, cache_dir=sim_cache_dir)
-        episodes = dict(episodes or {})
-        return run_episode(scene, model, policy, out_dir, run=run, rep=rep, touches=touches,
-                           settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
-                           policy_params=episodes.get(policy, {}))
+    # Denormals are flushed to zero only inside the network's own work (igr.denormals_flushed in
+    # complete, sdf, sign_sdf): scipy's KD-trees and the policies' geometry run in the default mode.
+    model = igr.load_model(model_path, igr_config)
+    scene = sim.build_scene(mesh, run, sim_config, cache_dir=sim_cache_dir)
+    episodes = dict(episodes or {})
+    return run_episode(scene, model, policy, out_dir, run=run, rep=rep, touches=touches,
+                       settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
+                       policy_params=episodes.get(policy, {}))

@@ -122,7 +122,7 @@ igr:
   pretrained: null
   completion:
     steps: 300
-    steps_after_touch: 150
+    steps_after_touch: 100   # paper 150; 100 keeps Act-VH's three chains within the study's time
     sample_every: 50
     points_per_step: 256
     lr: 0.005
@@ -134,6 +134,10 @@ igr:
     offset_lr: 0.005
     offset_min: -0.1
     offset_max: 0.8
+    touch_normals: none      # touches constrain position only (paper: approach)
+    refit_frame: true        # frame re-estimated from each step's cloud (paper's code too)
+    shape_samples: chains    # independent chains (paper: trajectory, one chain's latents every 50 steps)
+    chains: 3
 
 # Touch episodes (Algorithm 1; docs/episodes.md): N touches per episode, repetitions per run and
 # policy; every key in the schema's episodes block (protocol values).

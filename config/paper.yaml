@@ -29,6 +29,10 @@ igr:
     points_per_step: 1000
     lr: 0.005
     latent_weight: 0.01
+    steps_after_touch: 150
+    touch_normals: approach      # the paper's touch normals (minus the approach), weight 1
+    refit_frame: false           # the first view's frame for the whole episode
+    shape_samples: trajectory    # one chain, a latent every 50 steps
 method_params:
   gpis:
     max_points: 350

@@ -12,7 +12,7 @@ import torch
 import trimesh
 
 from actvh import igr
-from actvh.episode import (CSV_COLUMNS, ObjectNotSeenError, episode_seed, episode_settings, run_episode,
+from actvh.episode import (completion_normals, CSV_COLUMNS, ObjectNotSeenError, episode_seed, episode_settings, run_episode,
                            run_episode_from_files, sub_seed)
 from actvh.sim import build_scene
 from actvh.touch_cloud import read_cloud
@@ -118,7 +118,10 @@ def test_episode_writes_every_output(episode):
     u = np.load(out / "uncertainty_k0.npz")
     assert u["variance"].shape == (40, 40, 40) and u["occupied"].dtype == bool
     assert u["variance"].min() >= 0 and u["variance"].max() <= 0.25
-    assert np.allclose(u["centre_m"], on_disk["frame"]["centre_m"]) and float(u["bounds"]) == 1.2
+    # every step's grids carry that step's frame (refit_frame: estimated anew from its cloud)
+    assert np.allclose(u["centre_m"], on_disk["steps"][0]["frame"]["centre_m"]) and float(u["bounds"]) == 1.2
+    last = np.load(out / f"uncertainty_k{on_disk['touches']}.npz")
+    assert np.allclose(last["centre_m"], on_disk["frame"]["centre_m"])
 
 
 def test_episode_got_contacts_on_the_box(episode):
@@ -164,6 +167,8 @@ def test_a_step_without_contact_is_recorded_and_the_episode_goes_on(tiny_model, 
                        touches=1, settings={"max_attempts": 3, **COARSE})
     assert info["contacts"] == 0 and info["status"] == "no_contact"
     assert "no_contact" in info["steps"][0]["reason"]
+    # random does not look at the variance: only the reconstruction's chain runs
+    assert all(s["completion"]["chains"] == 1 and s["shape_samples"] == 0 for s in info["steps"])
     with open(tmp_path / "touches.csv") as f:
         rows = list(csv.DictReader(f))
     assert [r["attempt"] for r in rows] == ["0", "1", "2"]
@@ -234,3 +239,24 @@ def test_variance_only_for_the_policies_that_use_it(tiny_model, box_scene, tmp_p
     else:
         assert int(u["n_samples"]) == 0 and np.isnan(u["variance"]).all()
         assert info["steps"][0]["max_variance"] is None
+
+
+def test_actvh_runs_independent_chains_and_other_policies_one(episode):
+    _, info = episode
+    steps = info["steps"]
+    assert all(s["completion"]["chains"] == 3 and s["shape_samples"] == 3 for s in steps)
+    assert steps[0]["completion"]["shape_samples"] == "chains"
+
+
+def test_completion_normals_of_touch_points():
+    pts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0.5, 0.5, 0.001]])
+    nrm = np.tile([0.0, 0.0, 1.0], (4, 1))
+    mask = np.array([False, False, True, True])
+    same, w = completion_normals(pts, nrm, mask, "approach")
+    assert same is nrm and w is None
+    same, w = completion_normals(pts, nrm, mask, "none")
+    assert same is nrm and list(w) == [1, 1, 0, 0]
+    _, w = completion_normals(pts, nrm, np.zeros(4, bool), "none")
+    assert w is None
+    with pytest.raises(ValueError, match="touch_normals"):
+        completion_normals(pts, nrm, mask, "guess")

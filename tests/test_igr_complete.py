@@ -44,12 +44,12 @@ def test_latent_optimisation_reduces_the_loss_on_a_training_shape(trained):
 def test_shape_samples_are_kept_every_L_steps_and_the_last_is_the_latent(trained):
     model, data = trained
     pts, nrm = cube_cloud_m(data)
-    c = complete(model, pts, nrm, steps=60, sample_every=20, seed=1)
+    c = complete(model, pts, nrm, steps=60, sample_every=20, seed=1, shape_samples="trajectory")
     assert c.shape_samples.shape == (3, 8)
     assert list(c.sample_steps) == [20, 40, 60]
     assert np.array_equal(c.shape_samples[-1], c.latent)
     assert not np.array_equal(c.shape_samples[0], c.shape_samples[1])
-    c2 = complete(model, pts, nrm, steps=50, sample_every=20, seed=1)
+    c2 = complete(model, pts, nrm, steps=50, sample_every=20, seed=1, shape_samples="trajectory")
     assert c2.shape_samples.shape == (2, 8) and list(c2.sample_steps) == [20, 40]
 
 
@@ -160,5 +160,48 @@ def test_estimated_normals_are_oriented_outward_or_towards_the_camera():
 def test_completion_without_normals_estimates_them(trained):
     model, data = trained
     pts, _ = cube_cloud_m(data)
-    c = complete(model, pts, None, steps=20, sample_every=10, seed=0)
+    c = complete(model, pts, None, steps=20, sample_every=10, seed=0, chains=2)
     assert np.isfinite(c.losses).all() and c.shape_samples.shape == (2, 8)
+
+
+def test_chains_are_independent_samples_and_chain_zero_is_the_reconstruction(trained):
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    view = np.array([1.0, 0.0, 0.0])
+    c = complete(model, pts, nrm, steps=30, seed=3, shape_samples="chains", chains=3, view_direction=view)
+    assert c.shape_samples.shape == (3, 8) and list(c.sample_steps) == [30, 30, 30]
+    assert np.array_equal(c.shape_samples[0], c.latent) and np.array_equal(c.chain_latents, c.shape_samples)
+    # different random starts: the chains do not collapse onto one latent
+    assert not np.allclose(c.shape_samples[1], c.shape_samples[2])
+    # each chain optimised its own frame shift; offsets are relative to chain 0's (returned) frame
+    assert c.chain_offsets_norm[0] == 0.0 and c.sample_offsets_norm.shape == (3, 3)
+    assert np.allclose(c.sample_offsets_norm, c.chain_offsets_norm[:, None] * view[None])
+    assert np.allclose(c.chain_centres_m[0], c.frame.centre_m)
+    # a warm start per chain keeps each chain near its own latent
+    w = complete(model, pts, nrm, steps=5, seed=4, shape_samples="chains", chains=3, init_latent=c.chain_latents,
+                 view_direction=view, init_centres_m=c.chain_centres_m, lr=1e-6, offset_lr=1e-6)
+    assert np.allclose(w.chain_latents, c.chain_latents, atol=0.01)
+    assert np.allclose(w.chain_centres_m, c.chain_centres_m, atol=1e-3)
+
+
+def test_occupancy_grids_evaluate_each_sample_in_its_own_frame(trained):
+    model, data = trained
+    z = model.latents[0].numpy()
+    res, bounds = 16, 1.2
+    h = 2 * bounds / res
+    base = occupancy_grids(model, z[None], res, bounds)[0]
+    # a sample whose frame centre lies one voxel further along +x shows the same shape one voxel on
+    moved = occupancy_grids(model, z[None], res, bounds, offsets_norm=np.array([[h, 0.0, 0.0]]))[0]
+    assert moved[1:].sum() > 0 and np.array_equal(moved[1:], base[:-1])
+
+
+def test_zero_normal_weight_leaves_the_normals_unconstrained(trained):
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    wrong = -nrm  # inward normals: the loss pulls towards a different surface unless weighted out
+    a = complete(model, pts, wrong, steps=20, seed=2, chains=1, normal_weights=np.zeros(len(pts)))
+    b = complete(model, pts, nrm, steps=20, seed=2, chains=1, normal_weights=np.zeros(len(pts)))
+    c = complete(model, pts, wrong, steps=20, seed=2, chains=1)
+    assert np.allclose(a.latent, b.latent) and not np.allclose(a.latent, c.latent)
+    with pytest.raises(ValueError, match="normal_weights"):
+        complete(model, pts, nrm, steps=2, normal_weights=np.ones(3))

@@ -12,6 +12,7 @@ from .complete import (
     NoSurfaceError,
     NormFrame,
     complete,
+    completion_config,
     estimate_normals,
     grid_points,
     occupancy_grids,
@@ -24,7 +25,7 @@ from .network import IGRModel, IGRNetwork, build_network, denormals_flushed, gra
 from .train import load_training_samples, train
 
 __all__ = [
-    "Completion", "NoSurfaceError", "NormFrame", "complete", "estimate_normals", "grid_points",
+    "Completion", "NoSurfaceError", "NormFrame", "complete", "completion_config", "estimate_normals", "grid_points",
     "occupancy_grids", "mesh_from_sdf", "reconstruct_mesh", "sdf_grid", "LossWeights", "igr_loss", "IGRModel",
     "IGRNetwork", "build_network", "denormals_flushed", "gradient", "load_model", "load_training_samples", "train",
 ]

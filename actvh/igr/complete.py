@@ -28,6 +28,7 @@ from .network import IGRModel, denormals_flushed
 #: schema defaults of ``igr.completion``.
 COMPLETION_DEFAULTS: dict[str, Any] = {
     "steps": 300,
+    "steps_after_touch": 100,
     "sample_every": 50,
     "points_per_step": 256,
     "lr": 0.005,
@@ -41,6 +42,10 @@ COMPLETION_DEFAULTS: dict[str, Any] = {
     "offset_lr": 0.005,
     "offset_min": -0.1,
     "offset_max": 0.8,
+    "touch_normals": "none",
+    "refit_frame": True,
+    "shape_samples": "chains",
+    "chains": 3,
 }
 
 
@@ -97,6 +102,12 @@ class Completion:
     frame : NormFrame of the completion (including the optimised shift along the view axis).
     losses : (steps,) float, the loss of each step.
     offset_norm : float, the optimised shift along the view direction, normalised units (0 when fixed).
+    sample_offsets_norm : (S, 3) float, where each shape sample's frame centre lies relative to ``frame``'s
+        (normalised): sample s is evaluated at ``x_norm - sample_offsets_norm[s]`` (zeros for trajectory
+        samples; a chain's own frame shift otherwise).
+    chain_latents : (C, d) float32, the final latent of every chain (row 0 is ``latent``).
+    chain_offsets_norm : (C,) float, each chain's frame shift along the view direction relative to ``frame``.
+    chain_centres_m : (C, 3) float, metres, each chain's frame centre.
     """
 
     latent: np.ndarray
@@ -105,6 +116,10 @@ class Completion:
     frame: NormFrame
     losses: np.ndarray
     offset_norm: float = 0.0
+    sample_offsets_norm: np.ndarray | None = None
+    chain_latents: np.ndarray | None = None
+    chain_offsets_norm: np.ndarray | None = None
+    chain_centres_m: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
 
 
@@ -163,6 +178,25 @@ def _check_cloud(points_m: np.ndarray, normals_m: np.ndarray | None, batch: int)
     return pts, nrm
 
 
+def _initial_latents(cfg: dict, d: int, chains: int, init_latent, gen: torch.Generator) -> torch.Tensor:
+    """(chains, d) starting latents: chain c warm-starts from row c of ``init_latent`` (plus
+    N(0, warm_start_std^2) noise) where it has one, else from N(0, init_std^2)."""
+    std = cfg["init_std"] if cfg["init_std"] is not None else 1.0 / max(1, d)
+    warm = np.zeros((0, d), dtype=np.float32)
+    if init_latent is not None:
+        warm = np.asarray(init_latent, dtype=np.float32)
+        warm = warm.reshape(1, -1) if warm.ndim == 1 else warm
+        if warm.shape[1] != d:
+            raise ValueError(f"complete: init_latent has {warm.shape[1]} values per latent, the model's latent has {d}")
+    rows = []
+    for c in range(chains):
+        if c < len(warm):
+            rows.append(torch.as_tensor(warm[c]) + torch.randn(d, generator=gen) * float(cfg["warm_start_std"]))
+        else:
+            rows.append(torch.randn(d, generator=gen) * float(std))
+    return torch.stack(rows)
+
+
 def complete(
     model: IGRModel,
     points_m: np.ndarray,
@@ -174,6 +208,9 @@ def complete(
     seed: int = 0,
     view_direction: np.ndarray | None = None,
     camera_position_m: np.ndarray | None = None,
+    normal_weights: np.ndarray | None = None,
+    init_offsets: np.ndarray | None = None,
+    init_centres_m: np.ndarray | None = None,
     **overrides: Any,
 ) -> Completion:
     """Complete a cloud by optimising a latent; keep shape samples along the way.
@@ -184,14 +221,26 @@ def complete(
     points_m : (n, 3) cloud, metres (any frame; the result maps back to it).
     normals_m : (n, 3) unit outward normals, or None to estimate them (:func:`estimate_normals`).
     steps : optimisation steps G (default ``igr.completion.steps``, 300).
-    sample_every : L, a shape sample is kept after every L steps (default 50).
-    init_latent : (d,) warm start (plus N(0, warm_start_std^2) noise); None: N(0, init_std^2).
+    sample_every : L, a shape sample is kept after every L steps (default 50; ``shape_samples: trajectory``).
+    init_latent : (d,) or (C', d) warm start (plus N(0, warm_start_std^2) noise), row c for chain c;
+        chains without a row, or all with None, start from N(0, init_std^2).
     frame : a fixed :class:`NormFrame` (e.g. the first completion's); None: from the cloud's bounding box,
         plus an optimised shift along ``view_direction`` when that is given.
     seed : seed of the latent init, the noise and the mini-batches.
     view_direction : (3,) unit vector from the camera towards the object (one-view clouds).
     camera_position_m : (3,) camera position, used to orient estimated normals.
-    overrides : any ``igr.completion`` key (points_per_step, lr, latent_weight, precision, ...).
+    normal_weights : (n,) per-point weights of the normal term (None: all 1), e.g. 0 on touch points.
+    init_offsets : (C',) shifts along ``view_direction`` (normalised) of each chain's frame relative to a
+        fixed ``frame`` (the previous step's ``chain_offsets_norm``); ignored when the frame is estimated.
+    init_centres_m : (C', 3) metres, the previous step's frame centre of each chain
+        (``chain_centres_m``): when the frame is estimated anew, chain c's shift along the view axis
+        starts where it puts the centre nearest that point (clamped to [offset_min, offset_max]).
+    overrides : any ``igr.completion`` key (points_per_step, lr, latent_weight, precision, chains, ...).
+
+    With ``shape_samples: chains`` (``chains`` = C > 1) C latents (and frame shifts) are optimised
+    side by side in one batch from independent starts, on the same mini-batches; chain 0 is the
+    reconstruction and the C final latents are the shape samples. With ``shape_samples:
+    trajectory`` (the paper) one chain runs and its latent is kept every ``sample_every`` steps.
 
     Raises ``ValueError`` for an empty cloud, NaN coordinates or fewer points than a mini-batch.
     """
@@ -199,6 +248,10 @@ def complete(
     steps, every, batch = int(cfg["steps"]), int(cfg["sample_every"]), int(cfg["points_per_step"])
     if steps < 1 or every < 1:
         raise ValueError(f"complete: steps ({steps}) and sample_every ({every}) must be positive")
+    mode = str(cfg["shape_samples"])
+    if mode not in ("chains", "trajectory"):
+        raise ValueError(f"igr.completion.shape_samples must be 'chains' or 'trajectory', got {mode!r}")
+    chains = max(1, int(cfg["chains"])) if mode == "chains" else 1
     pts_m, nrm = _check_cloud(points_m, normals_m, batch)
     if nrm is None:
         nrm = estimate_normals(pts_m, camera_position_m)
@@ -210,6 +263,12 @@ def complete(
     base = frame if fixed else NormFrame.from_points(pts_m)
     pts_n = torch.as_tensor(base.to_norm(pts_m), dtype=torch.float32)
     nrm_t = torch.as_tensor(nrm, dtype=torch.float32)
+    w_t = None
+    if normal_weights is not None:
+        w = np.asarray(normal_weights, dtype=float).reshape(-1)
+        if len(w) != len(pts_m) or not np.isfinite(w).all() or (w < 0).any():
+            raise ValueError(f"complete: normal_weights must be {len(pts_m)} finite values >= 0, got {w.shape}")
+        w_t = torch.as_tensor(w, dtype=torch.float32)
     optimise_offset = (not fixed) and view_direction is not None and bool(cfg["optimise_offset"])
     v = None
     if view_direction is not None:
@@ -218,17 +277,19 @@ def complete(
             raise ValueError(f"complete: view_direction {v} is not a finite non-zero vector")
         v = v / np.linalg.norm(v)
 
-    if init_latent is None:
-        std = cfg["init_std"] if cfg["init_std"] is not None else 1.0 / max(1, d)
-        z0 = torch.randn(d, generator=gen) * float(std)
-    else:
-        z_init = torch.as_tensor(np.asarray(init_latent, dtype=np.float32)).reshape(-1)
-        if z_init.numel() != d:
-            raise ValueError(f"complete: init_latent has {z_init.numel()} values, the model's latent has {d}")
-        z0 = z_init + torch.randn(d, generator=gen) * float(cfg["warm_start_std"])
-    z = z0.clone().to(device).requires_grad_(True)
+    z = _initial_latents(cfg, d, chains, init_latent, gen).to(device).requires_grad_(True)
+    offset0 = np.zeros(chains, dtype=np.float32)
+    if fixed and init_offsets is not None and v is not None:
+        prev = np.asarray(init_offsets, dtype=np.float32).reshape(-1)
+        offset0[: min(chains, len(prev))] = prev[: min(chains, len(prev))]
+    elif optimise_offset and init_centres_m is not None:
+        prev_c = np.asarray(init_centres_m, dtype=float).reshape(-1, 3)
+        t_prev = ((prev_c - base.centre_m) @ v) * base.scale
+        t_prev = np.clip(t_prev, float(cfg["offset_min"]), float(cfg["offset_max"]))
+        m = min(chains, len(t_prev))
+        offset0[:m] = t_prev[:m]
+    offset = torch.as_tensor(offset0).requires_grad_(optimise_offset)
     params = [{"params": [z], "lr": float(cfg["lr"])}]
-    offset = torch.zeros((), requires_grad=optimise_offset)
     if optimise_offset:
         params.append({"params": [offset], "lr": float(cfg["offset_lr"])})
     opt = torch.optim.Adam(params)
@@ -246,16 +307,18 @@ def complete(
     losses = np.empty(steps)
     samples, sample_steps = [], []
     n = len(pts_n)
+    shifted = optimise_offset or bool(offset0.any())
     try:
         with denormals_flushed():  # 4x faster here (actvh.igr.network.denormals_flushed)
             for step in range(steps):
                 idx = torch.randperm(n, generator=gen)[:batch]
-                surf = pts_n[idx]
-                if optimise_offset:
-                    surf = surf - offset * v_t
-                eik = eikonal_points(surf.detach()[None], sigma, extent, fraction, generator=gen)
-                loss, terms = igr_loss(net, z[None], surf[None].to(device), nrm_t[idx][None].to(device),
-                                       eik.to(device), weights, str(cfg["precision"]))
+                surf = pts_n[idx][None].expand(chains, -1, -1)
+                if shifted:
+                    surf = surf - offset[:, None, None] * v_t
+                eik = eikonal_points(surf.detach(), sigma, extent, fraction, generator=gen)
+                nw = None if w_t is None else w_t[idx][None].expand(chains, -1)
+                loss, terms = igr_loss(net, z, surf.to(device), nrm_t[idx][None].expand(chains, -1, -1).to(device),
+                                       eik.to(device), weights, str(cfg["precision"]), normal_weights=nw)
                 opt.zero_grad(set_to_none=True)
                 loss.backward()
                 opt.step()
@@ -263,23 +326,36 @@ def complete(
                     with torch.no_grad():
                         offset.clamp_(float(cfg["offset_min"]), float(cfg["offset_max"]))
                 losses[step] = terms["total"]
-                if (step + 1) % every == 0:
-                    samples.append(z.detach().cpu().numpy().copy())
+                if mode == "trajectory" and (step + 1) % every == 0:
+                    samples.append(z[0].detach().cpu().numpy().copy())
                     sample_steps.append(step + 1)
     finally:
         for p in net.parameters():
             p.requires_grad_(True)
-    t = float(offset.detach()) if optimise_offset else 0.0
-    out_frame = base if fixed else NormFrame(base.centre_m + (v if v is not None else 0.0) * t / base.scale,
-                                             base.scale)
+    offsets = offset.detach().cpu().numpy().astype(float)
+    latents = z.detach().cpu().numpy().astype(np.float32)
+    t = float(offsets[0]) if optimise_offset else 0.0
+    out_frame = base if not optimise_offset else NormFrame(base.centre_m + v * t / base.scale, base.scale)
+    if mode == "chains":
+        samples, sample_steps = list(latents), [steps] * chains
+        rel = offsets - offsets[0]  # each chain's frame centre relative to chain 0's, along v
+        sample_offsets = rel[:, None] * (v if v is not None else np.zeros(3))[None]
+    else:
+        sample_offsets = np.zeros((len(samples), 3))
     return Completion(
-        latent=z.detach().cpu().numpy().astype(np.float32),
+        latent=latents[0],
         shape_samples=np.asarray(samples, dtype=np.float32).reshape(len(samples), d),
         sample_steps=np.asarray(sample_steps, dtype=int),
         frame=out_frame,
         losses=losses,
         offset_norm=t,
-        info={"points": n, "points_per_step": batch, "offset_optimised": optimise_offset},
+        sample_offsets_norm=np.asarray(sample_offsets, dtype=float).reshape(-1, 3),
+        chain_latents=latents,
+        chain_offsets_norm=(offsets - (offsets[0] if optimise_offset else 0.0)),
+        chain_centres_m=base.centre_m[None] + (offsets[:, None] * (v if v is not None else np.zeros(3))[None])
+        / base.scale,
+        info={"points": n, "points_per_step": batch, "offset_optimised": optimise_offset, "chains": chains,
+              "shape_samples": mode},
     )
 
 
@@ -335,11 +411,19 @@ def mesh_from_sdf(vol: np.ndarray, frame: NormFrame, bounds: float = 1.2):
     return mesh
 
 
-def occupancy_grids(model: IGRModel, latents: np.ndarray, resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
+def occupancy_grids(model: IGRModel, latents: np.ndarray, resolution: int = 40, bounds: float = 1.2,
+                    offsets_norm: np.ndarray | None = None) -> np.ndarray:
     """Occupancy (S, R, R, R) bool of latents (S, d) in the normalised frame: SDF < 0 at the voxel
-    centres of :func:`grid_points` (voxel (i, j, k) centred at ``-bounds + (i + 0.5) * 2 * bounds / R``, ...)."""
+    centres of :func:`grid_points` (voxel (i, j, k) centred at ``-bounds + (i + 0.5) * 2 * bounds / R``, ...).
+
+    offsets_norm : (S, 3) or None, the frame centre of each latent relative to the grid's frame
+    (:attr:`Completion.sample_offsets_norm`): latent s is evaluated at ``centre - offsets_norm[s]``."""
     lat = np.asarray(latents, dtype=np.float32)
     if lat.ndim == 1:
         lat = lat[None]
     pts = grid_points(resolution, bounds)
-    return np.stack([model.sign_sdf(z, pts).reshape(resolution, resolution, resolution) < 0 for z in lat])
+    offs = np.zeros((len(lat), 3)) if offsets_norm is None else np.asarray(offsets_norm, dtype=float).reshape(-1, 3)
+    if len(offs) != len(lat):
+        raise ValueError(f"occupancy_grids: {len(offs)} offsets for {len(lat)} latents")
+    return np.stack([model.sign_sdf(z, (pts - o).astype(np.float32)).reshape(resolution, resolution, resolution) < 0
+                     for z, o in zip(lat, offs)])

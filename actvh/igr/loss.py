@@ -1,7 +1,7 @@
 """The IGR loss (paper section III-B; weights in ``docs/igr.md`` and the ``igr:`` config block).
 
     loss = mean |f(x_s)|                                   surface points x_s
-         + normal_weight  * mean || grad f(x_s) - n(x_s) ||
+         + normal_weight  * mean w(x_s) || grad f(x_s) - n(x_s) ||   w: per-point weight (1 by default)
          + eikonal_weight * mean (|| grad f(x_e) || - 1)^2    x_e: x_s + N(0, sigma^2), uniform in the box
          + latent_weight  * mean || z ||
 
@@ -61,6 +61,7 @@ def igr_loss(
     eikonal: torch.Tensor,
     weights: LossWeights,
     precision: str = "fp32",
+    normal_weights: torch.Tensor | None = None,
 ) -> tuple[torch.Tensor, dict[str, float]]:
     """The IGR loss of a batch of shapes.
 
@@ -74,6 +75,9 @@ def igr_loss(
     eikonal : (B, M, 3) tensor, Eikonal sample points.
     weights : :class:`LossWeights`.
     precision : "fp32" or "bf16" (autocast of the network evaluation).
+    normal_weights : (B, N) or (N,) tensor of per-point weights of the normal term, or None (all 1):
+        the term is ``mean_i w_i || grad f(x_i) - n_i ||`` (a point of weight 0 constrains only the
+        position, e.g. a touch whose normal is only a guess).
 
     Returns
     -------
@@ -92,7 +96,10 @@ def igr_loss(
     f_surf = f[:, :n]
     g_surf, g_eik = g[:, :n], g[:, n:]
     surface_term = f_surf.abs().mean()
-    normal_term = (g_surf - normals).norm(dim=-1).mean()
+    normal_err = (g_surf - normals).norm(dim=-1)
+    if normal_weights is not None:
+        normal_err = normal_err * normal_weights.to(normal_err.dtype)
+    normal_term = normal_err.mean()
     eikonal_term = ((g_eik.norm(dim=-1) - 1.0) ** 2).mean()
     latent_term = latent.norm(dim=-1).mean() if latent.shape[-1] else torch.zeros((), device=latent.device)
     total = surface_term + weights.normal * normal_term + weights.eikonal * eikonal_term + weights.latent * latent_term

@@ -343,10 +343,10 @@ properties:
             minimum: 1
             default: 300
           steps_after_touch:
-            description: Optimisation steps after each touch, warm-started (paper 150).
+            description: Optimisation steps after each touch, warm-started (paper 150; 100 by default, so that Act-VH's three chains keep the study within its time).
             type: integer
             minimum: 1
-            default: 150
+            default: 100
           sample_every:
             description: A shape sample (latent) is kept every this many steps (paper L = 50).
             type: integer
@@ -408,6 +408,38 @@ properties:
             description: Largest shift along the view direction, normalised units.
             type: number
             default: 0.8
+          touch_normals:
+            description: >-
+              How touch points enter the completion loss. none - position only (their normal term has
+              weight 0; the default: a touch measures where the surface is, not its orientation);
+              approach - normal = minus the approach direction, weight 1 (the paper); estimated - normals
+              estimated on the merged cloud (Open3D, oriented away from the cloud's centre), weight 1.
+            type: string
+            enum: [none, approach, estimated]
+            default: none
+          refit_frame:
+            description: >-
+              Re-estimate the normalised frame (bounding-box centre and scale, plus the shift along the
+              view axis) from the cloud at every step, as the authors' code does (true, the default);
+              false keeps the first view's frame for the whole episode (this project's earlier choice).
+              Every step's grids record their own frame (uncertainty_k*.npz centre_m, scale).
+            type: boolean
+            default: true
+          shape_samples:
+            description: >-
+              Where the shape samples come from. chains - the final latents of `chains` independent
+              optimisations from different random starts (and frame shifts), batched (the default);
+              trajectory - one chain's latent every sample_every steps (the paper).
+            type: string
+            enum: [chains, trajectory]
+            default: chains
+          chains:
+            description: >-
+              Independent chains with shape_samples chains (chain 0 is the reconstruction); only the
+              episodes of policies in episodes.uncertainty_policies run more than one.
+            type: integer
+            minimum: 1
+            default: 3
   touches:
     description: Touch steps N of an episode (paper 5); outputs are written for k = 0..N touches.
     type: integer

@@ -1,0 +1,249 @@
+"""Ablation of the completion settings that decide whether touches count (issue "Make touches count").
+
+Runs real episodes (simulator, the shipped or trained checkpoint) for each *variant* of
+``igr.completion`` on the same test runs, policies and repetitions, then scores IGR's reconstruction
+and the convex hull of the same clouds after every touch, and for Act-VH episodes how well the shape
+samples' variance points at voxels where the reconstruction is wrong.
+
+    python benchmarks/bench_touches.py run --variants paper,all --runs 003_cracker_box,035_power_drill
+    python benchmarks/bench_touches.py summary            # the tables of what has been run
+
+Variants (``--variants``, comma-separated; each is a set of ``igr.completion`` overrides):
+
+    paper      touch_normals approach, refit_frame false, shape_samples trajectory (the paper's choices,
+               the project's earlier defaults)
+    normals    paper + touch_normals none            frame      paper + refit_frame true
+    chains     paper + shape_samples chains (4)     estimated  paper + touch_normals estimated
+    all        the new defaults: none + refit + chains
+
+Episodes are written under ``--out`` (default ``results/bench_touches/<variant>/<policy>/<run>/<rep>``)
+and are skipped when their ``scores.csv`` exists, so an interrupted run resumes. ``--jobs`` episodes
+run side by side, one torch thread each. Every printed time names the CPU's bf16 capability.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+REPO = Path(__file__).resolve().parents[1]
+
+PAPER = {"touch_normals": "approach", "refit_frame": False, "shape_samples": "trajectory"}
+VARIANTS = {
+    "paper": PAPER,
+    "normals": {**PAPER, "touch_normals": "none"},
+    "estimated": {**PAPER, "touch_normals": "estimated"},
+    "frame": {**PAPER, "refit_frame": True},
+    "chains": {**PAPER, "shape_samples": "chains"},
+    "all": {"touch_normals": "none", "refit_frame": True, "shape_samples": "chains"},
+}
+
+
+def cpu_flags() -> str:
+    """'amx_bf16', 'avx512_bf16' or 'no bf16 units' from /proc/cpuinfo."""
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return "unknown CPU"
+    flags = [f for f in ("amx_bf16", "avx512_bf16") if f in text]
+    return "+".join(flags) if flags else "no bf16 units"
+
+
+def _config(path: Path) -> dict:
+    import yaml
+    from snakemake.utils import validate
+
+    cfg = yaml.safe_load(path.read_text()) or {}
+    validate(cfg, str(REPO / "workflow/schemas/config.schema.yaml"), set_default=True)
+    return cfg
+
+
+def variance_error(ep_dir: Path, k: int, truth_world) -> dict:
+    """How the variance of step ``k`` lines up with the reconstruction's error on the same grid.
+
+    error voxel: occupied in the reconstruction and outside the true object, or the other way round
+    (voxel centres tested against the true mesh in the world). Returns the Pearson correlation of
+    variance and error over the voxels within the reconstruction's or the truth's reach (their
+    union dilated by 2 voxels), and the fraction of maximum-variance voxels that are error voxels.
+    """
+    from scipy import ndimage
+
+    from actvh import uncertainty
+
+    u = np.load(ep_dir / f"uncertainty_k{k}.npz")
+    var, occ = u["variance"].astype(float), u["occupied"]
+    if not np.isfinite(var).any():
+        return {}
+    res = var.shape[0]
+    bounds = float(u["bounds"])
+    idx = np.indices(var.shape).reshape(3, -1).T
+    centres_m = uncertainty.voxel_centres(idx, res, bounds) / float(u["scale"]) + u["centre_m"]
+    inside = truth_world.contains(centres_m).reshape(var.shape)
+    err = occ ^ inside
+    region = ndimage.binary_dilation(occ | inside, iterations=2)
+    v, e = var[region], err[region].astype(float)
+    corr = float(np.corrcoef(v, e)[0, 1]) if v.std() > 0 and e.std() > 0 else float("nan")
+    vmax = var.max()
+    top = var >= vmax * (1 - 1e-6)
+    return {"var_err_corr": corr, "top_var_error_fraction": float(err[top & (vmax > 0)].mean()) if vmax > 0
+            else float("nan"), "error_voxels": int(err.sum()), "max_variance": float(vmax)}
+
+
+def run_one(task: dict) -> str:
+    """Run one episode of a variant and score it; returns a one-line report."""
+    import torch
+
+    torch.set_num_threads(1)
+    import logging
+
+    import trimesh
+
+    from actvh import igr, metrics, sim
+    from actvh.episode import run_episode
+    from actvh.touch_cloud import read_cloud
+
+    logging.basicConfig(level=logging.WARNING)
+    out = Path(task["out"])
+    if (out / "scores.csv").is_file():
+        return f"{out}: done before"
+    cfg = task["cfg"]
+    igr_cfg = dict(cfg["igr"])
+    igr_cfg["completion"] = {**igr_cfg["completion"], **task["overrides"]}
+    model = igr.load_model(task["model"], igr_cfg)
+    obj = task["run"].split("@")[0]
+    mesh = trimesh.load(REPO / "results/dataset" / obj / "mesh.ply", force="mesh", process=False)
+    scene = sim.build_scene(mesh, task["run"], cfg["sim"], cache_dir=REPO / "results/sim" / obj)
+    episodes = dict(cfg["episodes"])
+    t0 = time.perf_counter()
+    info = run_episode(scene, model, task["policy"], out, run=task["run"], rep=task["rep"], touches=task["touches"],
+                       settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
+                       policy_params=episodes.get(task["policy"], {}))
+    seconds = time.perf_counter() - t0
+    truth = trimesh.load(out / "object_world.ply", force="mesh", process=False)
+    mparams = dict(cfg["metrics"])
+    gt_points = metrics.sample_surface(truth, int(mparams["chamfer_samples"]), 1)
+    rows = []
+    for k in range(task["touches"] + 1):
+        pts, _ = read_cloud(out / f"cloud_k{k}.ply")
+        recs = {"hull": trimesh.convex.convex_hull(pts)}
+        if (out / f"igr_k{k}.ply").is_file():
+            recs["igr"] = trimesh.load(out / f"igr_k{k}.ply", force="mesh", process=False)
+        for method in ("igr", "hull"):
+            row = {"variant": task["variant"], "run": task["run"], "policy": task["policy"], "rep": task["rep"],
+                   "k": k, "method": method, "chamfer_mm": np.nan, "jaccard": np.nan,
+                   "status": "failed"}
+            if method in recs:
+                row.update(metrics.evaluate(recs[method], truth, mparams, gt_points=gt_points), status="ok")
+            if method == "igr" and task["policy"] == "actvh":
+                row.update(variance_error(out, k, truth))
+            rows.append(row)
+    steps = info["steps"]
+    first = steps[0]["seconds_completion"] + steps[0]["seconds_uncertainty"]
+    later = [s["seconds_completion"] + s["seconds_uncertainty"] for s in steps[1:]]
+    for r in rows:
+        r.update(episode_s=seconds, step0_s=first, later_step_s=float(np.median(later)) if later else np.nan,
+                 contacts=info["contacts"])
+    pd.DataFrame(rows).to_csv(out / "scores.csv", index=False)
+    igr5 = [r["chamfer_mm"] for r in rows if r["method"] == "igr"]
+    return (f"{task['variant']}/{task['policy']}/{task['run']}/{task['rep']}: {seconds:.0f} s, IGR Chamfer "
+            f"{igr5[0]:.1f} -> {igr5[-1]:.1f} mm, {info['contacts']} contacts")
+
+
+def collect(out_root: Path) -> pd.DataFrame:
+    files = sorted(out_root.glob("*/*/*/*/scores.csv"))
+    if not files:
+        raise SystemExit(f"no scores under {out_root}: run `bench_touches.py run` first")
+    return pd.concat([pd.read_csv(f) for f in files], ignore_index=True)
+
+
+def summary(df: pd.DataFrame, touches: int) -> str:
+    """Markdown tables: per variant, IGR and hull Chamfer / Jaccard at k = 0 and k = N for each policy,
+    the paired Act-VH minus random difference at k = N, the variance-error statistics and the times."""
+    from actvh.stats import paired_table
+
+    lines = [f"CPU: {cpu_flags()}; episodes one torch thread each", ""]
+    lines.append("| variant | method | policy | Chamfer k=0 (mm) | Chamfer k=N | drop | Jaccard k=0 | Jaccard k=N | episodes |")
+    lines.append("|---|---|---|---|---|---|---|---|---|")
+    for (variant, method, policy), g in df.groupby(["variant", "method", "policy"]):
+        g0, gn = g[g["k"] == 0], g[g["k"] == touches]
+        lines.append(f"| {variant} | {method} | {policy} | {g0['chamfer_mm'].mean():.2f} | {gn['chamfer_mm'].mean():.2f} | "
+                     f"{g0['chamfer_mm'].mean() - gn['chamfer_mm'].mean():.2f} | {g0['jaccard'].mean():.3f} | "
+                     f"{gn['jaccard'].mean():.3f} | {g0['run'].count()} |")
+    lines += ["", f"Paired Act-VH minus random after {touches} touches (mean, bootstrap 95 % CI, Wilcoxon p, wins):", "",
+              "| variant | method | metric | mean diff | 95 % CI | p | wins / pairs |", "|---|---|---|---|---|---|---|"]
+    for variant, g in df.groupby("variant"):
+        if not {"actvh", "random"} <= set(g["policy"]):
+            continue
+        t = paired_table(g, "actvh", "random", touches, ["igr", "hull"])
+        for _, r in t.iterrows():
+            lines.append(f"| {variant} | {r['method']} | {r['metric']} | {r['mean_diff']:+.3f} | "
+                         f"[{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] | {r['p_wilcoxon']:.3g} | {r['wins']} / {r['n']} |")
+    a = df[(df["policy"] == "actvh") & (df["method"] == "igr") & (df["k"] > 0)]
+    if "var_err_corr" in a:
+        lines += ["", "Shape-sample variance against the reconstruction's voxel error (Act-VH episodes, k >= 1):", "",
+                  "| variant | corr(variance, error) | error fraction of max-variance voxels | max variance |",
+                  "|---|---|---|---|"]
+        for variant, g in a.groupby("variant"):
+            lines.append(f"| {variant} | {g['var_err_corr'].mean():.3f} | {g['top_var_error_fraction'].mean():.3f} | "
+                         f"{g['max_variance'].mean():.3f} |")
+    t = df[(df["method"] == "igr") & (df["k"] == 0)]
+    lines += ["", "| variant | policy | episode s (median) | first step s | later step s (median) |", "|---|---|---|---|---|"]
+    for (variant, policy), g in t.groupby(["variant", "policy"]):
+        lines.append(f"| {variant} | {policy} | {g['episode_s'].median():.1f} | {g['step0_s'].median():.1f} | "
+                     f"{g['later_step_s'].median():.1f} |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("action", choices=["run", "summary"])
+    ap.add_argument("--config", default=str(REPO / "config/config.yaml"))
+    ap.add_argument("--model", default=str(REPO / "models/igr_default/model.pt"))
+    ap.add_argument("--variants", default="paper,all")
+    ap.add_argument("--runs", default=None, help="comma-separated test runs (default: the config's test_objects)")
+    ap.add_argument("--policies", default="actvh,random")
+    ap.add_argument("--reps", type=int, default=1)
+    ap.add_argument("--touches", type=int, default=5)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--out", default=str(REPO / "results/bench_touches"))
+    ap.add_argument("--markdown", default=None, help="also write the summary here")
+    args = ap.parse_args(argv)
+    out_root = Path(args.out)
+    if args.action == "run":
+        cfg = _config(Path(args.config))
+        runs = args.runs.split(",") if args.runs else list(cfg["test_objects"])
+        tasks = []
+        for variant in args.variants.split(","):
+            if variant not in VARIANTS:
+                raise SystemExit(f"unknown variant {variant!r}; known: {sorted(VARIANTS)}")
+            for run in runs:
+                for rep in range(args.reps):
+                    for policy in args.policies.split(","):
+                        tasks.append({"variant": variant, "overrides": VARIANTS[variant], "run": run, "rep": rep,
+                                      "policy": policy, "touches": args.touches, "cfg": cfg, "model": args.model,
+                                      "out": str(out_root / variant / policy / run / str(rep))})
+        print(f"{len(tasks)} episodes, {args.jobs} at a time; CPU {cpu_flags()}", flush=True)
+        t0 = time.perf_counter()
+        with ProcessPoolExecutor(max_workers=args.jobs) as pool:
+            for line in pool.map(run_one, tasks):
+                print(line, flush=True)
+        print(f"all done in {time.perf_counter() - t0:.0f} s", flush=True)
+    text = summary(collect(out_root), args.touches)
+    print(text)
+    if args.markdown:
+        Path(args.markdown).write_text(text + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    sys.path.insert(0, str(REPO))
+    raise SystemExit(main())
