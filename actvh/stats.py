@@ -47,14 +47,15 @@ def paired_comparison(a: np.ndarray, b: np.ndarray, lower_is_better: bool = True
 
 
 def paired_table(metrics: pd.DataFrame, policy_a: str, policy_b: str, k: int, methods: list[str],
-                 keys: tuple[str, ...] = ("run", "rep")) -> pd.DataFrame:
+                 keys: tuple[str, ...] = ("run", "rep"), k_col: str = "k") -> pd.DataFrame:
     """One row per (method, metric) comparing ``policy_a`` against ``policy_b`` after ``k`` touches.
 
-    metrics : the study's ``metrics.csv`` (columns policy, run, rep, k, method, chamfer_mm, jaccard,
-    status). Failed rows count as missing (their pair is left out). Chamfer: lower is better;
-    Jaccard: higher is better.
+    metrics : a table with columns policy, run, rep, ``k_col`` (touches made), method, chamfer_mm,
+    jaccard and optionally status (the study's ``metrics.csv`` names the touches column ``touches``).
+    Failed rows count as missing (their pair is left out). Chamfer: lower is better; Jaccard: higher
+    is better.
     """
-    df = metrics[(metrics["k"] == k) & metrics["method"].isin(methods)].copy()
+    df = metrics[(metrics[k_col] == k) & metrics["method"].isin(methods)].copy()
     if "status" in df:
         df.loc[df["status"] != "ok", ["chamfer_mm", "jaccard"]] = np.nan
     rows = []
@@ -69,3 +70,23 @@ def paired_table(metrics: pd.DataFrame, policy_a: str, policy_b: str, k: int, me
                          "mean_a": float(a.loc[idx, metric].mean()), "mean_b": float(b.loc[idx, metric].mean()),
                          **r})
     return pd.DataFrame(rows)
+
+
+def per_run_table(metrics: pd.DataFrame, policy_a: str, policy_b: str, k: int, method: str,
+                  k_col: str = "k") -> pd.DataFrame:
+    """Per test run: mean Chamfer / Jaccard of ``policy_a`` and ``policy_b`` after ``k`` touches with
+    ``method`` over the repetitions both have, their difference and the wins of ``policy_a``."""
+    df = metrics[(metrics[k_col] == k) & (metrics["method"] == method)].copy()
+    if "status" in df:
+        df.loc[df["status"] != "ok", ["chamfer_mm", "jaccard"]] = np.nan
+    a = df[df["policy"] == policy_a].set_index(["run", "rep"])[["chamfer_mm", "jaccard"]]
+    b = df[df["policy"] == policy_b].set_index(["run", "rep"])[["chamfer_mm", "jaccard"]]
+    j = a.join(b, lsuffix="_a", rsuffix="_b", how="inner").dropna()
+    j["chamfer_diff"] = j["chamfer_mm_a"] - j["chamfer_mm_b"]
+    j["jaccard_diff"] = j["jaccard_a"] - j["jaccard_b"]
+    j["win"] = j["chamfer_diff"] < 0
+    g = j.groupby(level="run")
+    out = g[["chamfer_mm_a", "chamfer_mm_b", "chamfer_diff", "jaccard_a", "jaccard_b", "jaccard_diff"]].mean()
+    out["wins"] = g["win"].sum().astype(int)
+    out["pairs"] = g.size()
+    return out

@@ -182,7 +182,7 @@ def summary(df: pd.DataFrame, touches: int) -> str:
     for variant, g in df.groupby("variant"):
         if not {"actvh", "random"} <= set(g["policy"]):
             continue
-        t = paired_table(g, "actvh", "random", touches, ["igr", "hull"])
+        t = paired_table(g, "actvh", "random", touches, ["igr", "hull"], k_col="k")
         for _, r in t.iterrows():
             lines.append(f"| {variant} | {r['method']} | {r['metric']} | {r['mean_diff']:+.3f} | "
                          f"[{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] | {r['p_wilcoxon']:.3g} | {r['wins']} / {r['n']} |")

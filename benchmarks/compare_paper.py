@@ -48,6 +48,31 @@ def long_levelling(metrics: pd.DataFrame, folder: str, method: str = "igr", tol_
     return curve, level
 
 
+def paired(metrics: pd.DataFrame, k: int) -> None:
+    """Act-VH minus random per (run, repetition) after ``k`` touches for IGR and the hull: mean with a
+    95 % bootstrap interval, Wilcoxon signed-rank p, wins; then the per-run table for IGR."""
+    from actvh.stats import paired_table, per_run_table
+
+    if not {"actvh", "random"} <= set(metrics.policy):
+        return
+    t = paired_table(metrics, "actvh", "random", k, ["igr", "hull"], k_col="touches")
+    print(f"\nPaired Act-VH minus random after {k} touches, per (run, repetition):")
+    for _, r in t.iterrows():
+        better = "lower" if r.metric == "chamfer_mm" else "higher"
+        print(f"  {r.method:5s} {r.metric:10s} Act-VH {r.mean_a:.3f} vs random {r.mean_b:.3f}: mean difference "
+              f"{r.mean_diff:+.3f} (95 % CI [{r.ci_low:+.3f}, {r.ci_high:+.3f}]), median {r.median_diff:+.3f}, "
+              f"Wilcoxon p = {r.p_wilcoxon:.3g}, Act-VH {better} in {r.wins} of {r.n} pairs")
+    for method in ("igr", "hull"):
+        per = per_run_table(metrics, "actvh", "random", k, method, k_col="touches")
+        print(f"\nPer run, {method} after {k} touches (Act-VH a, random b; mean over repetitions):")
+        print(per.round(3).to_string())
+    drop = metrics[(metrics.status == "ok") & (metrics.method == "igr")].groupby(["policy", "touches"]).chamfer_mm.mean()
+    for policy in ("actvh", "random", "gpis"):
+        if (policy, 0) in drop.index and (policy, k) in drop.index:
+            print(f"IGR Chamfer with {policy} touches: {drop[(policy, 0)]:.2f} mm at 0 -> {drop[(policy, k)]:.2f} mm "
+                  f"at {k} ({drop[(policy, 0)] - drop[(policy, k)]:.2f} mm less)")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--results", default="results")
@@ -88,6 +113,7 @@ def main(argv=None) -> None:
         marks = [t for t in (0, 5, 10, 20, 30, 40, 50) if t in curve.index]
         print("  here, mean IGR Chamfer at " + ", ".join(f"k={t}: {curve[t]:.1f} mm" for t in marks)
               + f"; within 0.5 mm of its final level from k = {level} on")
+    paired(metrics[metrics.policy != args.long_folder], k)
     grasp_path = res / "grasping.csv"
     print(f"Paper: {PAPER['grasp']}")
     if grasp_path.exists():
