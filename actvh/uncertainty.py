@@ -91,13 +91,24 @@ def surface_voxels(occupied: np.ndarray) -> np.ndarray:
     return occupied & ~inner
 
 
-def candidate_voxels(variance: np.ndarray, occupied: np.ndarray, rtol: float = 1e-6) -> tuple[np.ndarray, float]:
+def variance_levels(variance: np.ndarray, occupied: np.ndarray) -> list[float]:
+    """The distinct positive variances of the occupied voxels, largest first (with S samples at most
+    ``S // 2`` levels: ``j (S - j) / S^2``)."""
+    v = np.asarray(variance, dtype=float)[np.asarray(occupied, dtype=bool)]
+    v = v[np.isfinite(v) & (v > 0)]
+    return sorted({float(x) for x in np.round(v, 9)}, reverse=True)
+
+
+def candidate_voxels(variance: np.ndarray, occupied: np.ndarray, rtol: float = 1e-6,
+                     level: float | None = None) -> tuple[np.ndarray, float]:
     """Voxels of maximum variance that are occupied in the reconstruction.
 
     variance : (R, R, R) float; occupied : (R, R, R) bool (the reconstruction).
+    level : None (the maximum variance over the occupied voxels) or a lower variance: the occupied
+    voxels of at least that variance (:func:`variance_levels`; the policy's fallback).
     Returns ``(indices (n, 3) int, max_variance)``. When the maximum variance over the occupied
-    voxels is 0, the candidates are the reconstruction's surface voxels; with nothing occupied
-    the result is empty.
+    voxels is 0 (or ``level`` is 0), the candidates are the reconstruction's surface voxels; with
+    nothing occupied the result is empty.
     """
     variance = np.asarray(variance, dtype=float)
     occupied = np.asarray(occupied, dtype=bool)
@@ -106,9 +117,10 @@ def candidate_voxels(variance: np.ndarray, occupied: np.ndarray, rtol: float = 1
     if not occupied.any():
         return np.zeros((0, 3), dtype=int), 0.0
     vmax = float(variance[occupied].max())
-    if vmax <= 0.0:
-        return np.argwhere(surface_voxels(occupied)), 0.0
-    mask = occupied & (variance >= vmax * (1.0 - rtol))
+    if vmax <= 0.0 or (level is not None and level <= 0.0):
+        return np.argwhere(surface_voxels(occupied)), vmax
+    threshold = vmax if level is None else min(float(level), vmax)
+    mask = occupied & (variance >= threshold * (1.0 - rtol))
     return np.argwhere(mask), vmax
 
 
@@ -237,7 +249,7 @@ class MeshFaces:
 
 def rank_clusters(variance: np.ndarray, occupied: np.ndarray, frame, bounds: float, mesh_m,
                   view_direction: np.ndarray, params: dict | None = None,
-                  faces: MeshFaces | None = None) -> list[ClusterTouch]:
+                  faces: MeshFaces | None = None, level: float | None = None) -> list[ClusterTouch]:
     """Act-VH: cluster the maximum-variance occupied voxels and score the clusters, best first.
 
     variance : (R, R, R) float; occupied : (R, R, R) bool (the reconstruction), normalised frame.
@@ -245,11 +257,12 @@ def rank_clusters(variance: np.ndarray, occupied: np.ndarray, frame, bounds: flo
     mesh_m : trimesh.Trimesh, the reconstruction in metres (world frame).
     view_direction : (3,) unit vector from the camera towards the object.
     params : overrides of :data:`DEFAULTS`.
+    level : None (the maximum-variance voxels, the paper) or a lower variance level (:func:`candidate_voxels`).
     Returns a list of :class:`ClusterTouch` sorted by decreasing score (empty without candidates).
     """
     p = {**DEFAULTS, **(params or {})}
     resolution = variance.shape[0]
-    idx, vmax = candidate_voxels(variance, occupied, p["variance_rtol"])
+    idx, vmax = candidate_voxels(variance, occupied, p["variance_rtol"], level=level)
     if len(idx) == 0:
         return []
     labels = cluster_voxels(idx, p["bandwidth_voxels"])
@@ -272,6 +285,7 @@ def rank_clusters(variance: np.ndarray, occupied: np.ndarray, frame, bounds: flo
             target_m=target, approach=approach, centre_m=centre, size=size, far_side=far,
             flatness=flat, score=float(score),
             info={"cluster_size": size, "far_side": far, "flatness_rad": flat,
-                  "max_variance": vmax, "n_candidates": int(len(idx))}))
+                  "max_variance": vmax, "n_candidates": int(len(idx)),
+                  "level": vmax if level is None else float(level)}))
     clusters.sort(key=lambda c: -c.score)
     return clusters

@@ -10,11 +10,12 @@ samples' variance points at voxels where the reconstruction is wrong.
 
 Variants (``--variants``, comma-separated; each is a set of ``igr.completion`` overrides):
 
-    paper      touch_normals approach, refit_frame false, shape_samples trajectory (the paper's choices,
-               the project's earlier defaults)
+    paper      touch_normals approach, refit_frame false, shape_samples trajectory, 150 steps after a
+               touch, episodes.actvh.fallback false (the paper's choices, the project's earlier defaults)
     normals    paper + touch_normals none            frame      paper + refit_frame true
-    chains     paper + shape_samples chains (4)     estimated  paper + touch_normals estimated
-    all        the new defaults: none + refit + chains
+    chains     paper + 3 chains, 100 steps after     estimated  paper + touch_normals estimated
+    fallback   paper + episodes.actvh.fallback true
+    all        the new defaults: none + refit + chains + fallback
 
 Episodes are written under ``--out`` (default ``results/bench_touches/<variant>/<policy>/<run>/<rep>``)
 and are skipped when their ``scores.csv`` exists, so an interrupted run resumes. ``--jobs`` episodes
@@ -36,14 +37,18 @@ import pandas as pd
 
 REPO = Path(__file__).resolve().parents[1]
 
-PAPER = {"touch_normals": "approach", "refit_frame": False, "shape_samples": "trajectory"}
+PAPER = {"touch_normals": "approach", "refit_frame": False, "shape_samples": "trajectory", "steps_after_touch": 150,
+         "fallback": False}
+#: each variant: overrides of igr.completion, and ``fallback`` of episodes.actvh
 VARIANTS = {
     "paper": PAPER,
     "normals": {**PAPER, "touch_normals": "none"},
     "estimated": {**PAPER, "touch_normals": "estimated"},
     "frame": {**PAPER, "refit_frame": True},
-    "chains": {**PAPER, "shape_samples": "chains"},
-    "all": {"touch_normals": "none", "refit_frame": True, "shape_samples": "chains"},
+    "chains": {**PAPER, "shape_samples": "chains", "steps_after_touch": 100},
+    "fallback": {**PAPER, "fallback": True},
+    "all": {"touch_normals": "none", "refit_frame": True, "shape_samples": "chains", "steps_after_touch": 100,
+            "fallback": True},
 }
 
 
@@ -116,12 +121,15 @@ def run_one(task: dict) -> str:
         return f"{out}: done before"
     cfg = task["cfg"]
     igr_cfg = dict(cfg["igr"])
-    igr_cfg["completion"] = {**igr_cfg["completion"], **task["overrides"]}
+    over = dict(task["overrides"])
+    fallback = over.pop("fallback", True)
+    igr_cfg["completion"] = {**igr_cfg["completion"], **over}
     model = igr.load_model(task["model"], igr_cfg)
     obj = task["run"].split("@")[0]
     mesh = trimesh.load(REPO / "results/dataset" / obj / "mesh.ply", force="mesh", process=False)
     scene = sim.build_scene(mesh, task["run"], cfg["sim"], cache_dir=REPO / "results/sim" / obj)
     episodes = dict(cfg["episodes"])
+    episodes["actvh"] = {**episodes.get("actvh", {}), "fallback": fallback}
     t0 = time.perf_counter()
     info = run_episode(scene, model, task["policy"], out, run=task["run"], rep=task["rep"], touches=task["touches"],
                        settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},

@@ -42,3 +42,6 @@ metrics:
   jaccard_supersample: 4
 long_exploration:
   repetitions: 3
+episodes:
+  actvh:
+    fallback: false              # the paper's rule: no usable maximum-variance cluster, no touch

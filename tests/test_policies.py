@@ -199,3 +199,31 @@ def test_heuristic_with_camera_straight_above():
     pts, _ = camera_cloud(300)
     cands = heuristic_candidates(pts, [0.0, 0.0, -1.0])
     assert len(cands) == 4 and cands[-1].approach.tolist() == [0.0, 0.0, -1.0]
+
+
+def test_actvh_policy_falls_back_to_lower_variance_when_the_top_level_is_unusable():
+    pts, nrm = camera_cloud()
+    state = make_state(pts, nrm, reach=lambda t, a: True)
+    occ = state.occupied
+    c = -B + (np.arange(R) + 0.5) * 2 * B / R
+    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME).reshape(R, R, R, 3)
+    top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
+    front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
+    state.variance = np.where(top, 0.25, np.where(front, 2 / 9, 0.0))  # the top most uncertain, then the front
+    assert U.variance_levels(state.variance, occ) == pytest.approx([0.25, 2 / 9])
+    z_top = CENTRE[2] + EXTENTS[2] / 2
+    state.touches_m = np.array([[CENTRE[0], CENTRE[1], z_top]])  # the top was touched already
+    front_c = CENTRE + [0, -EXTENTS[1] / 2, 0]
+    policy = make_policy("actvh")
+    cands = policy.propose(state, np.random.default_rng(0))
+    assert cands and np.linalg.norm(cands[0].target_m - front_c) < 0.015
+    assert policy.last_info["fallback_level"] == pytest.approx(2 / 9) and policy.last_info["levels_tried"] == 2
+    # the paper's rule: nothing to touch this step
+    paper = make_policy("actvh", {"fallback": False})
+    assert paper.propose(state, np.random.default_rng(0)) == []
+    assert "1 variance level" in paper.last_info["reason"]
+    # with both patches touched the surface itself is the last level
+    state.touches_m = np.array([[CENTRE[0], CENTRE[1], z_top], front_c])
+    last = policy.propose(state, np.random.default_rng(0))
+    assert last and policy.last_info["fallback_level"] == 0.0
+    assert all(np.linalg.norm(state.touches_m - t.target_m, axis=1).min() >= 0.05 for t in last)

@@ -5,6 +5,12 @@ this policy drops clusters closer than ``min_touch_distance_m`` (5 cm) to an ear
 those without an inverse-kinematics solution (``state.is_reachable``), and returns the rest,
 best first, up to ``max_candidates``. Targets lower than ``min_height_m`` above the table top
 (z = 0) are dropped too: the finger would hit the table.
+
+When every cluster of the maximum variance is dropped (near earlier touches, too low, out of
+reach), the paper's rule leaves the step without a touch. With ``fallback`` (default) the policy
+goes down the variance levels instead -- the occupied voxels of at least the next lower variance
+are clustered and ranked the same way, then finally the reconstruction's surface voxels -- so a
+step touches the most uncertain place the robot can reach. ``fallback: false`` is the paper's rule.
 """
 
 from __future__ import annotations
@@ -14,7 +20,8 @@ import numpy as np
 from actvh import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
-DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01}
+DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
+            "fallback": True}
 
 
 class ActVHPolicy(PolicyBase):
@@ -31,29 +38,41 @@ class ActVHPolicy(PolicyBase):
         if state.mesh_m is None or state.variance is None or state.occupied is None:
             self.last_info = {"reason": "no reconstruction surface to choose a touch on"}
             return []
-        clusters = uncertainty.rank_clusters(
-            state.variance, state.occupied, state.frame, state.bounds, state.mesh_m,
-            state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS})
-        near = unreachable = low = 0
+        levels: list = [None]
+        if p["fallback"]:
+            levels += uncertainty.variance_levels(state.variance, state.occupied)[1:] + [0.0]
+        faces = uncertainty.MeshFaces(state.mesh_m)
+        near = unreachable = low = n_clusters = 0
         out: list[TouchCandidate] = []
-        for c in clusters:
-            if c.target_m[2] < p["min_height_m"]:
-                low += 1
-                continue
-            if not far_from_touches(c.target_m, state.touches_m, p["min_touch_distance_m"]):
-                near += 1
-                continue
-            if not state.is_reachable(c.target_m, c.approach):
-                unreachable += 1
-                continue
-            out.append(TouchCandidate(c.target_m, c.approach, c.score, dict(c.info)))
-            if len(out) >= p["max_candidates"]:
+        used_level = None
+        for level in levels:
+            clusters = uncertainty.rank_clusters(
+                state.variance, state.occupied, state.frame, state.bounds, state.mesh_m,
+                state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS}, faces=faces, level=level)
+            n_clusters += len(clusters)
+            for c in clusters:
+                if c.target_m[2] < p["min_height_m"]:
+                    low += 1
+                    continue
+                if not far_from_touches(c.target_m, state.touches_m, p["min_touch_distance_m"]):
+                    near += 1
+                    continue
+                if not state.is_reachable(c.target_m, c.approach):
+                    unreachable += 1
+                    continue
+                out.append(TouchCandidate(c.target_m, c.approach, c.score, dict(c.info)))
+                if len(out) >= p["max_candidates"]:
+                    break
+            if out:
+                used_level = level
                 break
-        self.last_info = {"clusters": len(clusters), "skipped_near_touch": near,
-                          "skipped_unreachable": unreachable, "skipped_low": low}
+        self.last_info = {"clusters": n_clusters, "skipped_near_touch": near,
+                          "skipped_unreachable": unreachable, "skipped_low": low,
+                          "levels_tried": levels.index(used_level) + 1 if out else len(levels),
+                          "fallback_level": used_level}
         if not out:
             self.last_info["reason"] = (
-                f"no usable cluster: {len(clusters)} clusters, {near} within "
+                f"no usable cluster: {n_clusters} clusters over {len(levels)} variance level(s), {near} within "
                 f"{p['min_touch_distance_m']} m of earlier touches, {low} below "
                 f"{p['min_height_m']} m, {unreachable} unreachable")
         return out

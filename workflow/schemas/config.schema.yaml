@@ -495,6 +495,7 @@ properties:
           min_touch_distance_m: {description: "Clusters closer than this to an earlier touch are skipped (protocol 5 cm).", type: number, minimum: 0, default: 0.05}
           max_candidates: {description: "Ranked candidates returned per step.", type: integer, minimum: 1, default: 10}
           min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
+          fallback: {description: "When every maximum-variance cluster is dropped (near a touch, too low, unreachable), rank the occupied voxels of the next lower variance levels, then the surface, instead of leaving the step without a touch (false is the paper's rule).", type: boolean, default: true}
       random:
         description: The random policy (actvh.policies.random_policy).
         type: object
