@@ -381,6 +381,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         "frame": {"centre_m": frame.centre_m, "scale": frame.scale}, "resolution": int(s["resolution"]),
         "bounds": bounds, "settings": s, "policy_params": policy.params, "steps": steps,
         "seconds": time.perf_counter() - t_start,
+        "bf16": dict(zip(("fast", "why"), igr.precision.bf16_is_fast(str(model.device)))),
     }
     (out_dir / "episode.json").write_text(json.dumps(_jsonable(info), indent=2))
     log.info("episode %s/%s/%s done: %d of %d touches made contact, %.1f s", policy_name, run, rep,

@@ -78,6 +78,8 @@ def main(argv=None) -> int:
                            settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
                            policy_params=episodes.get(args.policy, {}))
     c = cfg["igr"]["completion"]
+    fast, why = igr.precision.bf16_is_fast("cpu")
+    print(f"# CPU: {why}; bf16 {'fast' if fast else 'slow'} here")
     print(f"# {args.policy} steps on {name}: {os.cpu_count()} cores visible, torch threads {args.threads}, "
           f"model: {model_src} (width {cfg['igr']['width']}, depth {cfg['igr']['depth']}, latent "
           f"{cfg['igr']['latent_size']}), completion {c['steps']}/{c['steps_after_touch']} steps x "

@@ -111,7 +111,7 @@ igr:
   global_extent: 1.8
   uniform_fraction: 0.125
   latent_init_std: null
-  precision: bf16
+  precision: auto       # bf16 where the CPU has AMX (or bf16 measures faster), else fp32
   device: cpu
   seed: 0
   checkpoint_every: 5

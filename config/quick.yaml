@@ -23,7 +23,7 @@ igr:
   points_per_shape: 256
   points_pool: 8192
   lr_step_epochs: 20
-  precision: bf16
+  precision: auto
   threads: 1
   runtime_min: 20
 

@@ -20,6 +20,7 @@ from .complete import (
     reconstruct_mesh,
     sdf_grid,
 )
+from . import precision
 from .loss import LossWeights, igr_loss
 from .network import IGRModel, IGRNetwork, build_network, denormals_flushed, gradient, load_model
 from .train import load_training_samples, train

@@ -252,6 +252,9 @@ def complete(
     if mode not in ("chains", "trajectory"):
         raise ValueError(f"igr.completion.shape_samples must be 'chains' or 'trajectory', got {mode!r}")
     chains = max(1, int(cfg["chains"])) if mode == "chains" else 1
+    from .precision import resolve_precision
+
+    precision, _ = resolve_precision(str(cfg["precision"]), str(model.device), "igr.completion.precision")
     pts_m, nrm = _check_cloud(points_m, normals_m, batch)
     if nrm is None:
         nrm = estimate_normals(pts_m, camera_position_m)
@@ -318,7 +321,7 @@ def complete(
                 eik = eikonal_points(surf.detach(), sigma, extent, fraction, generator=gen)
                 nw = None if w_t is None else w_t[idx][None].expand(chains, -1)
                 loss, terms = igr_loss(net, z, surf.to(device), nrm_t[idx][None].expand(chains, -1, -1).to(device),
-                                       eik.to(device), weights, str(cfg["precision"]), normal_weights=nw)
+                                       eik.to(device), weights, precision, normal_weights=nw)
                 opt.zero_grad(set_to_none=True)
                 loss.backward()
                 opt.step()
@@ -355,7 +358,7 @@ def complete(
         chain_centres_m=base.centre_m[None] + (offsets[:, None] * (v if v is not None else np.zeros(3))[None])
         / base.scale,
         info={"points": n, "points_per_step": batch, "offset_optimised": optimise_offset, "chains": chains,
-              "shape_samples": mode},
+              "shape_samples": mode, "precision": precision},
     )
 
 

@@ -219,11 +219,16 @@ class IGRModel:
         """SDF (n,) float32 whose sign equals :meth:`sdf`'s, faster on a CPU (one 40^3 grid
         0.55-0.6 s instead of 0.8 s here, 2026-12-13).
 
-        The network is evaluated under bf16 autocast everywhere, then again in fp32 wherever the
+        Where bf16 is fast (:func:`actvh.igr.precision.bf16_is_fast`) the network is evaluated under
+        bf16 autocast everywhere, then again in fp32 wherever the
         bf16 value lies within ``band`` of zero (normalised units). bf16 errs by at most about
         0.008 on these networks, so the sign (an occupancy) is the fp32 one; values farther than
-        ``band`` from the surface keep their bf16 precision.
+        ``band`` from the surface keep their bf16 precision. Elsewhere it is :meth:`sdf` (fp32).
         """
+        from .precision import bf16_is_fast
+
+        if not bf16_is_fast(str(self.device))[0]:  # no fast bf16 here: one fp32 pass is quicker
+            return self.sdf(latent, points_norm, chunk)
         z = torch.as_tensor(np.asarray(latent, dtype=np.float32), device=self.device)
         pts = np.asarray(points_norm, dtype=np.float32)
         out = np.empty(len(pts), dtype=np.float32)

@@ -47,7 +47,7 @@ TRAIN_DEFAULTS: dict[str, Any] = {
     "global_extent": 1.8,
     "uniform_fraction": 0.125,
     "latent_init_std": None,
-    "precision": "bf16",
+    "precision": "auto",
     "device": "cpu",
     "seed": 0,
     "checkpoint_every": 5,
@@ -166,6 +166,11 @@ def train(
     cfg = training_config(igr_config)
     full_cfg = {**igr_config, **network_config(igr_config), **cfg}
     device = resolve_device(str(cfg["device"]))
+    from .precision import resolve_precision
+
+    cfg["precision"], why = resolve_precision(str(cfg["precision"]), str(device))
+    full_cfg["precision_chosen"] = cfg["precision"]
+    log.info("precision: %s", why)
     model_path = Path(model_path)
     model_path.parent.mkdir(parents=True, exist_ok=True)
     checkpoint_path = Path(checkpoint_path) if checkpoint_path else model_path.parent / "checkpoint.pt"

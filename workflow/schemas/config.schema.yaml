@@ -287,10 +287,13 @@ properties:
         type: ["number", "null"]
         default: null
       precision:
-        description: Precision of the network in training, fp32 or bf16 (autocast; about 2x faster on CPU).
+        description: >-
+          Precision of the network in training. auto (default) - bf16 autocast where the CPU has AMX or
+          bf16 measures 1.3x faster than fp32, else fp32 (actvh.igr.precision; the choice is logged and
+          recorded in model.json as precision_chosen); fp32 or bf16 to force one.
         type: string
-        enum: [fp32, bf16]
-        default: bf16
+        enum: [auto, fp32, bf16]
+        default: auto
       device:
         description: Torch device of the training, cpu or cuda (cuda adds a gpu resource to the rule).
         type: string
@@ -387,9 +390,9 @@ properties:
             minimum: 0
             default: 0.001
           precision:
-            description: Precision of the network in completion, fp32 or bf16.
+            description: Precision of the network in completion, fp32 (default), bf16 or auto (as igr.precision).
             type: string
-            enum: [fp32, bf16]
+            enum: [auto, fp32, bf16]
             default: fp32
           optimise_offset:
             description: For a one-view cloud (view direction given, no fixed frame), optimise a shift of the frame centre along the view axis jointly with the latent.

@@ -1,0 +1,47 @@
+import numpy as np
+import pytest
+import torch
+
+from actvh.igr import precision as P
+from actvh.igr.network import IGRModel, IGRNetwork
+
+
+def test_cpu_flags_are_read_from_cpuinfo_text():
+    text = "flags\t\t: fpu sse avx512f avx512_bf16 amx_bf16 amx_tile\n"
+    assert P.cpu_flags(text) == {"avx512_bf16", "amx_bf16", "amx_tile"}
+    assert P.cpu_flags("flags : fpu sse avx2\n") == set()
+
+
+def test_auto_follows_the_capability_and_explicit_settings_stay(monkeypatch):
+    monkeypatch.setattr(P, "bf16_is_fast", lambda device="cpu": (False, "no bf16 units (test)"))
+    assert P.resolve_precision("auto")[0] == "fp32"
+    assert "no bf16 units" in P.resolve_precision("auto")[1]
+    monkeypatch.setattr(P, "bf16_is_fast", lambda device="cpu": (True, "AMX (test)"))
+    assert P.resolve_precision("auto")[0] == "bf16"
+    assert P.resolve_precision("fp32")[0] == "fp32" and P.resolve_precision("bf16")[0] == "bf16"
+    with pytest.raises(ValueError, match="igr.completion.precision"):
+        P.resolve_precision("fp16", key="igr.completion.precision")
+
+
+def test_amx_means_bf16_without_timing(monkeypatch):
+    P.bf16_is_fast.cache_clear()
+    monkeypatch.setattr(P, "cpu_flags", lambda cpuinfo=None: {"amx_bf16", "avx512_bf16"})
+    monkeypatch.setattr(P, "_matmul_seconds", lambda *a, **k: pytest.fail("timed although AMX is listed"))
+    try:
+        fast, why = P.bf16_is_fast("cpu")
+        assert fast and "AMX" in why
+    finally:
+        P.bf16_is_fast.cache_clear()
+
+
+def test_sign_sdf_has_the_fp32_sign_on_either_kind_of_cpu(monkeypatch):
+    torch.manual_seed(0)
+    net = IGRNetwork(latent_size=4, width=32, depth=3, skip_in=(2,), softplus_beta=100, geometric_init=True,
+                     radius_init=0.5)
+    model = IGRModel(network=net, latents=torch.zeros(1, 4), config={})
+    pts = np.random.default_rng(0).uniform(-1, 1, (4000, 3)).astype(np.float32)
+    z = np.zeros(4, np.float32)
+    ref = np.sign(model.sdf(z, pts))
+    for fast in (True, False):
+        monkeypatch.setattr(P, "bf16_is_fast", lambda device="cpu", f=fast: (f, "test"))
+        assert np.array_equal(np.sign(model.sign_sdf(z, pts)), ref)
