@@ -221,9 +221,23 @@ def test_actvh_policy_falls_back_to_lower_variance_when_the_top_level_is_unusabl
     # the paper's rule: nothing to touch this step
     paper = make_policy("actvh", {"fallback": False})
     assert paper.propose(state, np.random.default_rng(0)) == []
-    assert "1 variance level" in paper.last_info["reason"]
+    assert "1 variance level" in paper.last_info["reason"] and "1 spacing" in paper.last_info["reason"]
     # with both patches touched the surface itself is the last level
     state.touches_m = np.array([[CENTRE[0], CENTRE[1], z_top], front_c])
     last = policy.propose(state, np.random.default_rng(0))
     assert last and policy.last_info["fallback_level"] == 0.0
     assert all(np.linalg.norm(state.touches_m - t.target_m, axis=1).min() >= 0.05 for t in last)
+
+
+def test_actvh_policy_halves_the_touch_spacing_when_the_object_is_covered():
+    pts, nrm = camera_cloud()
+    state = make_state(pts, nrm, reach=lambda t, a: True)
+    # touches 4 cm apart over the whole box: no place is 5 cm from all of them
+    g = np.stack(np.meshgrid(*[np.linspace(-0.06, 0.06, 4)] * 3, indexing="ij"), -1).reshape(-1, 3)
+    state.touches_m = CENTRE + g
+    policy = make_policy("actvh")
+    cands = policy.propose(state, np.random.default_rng(0))
+    assert cands and policy.last_info["touch_spacing_m"] == pytest.approx(0.025)
+    assert all(np.linalg.norm(state.touches_m - c.target_m, axis=1).min() >= 0.025 for c in cands)
+    strict = make_policy("actvh", {"min_touch_distance_floor_m": 0.05})
+    assert strict.propose(state, np.random.default_rng(0)) == []

@@ -10,7 +10,9 @@ When every cluster of the maximum variance is dropped (near earlier touches, too
 reach), the paper's rule leaves the step without a touch. With ``fallback`` (default) the policy
 goes down the variance levels instead -- the occupied voxels of at least the next lower variance
 are clustered and ranked the same way, then finally the reconstruction's surface voxels -- so a
-step touches the most uncertain place the robot can reach. ``fallback: false`` is the paper's rule.
+step touches the most uncertain place the robot can reach; when even the surface has no usable
+cluster 5 cm from earlier touches (a small object after a few touches), the spacing is halved down to
+``min_touch_distance_floor_m``. ``fallback: false`` is the paper's rule.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from actvh import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
-            "fallback": True}
+            "fallback": True, "min_touch_distance_floor_m": 0.0125}
 
 
 class ActVHPolicy(PolicyBase):
@@ -42,37 +44,49 @@ class ActVHPolicy(PolicyBase):
         if p["fallback"]:
             levels += uncertainty.variance_levels(state.variance, state.occupied)[1:] + [0.0]
         faces = uncertainty.MeshFaces(state.mesh_m)
+        # the spacing from earlier touches: the protocol's 5 cm, then (fallback) halved while it stays
+        # at least min_touch_distance_floor_m, so a small object does not run out of places to touch
+        spacings = [float(p["min_touch_distance_m"])]
+        while p["fallback"] and spacings[-1] / 2 >= float(p["min_touch_distance_floor_m"]):
+            spacings.append(spacings[-1] / 2)
         near = unreachable = low = n_clusters = 0
         out: list[TouchCandidate] = []
-        used_level = None
-        for level in levels:
-            clusters = uncertainty.rank_clusters(
-                state.variance, state.occupied, state.frame, state.bounds, state.mesh_m,
-                state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS}, faces=faces, level=level)
-            n_clusters += len(clusters)
-            for c in clusters:
-                if c.target_m[2] < p["min_height_m"]:
-                    low += 1
-                    continue
-                if not far_from_touches(c.target_m, state.touches_m, p["min_touch_distance_m"]):
-                    near += 1
-                    continue
-                if not state.is_reachable(c.target_m, c.approach):
-                    unreachable += 1
-                    continue
-                out.append(TouchCandidate(c.target_m, c.approach, c.score, dict(c.info)))
-                if len(out) >= p["max_candidates"]:
+        used_level = used_spacing = None
+        ranked = {}
+        for spacing in spacings:
+            for level in levels:
+                if level not in ranked:
+                    ranked[level] = uncertainty.rank_clusters(
+                        state.variance, state.occupied, state.frame, state.bounds, state.mesh_m,
+                        state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS}, faces=faces,
+                        level=level)
+                clusters = ranked[level]
+                n_clusters += len(clusters)
+                for c in clusters:
+                    if c.target_m[2] < p["min_height_m"]:
+                        low += 1
+                        continue
+                    if not far_from_touches(c.target_m, state.touches_m, spacing):
+                        near += 1
+                        continue
+                    if not state.is_reachable(c.target_m, c.approach):
+                        unreachable += 1
+                        continue
+                    out.append(TouchCandidate(c.target_m, c.approach, c.score, dict(c.info)))
+                    if len(out) >= p["max_candidates"]:
+                        break
+                if out:
+                    used_level, used_spacing = level, spacing
                     break
             if out:
-                used_level = level
                 break
         self.last_info = {"clusters": n_clusters, "skipped_near_touch": near,
                           "skipped_unreachable": unreachable, "skipped_low": low,
                           "levels_tried": levels.index(used_level) + 1 if out else len(levels),
-                          "fallback_level": used_level}
+                          "fallback_level": used_level, "touch_spacing_m": used_spacing}
         if not out:
             self.last_info["reason"] = (
-                f"no usable cluster: {n_clusters} clusters over {len(levels)} variance level(s), {near} within "
-                f"{p['min_touch_distance_m']} m of earlier touches, {low} below "
-                f"{p['min_height_m']} m, {unreachable} unreachable")
+                f"no usable cluster: {n_clusters} clusters over {len(levels)} variance level(s) and "
+                f"{len(spacings)} spacing(s) down to {spacings[-1]} m, {near} too near earlier touches, "
+                f"{low} below {p['min_height_m']} m, {unreachable} unreachable")
         return out

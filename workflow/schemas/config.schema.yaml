@@ -499,6 +499,7 @@ properties:
           max_candidates: {description: "Ranked candidates returned per step.", type: integer, minimum: 1, default: 10}
           min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
           fallback: {description: "When every maximum-variance cluster is dropped (near a touch, too low, unreachable), rank the occupied voxels of the next lower variance levels, then the surface, instead of leaving the step without a touch (false is the paper's rule).", type: boolean, default: true}
+          min_touch_distance_floor_m: {description: "With fallback, when no cluster of any level is min_touch_distance_m from earlier touches, that spacing is halved while it stays at least this (metres; two finger widths).", type: number, exclusiveMinimum: 0, default: 0.0125}
       random:
         description: The random policy (actvh.policies.random_policy).
         type: object
