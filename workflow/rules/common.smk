@@ -9,6 +9,13 @@ from snakemake.utils import validate
 sys.path.insert(0, str(Path(workflow.basedir).resolve()))
 from actvh.config_check import check_config  # noqa: E402
 from actvh.dataset import catalogue, split_run  # noqa: E402
+from actvh.provenance import (  # noqa: E402
+    custom_object_of,
+    episode_params,
+    igr_episode_params,
+    igr_training_params,
+    method_params_of,
+)
 
 
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
@@ -36,6 +43,11 @@ wildcard_constraints:
 def object_source(wildcards):
     """The mesh file of an object, so that editing a custom mesh reruns its dataset job."""
     return str(CATALOGUE[wildcards.object][1])
+
+
+def object_custom_entry(wildcards):
+    """custom_objects restricted to this object (params of prepare_object; actvh.provenance)."""
+    return custom_object_of(config["custom_objects"], wildcards.object)
 
 
 def train_samples(wildcards=None):
