@@ -80,12 +80,13 @@ def episode_reps(n=None):
 
 def episode_files(touches):
     """Declared outputs of one episode with N = touches: every per-k cloud, touch mask and
-    uncertainty grid, the touches table, the placed object and episode.json. (igr_k{k}.ply or
+    uncertainty grid, the touches table, its timings, the placed object and episode.json. (igr_k{k}.ply or
     igr_k{k}.failed.json is written too; which of the two is known only after the run.)"""
     ks = range(int(touches) + 1)
     return {
         "episode": "results/episodes/{policy}/{run}/{rep}/episode.json",
         "touches": "results/episodes/{policy}/{run}/{rep}/touches.csv",
+        "timings": "results/episodes/{policy}/{run}/{rep}/timings.csv",
         "object_world": "results/episodes/{policy}/{run}/{rep}/object_world.ply",
         "clouds": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/cloud_k{k}.ply" for k in ks],
         "touch_masks": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/touch_points_k{k}.npy" for k in ks],
