@@ -412,19 +412,25 @@ def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> None:
 
 def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: str, rep: int, touches: int,
                            igr_config: dict, sim_config: dict | None, episodes: dict | None,
-                           sim_cache_dir=None) -> dict:
+                           sim_cache_dir=None, info_path=None) -> dict:
     """Load the object's mesh and the IGR checkpoint, build the scene, run :func:`run_episode`.
 
     mesh_path : ``results/dataset/<object>/mesh.ply`` (metres); model_path : ``results/igr/model.pt``.
+    info_path : the object's ``results/dataset/<object>/info.json``: an object that cleaning
+    excluded (not watertight, not in metres, ...) is refused with the manifest's reason
+    (:class:`actvh.dataset.ObjectError`) before anything is loaded, so it has no episode to score.
     The policy's settings are ``episodes[policy]``.
     """
     import trimesh
 
     from actvh import igr, sim
+    from actvh.dataset import require_usable
 
     # the previous run's files go first: a failure below (a bad checkpoint, an unusable mesh)
     # must not leave its igr_k*.ply and clouds looking like this run's
     clear_outputs(out_dir)
+    if info_path is not None:
+        require_usable(Path(info_path).parent, use=f"test_objects (run {run!r})")
     if not Path(mesh_path).is_file():
         raise FileNotFoundError(f"episode {policy}/{run}/{rep}: object mesh {mesh_path} does not exist")
     mesh = trimesh.load(mesh_path, force="mesh", process=False)

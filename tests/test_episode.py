@@ -245,6 +245,25 @@ def test_a_failed_episode_leaves_no_files_of_the_previous_run(tiny_model_path, t
     assert (out / "notes.txt").exists()  # only the episode's own file names are removed
 
 
+def test_an_excluded_object_is_refused_before_anything_loads(tmp_path):
+    """A test object that cleaning excluded (an open bowl) gets no episode: the manifest's reason,
+    before the model (missing here) or the mesh is read; the folder holds no episode file."""
+    from actvh.dataset import ObjectError, prepare_object
+
+    open_bowl = trimesh.creation.icosphere(subdivisions=2, radius=0.04)
+    open_bowl.update_faces(open_bowl.triangles_center[:, 2] < 0.03)  # the cap off: a hole no filling closes
+    open_bowl.export(tmp_path / "open_bowl.stl")
+    rep = prepare_object("open_bowl", tmp_path / "open_bowl", {"open_bowl": str(tmp_path / "open_bowl.stl")},
+                         min_component_faces=1)
+    assert rep.status == "excluded"
+    out = tmp_path / "ep"
+    with pytest.raises(ObjectError, match=r"open_bowl.*excluded by cleaning.*test_objects.*not watertight"):
+        run_episode_from_files(tmp_path / "open_bowl" / "mesh.ply", tmp_path / "no_model.pt", out, run="open_bowl",
+                               policy="random", rep=0, touches=0, igr_config=TINY, sim_config=SIM, episodes={},
+                               info_path=tmp_path / "open_bowl" / "info.json")
+    assert not out.exists() or not any(out.iterdir())
+
+
 @pytest.mark.parametrize("listed", [False, True])
 def test_variance_only_for_the_policies_that_use_it(tiny_model, box_scene, tmp_path, listed):
     """episodes.uncertainty_policies: a random episode skips the shape-sample grids (NaN variance,

@@ -110,6 +110,11 @@ def episode_mesh(wildcards):
     return f"results/dataset/{split_run(wildcards.run)[0]}/mesh.ply"
 
 
+def episode_info(wildcards):
+    """The run's object's info.json: the episode refuses an object that cleaning excluded."""
+    return f"results/dataset/{split_run(wildcards.run)[0]}/info.json"
+
+
 def episode_collision(wildcards):
     """The object's cached convex decomposition (rule sim_collision), read by build_scene."""
     return f"results/sim/{split_run(wildcards.run)[0]}/collision.npz"

@@ -9,6 +9,7 @@ rule episode:
     input:
         model=IGR_MODEL,
         mesh=episode_mesh,
+        info=episode_info,
         collision=episode_collision,
     output:
         **episode_files(config["touches"]),
