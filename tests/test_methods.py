@@ -309,3 +309,61 @@ def test_a_repeated_cloud_reuses_the_result_of_a_cloud_only_method(tmp_path, mon
     assert fresh.iloc[2].jaccard == pytest.approx(k2.jaccard, abs=1e-12)
     igr_table = evaluate_episode(ep, igr, tmp_path / "igr", params)
     assert igr_table.iloc[2].reason == ""  # the igr mesh of k = 2 is its own
+
+
+def test_an_added_or_changed_method_costs_only_its_own_work(tmp_path, monkeypatch):
+    """A second evaluation of the same episode keeps each method whose episode files, parameters
+    and code are unchanged (its metrics.csv restored byte for byte after Snakemake removed it) and
+    runs only the added method and the one whose parameters changed."""
+    ep = make_episode(tmp_path / "episodes/actvh/box/0", touches=2, igr_fail_k=())
+    ids = {"policy": "actvh", "run": "box", "object": "box", "rotation": "r0", "rep": "0"}
+    params = {"chamfer_samples": 2000}
+    out = tmp_path / "rec"
+    calls = []
+    for name in ("hull", "alpha"):
+        module = get_method(name).module
+        real = module.reconstruct
+        monkeypatch.setattr(module, "reconstruct", lambda *a, _r=real, _n=name: calls.append(_n) or _r(*a))
+    R.evaluate_episode_methods(ep, [get_method("hull"), get_method("igr")], out, params, ids)
+    assert calls == ["hull"] * 3
+    first = (out / "hull/metrics.csv").read_bytes()
+    (out / "hull/metrics.csv").unlink()  # what Snakemake does to a job's outputs before it runs
+    (out / "igr/metrics.csv").unlink()
+    calls.clear()
+    loads = []
+    real_load = R._episode.load_mesh
+    monkeypatch.setattr(R._episode, "load_mesh", lambda path: loads.append(path) or real_load(path))
+    R.evaluate_episode_methods(ep, [get_method("hull"), get_method("igr")], out, params, ids)
+    assert calls == [] and loads == []  # nothing ran, the true mesh was not even read
+    assert (out / "hull/metrics.csv").read_bytes() == first
+    # a method added, and one whose parameters changed: only those run
+    table = R.evaluate_episode_methods(ep, [get_method("hull"), get_method("igr"), get_method("alpha", {"alpha": 0.05})],
+                                       out, params, ids)
+    assert calls == ["alpha"] * 3 and list(table.method) == ["hull"] * 3 + ["igr"] * 3 + ["alpha"] * 3
+    calls.clear()
+    R.evaluate_episode_methods(ep, [get_method("hull"), get_method("igr"), get_method("alpha", {"alpha": 0.04})],
+                               out, params, ids)
+    assert calls == ["alpha"] * 3
+    # a changed episode file, or a changed metric setting, runs the method again
+    calls.clear()
+    write_cloud(ep / "cloud_k2.ply", *partial_cloud(seed=3))
+    R.evaluate_episode_methods(ep, [get_method("hull")], out, params, ids)
+    assert calls == ["hull"] * 3
+    calls.clear()
+    R.evaluate_episode_methods(ep, [get_method("hull")], out, {"chamfer_samples": 2500}, ids)
+    assert calls == ["hull"] * 3
+    # a kept result whose mesh file went missing is not trusted
+    calls.clear()
+    (out / "hull/k1.ply").unlink()
+    R.evaluate_episode_methods(ep, [get_method("hull")], out, {"chamfer_samples": 2500}, ids)
+    assert calls == ["hull"] * 3 and (out / "hull/k1.ply").exists()
+
+
+def test_a_shorter_episode_leaves_no_stale_meshes(tmp_path):
+    ep = make_episode(tmp_path / "ep", touches=2, igr_fail_k=())
+    out = tmp_path / "hull"
+    evaluate_episode(ep, get_method("hull"), out, {"chamfer_samples": 2000})
+    assert (out / "k2.ply").exists()
+    (ep / "cloud_k2.ply").unlink()
+    evaluate_episode(ep, get_method("hull"), out, {"chamfer_samples": 2000})
+    assert not (out / "k2.ply").exists() and (out / "k1.ply").exists()

@@ -7,6 +7,7 @@ Reads ``results/episodes/<policy>/<run>/<rep>/`` (``cloud_k{k}.ply`` with normal
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import re
@@ -71,13 +72,25 @@ class EpisodeInputs:
 
     def __init__(self, episode_dir: str | Path, metric_params: dict | None = None):
         self.episode_dir = Path(episode_dir)
-        p = M.metric_params(metric_params)
-        gt_path = self.episode_dir / "object_world.ply"
-        if not gt_path.exists():
+        self._params = M.metric_params(metric_params)
+        if not (self.episode_dir / "object_world.ply").exists():
             raise EpisodeError(f"episode {self.episode_dir} has no object_world.ply (the true mesh)")
-        self.mesh = load_mesh(gt_path)
-        self.points = M.sample_surface(self.mesh, p["chamfer_samples"], p["seed"] + 1)
+        self._mesh = self._points = None
         self._clouds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    @property
+    def mesh(self) -> trimesh.Trimesh:
+        """The true mesh, read on first use (a job whose methods are all kept never reads it)."""
+        if self._mesh is None:
+            self._mesh = load_mesh(self.episode_dir / "object_world.ply")
+        return self._mesh
+
+    @property
+    def points(self) -> np.ndarray:
+        """The true mesh's Chamfer samples, drawn on first use."""
+        if self._points is None:
+            self._points = M.sample_surface(self.mesh, self._params["chamfer_samples"], self._params["seed"] + 1)
+        return self._points
 
     def cloud(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Copies of the points (n, 3) and normals (n, 3) of ``cloud_k{k}.ply`` (a method may change them)."""
@@ -110,6 +123,10 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     ks = episode_ks(episode_dir) if ks is None else list(ks)
     if not ks:
         raise EpisodeError(f"episode {episode_dir} has no cloud_k{{k}}.ply")
+    for stale in list(out_dir.glob("k*.ply")) + list(out_dir.glob("k*.failed.json")):
+        m = re.fullmatch(r"k(\d+)(\.ply|\.failed\.json)", stale.name)
+        if m and int(m.group(1)) not in ks:  # from an earlier episode with more touches
+            stale.unlink()
     rows = []
     reuse = method.cloud_only
     previous = None  # (k, points, normals, row) of the last cloud, for a method whose mesh depends on it alone
@@ -177,23 +194,100 @@ def _repeat_row(k_prev: int, row_prev: dict, k: int, out_dir: Path) -> dict:
     return row
 
 
+#: in a method's folder: the fingerprint of the inputs, code and settings its files were made from,
+#: and a copy of its metrics.csv (Snakemake removes a job's declared outputs before it runs).
+FINGERPRINT, KEPT_METRICS = ".fingerprint", ".metrics.kept.csv"
+_EVALUATION_CODE = ("methods/_episode.py", "methods/__init__.py", "metrics.py")
+_LIBRARIES = ("numpy", "scipy", "trimesh", "open3d-cpu", "open3d", "scikit-image", "torch")
+
+
+def _version(name: str) -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return ""
+
+
+def _sha256_file(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def episode_digest(episode_dir: str | Path) -> dict[str, str]:
+    """sha256 of every file of an episode folder, by name (what any method may read)."""
+    return {p.name: _sha256_file(p) for p in sorted(Path(episode_dir).iterdir()) if p.is_file()}
+
+
+def method_fingerprint(method: Method, episode: dict[str, str], metric_params: dict, ids: dict | None,
+                       seed: int) -> str:
+    """A digest of everything one method's results on one episode depend on: the episode's files
+    (:func:`episode_digest`), the method's module source and parameters, the metric settings, the
+    seed, the row ids and the evaluation code (this module, ``actvh.methods``, ``actvh.metrics``)."""
+    import actvh
+
+    root = Path(actvh.__file__).parent
+    code = {name: _sha256_file(root / name) for name in _EVALUATION_CODE}
+    src = getattr(method.module, "__file__", None)
+    code["method"] = _sha256_file(Path(src)) if src else method.module.__name__
+    code["libraries"] = {name: _version(name) for name in _LIBRARIES}
+    blob = json.dumps({"method": method.name, "module": method.module.__name__, "params": method.params,
+                       "metrics": metric_params, "ids": ids or {}, "seed": seed, "episode": episode, "code": code},
+                      sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()
+
+
+def _kept(method_dir: Path, fingerprint: str) -> bool:
+    """Restore ``metrics.csv`` of a method whose results were made from the same fingerprint."""
+    fp, kept = method_dir / FINGERPRINT, method_dir / KEPT_METRICS
+    if not (fp.exists() and kept.exists()) or fp.read_text().strip() != fingerprint:
+        return False
+    try:
+        table = pd.read_csv(kept, keep_default_na=True, dtype={"reason": str, "rep": str})
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
+        return False
+    if not all((method_dir / m).exists() for m in table["mesh"].dropna().astype(str)):
+        return False
+    shutil.copyfile(kept, method_dir / "metrics.csv")
+    return True
+
+
 def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out_root: str | Path,
                              metric_params: dict | None = None, ids: dict | None = None,
-                             seed: int = 0) -> pd.DataFrame:
+                             seed: int = 0, reuse: bool = True) -> pd.DataFrame:
     """:func:`evaluate_episode` for each method, into ``out_root/<method.name>/``, in one process.
 
     The true mesh, its Chamfer samples and the clouds are read once for all methods (one job per
     episode instead of one per method and episode: the Python and library start-up, about 4 s,
-    is paid once). Returns the methods' tables concatenated.
+    is paid once). With ``reuse`` a method whose folder holds results made from the same
+    :func:`method_fingerprint` (same episode files, module source, parameters, metric settings,
+    seed and evaluation code) is not run again: its ``metrics.csv`` is restored from the copy kept
+    beside it. So adding a method to ``methods:``, or changing one entry of ``method_params``,
+    costs that method's work only. Returns the methods' tables concatenated.
     """
     episode_dir = Path(episode_dir)
     p = M.metric_params(metric_params)
     inputs = EpisodeInputs(episode_dir, p)
+    digest = episode_digest(episode_dir)
     tables = []
     for method in methods:
         t0 = time.perf_counter()
-        table = evaluate_episode(episode_dir, method, Path(out_root) / method.name, p, ids, seed,
-                                 inputs=inputs)
+        method_dir = Path(out_root) / method.name
+        fingerprint = method_fingerprint(method, digest, p, ids, seed)
+        if reuse and _kept(method_dir, fingerprint):
+            table = pd.read_csv(method_dir / "metrics.csv", keep_default_na=True, dtype={"reason": str, "rep": str})
+            log.info("%s: kept, its results were made from the same episode files, code and settings",
+                     method.name)
+            tables.append(table)
+            continue
+        (method_dir / FINGERPRINT).unlink(missing_ok=True)
+        table = evaluate_episode(episode_dir, method, method_dir, p, ids, seed, inputs=inputs)
+        shutil.copyfile(method_dir / "metrics.csv", method_dir / KEPT_METRICS)
+        (method_dir / FINGERPRINT).write_text(fingerprint + "\n")
         log.info("%s: %d clouds, %d ok, %.1f s", method.name, len(table), int((table.status == "ok").sum()),
                  time.perf_counter() - t0)
         tables.append(table)
