@@ -76,13 +76,13 @@ class IGRNetwork(nn.Module):
 
     def __init__(
         self,
-        latent_size: int = 256,
-        width: int = 512,
-        depth: int = 8,
-        skip_in: tuple[int, ...] | list[int] = (4,),
-        softplus_beta: float = 100.0,
-        geometric_init: bool = True,
-        radius_init: float = 1.0,
+        latent_size: int = NETWORK_DEFAULTS["latent_size"],
+        width: int = NETWORK_DEFAULTS["width"],
+        depth: int = NETWORK_DEFAULTS["depth"],
+        skip_in: tuple[int, ...] | list[int] = tuple(NETWORK_DEFAULTS["skip_in"]),
+        softplus_beta: float = NETWORK_DEFAULTS["softplus_beta"],
+        geometric_init: bool = NETWORK_DEFAULTS["geometric_init"],
+        radius_init: float = NETWORK_DEFAULTS["radius_init"],
     ) -> None:
         super().__init__()
         if depth < 1 or width < 1 or latent_size < 0:

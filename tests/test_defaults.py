@@ -1,0 +1,82 @@
+"""Every default of the library equals the schema's (workflow/schemas/config.schema.yaml), so a
+library call without a config behaves as the workflow with an empty config does."""
+
+import importlib
+import inspect
+
+import pytest
+import yaml
+
+from actvh import episode, gpis, metrics, touch_cloud, uncertainty
+from actvh.methods import available_methods, get_method
+from actvh.policies import actvh as actvh_policy
+from actvh.policies import gpis_policy, random_policy
+
+# (actvh.igr exports functions called complete and train, so import the modules by name)
+igr_complete = importlib.import_module("actvh.igr.complete")
+igr_network = importlib.import_module("actvh.igr.network")
+igr_train = importlib.import_module("actvh.igr.train")
+
+
+@pytest.fixture
+def schema(repo):
+    return yaml.safe_load((repo / "workflow/schemas/config.schema.yaml").read_text())["properties"]
+
+
+def schema_defaults(node: dict) -> dict:
+    """The defaults of an object node of the schema, nested objects as dicts."""
+    out = {}
+    for key, sub in (node.get("properties") or {}).items():
+        if sub.get("type") == "object" and "properties" in sub:
+            out[key] = schema_defaults(sub)
+        else:
+            assert "default" in sub, f"schema key {key} has no default"
+            out[key] = sub["default"]
+    return out
+
+
+def assert_same(library: dict, schema_block: dict, where: str, library_only=()):
+    """Every library key is in the schema with the same default, and the other way round."""
+    lib = {k: v for k, v in library.items() if k not in library_only}
+    assert set(lib) == set(schema_block), f"{where}: keys only in the library {sorted(set(lib) - set(schema_block))}, " \
+                                          f"only in the schema {sorted(set(schema_block) - set(lib))}"
+    for k in lib:
+        a, b = lib[k], schema_block[k]
+        a = list(a) if isinstance(a, tuple) else a
+        assert a == b, f"{where}.{k}: library {a!r}, schema {b!r}"
+
+
+def test_metrics_and_touch_disc(schema):
+    assert_same(metrics.DEFAULTS, schema_defaults(schema["metrics"]), "metrics")
+    assert_same(touch_cloud.DEFAULTS, schema_defaults(schema["episodes"])["touch_disc"], "episodes.touch_disc",
+                library_only=("min_points",))
+
+
+def test_igr_network_training_and_completion(schema):
+    igr = schema_defaults(schema["igr"])
+    net = {k: igr[k] for k in igr_network.NETWORK_KEYS}
+    assert_same(igr_network.NETWORK_DEFAULTS, net, "igr (network)")
+    signature = inspect.signature(igr_network.IGRNetwork.__init__).parameters
+    assert_same({k: signature[k].default for k in igr_network.NETWORK_KEYS}, net, "IGRNetwork.__init__")
+    train = {k: v for k, v in igr.items() if k in igr_train.TRAIN_DEFAULTS}
+    assert_same(igr_train.TRAIN_DEFAULTS, train, "igr (training)")
+    jobs = {"completion", "pretrained", "threads", "mem_mb", "runtime_min"}  # not training settings
+    assert set(igr) - set(igr_train.TRAIN_DEFAULTS) - set(igr_network.NETWORK_DEFAULTS) == jobs
+    assert_same(igr_complete.COMPLETION_DEFAULTS, igr["completion"], "igr.completion")
+
+
+def test_episodes_and_policies(schema):
+    ep = schema_defaults(schema["episodes"])
+    policies = {"actvh": actvh_policy, "random": random_policy, "gpis": gpis_policy}
+    jobs = {"threads", "mem_mb", "runtime_min"}
+    assert_same(episode.DEFAULTS, {k: v for k, v in ep.items() if k not in set(policies) | jobs}, "episodes")
+    for name, module in policies.items():
+        assert_same(module.DEFAULTS, ep[name], f"episodes.{name}")
+    assert set(uncertainty.DEFAULTS) <= set(actvh_policy.DEFAULTS)
+
+
+def test_methods(schema):
+    block = schema_defaults(schema["method_params"])
+    for name in available_methods():
+        assert_same(get_method(name).params, block[name], f"method_params.{name}")
+    assert_same(gpis.DEFAULTS, block["gpis"], "method_params.gpis (actvh.gpis)")
