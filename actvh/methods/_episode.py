@@ -20,7 +20,7 @@ import pandas as pd
 import trimesh
 
 from actvh import metrics as M
-from actvh.methods import Method, MethodFailed, check_mesh
+from actvh.methods._base import Method, MethodFailed, check_mesh
 
 log = logging.getLogger(__name__)
 
@@ -197,7 +197,7 @@ def _repeat_row(k_prev: int, row_prev: dict, k: int, out_dir: Path) -> dict:
 #: in a method's folder: the fingerprint of the inputs, code and settings its files were made from,
 #: and a copy of its metrics.csv (Snakemake removes a job's declared outputs before it runs).
 FINGERPRINT, KEPT_METRICS = ".fingerprint", ".metrics.kept.csv"
-_EVALUATION_CODE = ("methods/_episode.py", "methods/__init__.py", "metrics.py")
+_EVALUATION_CODE = ("methods/_episode.py", "methods/_base.py", "metrics.py")
 _LIBRARIES = ("numpy", "scipy", "trimesh", "open3d-cpu", "open3d", "scikit-image", "torch")
 
 
