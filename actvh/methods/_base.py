@@ -1,7 +1,6 @@
 """The method interface: :class:`Method`, its errors, the registry and the mesh helpers
 (re-exported by :mod:`actvh.methods`, whose docstring describes a method module)."""
 
-
 from __future__ import annotations
 
 import importlib
