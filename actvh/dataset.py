@@ -8,7 +8,10 @@ cleaning:
 2. drop connected components of fewer than ``min_component_faces`` faces (stray fragments),
    always keeping the largest one;
 3. fix winding and normals so that every body points outwards;
-4. require every remaining body to be watertight with positive volume.
+4. require every remaining body to be watertight with positive volume;
+5. require a real size in metres: the longest side between :data:`MIN_SIZE_M` (5 mm) and
+   :data:`MAX_SIZE_M` (1 m), the objects the simulated robot can touch (:func:`size_problem`, which
+   also says when a mesh looks like millimetres or centimetres).
 
 Several watertight bodies are allowed (documented multi-body exception: ``022_windex_bottle`` and
 ``028_skillet_lid`` are two closed shells each in YCB); ``bodies`` in the manifest says how many.
@@ -33,6 +36,13 @@ import trimesh
 from actvh.rotations import rotation_matrix
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply")
+
+#: Longest side of an object, metres: the smallest and largest the simulator (table, arm, finger)
+#: takes. Checked with :data:`SIZE_RTOL` so that a mesh stored in float32 at a limit passes
+#: (a 5 mm cube read back from PLY is 4.99999989 mm).
+MIN_SIZE_M = 0.005
+MAX_SIZE_M = 1.0
+SIZE_RTOL = 1e-6
 
 
 class ObjectError(ValueError):
@@ -107,6 +117,30 @@ def read_mesh(path: Path | str, name: str) -> trimesh.Trimesh:
     return loaded
 
 
+# --------------------------------------------------------------------------- size
+def size_problem(extents_m) -> str | None:
+    """Why a mesh with bounding-box ``extents_m`` (3,) is not a real-size object in metres, or None.
+
+    The longest side must lie in [:data:`MIN_SIZE_M`, :data:`MAX_SIZE_M`] up to :data:`SIZE_RTOL`.
+    Too large by a factor that millimetres (or centimetres) would explain gives the scale to apply.
+    """
+    ext = np.asarray(extents_m, dtype=float).reshape(3)
+    longest = float(ext.max())
+    if not np.isfinite(longest):
+        return "the mesh has non-finite vertex coordinates"
+    if longest > MAX_SIZE_M * (1 + SIZE_RTOL):
+        text = (f"its longest side is {longest:.4g} m (extents {' x '.join(f'{e:.4g}' for e in ext)}), "
+                f"more than the {MAX_SIZE_M:g} m the simulator takes; meshes must be in metres")
+        hints = [f"this looks like {unit}: scale the mesh by {factor:g} (longest side then {longest * factor:.3g} m)"
+                 for factor, unit in ((0.001, "millimetres"), (0.01, "centimetres"))
+                 if MIN_SIZE_M <= longest * factor <= MAX_SIZE_M]
+        return text + ("; " + "; or ".join(hints) if hints else "")
+    if longest < MIN_SIZE_M * (1 - SIZE_RTOL):
+        return (f"its longest side is {longest * 1000:.4g} mm, less than the {MIN_SIZE_M * 1000:g} mm the "
+                f"simulator takes; meshes must be in metres")
+    return None
+
+
 # --------------------------------------------------------------------------- cleaning
 @dataclass
 class CleanReport:
@@ -162,14 +196,20 @@ def clean_mesh(mesh: trimesh.Trimesh, name: str, min_component_faces: int = 20) 
     rep.bodies = len(keep)
     rep.faces, rep.vertices = int(len(m.faces)), int(len(m.vertices))
     rep.extent_x_m, rep.extent_y_m, rep.extent_z_m = (float(e) for e in m.extents)
+    size = size_problem(m.extents)
     leaky = [i for i, p in enumerate(keep) if not p.is_watertight]
     rep.watertight = not leaky
     if leaky:
         rep.status = "excluded"
         rep.reason = f"{len(leaky)} of {len(keep)} bodies are not watertight after hole filling"
+        if size:
+            rep.reason += f"; and {size}"
         return m, rep
     if any(p.volume <= 0 for p in keep):
         rep.status, rep.reason = "excluded", "a body has non-positive volume (inside-out after repair)"
+        return m, rep
+    if size:
+        rep.status, rep.reason = "excluded", size
         return m, rep
     rep.volume_m3 = float(sum(p.volume for p in keep))
     centre, scale = normalisation(m)
@@ -299,15 +339,23 @@ def load_clean_mesh(obj_dir: Path | str, normalised: bool = False) -> trimesh.Tr
     return trimesh.load(path, force="mesh", process=False)
 
 
+def require_usable(obj_dir: Path | str, use: str = "train_objects or test_objects") -> dict:
+    """The ``info.json`` of a prepared object; ObjectError with the manifest's reason when cleaning
+    excluded it (``status`` not ``ok``), naming the object, its file and ``use`` (the config key)."""
+    info = read_info(obj_dir)
+    if info.get("status") != "ok":
+        raise ObjectError(
+            f"object {info.get('object')!r} (file {info.get('file')!r}) was excluded by cleaning and cannot be "
+            f"used in {use}: {info.get('reason') or 'no reason recorded'} (results/dataset/manifest.csv). "
+            f"Fix the mesh or take the object out of {use}"
+        )
+    return info
+
+
 def write_samples(obj_dir: Path | str, rotations: list[str], count: int, seed: int, out_path: Path | str) -> None:
     """Sample the normalised mesh of a prepared, non-excluded object in every rotation and write
     ``samples.npz`` (``points``, ``normals`` (R, count, 3) float32, ``rotations`` (R,))."""
-    info = read_info(obj_dir)
-    if info["status"] != "ok":
-        raise ObjectError(
-            f"object {info['object']!r} (file {info['file']!r}) was excluded by cleaning and cannot be "
-            f"used in train_objects or test_objects: {info['reason']}"
-        )
+    info = require_usable(obj_dir)
     mesh = load_clean_mesh(obj_dir, normalised=True)
     pts, nrm = rotated_samples(mesh, list(rotations), count, stable_seed(seed, info["object"]))
 

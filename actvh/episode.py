@@ -21,7 +21,9 @@ first completion's frame is kept for the whole episode. Contacts perceived lower
 
 Outputs (docs/architecture.md, "episodes"), under ``out_dir``: ``cloud_k{k}.ply``,
 ``touch_points_k{k}.npy``, ``igr_k{k}.ply`` or ``igr_k{k}.failed.json``, ``uncertainty_k{k}.npz``
-for k = 0..N, ``touches.csv``, ``object_world.ply``, ``episode.json``.
+for k = 0..N, ``touches.csv``, ``timings.csv``, ``object_world.ply``, ``episode.json``. The
+touches table holds no timings (they are in ``timings.csv`` and in ``episode.json``'s steps), so
+that rerunning an episode rewrites it byte for byte.
 
 Seeds: :func:`episode_seed` mixes the base seed, the run, the policy and the repetition with
 SHA-256 (not Python's salted ``hash``), and every random draw of the episode derives from it
@@ -60,12 +62,17 @@ DEFAULTS: dict[str, Any] = {
     "uncertainty_policies": ["actvh"],
 }
 
+#: Columns of ``touches.csv``: one row per attempt, what was tried and what happened (no timings).
 CSV_COLUMNS = [
     "k", "attempt", "target_x_m", "target_y_m", "target_z_m", "approach_x", "approach_y", "approach_z",
     "perceived_x_m", "perceived_y_m", "perceived_z_m", "true_x_m", "true_y_m", "true_z_m", "error_mm",
     "outcome", "touched", "added", "reason", "score",
-    "seconds_completion", "seconds_uncertainty", "seconds_policy", "seconds_touch",
 ]
+#: Columns of ``timings.csv``: the same rows' wall-clock seconds (per-step phases on attempt 0 only).
+TIMING_COLUMNS = ["k", "attempt", "seconds_completion", "seconds_uncertainty", "seconds_policy", "seconds_touch"]
+#: Every file name (glob) an episode writes in its folder.
+OUTPUT_PATTERNS = ("cloud_k*.ply", "touch_points_k*.npy", "igr_k*.ply", "igr_k*.failed.json", "uncertainty_k*.npz",
+                   "touches.csv", "timings.csv", "episode.json", "object_world.ply")
 
 
 class ObjectNotSeenError(RuntimeError):
@@ -139,10 +146,11 @@ def completion_normals(points_m: np.ndarray, normals_m: np.ndarray, touch_mask: 
     raise ValueError(f"igr.completion.touch_normals must be none, approach or estimated, got {touch_normals!r}")
 
 
-def _clear_outputs(out_dir: Path) -> None:
-    """Remove files of an earlier run of this episode (only the names this module writes)."""
-    for pattern in ("cloud_k*.ply", "touch_points_k*.npy", "igr_k*.ply", "igr_k*.failed.json",
-                    "uncertainty_k*.npz", "touches.csv", "episode.json", "object_world.ply"):
+def clear_outputs(out_dir: str | Path) -> None:
+    """Remove the files of an earlier run of this episode (only the names this module writes,
+    :data:`OUTPUT_PATTERNS`), so that a run that fails leaves none of them behind."""
+    out_dir = Path(out_dir)
+    for pattern in OUTPUT_PATTERNS:
         for f in out_dir.glob(pattern):
             f.unlink()
 
@@ -261,7 +269,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     s = episode_settings(settings)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    _clear_outputs(out_dir)
+    clear_outputs(out_dir)
     seed = episode_seed(s["seed"], run, policy_name, rep)
     policy = make_policy(policy_name, policy_params)
     completion_cfg = dict(model.config.get("completion", {}) or {})
@@ -371,7 +379,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         record.update(seconds_touch=seconds_touch, cpu_seconds_touch=cpu_touch)
         steps.append(record)
 
-    _write_csv(out_dir / "touches.csv", rows)
+    _write_csv(out_dir / "touches.csv", rows, CSV_COLUMNS)
+    _write_csv(out_dir / "timings.csv", rows, TIMING_COLUMNS)
     n_contacts = len(contacts)
     status = "ok" if n_contacts == touches else ("partial" if n_contacts else "no_contact")
     info = {
@@ -394,26 +403,35 @@ def _xyz(prefix: str, suffix: str, v) -> dict:
     return {f"{prefix}_x{suffix}": x, f"{prefix}_y{suffix}": y, f"{prefix}_z{suffix}": z}
 
 
-def _write_csv(path: Path, rows: list[dict]) -> None:
+def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> None:
     with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
+        w = csv.DictWriter(f, fieldnames=columns)
         w.writeheader()
         for r in rows:
-            w.writerow({c: r.get(c, "") for c in CSV_COLUMNS})
+            w.writerow({c: r.get(c, "") for c in columns})
 
 
 def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: str, rep: int, touches: int,
                            igr_config: dict, sim_config: dict | None, episodes: dict | None,
-                           sim_cache_dir=None) -> dict:
+                           sim_cache_dir=None, info_path=None) -> dict:
     """Load the object's mesh and the IGR checkpoint, build the scene, run :func:`run_episode`.
 
     mesh_path : ``results/dataset/<object>/mesh.ply`` (metres); model_path : ``results/igr/model.pt``.
+    info_path : the object's ``results/dataset/<object>/info.json``: an object that cleaning
+    excluded (not watertight, not in metres, ...) is refused with the manifest's reason
+    (:class:`actvh.dataset.ObjectError`) before anything is loaded, so it has no episode to score.
     The policy's settings are ``episodes[policy]``.
     """
     import trimesh
 
     from actvh import igr, sim
+    from actvh.dataset import require_usable
 
+    # the previous run's files go first: a failure below (a bad checkpoint, an unusable mesh)
+    # must not leave its igr_k*.ply and clouds looking like this run's
+    clear_outputs(out_dir)
+    if info_path is not None:
+        require_usable(Path(info_path).parent, use=f"test_objects (run {run!r})")
     if not Path(mesh_path).is_file():
         raise FileNotFoundError(f"episode {policy}/{run}/{rep}: object mesh {mesh_path} does not exist")
     mesh = trimesh.load(mesh_path, force="mesh", process=False)

@@ -162,3 +162,31 @@ def test_excluded_object_cannot_be_sampled(tmp_path):
     with pytest.raises(ds.ObjectError, match=r"object 'sheet' \(file .*sheet.ply.*\) was excluded"):
         ds.write_samples(out, ["r0"], 100, 0, out / "samples.npz")
     assert not (out / "samples.npz").exists()
+
+
+def test_a_millimetre_mesh_is_excluded_with_a_scale_hint(tmp_path):
+    """A 200 x 100 x 50 box in millimetres is watertight but not a real-size object: excluded, and
+    the reason says to scale by 0.001; the same box in metres is ok."""
+    trimesh.creation.box(extents=(200, 100, 50)).export(tmp_path / "box_mm.stl")
+    trimesh.creation.box(extents=(0.2, 0.1, 0.05)).export(tmp_path / "box_m.stl")
+    custom = {"box_mm": str(tmp_path / "box_mm.stl"), "box_m": str(tmp_path / "box_m.stl")}
+    mm = ds.prepare_object("box_mm", tmp_path / "box_mm", custom)
+    assert mm.status == "excluded" and mm.watertight
+    assert "200 m" in mm.reason and "millimetres: scale the mesh by 0.001" in mm.reason
+    assert ds.prepare_object("box_m", tmp_path / "box_m", custom).status == "ok"
+    with pytest.raises(ds.ObjectError, match="millimetres"):
+        ds.require_usable(tmp_path / "box_mm", use="test_objects")
+
+
+def test_size_limits_allow_float32_rounding(tmp_path):
+    """A 5 mm cube (the smallest size) stored in float32 reads back as 4.99999989 mm: still ok;
+    4 mm and 1.5 m are not."""
+    trimesh.creation.box(extents=(0.005, 0.005, 0.005)).export(tmp_path / "cube.ply")
+    cube = trimesh.load(tmp_path / "cube.ply", process=False)
+    assert cube.extents.max() < 0.005  # the rounding this is about
+    assert ds.size_problem(cube.extents) is None
+    rep = ds.prepare_object("cube", tmp_path / "cube", {"cube": str(tmp_path / "cube.ply")}, min_component_faces=1)
+    assert rep.status == "ok", rep.reason
+    assert "less than the 5 mm" in ds.size_problem((0.004, 0.004, 0.004))
+    big = ds.size_problem((3000, 200, 200))
+    assert "more than the 1 m" in big and "scale" not in big  # neither mm (3 m) nor cm (30 m) would explain it

@@ -12,8 +12,8 @@ import torch
 import trimesh
 
 from actvh import igr
-from actvh.episode import (completion_normals, CSV_COLUMNS, ObjectNotSeenError, episode_seed, episode_settings, run_episode,
-                           run_episode_from_files, sub_seed)
+from actvh.episode import (completion_normals, CSV_COLUMNS, TIMING_COLUMNS, ObjectNotSeenError, episode_seed,
+                           episode_settings, run_episode, run_episode_from_files, sub_seed)
 from actvh.sim import build_scene
 from actvh.touch_cloud import read_cloud
 
@@ -84,6 +84,7 @@ def test_episode_writes_every_output(episode):
         assert (out / f"uncertainty_k{k}.npz").is_file()
         assert (out / f"igr_k{k}.ply").is_file() != (out / f"igr_k{k}.failed.json").is_file()
     assert (out / "touches.csv").is_file() and (out / "object_world.ply").is_file()
+    assert (out / "timings.csv").is_file()
     on_disk = json.loads((out / "episode.json").read_text())
     assert on_disk["policy"] == "actvh" and on_disk["run"] == "tiny_box" and on_disk["rep"] == 0
     assert on_disk["seed"] == episode_seed(0, "tiny_box", "actvh", 0) == info["seed"]
@@ -101,7 +102,11 @@ def test_episode_writes_every_output(episode):
     assert sizes[0][1] == 0 and sizes[0][0] == on_disk["camera_points"]
     with open(out / "touches.csv") as f:
         rows = list(csv.DictReader(f))
-    assert list(rows[0]) == CSV_COLUMNS
+    assert list(rows[0]) == CSV_COLUMNS and not any(c.startswith("seconds") for c in CSV_COLUMNS)
+    with open(out / "timings.csv") as f:
+        timings = list(csv.DictReader(f))
+    assert list(timings[0]) == TIMING_COLUMNS
+    assert [(t["k"], t["attempt"]) for t in timings] == [(r["k"], r["attempt"]) for r in rows]
     added = [r for r in rows if r["added"] == "True"]
     assert len(added) == on_disk["contacts"]
     assert sizes[-1][1] == on_disk["contacts"] * on_disk["points_per_touch"]
@@ -112,8 +117,9 @@ def test_episode_writes_every_output(episode):
         p = np.array([float(r[f"perceived_{a}_m"]) for a in "xyz"])
         _, dist, _ = trimesh.proximity.closest_point(obj, p[None])
         assert dist[0] < 0.01
-        assert r["outcome"] == "contact" and float(r["seconds_touch"]) > 0
-    assert all(float(r["seconds_completion"]) > 0 for r in rows if r["attempt"] == "0")
+        assert r["outcome"] == "contact"
+    assert all(float(t["seconds_touch"]) > 0 for t, r in zip(timings, rows) if r["outcome"] == "contact")
+    assert all(float(t["seconds_completion"]) > 0 for t in timings if t["attempt"] == "0")
 
     u = np.load(out / "uncertainty_k0.npz")
     assert u["variance"].shape == (40, 40, 40) and u["occupied"].dtype == bool
@@ -130,21 +136,16 @@ def test_episode_got_contacts_on_the_box(episode):
     assert info["contacts"] >= 1, info["steps"]
 
 
-def test_rerunning_gives_the_same_touches(tiny_model, box_scene, episode, tmp_path):
+def test_rerunning_gives_the_same_files(tiny_model, box_scene, episode, tmp_path):
+    """The same episode again (the fixture's settings): its touches table, clouds and touch masks
+    are byte-identical (timings live in timings.csv and episode.json only)."""
     out, _ = episode
-    again = run_episode(box_scene, tiny_model, "actvh", tmp_path / "again", run="tiny_box", rep=0, touches=1)
-    # (same settings as the fixture's episode: the first step must repeat exactly)
-    with open(out / "touches.csv") as f:
-        first = [r for r in csv.DictReader(f) if r["k"] == "0"]
-    with open(tmp_path / "again" / "touches.csv") as f:
-        second = list(csv.DictReader(f))
+    again = run_episode(box_scene, tiny_model, "actvh", tmp_path / "again", run="tiny_box", rep=0, touches=2)
     assert again["seed"] == episode_seed(0, "tiny_box", "actvh", 0)
-    for a, b in zip(first, second):
-        for key in ("target_x_m", "target_y_m", "target_z_m", "approach_x", "approach_y", "approach_z", "outcome"):
-            assert a[key] == b[key], key
-    p1, _ = read_cloud(out / "cloud_k1.ply")
-    p2, _ = read_cloud(tmp_path / "again" / "cloud_k1.ply")
-    assert np.allclose(p1, p2)
+    names = ["touches.csv"] + [f"{stem}_k{k}.{ext}" for k in range(3)
+                               for stem, ext in (("cloud", "ply"), ("touch_points", "npy"))]
+    for name in names:
+        assert (out / name).read_bytes() == (tmp_path / "again" / name).read_bytes(), name
 
 
 class _MissEverything:
@@ -222,6 +223,45 @@ def test_episode_from_files_with_a_rotated_run(tiny_model_path, tmp_path):
     with pytest.raises(FileNotFoundError, match="missing.ply"):
         run_episode_from_files(tmp_path / "missing.ply", tiny_model_path, out, run="tiny_box",
                                policy="random", rep=0, touches=0, igr_config=TINY, sim_config=SIM, episodes={})
+
+
+def test_a_failed_episode_leaves_no_files_of_the_previous_run(tiny_model_path, tmp_path):
+    """A checkpoint that cannot be read fails the episode; the previous run's igr_k*.ply, clouds and
+    tables are gone before the model loads, so nothing stale looks like this run's result."""
+    out = tmp_path / "ep"
+    out.mkdir()
+    stale = ["igr_k0.ply", "igr_k1.failed.json", "cloud_k0.ply", "touches.csv", "timings.csv", "episode.json"]
+    for name in stale:
+        (out / name).write_text("from the previous run")
+    (out / "notes.txt").write_text("not an episode file")
+    mesh_path = tmp_path / "mesh.ply"
+    trimesh.creation.box(extents=BOX).export(mesh_path)
+    broken = tmp_path / "model.pt"
+    broken.write_bytes(tiny_model_path.read_bytes()[:1000])  # a truncated copy
+    with pytest.raises(Exception):
+        run_episode_from_files(mesh_path, broken, out, run="tiny_box", policy="random", rep=0, touches=0,
+                               igr_config=TINY, sim_config=SIM, episodes={}, sim_cache_dir=tmp_path / "sim")
+    assert [name for name in stale if (out / name).exists()] == []
+    assert (out / "notes.txt").exists()  # only the episode's own file names are removed
+
+
+def test_an_excluded_object_is_refused_before_anything_loads(tmp_path):
+    """A test object that cleaning excluded (an open bowl) gets no episode: the manifest's reason,
+    before the model (missing here) or the mesh is read; the folder holds no episode file."""
+    from actvh.dataset import ObjectError, prepare_object
+
+    open_bowl = trimesh.creation.icosphere(subdivisions=2, radius=0.04)
+    open_bowl.update_faces(open_bowl.triangles_center[:, 2] < 0.03)  # the cap off: a hole no filling closes
+    open_bowl.export(tmp_path / "open_bowl.stl")
+    rep = prepare_object("open_bowl", tmp_path / "open_bowl", {"open_bowl": str(tmp_path / "open_bowl.stl")},
+                         min_component_faces=1)
+    assert rep.status == "excluded"
+    out = tmp_path / "ep"
+    with pytest.raises(ObjectError, match=r"open_bowl.*excluded by cleaning.*test_objects.*not watertight"):
+        run_episode_from_files(tmp_path / "open_bowl" / "mesh.ply", tmp_path / "no_model.pt", out, run="open_bowl",
+                               policy="random", rep=0, touches=0, igr_config=TINY, sim_config=SIM, episodes={},
+                               info_path=tmp_path / "open_bowl" / "info.json")
+    assert not out.exists() or not any(out.iterdir())
 
 
 @pytest.mark.parametrize("listed", [False, True])

@@ -46,6 +46,17 @@ def test_scene_for_a_rotated_run(tmp_path):
 def test_bad_meshes_and_configs_are_clear_errors(tmp_path):
     with pytest.raises(ValueError, match="metres"):
         build_scene(trimesh.creation.box(extents=(40, 10, 20)), "huge_box", {})
+    with pytest.raises(ValueError, match="millimetres: scale the mesh by 0.001"):
+        build_scene(trimesh.creation.box(extents=(200, 100, 50)), "mm_box", {})
+
+
+def test_a_5mm_cube_in_float32_builds(tmp_path):
+    """The smallest size the scene takes, after a float32 round trip (4.99999989 mm)."""
+    trimesh.creation.box(extents=(0.005, 0.005, 0.005)).export(tmp_path / "cube.ply")
+    cube = trimesh.load(tmp_path / "cube.ply", process=False)
+    assert cube.extents.max() < 0.005
+    scene = build_scene(cube, "cube", {"collision": {"method": "hull"}})
+    assert np.allclose(scene.object_mesh_world.extents, cube.extents)
     with pytest.raises(ValueError, match=r"sim\.camera\.rendr"):
         resolve_sim_config({"camera": {"rendr": "egl"}})
     with pytest.raises(ValueError, match="render"):

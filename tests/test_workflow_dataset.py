@@ -35,6 +35,9 @@ def _tiny(tmp_path, **extra):
         ({"test_objects": ["999_nothing"]}, "test_objects: unknown object '999_nothing'"),
         ({"test_objects": ["014_lemon@y45"]}, "014_lemon@y45"),
         ({"custom_objects": {"ghost": "ghost.stl"}}, "custom_objects.ghost: mesh file 'ghost.stl' does not exist"),
+        ({"igr": {"pretrained": "models/none.pt"}}, "igr.pretrained: checkpoint 'models/none.pt' does not exist"),
+        # the README's tips combined: the quick config's small network with the shipped checkpoint
+        ({"igr": {"pretrained": "models/igr_default/model.pt", "width": 128}}, "igr.width: checkpoint 192, config 128"),
     ],
 )
 def test_bad_config_stops_before_any_job(tmp_path, change, message):
@@ -49,6 +52,16 @@ def test_dry_run_plans_a_job_per_object(tmp_path):
     assert res.returncode == 0, res.stderr
     # 013_apple, my_box, 014_lemon: the manifest covers the split only here.
     assert "prepare_object        3" in res.stdout or "prepare_object 3" in " ".join(res.stdout.split())
+
+
+def test_pretrained_with_directory_plans_no_training(tmp_path, repo):
+    """The README's tips combined: --directory elsewhere and igr.pretrained: models/igr_default/model.pt
+    (relative, not in that directory): the workflow folder's checkpoint is used, nothing is trained."""
+    cfg = _tiny(tmp_path, igr={"pretrained": "models/igr_default/model.pt"})
+    res = run_snakemake(tmp_path, cfg, "-n", timeout=300)
+    assert res.returncode == 0, (res.stdout + res.stderr)[-3000:]
+    assert "train_igr" not in res.stdout and "rule episode:" in res.stdout
+    assert str(repo / "models" / "igr_default" / "model.pt") in res.stdout
 
 
 @pytest.mark.slow

@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 import trimesh
 
+from ..dataset import size_problem
 from ..rotations import rotation_matrix
 from . import camera as cam
 from .collision import load_or_compute
@@ -189,9 +190,9 @@ def build_scene(mesh_m: trimesh.Trimesh, name: str, sim_config: dict | None = No
     obj_name, rotation = split_run(name, rotation)
     if not isinstance(mesh_m, trimesh.Trimesh) or len(mesh_m.faces) == 0:
         raise ValueError(f"build_scene({obj_name!r}): the mesh is empty or not a trimesh.Trimesh")
-    extent = mesh_m.extents
-    if extent.max() > 1.0 or extent.max() < 0.005:
-        raise ValueError(f"build_scene({obj_name!r}): mesh extent {extent.round(3)} m is not a real-size object in metres")
+    problem = size_problem(mesh_m.extents)
+    if problem:
+        raise ValueError(f"build_scene({obj_name!r}): not a real-size object in metres: {problem}")
     parts, collision_info = load_or_compute(mesh_m, cache_dir, cfg["collision"])
 
     T = placement_transform(mesh_m, rotation, cfg["object"]["xy_m"], cfg["object"]["yaw_deg"])

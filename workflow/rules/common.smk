@@ -7,12 +7,23 @@ from snakemake.utils import validate
 
 # The workflow's own package, importable even before `pip install -e .`.
 sys.path.insert(0, str(Path(workflow.basedir).resolve()))
-from actvh.config_check import check_config  # noqa: E402
+from actvh.config_check import check_config, check_pretrained, resolve_pretrained  # noqa: E402
 from actvh.dataset import catalogue, split_run  # noqa: E402
+from actvh.provenance import (  # noqa: E402
+    custom_object_of,
+    episode_params,
+    igr_episode_params,
+    igr_training_params,
+    method_params_of,
+)
 
 
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
 check_config(config)
+# igr.pretrained: found (working directory, else the workflow folder), readable, the configured network
+IGR_PRETRAINED = resolve_pretrained(config["igr"]["pretrained"], os.getcwd(), Path(workflow.basedir))
+if IGR_PRETRAINED is not None:
+    check_pretrained(IGR_PRETRAINED, config["igr"])
 
 CATALOGUE = catalogue(config["custom_objects"])
 ALL_OBJECTS = sorted(CATALOGUE)
@@ -36,6 +47,11 @@ wildcard_constraints:
 def object_source(wildcards):
     """The mesh file of an object, so that editing a custom mesh reruns its dataset job."""
     return str(CATALOGUE[wildcards.object][1])
+
+
+def object_custom_entry(wildcards):
+    """custom_objects restricted to this object (params of prepare_object; actvh.provenance)."""
+    return custom_object_of(config["custom_objects"], wildcards.object)
 
 
 def train_samples(wildcards=None):
@@ -68,12 +84,13 @@ def episode_reps(n=None):
 
 def episode_files(touches):
     """Declared outputs of one episode with N = touches: every per-k cloud, touch mask and
-    uncertainty grid, the touches table, the placed object and episode.json. (igr_k{k}.ply or
+    uncertainty grid, the touches table, its timings, the placed object and episode.json. (igr_k{k}.ply or
     igr_k{k}.failed.json is written too; which of the two is known only after the run.)"""
     ks = range(int(touches) + 1)
     return {
         "episode": "results/episodes/{policy}/{run}/{rep}/episode.json",
         "touches": "results/episodes/{policy}/{run}/{rep}/touches.csv",
+        "timings": "results/episodes/{policy}/{run}/{rep}/timings.csv",
         "object_world": "results/episodes/{policy}/{run}/{rep}/object_world.ply",
         "clouds": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/cloud_k{k}.ply" for k in ks],
         "touch_masks": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/touch_points_k{k}.npy" for k in ks],
@@ -95,6 +112,11 @@ def episode_targets(wildcards=None):
 def episode_mesh(wildcards):
     """The cleaned real-size mesh of the run's object."""
     return f"results/dataset/{split_run(wildcards.run)[0]}/mesh.ply"
+
+
+def episode_info(wildcards):
+    """The run's object's info.json: the episode refuses an object that cleaning excluded."""
+    return f"results/dataset/{split_run(wildcards.run)[0]}/info.json"
 
 
 def episode_collision(wildcards):

@@ -11,7 +11,7 @@ rule prepare_object:
         normalised="results/dataset/{object}/mesh_normalised.ply",
         transform="results/dataset/{object}/transform.json",
     params:
-        custom_objects=config["custom_objects"],
+        custom_objects=object_custom_entry,
         min_component_faces=config["dataset"]["min_component_faces"],
     log:
         "results/logs/dataset/{object}.prepare.log",

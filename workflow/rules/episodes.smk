@@ -9,16 +9,19 @@ rule episode:
     input:
         model=IGR_MODEL,
         mesh=episode_mesh,
+        info=episode_info,
         collision=episode_collision,
     output:
         **episode_files(config["touches"]),
     wildcard_constraints:
         policy=_POLICY_RE,
     params:
+        # exactly the settings that change an episode (actvh.provenance): its policy's block, the
+        # shared episode settings, the network and completion keys, the simulator; no resources
         policy=lambda wc: wc.policy,
         touches=config["touches"],
-        episodes=EPISODES,
-        igr=config["igr"],
+        episodes=lambda wc: episode_params(EPISODES, wc.policy),
+        igr=igr_episode_params(config["igr"]),
         sim=config["sim"],
         sim_cache=lambda wc, input: str(Path(input.collision).parent),
     log:
@@ -45,8 +48,8 @@ use rule episode as long_episode with:
     params:
         policy=config["long_exploration"]["policy"],
         touches=config["long_exploration"]["touches"],
-        episodes=EPISODES,
-        igr=config["igr"],
+        episodes=episode_params(EPISODES, config["long_exploration"]["policy"]),
+        igr=igr_episode_params(config["igr"]),
         sim=config["sim"],
         sim_cache=lambda wc, input: str(Path(input.collision).parent),
     resources:

@@ -10,7 +10,9 @@ rule reconstruct_episode:
     """Every method of config methods on every cloud_k{k}.ply of one episode: <method>/k{k}.ply or
     k{k}.failed.json and <method>/metrics.csv."""
     input:
-        episode="results/episodes/{policy}/{run}/{rep}/episode.json",
+        # every declared file of the episode, not only episode.json: when a setting changes the
+        # episode's files (touches), the episode job misses outputs and reruns, and with it this job
+        **episode_files(config["touches"]),
     output:
         metrics=expand("results/reconstructions/{{policy}}/{{run}}/{{rep}}/{method}/metrics.csv",
                        method=config["methods"]),
@@ -30,7 +32,7 @@ rule reconstruct_episode:
         runtime=60,
     params:
         methods=config["methods"],
-        method_params=config["method_params"],
+        method_params=method_params_of(config["method_params"], config["methods"]),
         method_packages=config["method_packages"],
         metrics=config["metrics"],
     script:
@@ -39,6 +41,8 @@ rule reconstruct_episode:
 
 use rule reconstruct_episode as reconstruct_long_episode with:
     # figures.long_method on every cloud of one long-exploration episode (Fig. 8)
+    input:
+        **episode_files(config["long_exploration"]["touches"]),
     output:
         metrics=expand("results/reconstructions/{{policy}}/{{run}}/{{rep}}/{method}/metrics.csv",
                        method=config["figures"]["long_method"]),
@@ -48,7 +52,7 @@ use rule reconstruct_episode as reconstruct_long_episode with:
         rep="[0-9]+",
     params:
         methods=[config["figures"]["long_method"]],
-        method_params=config["method_params"],
+        method_params=method_params_of(config["method_params"], [config["figures"]["long_method"]]),
         method_packages=config["method_packages"],
         metrics=config["metrics"],
 

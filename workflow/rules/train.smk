@@ -1,8 +1,9 @@
 # IGR stage: train the multi-shape IGR auto-decoder on the samples of every training object.
 
 
-# The IGR checkpoint the episodes use: igr.pretrained when set (a shipped model), else the trained one.
-IGR_MODEL = config["igr"]["pretrained"] or "results/igr/model.pt"
+# The IGR checkpoint the episodes use: igr.pretrained when set (a shipped model, checked and
+# located in common.smk), else the trained one.
+IGR_MODEL = str(IGR_PRETRAINED) if IGR_PRETRAINED is not None else "results/igr/model.pt"
 # Resources of the training job; a GPU only when igr.device is cuda.
 IGR_RESOURCES = {
     "mem_mb": config["igr"]["mem_mb"],
@@ -31,6 +32,8 @@ rule train_igr:
     resources:
         **IGR_RESOURCES,
     params:
-        igr=config["igr"],
+        # the network and training settings only (actvh.provenance): resources, checkpoint_every and
+        # the completion block rerun no training; the script reads checkpoint_every from the config
+        igr=igr_training_params(config["igr"]),
     script:
         "../scripts/train_igr.py"

@@ -331,7 +331,9 @@ properties:
       pretrained:
         description: >
           A shipped checkpoint (e.g. models/igr_default/model.pt) used instead of training; null means
-          train results/igr/model.pt with the train_igr rule. Its network keys must match this block.
+          train results/igr/model.pt with the train_igr rule. A relative path is read from the working
+          directory (--directory), else from the workflow's folder (where models/ ships). Checked before
+          any job starts: the file exists, loads, and its network keys match this block.
         type: ["string", "null"]
         default: null
       completion:

@@ -22,4 +22,5 @@ run_episode_from_files(
     sim_config=dict(snakemake.params.sim),
     episodes=dict(snakemake.params.episodes),
     sim_cache_dir=snakemake.params.sim_cache,
+    info_path=snakemake.input.info,
 )

@@ -12,7 +12,8 @@ log = setup_logging(snakemake.log[0])
 torch.set_num_threads(snakemake.threads)
 ckpt = train(
     snakemake.input.samples,
-    dict(snakemake.params.igr),
+    # checkpoint spacing is bookkeeping, not a param (it would rerun the training)
+    {**snakemake.params.igr, "checkpoint_every": snakemake.config["igr"]["checkpoint_every"]},
     snakemake.output.model,
     loss_csv=snakemake.output.loss_csv,
     loss_png=snakemake.output.loss_png,

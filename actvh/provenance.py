@@ -1,0 +1,65 @@
+"""Which configuration settings change which stage's result: the ``params:`` of the workflow's rules.
+
+Snakemake reruns a finished job when its recorded params differ from the current ones
+(``--rerun-triggers params``, on by default). So every rule's params must hold exactly the settings
+that change its outputs: all of them, so that a change replans the affected jobs, and no others,
+so that a longer time limit or another setting of another stage reruns nothing. Job resources
+(``threads``, ``mem_mb``, ``runtime_min``) and bookkeeping (``igr.checkpoint_every``;
+``igr.pretrained``, whose file is the episodes' model input) are never params.
+
+Kept free of torch and of snakemake: ``workflow/rules/common.smk`` imports it while planning.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+#: Settings of a job's resources, in the ``igr:`` and ``episodes:`` blocks.
+RESOURCE_KEYS: tuple[str, ...] = ("threads", "mem_mb", "runtime_min")
+#: The ``igr:`` keys of the network; equal to :data:`actvh.igr.network.NETWORK_KEYS` (tested).
+IGR_NETWORK_KEYS: tuple[str, ...] = ("latent_size", "width", "depth", "skip_in", "softplus_beta",
+                                     "geometric_init", "radius_init")
+#: Training keys that the completion reads too (its Eikonal samples; actvh.igr.complete).
+IGR_COMPLETION_SAMPLING_KEYS: tuple[str, ...] = ("local_sigma", "global_extent", "uniform_fraction")
+#: ``igr:`` keys that change no trained weights: resources, checkpoint spacing, the shipped model.
+IGR_NOT_TRAINING: tuple[str, ...] = RESOURCE_KEYS + ("checkpoint_every", "pretrained", "completion")
+#: The per-policy sub-blocks of ``episodes:``.
+POLICY_BLOCKS: tuple[str, ...] = ("actvh", "random", "gpis")
+
+
+def igr_training_params(igr: dict[str, Any]) -> dict[str, Any]:
+    """The ``igr:`` settings that change the trained model (network and training keys)."""
+    return {k: v for k, v in igr.items() if k not in IGR_NOT_TRAINING}
+
+
+def igr_episode_params(igr: dict[str, Any]) -> dict[str, Any]:
+    """The ``igr:`` settings an episode uses: the network keys (checked against the checkpoint),
+    the Eikonal sampling keys the completion reads (:data:`IGR_COMPLETION_SAMPLING_KEYS`) and
+    ``completion``. Other training keys change the episodes only through the model file, their input."""
+    out = {k: igr[k] for k in IGR_NETWORK_KEYS + IGR_COMPLETION_SAMPLING_KEYS if k in igr}
+    out["completion"] = igr.get("completion", {})
+    return out
+
+
+def episode_params(episodes: dict[str, Any], policy: str) -> dict[str, Any]:
+    """The ``episodes:`` block as an episode of ``policy`` sees it: the shared settings without the
+    resources, its own policy block only, and ``uncertainty_policies`` reduced to ``[policy]`` or
+    ``[]`` (whether this episode computes the shape-sample variance). A change of another policy's
+    settings then reruns none of this policy's episodes; :func:`actvh.episode.run_episode_from_files`
+    takes the result as its ``episodes`` argument."""
+    out = {k: v for k, v in episodes.items() if k not in RESOURCE_KEYS and k not in POLICY_BLOCKS}
+    out["uncertainty_policies"] = [p for p in episodes.get("uncertainty_policies", []) if p == policy]
+    if policy in episodes:
+        out[policy] = episodes[policy]
+    return out
+
+
+def method_params_of(method_params: dict[str, Any], methods: list[str]) -> dict[str, Any]:
+    """``method_params`` of the listed methods only: the settings of a method no job runs rerun nothing."""
+    return {m: method_params[m] for m in methods if m in method_params}
+
+
+def custom_object_of(custom_objects: dict[str, str], name: str) -> dict[str, str]:
+    """``custom_objects`` restricted to object ``name`` (empty for a YCB object): adding or moving
+    another custom object does not rerun this object's dataset job."""
+    return {name: custom_objects[name]} if name in custom_objects else {}

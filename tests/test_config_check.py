@@ -1,0 +1,60 @@
+"""Start-up checks of the configuration (actvh.config_check) that the schema cannot express."""
+
+import shutil
+
+import pytest
+import yaml
+
+from actvh.config_check import ConfigError, check_pretrained, resolve_pretrained
+
+
+@pytest.fixture
+def shipped(repo):
+    return repo / "models" / "igr_default" / "model.pt"
+
+
+@pytest.fixture
+def default_igr(repo):
+    return yaml.safe_load((repo / "config" / "config.yaml").read_text())["igr"]
+
+
+def test_pretrained_relative_path_is_read_from_the_working_directory_then_the_workflow(tmp_path, repo):
+    rel = "models/igr_default/model.pt"
+    # not in the working directory (--directory tmp_path): the workflow folder's copy
+    assert resolve_pretrained(rel, tmp_path, repo) == repo / rel
+    # in the working directory: that one, as written
+    (tmp_path / "models" / "igr_default").mkdir(parents=True)
+    shutil.copy(repo / rel, tmp_path / rel)
+    assert str(resolve_pretrained(rel, tmp_path, repo)) == rel
+    assert resolve_pretrained(None, tmp_path, repo) is None
+
+
+def test_a_missing_pretrained_names_the_key_and_the_folders(tmp_path, repo):
+    with pytest.raises(ConfigError) as err:
+        resolve_pretrained("models/mine.pt", tmp_path / "work", repo)
+    text = str(err.value)
+    assert "igr.pretrained" in text and "models/mine.pt" in text
+    assert str(tmp_path / "work") in text and str(repo) in text and "--directory" in text
+    with pytest.raises(ConfigError, match="igr.pretrained: checkpoint '/no/such.pt' does not exist"):
+        resolve_pretrained("/no/such.pt", tmp_path, repo)
+
+
+def test_a_truncated_checkpoint_is_named_not_torch_s_raw_error(tmp_path, shipped, default_igr):
+    bad = tmp_path / "model.pt"
+    bad.write_bytes(shipped.read_bytes()[:4096])
+    with pytest.raises(ConfigError, match=r"igr.pretrained: .*model.pt' cannot be read as a torch checkpoint.*truncated"):
+        check_pretrained(bad, default_igr)
+
+
+def test_a_checkpoint_of_another_network_says_what_to_set(shipped, repo):
+    quick = yaml.safe_load((repo / "config" / "quick.yaml").read_text())["igr"]
+    with pytest.raises(ConfigError) as err:
+        check_pretrained(shipped, quick)
+    text = str(err.value)
+    assert "igr.width: checkpoint 192, config 128" in text
+    assert "Set igr: {latent_size: 128, width: 192, depth: 6, skip_in: [3]}" in text
+    assert "igr.pretrained: null" in text
+
+
+def test_the_shipped_checkpoint_fits_the_default_network(shipped, default_igr):
+    check_pretrained(shipped, default_igr)

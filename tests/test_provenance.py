@@ -1,0 +1,90 @@
+"""Rerun triggers: a finished run replans exactly the jobs whose result a config change affects.
+
+The finished run is made without running a job (tests/workflow_utils.fake_finished_run: every
+output created empty, then ``snakemake --touch --forceall`` records the provenance); each change is
+then a dry run.
+"""
+
+import copy
+
+import pytest
+import trimesh
+
+from actvh import provenance
+from workflow_utils import fake_finished_run, planned_jobs, run_snakemake
+
+BASE = {
+    "train_objects": ["013_apple", "my_box"],
+    "test_objects": ["014_lemon", "014_lemon@y90"],
+    "custom_objects": {"my_box": "box.stl"},
+    "dataset": {"samples_per_mesh": 300, "rotations": ["r0", "x90"], "manifest_objects": "split"},
+    "repetitions": 1, "touches": 2,
+    "grasping": {"objects": ["014_lemon"], "repetitions": 1, "touches": [0, 2]},
+    "figures": {"curve_touches": 2, "summary_touches": [0, 2], "mesh_touches": 2},
+    "long_exploration": {"runs": []},
+}
+DOWNSTREAM = {"metrics_table", "summary_table", "fig_touch_curves", "fig_meshes", "fig_igr_sequence",
+              "grasp_episode", "grasping_table", "fig_grasping", "all"}
+
+
+def _merge(base, change):
+    out = copy.deepcopy(base)
+    for k, v in change.items():
+        out[k] = _merge(out.get(k, {}), v) if isinstance(v, dict) else v
+    return out
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory):
+    work = tmp_path_factory.mktemp("finished")
+    trimesh.creation.box(extents=(0.08, 0.05, 0.03)).export(work / "box.stl")
+    fake_finished_run(work, BASE)
+    return work
+
+
+def _plan(work, change):
+    res = run_snakemake(work, _merge(BASE, change), "-n", timeout=300)
+    assert res.returncode == 0, (res.stdout + res.stderr)[-3000:]
+    assert "missing provenance" not in res.stdout + res.stderr, (res.stdout + res.stderr)[-2000:]
+    return planned_jobs(res.stdout)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("change, expected", [
+    # resources and bookkeeping rerun nothing
+    ({"episodes": {"threads": 2, "mem_mb": 2000, "runtime_min": 60},
+      "igr": {"threads": 2, "mem_mb": 3000, "runtime_min": 100, "checkpoint_every": 3}}, {}),
+    # the issue's case: one touch more -> every episode (3 policies x 2 runs) and all after it, no dataset/training
+    ({"touches": 3}, {"episode": 6, "reconstruct_episode": 6}),
+    # a setting of one policy -> that policy's 2 episodes only
+    ({"episodes": {"actvh": {"bandwidth_voxels": 3.0}}}, {"episode": 2, "reconstruct_episode": 2}),
+    # a method's parameter -> the evaluations, not the episodes
+    ({"method_params": {"bpa": {"radius_factor": 2.5}}}, {"reconstruct_episode": 6}),
+])
+def test_a_change_replans_exactly_the_affected_jobs(finished, change, expected):
+    plan = _plan(finished, change)
+    if not expected:
+        assert plan == {}
+        return
+    upstream = {rule: n for rule, n in plan.items() if rule not in DOWNSTREAM}
+    assert upstream == expected
+    assert {"metrics_table", "all"} <= set(plan)
+
+
+def test_episode_params_hold_the_science_and_no_resources():
+    episodes = {"seed": 3, "threads": 2, "mem_mb": 10, "runtime_min": 5, "uncertainty_policies": ["actvh"],
+                "actvh": {"bandwidth_voxels": 2.0}, "random": {"n_faces": 5}, "gpis": {}}
+    a = provenance.episode_params(episodes, "actvh")
+    r = provenance.episode_params(episodes, "random")
+    assert a == {"seed": 3, "uncertainty_policies": ["actvh"], "actvh": {"bandwidth_voxels": 2.0}}
+    assert r == {"seed": 3, "uncertainty_policies": [], "random": {"n_faces": 5}}
+    igr = {"width": 8, "epochs": 3, "threads": 2, "mem_mb": 1, "runtime_min": 1, "checkpoint_every": 1,
+           "pretrained": None, "local_sigma": 0.02, "completion": {"steps": 7}}
+    assert provenance.igr_episode_params(igr) == {"width": 8, "local_sigma": 0.02, "completion": {"steps": 7}}
+    assert provenance.igr_training_params(igr) == {"width": 8, "epochs": 3, "local_sigma": 0.02}
+
+
+def test_the_network_keys_agree_with_the_network():
+    from actvh.igr.network import NETWORK_KEYS
+
+    assert provenance.IGR_NETWORK_KEYS == NETWORK_KEYS
