@@ -264,6 +264,42 @@ def test_an_excluded_object_is_refused_before_anything_loads(tmp_path):
     assert not out.exists() or not any(out.iterdir())
 
 
+def _denormals_survive() -> bool:
+    return bool((torch.tensor(1e-40) * 1.0).item() != 0.0) and bool(np.float32(1e-40) * np.float32(1.0) != 0.0)
+
+
+@pytest.mark.parametrize("policy", ["actvh", "gpis"])
+def test_the_policies_of_an_episode_run_with_denormals_kept(tiny_model_path, tmp_path, monkeypatch, policy):
+    """The workflow's entry point flushes denormals to zero only inside the network's work: the
+    policy's geometry (scipy KD-trees, MeanShift, trimesh; it crashed under flush-to-zero) and the
+    steps between them run in the default floating-point mode, which is restored at the end."""
+    import actvh.episode as E
+
+    seen = []
+    make = E.make_policy
+
+    def spy(name, params=None):
+        pol = make(name, params)
+        propose = pol.propose
+
+        def wrapped(state, rng):
+            seen.append(_denormals_survive())
+            return propose(state, rng)
+
+        pol.propose = wrapped
+        return pol
+
+    monkeypatch.setattr(E, "make_policy", spy)
+    mesh_path = tmp_path / "mesh.ply"
+    trimesh.creation.box(extents=BOX).export(mesh_path)
+    params = {"gpis": {"resolution": 16, "gpis": {"optimise": False, "max_points": 100}}}.get(policy, {})
+    run_episode_from_files(mesh_path, tiny_model_path, tmp_path / "ep", run="tiny_box", policy=policy, rep=0,
+                           touches=2, igr_config=TINY, sim_config=SIM, episodes={**COARSE, policy: params},
+                           sim_cache_dir=tmp_path / "sim")
+    assert seen == [True, True]
+    assert _denormals_survive()
+
+
 @pytest.mark.parametrize("listed", [False, True])
 def test_variance_only_for_the_policies_that_use_it(tiny_model, box_scene, tmp_path, listed):
     """episodes.uncertainty_policies: a random episode skips the shape-sample grids (NaN variance,

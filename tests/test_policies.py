@@ -199,3 +199,133 @@ def test_heuristic_with_camera_straight_above():
     pts, _ = camera_cloud(300)
     cands = heuristic_candidates(pts, [0.0, 0.0, -1.0])
     assert len(cands) == 4 and cands[-1].approach.tolist() == [0.0, 0.0, -1.0]
+
+
+# ------------------------------------------------------------------ floating-point mode (issue 15)
+def _shapes():
+    """Test shapes in metres, centred at (0.6, 0, h/2): a box, a thin L, a flat plate, a thin rod."""
+    from shapely.geometry import Polygon
+
+    ell = trimesh.creation.extrude_polygon(
+        Polygon([(0, 0), (0.12, 0), (0.12, 0.012), (0.012, 0.012), (0.012, 0.09), (0, 0.09)]), 0.004)
+    ell.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0]))  # standing up, 4 mm thick
+    shapes = {
+        "box": trimesh.creation.box(extents=(0.10, 0.06, 0.08)),
+        "thin_l": ell,
+        "flat_plate": trimesh.creation.box(extents=(0.15, 0.10, 0.003)),
+        "thin_rod": trimesh.creation.cylinder(radius=0.003, height=0.14, sections=24),
+    }
+    for m in shapes.values():
+        m.apply_translation(-m.bounds.mean(axis=0))
+        m.apply_translation([0.6, 0.0, m.extents[2] / 2])
+    return shapes
+
+
+def denormals_survive() -> bool:
+    """True when this thread keeps denormal floats (flush-to-zero off), for torch and numpy."""
+    import torch
+
+    return bool((torch.tensor(1e-40) * 1.0).item() != 0.0) and bool(np.float32(1e-40) * np.float32(1.0) != 0.0)
+
+
+def run_policy_geometry() -> dict:
+    """Every policy's geometry (MeanShift clustering and KD-trees of actvh.uncertainty, trimesh
+    closest-point queries, even surface sampling, the GPIS fit) on each of :func:`_shapes`, in the
+    floating-point mode an episode runs its policies in: after the network's work (which flushes
+    denormals inside igr.denormals_flushed only). Returns candidates per (shape, policy)."""
+    import sys
+
+    from actvh import igr
+
+    camera = np.array([1.25, 0.0, 0.45])
+    network = igr.IGRModel(network=igr.build_network({"latent_size": 4, "width": 16, "depth": 2, "skip_in": []}),
+                           latents=__import__("torch").zeros(1, 4))
+    out = {}
+    for name, mesh in _shapes().items():
+        network.sdf(np.zeros(4, np.float32), np.zeros((10, 3), np.float32))  # the network's flushed work
+        assert denormals_survive(), "the policies would run with denormals flushed to zero"
+        frame = SimpleNamespace(centre_m=mesh.bounds.mean(axis=0), scale=2.0 / mesh.extents.max())
+        c = -B + (np.arange(R) + 0.5) * 2 * B / R
+        x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), frame)
+        occupied = mesh.contains(x).reshape(R, R, R)
+        if not occupied.any():  # thinner than a voxel: the voxel nearest each surface sample
+            near = np.unique(np.rint((U.to_norm(mesh.sample(2000, seed=0), frame) + B) / (2 * B / R) - 0.5)
+                             .astype(int).clip(0, R - 1), axis=0)
+            occupied[tuple(near.T)] = True
+        far = (x[:, 0] > frame.centre_m[0]).reshape(R, R, R)
+        variance = np.where(occupied & far, 0.25, 0.0)
+        pts, fi = trimesh.sample.sample_surface_even(mesh, 1500, seed=0)  # cKDTree.query_pairs inside
+        nrm = mesh.face_normals[fi]
+        seen = np.einsum("ij,ij->i", nrm, camera - pts) > 0
+        pts, nrm = pts[seen], nrm[seen]
+        top = mesh.bounds[1] * [0, 0, 1] + mesh.bounds.mean(axis=0) * [1, 1, 0]
+        disc, disc_n = touch_disc(top, [0, 0, -1.0], 40, np.random.default_rng(0))
+        for k, (P, N, touches) in enumerate([(pts, nrm, np.zeros((0, 3))),
+                                             (np.vstack([pts, disc]), np.vstack([nrm, disc_n]), top[None])]):
+            mask = np.r_[np.zeros(len(pts), bool), np.ones(len(P) - len(pts), bool)]
+            view = frame.centre_m - camera
+            state = PolicyState(k=k, points_m=P, normals_m=N, touch_mask=mask, camera_position_m=camera,
+                                view_direction=view / np.linalg.norm(view), frame=frame, bounds=B, mesh_m=mesh,
+                                occupied=occupied, variance=variance, touches_m=touches)
+            low = {"min_height_m": 0.0}  # the flat plate is 3 mm high: its targets count too
+            for policy_name, params in (("actvh", low), ("random", {"max_checks": 50, **low}),
+                                        ("gpis", {"resolution": 16, "gpis": {"optimise": False, "max_points": 120},
+                                                  **low})):
+                policy = make_policy(policy_name, params)
+                cands = policy.propose(state, np.random.default_rng(k))
+                if not cands:
+                    print(name, policy_name, k, policy.last_info, file=sys.stderr)
+                assert all(np.isfinite(cand.target_m).all() and np.isfinite(cand.approach).all() for cand in cands)
+                out[(name, policy_name, k)] = len(cands)
+        assert denormals_survive()
+    return out
+
+
+def test_policy_geometry_on_thin_and_flat_shapes_in_the_episode_fp_mode(tmp_path):
+    """The geometry every policy runs (clustering, KD-trees, trimesh queries, the GPIS fit) on a box,
+    a thin L, a flat plate and a thin rod, after the network's own flushed work, as in an episode:
+    denormals are kept while it runs, and it finishes (in a child process, so that a segmentation
+    fault, as seen at an L-shaped object's second touch under flush-to-zero, fails this test instead
+    of killing pytest)."""
+    import ast
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import test_policies as t; "
+            "out = t.run_policy_geometry(); print(sorted(out.items()))")
+    res = subprocess.run([sys.executable, "-c", code, str(Path(__file__).parent)], capture_output=True, text=True,
+                         timeout=600, cwd=tmp_path)
+    assert res.returncode == 0, f"exit {res.returncode} (-11: segmentation fault):\n{res.stderr[-3000:]}"
+    counts = dict(ast.literal_eval(res.stdout.strip().splitlines()[-1]))
+    expected = {(shape, policy, k) for shape in ("box", "thin_l", "flat_plate", "thin_rod")
+                for policy in ("actvh", "random", "gpis") for k in (0, 1)}
+    assert set(counts) == expected
+    empty = [key for key, n in counts.items() if n == 0]
+    assert not empty, f"no candidates (the geometry was not exercised): {empty}\n{res.stderr[-2000:]}"
+
+
+def test_denormals_are_kept_again_after_the_network_s_work():
+    """igr.complete, IGRModel.sdf and IGRModel.sign_sdf flush denormals only while they run: after
+    each (also after one that raises), a denormal float survives in torch and numpy."""
+    import torch
+
+    from actvh import igr
+
+    model = igr.IGRModel(network=igr.build_network({"latent_size": 4, "width": 16, "depth": 2, "skip_in": []}),
+                         latents=torch.zeros(1, 4))
+    z = np.zeros(4, np.float32)
+    pts = np.random.default_rng(0).uniform(-0.5, 0.5, (300, 3))
+    assert denormals_survive()
+    model.sdf(z, pts.astype(np.float32))
+    assert denormals_survive()
+    model.sign_sdf(z, pts.astype(np.float32))
+    assert denormals_survive()
+    igr.complete(model, pts * 0.05 + [0.6, 0, 0.05], steps=3, sample_every=1, seed=0)
+    assert denormals_survive()
+    with pytest.raises(Exception):
+        model.sdf(z, np.zeros((5, 7), np.float32))  # a wrong shape raises inside the flushed block
+    assert denormals_survive()
+    with igr.denormals_flushed():
+        assert not denormals_survive()  # the test can see the mode
+    assert denormals_survive()
