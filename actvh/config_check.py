@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from actvh.dataset import MESH_SUFFIXES, ObjectError, catalogue, check_split
+from actvh.dataset import MESH_SUFFIXES, ObjectError, catalogue, check_split, family, split_run
 from actvh.rotations import rotation_matrix
 
 
@@ -96,5 +96,67 @@ def check_config(config: dict) -> None:
             rotation_matrix(label)
         except ValueError as exc:
             problems.append(f"dataset.rotations: {exc}")
+    problems += check_lists(config, known)
     if problems:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(problems))
+
+
+def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
+    """Problems with lists that must agree with each other (each names its key): what the rules
+    and figures ask for must be what the episodes and methods make. Empty lists that cannot work
+    (``policies``, ``test_objects``, ``methods``) are also the schema's ``minItems``; they are
+    repeated here for callers that do not validate against the schema."""
+    problems = []
+    policies = list(config.get("policies", []))
+    tests = list(config.get("test_objects", []))
+    methods = list(config.get("methods", []))
+    igr = config.get("igr", {})
+    touches = int(config.get("touches", 5))
+    reps = int(config.get("repetitions", 3))
+    for key, value in (("policies", policies), ("test_objects", tests), ("methods", methods)):
+        if not value:
+            problems.append(f"{key}: is empty; nothing would be run or scored (results/metrics.csv would lose its rows)")
+    if not config.get("train_objects") and not igr.get("pretrained"):
+        problems.append("train_objects: is empty and igr.pretrained is not set: there is nothing to train the "
+                        "IGR shape prior on; list training objects or set igr.pretrained")
+    if methods and "igr" not in methods:
+        problems.append(f"methods: {methods} lack 'igr': Fig. 7 (fig7_igr_sequence) and the grasps on IGR need "
+                        f"its scores (it costs little: the episodes already made its meshes); add igr")
+    figures = config.get("figures", {})
+    if policies and figures.get("mesh_policy", "actvh") not in policies:
+        problems.append(f"figures.mesh_policy: {figures.get('mesh_policy', 'actvh')!r} is not in policies {policies} "
+                        f"(Fig. 6 and 7 show its episodes)")
+    for run in figures.get("mesh_runs", []) or []:
+        if run not in tests:
+            problems.append(f"figures.mesh_runs: {run!r} is not in test_objects")
+    if figures.get("sequence_run") and figures["sequence_run"] not in tests:
+        problems.append(f"figures.sequence_run: {figures['sequence_run']!r} is not in test_objects")
+    rep = str(figures.get("mesh_rep", "0"))
+    if not rep.isdigit() or int(rep) >= reps:
+        problems.append(f"figures.mesh_rep: {rep!r} is not a repetition folder of repetitions = {reps} (0..{reps - 1})")
+    late = [k for k in figures.get("summary_touches", []) if k > touches]
+    if late:
+        problems.append(f"figures.summary_touches: {late} exceed touches = {touches} (no episode has them); "
+                        f"set figures.summary_touches")
+    grasping = config.get("grasping", {})
+    if policies and grasping.get("policy", "actvh") not in policies:
+        problems.append(f"grasping.policy: {grasping.get('policy', 'actvh')!r} is not in policies {policies}")
+    missing = [m for m in grasping.get("methods", []) if m not in methods]
+    if methods and missing:
+        problems.append(f"grasping.methods: {missing} are not in methods {methods} (grasps are planned on their meshes)")
+    long = config.get("long_exploration", {})
+    if long.get("runs") and int(long.get("touches", 50)) > 0:
+        folder = long.get("folder", "actvh_long")
+        if folder in ("actvh", "random", "gpis"):
+            problems.append(f"long_exploration.folder: {folder!r} is a policy's episode folder; choose another name")
+        for run in long["runs"]:
+            try:
+                obj, _ = split_run(run)
+            except ValueError as exc:
+                problems.append(f"long_exploration.runs: {run!r}: {exc}")
+                continue
+            if known is not None and obj not in known:
+                problems.append(f"long_exploration.runs: unknown object {obj!r} in run {run!r}")
+            elif run not in tests and family(obj) in {family(t) for t in config.get("train_objects", [])}:
+                problems.append(f"long_exploration.runs: {run!r} is of the family of a training object")
+    return problems

@@ -5,7 +5,7 @@ import shutil
 import pytest
 import yaml
 
-from actvh.config_check import ConfigError, check_pretrained, resolve_pretrained
+from actvh.config_check import ConfigError, check_config, check_lists, check_pretrained, resolve_pretrained
 
 
 @pytest.fixture
@@ -58,3 +58,43 @@ def test_a_checkpoint_of_another_network_says_what_to_set(shipped, repo):
 
 def test_the_shipped_checkpoint_fits_the_default_network(shipped, default_igr):
     check_pretrained(shipped, default_igr)
+
+
+def _default(repo, **change):
+    cfg = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    for key, value in change.items():
+        if isinstance(value, dict):
+            cfg[key] = {**cfg.get(key, {}), **value}
+        else:
+            cfg[key] = value
+    return cfg
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"policies": []}, "policies: is empty"),
+    ({"test_objects": []}, "test_objects: is empty"),
+    ({"methods": []}, "methods: is empty"),
+    ({"methods": ["bpa", "hull"]}, "methods: ['bpa', 'hull'] lack 'igr': Fig. 7"),
+    ({"methods": ["igr", "bpa"]}, "grasping.methods: ['hull'] are not in methods"),
+    ({"policies": ["random"]}, "figures.mesh_policy: 'actvh' is not in policies ['random']"),
+    ({"policies": ["random"]}, "grasping.policy: 'actvh' is not in policies"),
+    ({"train_objects": []}, "train_objects: is empty and igr.pretrained is not set"),
+    ({"figures": {"sequence_run": "013_apple"}}, "figures.sequence_run: '013_apple' is not in test_objects"),
+    ({"figures": {"mesh_runs": ["013_apple"]}}, "figures.mesh_runs: '013_apple' is not in test_objects"),
+    ({"repetitions": 1, "figures": {"mesh_rep": "2"}}, "figures.mesh_rep: '2' is not a repetition folder"),
+    ({"touches": 3}, "figures.summary_touches: [5] exceed touches = 3"),
+    ({"long_exploration": {"runs": ["003_cracker_box"], "folder": "random"}}, "long_exploration.folder: 'random'"),
+    ({"long_exploration": {"runs": ["nothing_here"]}}, "long_exploration.runs: unknown object 'nothing_here'"),
+    ({"long_exploration": {"runs": ["013_apple"]}}, "long_exploration.runs: '013_apple' is of the family"),
+])
+def test_lists_that_cannot_work_are_named(repo, change, message):
+    cfg = _default(repo, **change)
+    with pytest.raises(ConfigError) as err:
+        check_config(cfg)
+    assert message in str(err.value)
+
+
+def test_the_shipped_configs_pass(repo):
+    for name in ("config.yaml", "quick.yaml"):
+        assert check_lists(yaml.safe_load((repo / "config" / name).read_text())) == []
+    assert check_lists(_default(repo, train_objects=[], igr={"pretrained": "models/igr_default/model.pt"})) == []

@@ -88,3 +88,31 @@ def test_the_network_keys_agree_with_the_network():
     from actvh.igr.network import NETWORK_KEYS
 
     assert provenance.IGR_NETWORK_KEYS == NETWORK_KEYS
+
+
+@pytest.mark.slow
+def test_a_smaller_metrics_table_is_reported_and_the_previous_one_kept(finished, tmp_path):
+    """policies [actvh, random, gpis] -> [actvh] after a finished run: results/metrics.csv is rebuilt
+    from the actvh episodes only; the console says which rows are left out and the previous table
+    stays as metrics.previous.csv (nothing computed is lost)."""
+    import shutil
+
+    import pandas as pd
+
+    work = tmp_path / "run"
+    shutil.copytree(finished, work, symlinks=True)
+    for f in (work / "results" / "reconstructions").glob("*/*/*/*/metrics.csv"):
+        policy, run, rep, method = f.parts[-5:-1]
+        pd.DataFrame({"policy": policy, "run": run, "object": run.split("@")[0], "rotation": "r0", "rep": rep,
+                      "method": method, "touches": [0, 1, 2], "chamfer_mm": 1.0, "jaccard": 0.5, "status": "ok",
+                      "reason": "", "seconds": 0.1, "n_points": 10, "n_faces": 4, "mesh": "k0.ply"}).to_csv(f, index=False)
+    full = run_snakemake(work, BASE, "results/metrics.csv", timeout=600)
+    assert full.returncode == 0, (full.stdout + full.stderr)[-3000:]
+    assert len(pd.read_csv(work / "results" / "metrics.csv")) == 3 * 2 * 6 * 3  # policies x runs x methods x k
+    fewer = run_snakemake(work, _merge(BASE, {"policies": ["actvh"]}), "results/metrics.csv", timeout=600)
+    assert fewer.returncode == 0, (fewer.stdout + fewer.stderr)[-3000:]
+    out = fewer.stdout + fewer.stderr
+    assert "WARNING results/metrics.csv: 36 rows replace 108; 72 rows" in out
+    assert "gpis/014_lemon/0/alpha/0" in out  # the first of the groups left out, sorted
+    assert len(pd.read_csv(work / "results" / "metrics.csv")) == 36
+    assert len(pd.read_csv(work / "results" / "metrics.previous.csv")) == 108

@@ -47,7 +47,7 @@ def fake_finished_run(workdir: Path, config: dict) -> None:
     the DAG plans is created empty, then ``snakemake --touch --forceall`` records each job's
     provenance (params, inputs, code) in ``.snakemake/metadata`` as a real run would. Dry runs with
     another config then show which jobs Snakemake's rerun triggers replan."""
-    res = run_snakemake(workdir, config, "--summary", timeout=300)
+    res = run_snakemake(workdir, config, "--summary", timeout=900)
     assert res.returncode == 0, (res.stdout + res.stderr)[-3000:]
     rows = [line.split("\t") for line in res.stdout.splitlines()]
     files = [r[0] for r in rows if len(r) > 4 and r[0].startswith("results/")]
@@ -56,5 +56,5 @@ def fake_finished_run(workdir: Path, config: dict) -> None:
         p = workdir / f
         p.parent.mkdir(parents=True, exist_ok=True)
         p.touch()
-    res = run_snakemake(workdir, config, "--touch", "--forceall", timeout=300)
+    res = run_snakemake(workdir, config, "--touch", "--forceall", timeout=900)
     assert res.returncode == 0, (res.stdout + res.stderr)[-3000:]

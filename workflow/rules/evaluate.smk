@@ -62,7 +62,9 @@ rule metrics_table:
     input:
         lambda wc: sorted(set(method_metrics_files() + long_metrics_files())),
     output:
-        "results/metrics.csv",
+        # update: the previous table stays until the job has compared it with the new one (a
+        # table with fewer episodes' rows is reported and the old one kept, actvh.tables)
+        update("results/metrics.csv"),
     log:
         "results/logs/metrics_table.log",
     benchmark:

@@ -38,7 +38,7 @@ rule grasping_table:
     input:
         grasp_trial_files,
     output:
-        "results/grasping.csv",
+        update("results/grasping.csv"),  # compared with the previous table (actvh.tables)
     log:
         "results/logs/grasping/table.log",
     benchmark:

@@ -6,16 +6,19 @@ type: object
 additionalProperties: false
 properties:
   train_objects:
-    description: Objects (YCB names or custom_objects keys) whose samples train the IGR shape prior.
+    description: >
+      Objects (YCB names or custom_objects keys) whose samples train the IGR shape prior (may be
+      empty only with igr.pretrained).
     type: array
     items: {type: string}
     default: []
   test_objects:
     description: >
       Test runs: an object name, optionally '@' and a rotation label (e.g. '021_bleach_cleanser@y90').
-      No training object may share a family (YCB three-digit number) with a test object.
+      No training object may share a family (YCB three-digit number) with a test object. At least one.
     type: array
     items: {type: string, pattern: "^[A-Za-z0-9_.-]+(@[a-z0-9]+)?$"}
+    minItems: 1
     default: []
   custom_objects:
     description: Your own objects, name -> mesh file (.stl, .obj or .ply) in metres, relative to the working directory.
@@ -453,9 +456,10 @@ properties:
     minimum: 1
     default: 3
   policies:
-    description: Touch policies of the main experiment (actvh.policies), one episode folder each.
+    description: Touch policies of the main experiment (actvh.policies), one episode folder each; at least one.
     type: array
     items: {type: string, enum: [actvh, random, gpis]}
+    minItems: 1
     default: [actvh, random, gpis]
   episodes:
     description: The touch episodes (actvh.episode, actvh.policies; docs/episodes.md).
@@ -534,9 +538,11 @@ properties:
   methods:
     description: >
       Reconstruction methods scored on every episode (modules actvh/methods/<name>.py, modules of a
-      package in method_packages, or names given a 'module' in method_params).
+      package in method_packages, or names given a 'module' in method_params). Must include igr
+      (Fig. 7 and the grasps on IGR need it).
     type: array
     items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
+    minItems: 1
     default: [igr, bpa, poisson, hull, alpha, gpis]
   method_packages:
     description: Importable Python packages (e.g. a folder in the working directory) searched for method modules besides actvh.methods.

@@ -6,9 +6,13 @@ sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 import pandas as pd  # noqa: E402
 
 from actvh.logs import setup_logging  # noqa: E402
+from actvh.tables import replace_table  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 table = pd.concat([pd.read_csv(f) for f in snakemake.input], ignore_index=True)
 table = table.sort_values(["object", "run", "method", "touches", "rep"]).reset_index(drop=True)
-table.to_csv(snakemake.output[0], index=False)
+lost = replace_table(table, snakemake.output[0], ["run", "rep", "method", "touches"])
+if lost:
+    log.warning(lost)
+    print(f"WARNING {lost}", flush=True)  # on the console too
 log.info("%d grasp trials, %d successes", len(table), int(table.success.sum()))
