@@ -42,6 +42,11 @@ def resolve_pretrained(pretrained: str | None, workdir: str | Path, workflow_dir
         f"absolute path, or set igr.pretrained: null to train the model")
 
 
+def _first_sentence(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else "no detail"
+    return text.split(". ")[0].rstrip(".")
+
+
 def check_pretrained(path: str | Path, igr_config: dict) -> None:
     """ConfigError unless ``path`` is an IGR checkpoint that loads into the network of ``igr_config``
     (the ``igr:`` block); a mismatch lists the keys with the checkpoint's values to set."""
@@ -55,7 +60,7 @@ def check_pretrained(path: str | Path, igr_config: dict) -> None:
     except Exception as exc:  # torch raises RuntimeError, EOFError, UnpicklingError, ... for a bad file
         raise ConfigError(
             f"igr.pretrained: {str(path)!r} cannot be read as a torch checkpoint ({type(exc).__name__}: "
-            f"{str(exc).splitlines()[0] if str(exc) else 'no detail'}); is the file truncated or not a model.pt? "
+            f"{_first_sentence(exc)}); is the file truncated or not a model.pt? "
             f"Copy it again, or set igr.pretrained: null to train the model") from exc
     if not isinstance(ckpt, dict) or "network" not in ckpt or "latents" not in ckpt:
         raise ConfigError(f"igr.pretrained: {str(path)!r} is not an IGR checkpoint of actvh.igr.train "

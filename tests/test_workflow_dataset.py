@@ -36,6 +36,8 @@ def _tiny(tmp_path, **extra):
         ({"test_objects": ["014_lemon@y45"]}, "014_lemon@y45"),
         ({"custom_objects": {"ghost": "ghost.stl"}}, "custom_objects.ghost: mesh file 'ghost.stl' does not exist"),
         ({"igr": {"pretrained": "models/none.pt"}}, "igr.pretrained: checkpoint 'models/none.pt' does not exist"),
+        ({"policies": []}, "Failed validating 'minItems' in schema['properties']['policies']"),
+        ({"methods": ["bpa", "hull"], "grasping": {"methods": ["hull"]}}, "methods: ['bpa', 'hull'] lack 'igr'"),
         # the README's tips combined: the quick config's small network with the shipped checkpoint
         ({"igr": {"pretrained": "models/igr_default/model.pt", "width": 128}}, "igr.width: checkpoint 192, config 128"),
     ],
@@ -117,3 +119,29 @@ def test_slurm_profile_plans_every_job_with_resources(tmp_path, repo):
     long = next(b for b in blocks if b.startswith("rule long_episode:"))
     assert "policy=actvh_long" in long and "cloud_k50.ply" in long and "cloud_k51.ply" not in long
     assert "runtime=300" in re.search(r"resources: (.*)", long).group(1)
+
+
+@pytest.mark.slow
+def test_excluded_test_objects_get_no_episode_and_the_console_says_why(tmp_path):
+    """An open bowl and a box in millimetres as test objects: the dataset stage excludes both, their
+    episodes stop before any work with the manifest's reason, and that reason is on the console
+    (not only in the job's log); nothing is scored."""
+    bowl = trimesh.creation.icosphere(subdivisions=2, radius=0.04)
+    bowl.update_faces(bowl.triangles_center[:, 2] < 0.03)
+    bowl.export(tmp_path / "bowl.stl")
+    trimesh.creation.box(extents=(200, 100, 50)).export(tmp_path / "box_mm.stl")
+    cfg = {"train_objects": ["013_apple"], "test_objects": ["open_bowl", "box_mm"],
+           "custom_objects": {"open_bowl": "bowl.stl", "box_mm": "box_mm.stl"},
+           "dataset": {"manifest_objects": "split"}, "repetitions": 1, "policies": ["random"],
+           "figures": {"mesh_policy": "random"}, "grasping": {"policy": "random"},
+           "igr": {"pretrained": "models/igr_default/model.pt"}, "sim": {"collision": {"method": "hull"}}}
+    targets = [f"results/episodes/random/{run}/0/episode.json" for run in ("open_bowl", "box_mm")]
+    res = run_snakemake(tmp_path, cfg, *targets, timeout=900)
+    out = res.stdout + res.stderr
+    assert res.returncode != 0
+    assert "was excluded by cleaning and cannot be used in test_objects (run 'open_bowl')" in out, out[-3000:]
+    assert "not watertight" in out
+    assert "millimetres: scale the mesh by 0.001" in out
+    assert "ERROR ObjectError: object 'box_mm'" in out  # the script's one-line reason
+    assert not list((tmp_path / "results").glob("episodes/random/*/0/*.ply"))
+    assert not (tmp_path / "results" / "reconstructions").exists()

@@ -8,3 +8,6 @@ keep-going: true
 # Job selection by the greedy scheduler, not the ILP: with hundreds of ready jobs the ILP (and its
 # input-size checks) kept Snakemake's own process at 15-20 % of one of the two cores.
 scheduler: greedy
+# A failed job's log is printed on the console (besides the one-line reason its script prints),
+# so the error is seen where the run is watched, not only in results/logs/.
+show-failed-logs: true

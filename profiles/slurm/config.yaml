@@ -9,6 +9,7 @@ latency-wait: 60
 retries: 1
 rerun-incomplete: true
 printshellcmds: true
+show-failed-logs: true      # a failed job's log on the console
 default-resources:
   slurm_account: "your_account"
   slurm_partition: "your_partition"
