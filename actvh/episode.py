@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from actvh import uncertainty
+from actvh import episode_files, uncertainty
 from actvh.policies import PolicyState, make_policy
 from actvh.touch_cloud import DEFAULTS as DISC_DEFAULTS
 from actvh.touch_cloud import disc_size, touch_disc, write_cloud
@@ -70,9 +70,8 @@ CSV_COLUMNS = [
 ]
 #: Columns of ``timings.csv``: the same rows' wall-clock seconds (per-step phases on attempt 0 only).
 TIMING_COLUMNS = ["k", "attempt", "seconds_completion", "seconds_uncertainty", "seconds_policy", "seconds_touch"]
-#: Every file name (glob) an episode writes in its folder.
-OUTPUT_PATTERNS = ("cloud_k*.ply", "touch_points_k*.npy", "igr_k*.ply", "igr_k*.failed.json", "uncertainty_k*.npz",
-                   "touches.csv", "timings.csv", "episode.json", "object_world.ply")
+#: Every file name (glob) an episode writes in its folder (actvh.episode_files).
+OUTPUT_PATTERNS = episode_files.PATTERNS
 
 
 class ObjectNotSeenError(RuntimeError):

@@ -125,12 +125,15 @@ def test_figure_rules_build_every_target(tmp_path):
             make_episode(work / f"results/episodes/{policy}/box/{rep}", touches=2, igr_fail_k=(1,))
     config = {
         "test_objects": ["box"],
+        "touches": 2,  # as the fabricated episodes
+        "igr": {"pretrained": "models/igr_default/model.pt"},  # no training objects: the shipped model
         "methods": ["igr", "hull"],
         "metrics": {"chamfer_samples": 2000},
         "policies": ["actvh", "random"],
         "repetitions": 1,
         "long_exploration": {"runs": ["box"], "touches": 2, "repetitions": 1, "folder": "actvh_long"},
         "figures": {"mesh_touches": 2, "curve_touches": 2, "summary_touches": [0, 2]},
+        "grasping": {"touches": [0, 2]},
     }
     trimesh.creation.box(extents=(0.1, 0.06, 0.04)).export(work / "box.stl")
     config["custom_objects"] = {"box": "box.stl"}

@@ -57,7 +57,10 @@ def write_cloud(path, pts, nrm):
 
 
 def make_episode(folder: Path, touches: int = 2, igr_fail_k=(1,), seed=0) -> Path:
-    """A synthetic episode folder in the layout of docs/architecture.md ("episodes")."""
+    """A synthetic episode folder in the layout of docs/architecture.md ("episodes"): every file an
+    episode writes (actvh.episode_files), so that the workflow's rules find all their inputs."""
+    from actvh.episode import CSV_COLUMNS, TIMING_COLUMNS
+
     folder.mkdir(parents=True, exist_ok=True)
     box = true_box()
     box.export(folder / "object_world.ply")
@@ -65,11 +68,16 @@ def make_episode(folder: Path, touches: int = 2, igr_fail_k=(1,), seed=0) -> Pat
     mask = np.zeros(len(pts), bool)
     far = [(BOX_CENTRE + [BOX_EXTENTS[0] / 2, dy, dz], [1.0, 0, 0])
            for dy, dz in [(0.0, 0.0), (0.015, 0.03), (-0.015, -0.03), (0.0, 0.04), (0.01, -0.04)]]
+    touch_rows, timing_rows = [], []
     for k in range(touches + 1):
         if k > 0:
-            p, n = touch_disc(*far[(k - 1) % len(far)])
+            centre, normal = far[(k - 1) % len(far)]
+            p, n = touch_disc(centre, normal)
             pts, nrm = np.vstack([pts, p]), np.vstack([nrm, n])
             mask = np.concatenate([mask, np.ones(len(p), bool)])
+            touch_rows.append({"k": k - 1, "attempt": 0, "target_x_m": centre[0], "target_y_m": centre[1],
+                               "target_z_m": centre[2], "outcome": "contact", "added": True})
+            timing_rows.append({"k": k - 1, "attempt": 0})
         write_cloud(folder / f"cloud_k{k}.ply", pts, nrm)
         np.save(folder / f"touch_points_k{k}.npy", mask)
         if k in igr_fail_k:
@@ -78,8 +86,26 @@ def make_episode(folder: Path, touches: int = 2, igr_fail_k=(1,), seed=0) -> Pat
             igr = trimesh.creation.box(extents=np.array(BOX_EXTENTS) * (1.1 - 0.03 * k))
             igr.apply_translation(BOX_CENTRE)
             igr.export(folder / f"igr_k{k}.ply")
+        res = 8
+        np.savez_compressed(folder / f"uncertainty_k{k}.npz", variance=np.zeros((res,) * 3, np.float32),
+                            occupied=np.zeros((res,) * 3, bool), centre_m=BOX_CENTRE, scale=2 / max(BOX_EXTENTS),
+                            bounds=1.2, n_samples=0)
+    pd.DataFrame(touch_rows, columns=CSV_COLUMNS).to_csv(folder / "touches.csv", index=False)
+    pd.DataFrame(timing_rows, columns=TIMING_COLUMNS).fillna(0.0).to_csv(folder / "timings.csv", index=False)
     (folder / "episode.json").write_text(json.dumps({"policy": "actvh", "touches": touches, "status": "ok"}))
     return folder
+
+
+def test_make_episode_writes_every_file_an_episode_declares(tmp_path):
+    """The fabricated episodes of these tests (and of test_figures) hold every file the workflow
+    declares for an episode, so the rules that read episodes find all their inputs."""
+    from actvh.episode_files import PATTERNS, declared_files
+
+    folder = make_episode(tmp_path / "ep", touches=2)
+    names = declared_files(2)
+    expected = {n for v in names.values() for n in (v if isinstance(v, list) else [v])}
+    assert expected <= {p.name for p in folder.iterdir()}
+    assert all(any(p.match(g) for g in PATTERNS) for p in folder.iterdir())
 
 
 @pytest.fixture(scope="module")
@@ -235,7 +261,7 @@ def test_workflow_runs_a_user_method(tmp_path):
     """One new module and one config line: the rule scores it, the aggregate table has its rows."""
     work = tmp_path / "work"
     for policy in ["actvh", "random"]:
-        make_episode(work / f"results/episodes/{policy}/box/0", touches=1)
+        make_episode(work / f"results/episodes/{policy}/box/0", touches=5, igr_fail_k=())  # config touches
     pkg = work / "mybaselines"
     pkg.mkdir()
     (pkg / "__init__.py").write_text("")
@@ -249,12 +275,13 @@ def test_workflow_runs_a_user_method(tmp_path):
     """))
     config = {
         "test_objects": ["box"],
-        "methods": ["hull", "sphere_fit"],
+        "methods": ["igr", "hull", "sphere_fit"],  # igr is required (Fig. 7 and the grasps use it)
         "method_packages": ["mybaselines"],
         "method_params": {"sphere_fit": {"scale": 0.9}},
         "metrics": {"chamfer_samples": 2000},
         "policies": ["actvh", "random"],
         "repetitions": 1,
+        "igr": {"pretrained": "models/igr_default/model.pt"},  # no training objects: the shipped model
     }
     trimesh.creation.box(extents=(0.1, 0.06, 0.04)).export(work / "box.stl")
     config["custom_objects"] = {"box": "box.stl"}
@@ -263,14 +290,14 @@ def test_workflow_runs_a_user_method(tmp_path):
                         "--", "results/metrics.csv", timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     table = pd.read_csv(work / "results/metrics.csv")
-    assert len(table) == 2 * 2 * 2  # policies x methods x k
-    assert set(table.method) == {"hull", "sphere_fit"} and (table.status == "ok").all()
+    assert len(table) == 2 * 3 * 6  # policies x methods x k
+    assert set(table.method) == {"igr", "hull", "sphere_fit"} and (table.status == "ok").all()
     assert (work / "results/reconstructions/random/box/0/sphere_fit/k1.ply").exists()
     # one job per episode runs both methods: one benchmark and one log per episode
     assert (work / "results/benchmarks/reconstructions/actvh/box/0.tsv").exists()
     assert not (work / "results/benchmarks/reconstructions/actvh/box/0/hull.tsv").exists()
     episode_log = (work / "results/logs/reconstructions/actvh/box/0.log").read_text()
-    assert "sphere_fit k=1: ok" in episode_log and "hull k=1: ok" in episode_log
+    assert "sphere_fit k=5: ok" in episode_log and "hull k=5: ok" in episode_log
 
 
 def test_check_method_config_names_the_culprit():

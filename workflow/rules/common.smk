@@ -9,6 +9,7 @@ from snakemake.utils import validate
 sys.path.insert(0, str(Path(workflow.basedir).resolve()))
 from actvh.config_check import check_config, check_pretrained, resolve_pretrained  # noqa: E402
 from actvh.dataset import catalogue, split_run  # noqa: E402
+from actvh.episode_files import declared_paths  # noqa: E402
 from actvh.provenance import (  # noqa: E402
     custom_object_of,
     episode_params,
@@ -83,19 +84,11 @@ def episode_reps(n=None):
 
 
 def episode_files(touches):
-    """Declared outputs of one episode with N = touches: every per-k cloud, touch mask and
-    uncertainty grid, the touches table, its timings, the placed object and episode.json. (igr_k{k}.ply or
-    igr_k{k}.failed.json is written too; which of the two is known only after the run.)"""
-    ks = range(int(touches) + 1)
-    return {
-        "episode": "results/episodes/{policy}/{run}/{rep}/episode.json",
-        "touches": "results/episodes/{policy}/{run}/{rep}/touches.csv",
-        "timings": "results/episodes/{policy}/{run}/{rep}/timings.csv",
-        "object_world": "results/episodes/{policy}/{run}/{rep}/object_world.ply",
-        "clouds": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/cloud_k{k}.ply" for k in ks],
-        "touch_masks": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/touch_points_k{k}.npy" for k in ks],
-        "uncertainty": [f"results/episodes/{{policy}}/{{run}}/{{rep}}/uncertainty_k{k}.npz" for k in ks],
-    }
+    """Declared outputs of one episode with N = touches (actvh.episode_files.declared_files): every
+    per-k cloud, touch mask and uncertainty grid, the touches table, its timings, the placed object
+    and episode.json. (igr_k{k}.ply or igr_k{k}.failed.json is written too; which of the two is
+    known only after the run.)"""
+    return declared_paths("results/episodes/{policy}/{run}/{rep}", touches)
 
 
 def episode_targets(wildcards=None):
