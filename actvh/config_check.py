@@ -4,12 +4,81 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from actvh.dataset import MESH_SUFFIXES, ObjectError, catalogue, check_split
+from actvh.dataset import MESH_SUFFIXES, ObjectError, catalogue, check_split, family, split_run
 from actvh.rotations import rotation_matrix
 
 
 class ConfigError(ValueError):
     """The configuration is wrong; the message names the key."""
+
+
+def resolve_pretrained(pretrained: str | None, workdir: str | Path, workflow_dir: str | Path | None = None) -> Path | None:
+    """The file ``igr.pretrained`` names, or None when it is not set.
+
+    A relative path is read from the working directory (``workdir``, where ``--directory`` points),
+    and, when it is not there, from the workflow's own folder (``workflow_dir``, where
+    ``models/igr_default/`` ships), so that the README's ``igr.pretrained: models/igr_default/model.pt``
+    also works with ``--directory``. ConfigError names the key and every folder looked in.
+    """
+    if not pretrained:
+        return None
+    path = Path(pretrained).expanduser()
+    if path.is_absolute():
+        if path.is_file():
+            return path
+        raise ConfigError(f"igr.pretrained: checkpoint {str(path)!r} does not exist")
+    tried = [Path(workdir).resolve()]
+    if workflow_dir is not None and Path(workflow_dir).resolve() not in tried:
+        tried.append(Path(workflow_dir).resolve())
+    if (tried[0] / path).is_file():
+        return path  # as written: the same input path for Snakemake as before
+    for folder in tried[1:]:
+        if (folder / path).is_file():
+            return folder / path
+    where = " nor in the workflow folder ".join(str(f) for f in tried)
+    raise ConfigError(
+        f"igr.pretrained: checkpoint {str(path)!r} does not exist in the working directory {where} "
+        f"(a relative path is read from the working directory, which --directory sets); give an "
+        f"absolute path, or set igr.pretrained: null to train the model")
+
+
+def _first_sentence(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else "no detail"
+    return text.split(". ")[0].rstrip(".")
+
+
+def check_pretrained(path: str | Path, igr_config: dict) -> None:
+    """ConfigError unless ``path`` is an IGR checkpoint that loads into the network of ``igr_config``
+    (the ``igr:`` block); a mismatch lists the keys with the checkpoint's values to set."""
+    import torch
+
+    from actvh.igr.network import NETWORK_KEYS, load_model, network_config
+
+    path = Path(path)
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as exc:  # torch raises RuntimeError, EOFError, UnpicklingError, ... for a bad file
+        raise ConfigError(
+            f"igr.pretrained: {str(path)!r} cannot be read as a torch checkpoint ({type(exc).__name__}: "
+            f"{_first_sentence(exc)}); is the file truncated or not a model.pt? "
+            f"Copy it again, or set igr.pretrained: null to train the model") from exc
+    if not isinstance(ckpt, dict) or "network" not in ckpt or "latents" not in ckpt:
+        raise ConfigError(f"igr.pretrained: {str(path)!r} is not an IGR checkpoint of actvh.igr.train "
+                          f"(no 'network'/'latents' entries)")
+    have = network_config(ckpt.get("config", {}))
+    want = network_config(igr_config)
+    bad = [k for k in NETWORK_KEYS if have[k] != want[k]]
+    if bad:
+        differ = "; ".join(f"igr.{k}: checkpoint {have[k]!r}, config {want[k]!r}" for k in bad)
+        fix = ", ".join(f"{k}: {have[k]!r}" for k in bad)
+        raise ConfigError(
+            f"igr.pretrained: the network of {str(path)!r} is not the configured one ({differ}). "
+            f"Set igr: {{{fix}}} to use this checkpoint, or set igr.pretrained: null to train a network "
+            f"of the configured size")
+    try:
+        load_model(path, igr_config)
+    except ValueError as exc:
+        raise ConfigError(f"igr.pretrained: {exc}") from exc
 
 
 def check_config(config: dict) -> None:
@@ -32,5 +101,67 @@ def check_config(config: dict) -> None:
             rotation_matrix(label)
         except ValueError as exc:
             problems.append(f"dataset.rotations: {exc}")
+    problems += check_lists(config, known)
     if problems:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(problems))
+
+
+def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
+    """Problems with lists that must agree with each other (each names its key): what the rules
+    and figures ask for must be what the episodes and methods make. Empty lists that cannot work
+    (``policies``, ``test_objects``, ``methods``) are also the schema's ``minItems``; they are
+    repeated here for callers that do not validate against the schema."""
+    problems = []
+    policies = list(config.get("policies", []))
+    tests = list(config.get("test_objects", []))
+    methods = list(config.get("methods", []))
+    igr = config.get("igr", {})
+    touches = int(config.get("touches", 5))
+    reps = int(config.get("repetitions", 3))
+    for key, value in (("policies", policies), ("test_objects", tests), ("methods", methods)):
+        if not value:
+            problems.append(f"{key}: is empty; nothing would be run or scored (results/metrics.csv would lose its rows)")
+    if not config.get("train_objects") and not igr.get("pretrained"):
+        problems.append("train_objects: is empty and igr.pretrained is not set: there is nothing to train the "
+                        "IGR shape prior on; list training objects or set igr.pretrained")
+    if methods and "igr" not in methods:
+        problems.append(f"methods: {methods} lack 'igr': Fig. 7 (fig7_igr_sequence) and the grasps on IGR need "
+                        f"its scores (it costs little: the episodes already made its meshes); add igr")
+    figures = config.get("figures", {})
+    if policies and figures.get("mesh_policy", "actvh") not in policies:
+        problems.append(f"figures.mesh_policy: {figures.get('mesh_policy', 'actvh')!r} is not in policies {policies} "
+                        f"(Fig. 6 and 7 show its episodes)")
+    for run in figures.get("mesh_runs", []) or []:
+        if run not in tests:
+            problems.append(f"figures.mesh_runs: {run!r} is not in test_objects")
+    if figures.get("sequence_run") and figures["sequence_run"] not in tests:
+        problems.append(f"figures.sequence_run: {figures['sequence_run']!r} is not in test_objects")
+    rep = str(figures.get("mesh_rep", "0"))
+    if not rep.isdigit() or int(rep) >= reps:
+        problems.append(f"figures.mesh_rep: {rep!r} is not a repetition folder of repetitions = {reps} (0..{reps - 1})")
+    late = [k for k in figures.get("summary_touches", []) if k > touches]
+    if late:
+        problems.append(f"figures.summary_touches: {late} exceed touches = {touches} (no episode has them); "
+                        f"set figures.summary_touches")
+    grasping = config.get("grasping", {})
+    if policies and grasping.get("policy", "actvh") not in policies:
+        problems.append(f"grasping.policy: {grasping.get('policy', 'actvh')!r} is not in policies {policies}")
+    missing = [m for m in grasping.get("methods", []) if m not in methods]
+    if methods and missing:
+        problems.append(f"grasping.methods: {missing} are not in methods {methods} (grasps are planned on their meshes)")
+    long = config.get("long_exploration", {})
+    if long.get("runs") and int(long.get("touches", 50)) > 0:
+        folder = long.get("folder", "actvh_long")
+        if folder in ("actvh", "random", "gpis"):
+            problems.append(f"long_exploration.folder: {folder!r} is a policy's episode folder; choose another name")
+        for run in long["runs"]:
+            try:
+                obj, _ = split_run(run)
+            except ValueError as exc:
+                problems.append(f"long_exploration.runs: {run!r}: {exc}")
+                continue
+            if known is not None and obj not in known:
+                problems.append(f"long_exploration.runs: unknown object {obj!r} in run {run!r}")
+            elif run not in tests and family(obj) in {family(t) for t in config.get("train_objects", [])}:
+                problems.append(f"long_exploration.runs: {run!r} is of the family of a training object")
+    return problems
