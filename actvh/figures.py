@@ -1,8 +1,9 @@
 """The paper's figures and the summary table, from ``results/metrics.csv`` and the reconstructions.
 
 * Fig. 5a -- :func:`plot_touch_curves`: mean Jaccard and mean Chamfer distance against the number
-  of touches, one colour per method, one line style per policy (solid Act-VH, dotted random,
-  dashed GPIS), a band for the spread (std or standard error across runs and repetitions).
+  of touches, a panel per metric, colour and marker per method, line style per policy (solid
+  Act-VH, dotted random, dashed GPIS), thin error bars for the spread (standard error or std
+  across runs and repetitions, or none).
 * Fig. 6 -- :func:`plot_mesh_grid`: the reconstructions of every method after k touches for a few
   objects, touch points in green, the true mesh beside them.
 * Fig. 7 -- :func:`plot_sequence`: the IGR reconstruction after each touch for one object.
@@ -34,11 +35,14 @@ METRICS = [("jaccard", "Jaccard similarity [-]"), ("chamfer_mm", "Chamfer distan
 
 
 def method_colours(methods) -> dict:
-    """A fixed colour per method (the paper's order, then the rest); no green, the touches' colour."""
-    order = [m for m in METHOD_LABELS if m in methods] + sorted(set(methods) - set(METHOD_LABELS))
-    palette = ["tab:blue", "tab:orange", "tab:purple", "tab:red", "tab:brown", "tab:cyan", "tab:pink",
-               "tab:olive", "tab:gray"]
-    return {m: matplotlib.colors.to_rgba(palette[i % len(palette)]) for i, m in enumerate(order)}
+    """A fixed colour per method, the same in every figure whatever subset it shows (the paper's
+    methods first, then the others in name order); no green, the touches' colour."""
+    palette = ["tab:blue", "tab:orange", "tab:purple", "tab:red", "0.3", "tab:cyan", "tab:pink",
+               "tab:brown", "tab:olive"]  # alpha in dark grey, apart from the hull's red
+    known = list(METHOD_LABELS)
+    others = sorted(set(methods) - set(known))
+    index = {m: i for i, m in enumerate(known)} | {m: len(known) + i for i, m in enumerate(others)}
+    return {m: matplotlib.colors.to_rgba(palette[index[m] % len(palette)]) for m in methods}
 
 
 def save_figure(fig, out_base: str | Path) -> list[Path]:
@@ -72,46 +76,85 @@ def touch_curves(table: pd.DataFrame, max_touches: int | None = None) -> pd.Data
     return pd.concat(out, axis=1).reset_index()
 
 
+#: A marker per method, so that curves that coincide (the alpha shape at alpha = 1 m is the convex
+#: hull) still show both; filled for the learned and volumetric methods, open for the surface ones.
+METHOD_MARKERS = {"igr": "o", "bpa": "s", "poisson": "D", "hull": "^", "alpha": "v", "gpis": "P"}
+SPREAD_LABELS = {"std": "error bars: ±1 standard deviation over episodes",
+                 "sem": "error bars: ±1 standard error of the mean over episodes", "none": ""}
+
+
 def plot_touch_curves(table: pd.DataFrame, out_base: str | Path, max_touches: int | None = 5,
-                      spread: str = "std", title: str | None = None,
-                      policies: list[str] | None = None, methods: list[str] | None = None) -> list[Path]:
-    """Fig. 5a (and Fig. 8): two panels, Jaccard and Chamfer against touches; PNG + PDF paths."""
-    if spread not in ("std", "sem", "none"):
+                      spread: str = "sem", title: str | None = None,
+                      policies: list[str] | None = None, methods: list[str] | None = None,
+                      dodge: float = 0.36) -> list[Path]:
+    """Fig. 5a (and Fig. 8) of :func:`touch_curves_figure` written as PNG + PDF; their paths."""
+    return save_figure(touch_curves_figure(table, max_touches, spread, title, policies, methods, dodge), out_base)
+
+
+def touch_curves_figure(table: pd.DataFrame, max_touches: int | None = 5, spread: str = "sem",
+                        title: str | None = None, policies: list[str] | None = None,
+                        methods: list[str] | None = None, dodge: float = 0.36):
+    """Fig. 5a (and Fig. 8): a panel per metric (Jaccard, Chamfer) against touches; the Figure.
+
+    Colour and marker = method, line style = policy (solid Act-VH, dotted random, dashed GPIS); one
+    legend for each. ``spread`` (``sem``, ``std`` or ``none``) is drawn as thin error bars. Each
+    method's points are shifted sideways by up to ``dodge``/2 touches (0 for none) so that methods with
+    equal values (hull and alpha, BPA and Poisson) and their error bars stay visible side by side.
+    """
+    if spread not in SPREAD_LABELS:
         raise ValueError(f"figures.spread must be std, sem or none, got {spread!r}")
     curves = touch_curves(table, max_touches)
     if curves.empty:
         raise ValueError("no rows with status 'ok' to plot")
     policies = policies or [p for p in POLICY_STYLES if p in set(curves.policy)] + sorted(
         set(curves.policy) - set(POLICY_STYLES))
+    policies = [p for p in policies if p in set(curves.policy)]
     methods = methods or [m for m in METHOD_LABELS if m in set(curves.method)] + sorted(
         set(curves.method) - set(METHOD_LABELS))
+    methods = [m for m in methods if m in set(curves.method)]
     colours = method_colours(methods)
     extra_styles = iter(["-.", (0, (5, 1)), (0, (1, 3)), (0, (3, 1, 1, 1))])
     styles = {p: POLICY_STYLES.get(p) or next(extra_styles, "-.") for p in policies}
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    extra_markers = iter(["X", "*", "h", "<", ">", "p"])
+    markers = {m: METHOD_MARKERS.get(m) or next(extra_markers, "o") for m in methods}
+    offsets = dict(zip(methods, np.linspace(-dodge / 2, dodge / 2, len(methods)) if len(methods) > 1 else [0.0]))
+    fig, axes = plt.subplots(1, len(METRICS), figsize=(10, 4.4))
     for ax, (key, label) in zip(axes, METRICS):
         for method in methods:
             for policy in policies:
                 c = curves[(curves.policy == policy) & (curves.method == method)].sort_values("touches")
                 if c.empty:
                     continue
-                x, y = c.touches.to_numpy(), c[f"{key}_mean"].to_numpy()
-                ax.plot(x, y, linestyle=styles[policy], color=colours[method], marker="o", ms=3,
-                        label=f"{METHOD_LABELS.get(method, method)} / {POLICY_LABELS.get(policy, policy)}")
-                if spread != "none":
-                    s = c[f"{key}_{spread}"].to_numpy()
-                    ax.fill_between(x, y - s, y + s, color=colours[method], alpha=0.08, linewidth=0)
-        ax.set_xlabel("touches [-]")
+                x = c.touches.to_numpy() + offsets[method]
+                y = c[f"{key}_mean"].to_numpy()
+                yerr = c[f"{key}_{spread}"].to_numpy() if spread != "none" else None
+                ax.errorbar(x, y, yerr=yerr, color=colours[method], linestyle=styles[policy], linewidth=1.4,
+                            marker=markers[method], ms=4.5, mfc=colours[method], mec="white", mew=0.5,
+                            elinewidth=0.7, capsize=1.5, ecolor=(*colours[method][:3], 0.6))
+        ax.set_xlabel("touches")
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=7, frameon=False)
-    spread_txt = {"std": "bands: +-1 std", "sem": "bands: +-1 standard error", "none": ""}[spread]
-    fig.suptitle((title or "Reconstruction accuracy against touches") + (f" ({spread_txt})" if spread_txt else ""),
-                 fontsize=10)
-    fig.tight_layout()
-    return save_figure(fig, out_base)
+    method_handles = [matplotlib.lines.Line2D([], [], color=colours[m], marker=markers[m], ms=5, mec="white",
+                                              mew=0.5, linewidth=1.4, label=METHOD_LABELS.get(m, m))
+                      for m in methods]
+    policy_handles = [matplotlib.lines.Line2D([], [], color="0.2", linestyle=styles[p], linewidth=1.4,
+                                              label=POLICY_LABELS.get(p, p)) for p in policies]
+    top = 0.80
+    fig.subplots_adjust(left=0.07, right=0.99, bottom=0.12, top=top, wspace=0.22)
+    leg = fig.legend(handles=method_handles, title="method (colour, marker)", loc="lower left",
+                     bbox_to_anchor=(0.06, top + 0.01), ncol=len(methods), fontsize=8, title_fontsize=8,
+                     frameon=False, handlelength=1.8, columnspacing=1.0)
+    leg._legend_box.align = "left"
+    leg2 = fig.legend(handles=policy_handles, title="touch policy (line)", loc="lower right",
+                      bbox_to_anchor=(0.99, top + 0.01), ncol=len(policies), fontsize=8, title_fontsize=8,
+                      frameon=False, handlelength=2.6, columnspacing=1.0)
+    leg2._legend_box.align = "left"
+    heading = title or "Reconstruction accuracy against touches"
+    if SPREAD_LABELS[spread]:
+        heading += f" ({SPREAD_LABELS[spread]})"
+    fig.suptitle(heading, fontsize=10, y=0.99)
+    return fig
 
 
 def summary_table(table: pd.DataFrame, touches=(0, 5)) -> pd.DataFrame:

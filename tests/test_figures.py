@@ -85,6 +85,50 @@ def test_plot_touch_curves_writes_png_and_pdf(tmp_path):
         F.plot_touch_curves(fake_table().assign(status="failed"), tmp_path / "y")
 
 
+def _series(ax):
+    """(colour, line style, x, y, has error bars) of every curve drawn with errorbar on ``ax``."""
+    out = []
+    for c in ax.containers:
+        line = c.lines[0]
+        out.append((line.get_color(), line.get_linestyle(), line.get_xdata(), line.get_ydata(), c.has_yerr))
+    return out
+
+
+def test_touch_curves_figure_reads_at_a_glance():
+    """A panel per metric; colour = method and line style = policy, each with its own short legend;
+    a method equal to another (alpha at 1 m is the hull) drawn beside it, not hidden under it;
+    error bars only when a spread is asked for."""
+    import matplotlib.colors as mcolors
+    import matplotlib.pyplot as plt
+
+    t = fake_table()
+    t = pd.concat([t, t[t.method == "hull"].assign(method="alpha")], ignore_index=True)
+    fig = F.touch_curves_figure(t, 5, "sem")
+    axes = fig.axes
+    assert [a.get_ylabel() for a in axes] == ["Jaccard similarity [-]", "Chamfer distance [mm]"]
+    assert [[x.get_text() for x in leg.get_texts()] for leg in fig.legends] == [["IGR", "Hull", "Alpha"],
+                                                                               ["Act-VH", "random"]]
+    colours = F.method_colours(["igr", "hull", "alpha"])
+    series = _series(axes[0])
+    assert len(series) == 3 * 2 and all(s[4] for s in series)
+    by = {(m, style): s for m in colours for s in series
+          if mcolors.to_rgba(s[0]) == colours[m] for style in [s[1]] if style in ("-", ":")}
+    assert {style for _, style in by} == {"-", ":"}  # solid Act-VH, dotted random
+    hull, alpha = by[("hull", "-")], by[("alpha", "-")]
+    assert np.allclose(hull[3], alpha[3])  # equal values ...
+    assert np.all(alpha[2] - hull[2] > 0.05) and np.allclose(np.round(hull[2]), np.arange(6))  # ... side by side
+    assert len({tuple(np.round(c, 3)) for c in colours.values()}) == 3
+    plt.close(fig)
+    fig = F.touch_curves_figure(t, 5, "none")
+    assert not any(s[4] for s in _series(fig.axes[0]))
+    plt.close(fig)
+
+
+def test_method_colours_do_not_depend_on_the_subset():
+    assert F.method_colours(["igr", "hull"])["hull"] == F.method_colours(list(F.METHOD_LABELS))["hull"]
+    assert F.method_colours(["hull", "alpha"])["hull"] != F.method_colours(["hull", "alpha"])["alpha"]
+
+
 @pytest.fixture(scope="module")
 def evaluated(tmp_path_factory):
     root = tmp_path_factory.mktemp("fig")

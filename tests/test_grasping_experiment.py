@@ -10,7 +10,7 @@ import yaml
 
 from actvh.grasping.execute import ExecutionSettings
 from actvh.grasping.experiment import COLUMNS, DEFAULT_OBJECTS, grasp_episode, trial_seed
-from actvh.grasping.figures import plot_grasping, success_summary
+from actvh.grasping.figures import PAPER_SUCCESS_5, grasping_figure, plot_grasping, success_summary
 from actvh.grasping.planner import PlannerSettings
 
 REPO = Path(__file__).resolve().parents[1]
@@ -70,6 +70,32 @@ def test_summary_and_figure(tmp_path):
     assert (tmp_path / "fig9.png").stat().st_size > 10_000 and (tmp_path / "fig9.pdf").is_file()
     with pytest.raises(ValueError, match="empty"):
         success_summary(table.iloc[:0])
+
+
+def test_figure_shows_zero_rates_paper_values_apart_and_a_legend_outside_the_bars():
+    import matplotlib.pyplot as plt
+
+    table = _table()
+    table = table[~((table.method == "hull") & (table.object == "b") & (table.touches == 5))]  # no trials
+    fig = grasping_figure(table)
+    left, right = fig.axes
+    # the paper's stars stand in a column of their own, right of the 5-touch points
+    stars = [c.get_offsets()[0] for c in left.collections if len(c.get_offsets()) == 1]
+    assert sorted(round(float(y), 3) for _, y in stars) == sorted(PAPER_SUCCESS_5.values())
+    assert all(x > 5.5 for x, _ in stars)
+    assert "paper" in left.get_xticklabels()[-1].get_text()
+    # every bar labelled successes/trials; the missing one says so
+    labels = sorted(t.get_text() for t in right.texts)
+    assert labels == sorted(["1/2", "2/2", "1/2", "n/a"])  # igr a, igr b, hull a, hull b
+    # one legend, above the panels, none inside them
+    assert left.get_legend() is None and right.get_legend() is None
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["IGR", "Hull", "paper (real robot)"]
+    plt.close(fig)
+    zero = _table()
+    zero.loc[zero.method == "hull", "success"] = False
+    fig = grasping_figure(zero)
+    assert sorted(t.get_text() for t in fig.axes[1].texts).count("0/2") == 2
+    plt.close(fig)
 
 
 def test_config_block_matches_the_settings():

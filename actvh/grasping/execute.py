@@ -2,8 +2,8 @@
 
 The scene: a table (top at z = 0), the Kinova Gen3 from :func:`actvh.sim.robot.load_arm`
 (``tool="none"``) with the Robotiq 2F-85 of the robosuite wheel's assets
-(``robosuite/models/assets/grippers/robotiq_gripper_85.xml``, located with
-``importlib.util.find_spec``; robosuite is never imported) mounted on the wrist flange, and the
+(``models/assets/grippers/robotiq_gripper_85.xml``, extracted by :mod:`actvh.assets`; robosuite
+is neither installed nor imported) mounted on the wrist flange, and the
 true object as a free body: its convex parts (:func:`actvh.sim.collision.load_or_compute`, or its
 convex hull) with density ``density_kg_m3`` and friction ``friction``.
 

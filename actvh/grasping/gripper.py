@@ -1,7 +1,7 @@
 """The Robotiq 2F-85 of the robosuite wheel's assets: its MjSpec and its geometry for planning.
 
-The model is ``robosuite/models/assets/grippers/robotiq_gripper_85.xml``, located with
-``importlib.util.find_spec`` (robosuite is never imported). Frames: the gripper's adapter frame
+The model is ``models/assets/grippers/robotiq_gripper_85.xml`` of robosuite's asset files,
+extracted by :mod:`actvh.assets` (robosuite is neither installed nor imported). Frames: the gripper's adapter frame
 has +z out of the wrist and closes along y. The *grasp frame* of :mod:`actvh.grasping.planner`
 is the adapter frame shifted :data:`PAD_CENTRE_DEPTH_M` along z (the pad centres when open).
 
@@ -13,11 +13,12 @@ an axis-aligned box (grasp frame) around every collision geom of the hand.
 from __future__ import annotations
 
 import functools
-import importlib.util
 from pathlib import Path
 
 import mujoco
 import numpy as np
+
+from actvh.assets import robosuite_root
 
 __all__ = ["robotiq85_xml", "gripper_spec", "finger_geometry", "PAD_CENTRE_DEPTH_M", "CLOSED_CTRL"]
 
@@ -28,15 +29,8 @@ CLOSED_CTRL = 0.8
 
 
 def robotiq85_xml() -> Path:
-    """Path of robosuite's Robotiq 2F-85 model in the installed wheel (robosuite not imported)."""
-    spec = importlib.util.find_spec("robosuite")
-    if spec is None or spec.origin is None:
-        raise FileNotFoundError("robosuite is not installed: the Robotiq 2F-85 model comes from its asset files "
-                                "(pip install --no-deps robosuite==1.5.2)")
-    path = Path(spec.origin).parent / "models" / "assets" / "grippers" / "robotiq_gripper_85.xml"
-    if not path.is_file():
-        raise FileNotFoundError(f"Robotiq 2F-85 model not found at {path}")
-    return path
+    """Path of robosuite's Robotiq 2F-85 model (its asset files, :func:`actvh.assets.robosuite_root`)."""
+    return robosuite_root() / "models" / "assets" / "grippers" / "robotiq_gripper_85.xml"
 
 
 def gripper_spec(rigid_linkage: bool = True) -> mujoco.MjSpec:

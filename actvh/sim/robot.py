@@ -1,9 +1,9 @@
 """The Kinova Gen3 7-DoF arm, its tools and its inverse kinematics.
 
 The arm model and meshes come from the ``robosuite`` wheel's assets
-(``robosuite/models/assets/robots/kinova3``, MIT licence, (c) Stanford Vision and Learning
-Lab and UT Robot Perception and Learning Lab). Only the asset files are used; robosuite is
-never imported.
+(``models/assets/robots/kinova3``, MIT licence, (c) Stanford Vision and Learning Lab and UT
+Robot Perception and Learning Lab), extracted by :mod:`actvh.assets`; robosuite itself is
+neither installed nor imported.
 
 Two public pieces are meant for reuse (the grasping stage mounts a Robotiq 2F-85 on the same
 arm):
@@ -20,12 +20,13 @@ last link); the finger lies along it, its tip ``finger_length_m`` from the flang
 
 from __future__ import annotations
 
-import importlib.util
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import mujoco
 import numpy as np
+
+from actvh.assets import robosuite_root
 
 #: Arm joint names in the robosuite model, base to wrist.
 JOINT_NAMES: tuple[str, ...] = tuple(f"Actuator{i}" for i in range(1, 8))
@@ -48,17 +49,8 @@ CONAFFINITY_ENV = CONTYPE_ARM | CONTYPE_TOOL
 
 
 def kinova3_dir() -> Path:
-    """Folder of the Kinova Gen3 assets in the installed robosuite wheel (not imported)."""
-    spec = importlib.util.find_spec("robosuite")
-    if spec is None or spec.origin is None:
-        raise FileNotFoundError(
-            "robosuite is not installed: the Kinova Gen3 model comes from its asset files "
-            "(pip install --no-deps robosuite==1.5.2)"
-        )
-    path = Path(spec.origin).parent / "models" / "assets" / "robots" / "kinova3"
-    if not (path / "robot.xml").is_file():
-        raise FileNotFoundError(f"Kinova Gen3 model not found at {path / 'robot.xml'}")
-    return path
+    """Folder of the Kinova Gen3 model (robosuite's asset files, :func:`actvh.assets.robosuite_root`)."""
+    return robosuite_root() / "models" / "assets" / "robots" / "kinova3"
 
 
 @dataclass

@@ -8,6 +8,7 @@ rule fig_touch_curves:
     output:
         png=report(
             "results/figures/fig5a_reconstruction.png",
+            caption="../report/fig5a.rst",
             category="Figures",
             labels={"figure": "5a: accuracy against touches"},
         ),
@@ -38,6 +39,7 @@ rule fig_long_exploration:
     output:
         png=report(
             "results/figures/fig8_long_exploration.png",
+            caption="../report/fig8.rst",
             category="Figures",
             labels={"figure": "8: long exploration"},
         ),
@@ -67,7 +69,11 @@ rule summary_table:
     input:
         "results/metrics.csv",
     output:
-        csv=report("results/figures/summary.csv", category="Tables"),
+        csv=report(
+            "results/figures/summary.csv",
+            caption="../report/summary.rst",
+            category="Tables",
+        ),
         md="results/figures/summary.md",
     log:
         "results/logs/figures/summary.log",
@@ -105,6 +111,7 @@ rule fig_meshes:
     output:
         png=report(
             "results/figures/fig6_meshes.png",
+            caption="../report/fig6.rst",
             category="Figures",
             labels={"figure": "6: reconstructions after k touches"},
         ),
@@ -144,6 +151,7 @@ rule fig_igr_sequence:
     output:
         png=report(
             "results/figures/fig7_igr_sequence.png",
+            caption="../report/fig7.rst",
             category="Figures",
             labels={"figure": "7: IGR after each touch"},
         ),

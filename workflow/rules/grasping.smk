@@ -60,6 +60,7 @@ rule fig_grasping:
     output:
         png=report(
             "results/figures/fig9_grasping.png",
+            caption="../report/fig9.rst",
             category="Figures",
             labels={"figure": "9: grasping"},
         ),

@@ -32,8 +32,16 @@ rule sim_scene:
         collision=lambda w: f"results/sim/{split_run(w.run)[0]}/collision.npz",
     output:
         json="results/sim/runs/{run}/scene_check.json",
-        camera=report("results/figures/sim/{run}_camera.png", category="Simulator"),
-        touch=report("results/figures/sim/{run}_touch.png", category="Simulator"),
+        camera=report(
+            "results/figures/sim/{run}_camera.png",
+            caption="../report/sim_camera.rst",
+            category="Simulator",
+        ),
+        touch=report(
+            "results/figures/sim/{run}_touch.png",
+            caption="../report/sim_touch.rst",
+            category="Simulator",
+        ),
     params:
         sim=config["sim"],
     log:

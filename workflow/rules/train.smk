@@ -20,7 +20,11 @@ rule train_igr:
         model="results/igr/model.pt",
         info="results/igr/model.json",
         loss_csv="results/igr/loss.csv",
-        loss_png=report("results/igr/loss.png", category="IGR training"),
+        loss_png=report(
+            "results/igr/loss.png",
+            caption="../report/loss.rst",
+            category="IGR training",
+        ),
     log:
         "results/logs/train_igr.log",
     benchmark:

@@ -630,7 +630,7 @@ properties:
     default: {}
     properties:
       curve_touches: {description: "Largest number of touches on the x axis of Fig. 5a.", type: integer, minimum: 0, default: 5}
-      spread: {description: "Spread shown around the means of Fig. 5a and 8: std, sem (standard error) or none.", type: string, enum: [std, sem, none], default: std}
+      spread: {description: "Error bars around the means of Fig. 5a and 8: sem (standard error of the mean over the episodes), std (standard deviation) or none.", type: string, enum: [sem, std, none], default: sem}
       summary_touches: {description: "Touch counts of the summary table.", type: array, items: {type: integer, minimum: 0}, default: [0, 5]}
       mesh_policy: {description: "Policy (episode folder) of the episodes shown in Fig. 6 and 7.", type: string, default: actvh}
       mesh_rep: {description: "Repetition shown in Fig. 6 and 7.", type: string, default: "0"}
