@@ -12,7 +12,8 @@ local_cluster.sh creates, which the executor checks with sacctmgr.
 
 ``ACTVH_SLURM_TEST_DIR=DIR`` keeps the runs in ``DIR/local`` and ``DIR/slurm-<mode>``; a run of that
 folder that finished at the same commit (its ``finished.json``) is reused rather than run again, so the
-checks can be repeated, and the local run shared by both modes.
+checks can be repeated, and the local run shared by both modes. ``ACTVH_SLURM_TIMEOUT_S`` (default
+3600) limits each workflow run; a run past it is killed with its whole process group.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ ACCOUNTING = os.environ.get("ACTVH_SLURM_ACCOUNTING", "") not in ("", "0")
 MODE = "accounting" if ACCOUNTING else "noaccounting"
 ACCOUNT = "actvh"
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
-RUN_TIMEOUT_S = 3600
+RUN_TIMEOUT_S = float(os.environ.get("ACTVH_SLURM_TIMEOUT_S", 3600))  # per workflow run
 
 
 def _commit() -> str:
