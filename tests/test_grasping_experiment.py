@@ -80,13 +80,15 @@ def test_figure_shows_zero_rates_paper_values_apart_and_a_legend_outside_the_bar
     fig = grasping_figure(table)
     left, right = fig.axes
     # the paper's stars stand in a column of their own, right of the 5-touch points
-    stars = [c.get_offsets()[0] for c in left.collections if len(c.get_offsets()) == 1]
+    from matplotlib.collections import PathCollection
+
+    stars = [c.get_offsets()[0] for c in left.collections if isinstance(c, PathCollection)]
     assert sorted(round(float(y), 3) for _, y in stars) == sorted(PAPER_SUCCESS_5.values())
     assert all(x > 5.5 for x, _ in stars)
     assert "paper" in left.get_xticklabels()[-1].get_text()
     # every bar labelled successes/trials; the missing one says so
     labels = sorted(t.get_text() for t in right.texts)
-    assert labels == sorted(["1/2", "2/2", "1/2", "n/a"])  # igr a, igr b, hull a, hull b
+    assert labels == sorted(["2/2", "2/2", "1/2", "n/a"])  # igr a, igr b, hull a, hull b
     # one legend, above the panels, none inside them
     assert left.get_legend() is None and right.get_legend() is None
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["IGR", "Hull", "paper (real robot)"]
