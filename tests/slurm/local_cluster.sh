@@ -12,7 +12,11 @@
 # The node offers ACTVH_SLURM_CPUS CPUs (default 2) and ACTVH_SLURM_MEM_MB MB (default 8000), and one
 # GPU that exists only in the scheduler's books (gres "gpu", no device): a job that asks for a GPU is
 # granted one, so a test can see that the profile requests it; nothing runs on a GPU.
-# slurmd runs under `nice -n ACTVH_SLURM_NICE` (default 5), and every job inherits that niceness.
+# slurmd runs under `nice -n ACTVH_SLURM_NICE` (default 5), and every job inherits that niceness. A
+# job also gets its own scheduler autogroup (slurmstepd starts a session), at nice 0 whatever the process
+# niceness, so on a kernel with autogroups (/proc/sys/kernel/sched_autogroup_enabled) a job would take
+# an equal share of the CPUs from the machine's other work; `start` therefore also starts a small
+# watcher that sets every job's autogroup to ACTVH_SLURM_NICE too (pid file /run/actvh-slurm-nice.pid).
 # `start` writes /etc/slurm/slurm.conf and (re)starts slurmctld and slurmd with it; munge and MariaDB
 # are kept when running. Daemon logs: /var/log/slurm/.
 set -euo pipefail
@@ -20,6 +24,16 @@ CMD=${1:-start}; MODE=${2:-}
 CPUS=${ACTVH_SLURM_CPUS:-2}; MEM_MB=${ACTVH_SLURM_MEM_MB:-8000}; NICE=${ACTVH_SLURM_NICE:-5}
 ACCOUNT=actvh
 H=$(hostname)
+
+renice_jobs() {  # the watcher: every second, each job's autogroup (the session of slurmstepd) niced
+  echo "$NICE" > /proc/self/autogroup 2>/dev/null || true
+  while true; do
+    for s in $(pgrep -x slurmstepd); do
+      grep -q " nice $NICE\$" "/proc/$s/autogroup" 2>/dev/null || echo "$NICE" > "/proc/$s/autogroup" 2>/dev/null || true
+    done
+    sleep 1
+  done
+}
 
 stop_pid() {  # stop the daemon of pid file $1 and wait until it is gone
   local f=$1 p
@@ -33,8 +47,9 @@ stop_pid() {  # stop the daemon of pid file $1 and wait until it is gone
 }
 
 case $CMD in
+  _renice_jobs) renice_jobs ;;
   stop)
-    stop_pid /run/slurmd.pid; stop_pid /run/slurmctld.pid; stop_pid /run/slurmdbd.pid
+    stop_pid /run/actvh-slurm-nice.pid; stop_pid /run/slurmd.pid; stop_pid /run/slurmctld.pid; stop_pid /run/slurmdbd.pid
     exit 0 ;;
   status)
     sinfo
@@ -95,7 +110,7 @@ chown munge:munge /run/munge
 pgrep -x munged >/dev/null || runuser -u munge -- /usr/sbin/munged
 munge -n | unmunge >/dev/null
 
-stop_pid /run/slurmd.pid; stop_pid /run/slurmctld.pid
+stop_pid /run/actvh-slurm-nice.pid; stop_pid /run/slurmd.pid; stop_pid /run/slurmctld.pid
 if ((ACCT)); then
   mkdir -p /run/mysqld; chown mysql:mysql /run/mysqld
   mysqladmin ping >/dev/null 2>&1 || (mysqld_safe --nowatch >/dev/null 2>&1)
@@ -118,10 +133,14 @@ fi
 
 slurmctld
 nice -n "$NICE" slurmd
+if [[ -f /proc/self/autogroup ]]; then
+  setsid bash "$(readlink -f "$0")" _renice_jobs </dev/null >/dev/null 2>&1 &
+  echo $! > /run/actvh-slurm-nice.pid
+fi
 for _ in $(seq 30); do sinfo -h -o %t 2>/dev/null | grep -qE "^(idle|mix|alloc)" && break; sleep 1; done
 scontrol update nodename="$H" state=resume >/dev/null 2>&1 || true
 sinfo
-J=$(timeout 120 sbatch --parsable --wait -o /tmp/actvh-slurm-smoke-%j.out --wrap "nice; echo ok")
-echo "smoke job $J: niceness $(head -1 /tmp/actvh-slurm-smoke-$J.out), $(tail -1 /tmp/actvh-slurm-smoke-$J.out)"
+J=$(timeout 120 sbatch --parsable --wait -o /tmp/actvh-slurm-smoke-%j.out --wrap "sleep 2; nice; cat /proc/self/autogroup 2>/dev/null; echo ok")
+echo "smoke job $J: niceness $(head -1 /tmp/actvh-slurm-smoke-$J.out), $(sed -n 2p /tmp/actvh-slurm-smoke-$J.out), $(tail -1 /tmp/actvh-slurm-smoke-$J.out)"
 rm -f "/tmp/actvh-slurm-smoke-$J.out"
 echo "SLURM up: $CPUS CPUs, $MEM_MB MB, 1 book-keeping GPU, $( ((ACCT)) && echo "accounting (account $ACCOUNT)" || echo "no accounting")"
