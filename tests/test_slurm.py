@@ -11,13 +11,16 @@ accounting the jobs are submitted with ``--default-resources slurm_account=actvh
 local_cluster.sh creates, which the executor checks with sacctmgr.
 
 ``ACTVH_SLURM_TEST_DIR=DIR`` keeps the runs in ``DIR/local`` and ``DIR/slurm-<mode>``; a run of that
-folder that finished at the same commit (its ``finished.json``) is reused rather than run again, so the
-checks can be repeated, and the local run shared by both modes. ``ACTVH_SLURM_TIMEOUT_S`` (default
+folder that finished with the same workflow and library files (its ``finished.json``: a SHA-256 over
+Snakefile, workflow/, actvh/, config/, profiles/ and environment.txt as they are on disk, so commits of
+the tests or the README keep it) is reused rather than run again, so the checks can be repeated, and
+the local run shared by both modes. ``ACTVH_SLURM_TIMEOUT_S`` (default
 3600) limits each workflow run; a run past it is killed with its whole process group.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import re
@@ -46,9 +49,22 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
 RUN_TIMEOUT_S = float(os.environ.get("ACTVH_SLURM_TIMEOUT_S", 3600))  # per workflow run
 
 
+CODE_PATHS = ["Snakefile", "workflow", "actvh", "config", "profiles", "environment.txt"]
+
+
 def _commit() -> str:
     return subprocess.run(["git", "-C", str(REPO), "rev-parse", "HEAD"], capture_output=True, text=True,
                           check=True).stdout.strip()
+
+
+def _code_sha256() -> str:
+    """SHA-256 over the paths and contents of the files a run depends on (tracked or not, not ignored)."""
+    files = subprocess.run(["git", "-C", str(REPO), "ls-files", "-co", "--exclude-standard", "--"] + CODE_PATHS,
+                           capture_output=True, text=True, check=True).stdout.split("\n")
+    h = hashlib.sha256()
+    for f in sorted(f for f in files if f and (REPO / f).is_file()):
+        h.update(f.encode() + b"\0" + hashlib.sha256((REPO / f).read_bytes()).digest())
+    return h.hexdigest()
 
 
 def _cluster_mode() -> str | None:
@@ -91,18 +107,18 @@ def _run(cmd: list[str], workdir: Path, log_name: str) -> tuple[int, str, float]
 
 
 def _finished_run(base: Path, name: str, cmd: list[str], extra: dict) -> dict:
-    """Run the workflow into ``base/name`` unless a finished run of this commit is there; its record."""
+    """Run the workflow into ``base/name`` unless a finished run of the same code is there; its record."""
     run = base / name
     marker = run / "finished.json"
     if marker.is_file():
         record = json.loads(marker.read_text())
-        if record["commit"] == _commit() and record["command"] == cmd:
+        if record.get("code_sha256") == _code_sha256() and record["command"] == cmd:
             return record
     if run.exists():
         shutil.rmtree(run)
     rc, output, wall = _run(cmd + ["--directory", str(run)], run, "snakemake.out")
     assert rc == 0, f"{name}: snakemake exited {rc} after {wall:.0f} s:\n{output[-4000:]}"
-    record = {"commit": _commit(), "command": cmd, "wall_s": round(wall, 1), "dir": str(run), **extra}
+    record = {"commit": _commit(), "code_sha256": _code_sha256(), "command": cmd, "wall_s": round(wall, 1), "dir": str(run), **extra}
     marker.write_text(json.dumps(record, indent=1))
     return record
 
