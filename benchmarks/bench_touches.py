@@ -16,6 +16,9 @@ Variants (``--variants``, comma-separated; each is a set of ``igr.completion`` o
     chains     paper + 3 chains, 100 steps after     estimated  paper + touch_normals estimated
     fallback   paper + episodes.actvh.fallback true
     all        the new defaults: none + refit + chains + fallback
+    free       all + free space from the finger's path (issue 18): igr.completion.free_space and
+               episodes.<policy>.exclude_free_space
+    free_completion / free_policy   all + only the completion's / only the policies' free space
 
 Episodes are written under ``--out`` (default ``results/bench_touches/<variant>/<policy>/<run>/<rep>``)
 and are skipped when their ``scores.csv`` exists, so an interrupted run resumes. ``--jobs`` episodes
@@ -50,6 +53,11 @@ VARIANTS = {
     "all": {"touch_normals": "none", "refit_frame": True, "shape_samples": "chains", "steps_after_touch": 100,
             "fallback": True},
 }
+VARIANTS["free"] = {**VARIANTS["all"], "free_space": True, "exclude_free_space": True}
+VARIANTS["free_completion"] = {**VARIANTS["all"], "free_space": True}
+VARIANTS["free_policy"] = {**VARIANTS["all"], "exclude_free_space": True}
+#: settings of episodes.<policy> (not igr.completion) in a variant
+POLICY_KEYS = {"fallback": ("actvh",), "exclude_free_space": ("actvh", "random")}
 
 
 def cpu_flags() -> str:
@@ -122,14 +130,17 @@ def run_one(task: dict) -> str:
     cfg = task["cfg"]
     igr_cfg = dict(cfg["igr"])
     over = dict(task["overrides"])
-    fallback = over.pop("fallback", True)
+    policy_over = {key: over.pop(key) for key in list(over) if key in POLICY_KEYS}
     igr_cfg["completion"] = {**igr_cfg["completion"], **over}
     model = igr.load_model(task["model"], igr_cfg)
     obj = task["run"].split("@")[0]
     mesh = trimesh.load(REPO / "results/dataset" / obj / "mesh.ply", force="mesh", process=False)
     scene = sim.build_scene(mesh, task["run"], cfg["sim"], cache_dir=REPO / "results/sim" / obj)
     episodes = dict(cfg["episodes"])
-    episodes["actvh"] = {**episodes.get("actvh", {}), "fallback": fallback}
+    episodes["actvh"] = {**episodes.get("actvh", {}), "fallback": True}
+    for key, value in policy_over.items():
+        for pol in POLICY_KEYS[key]:
+            episodes[pol] = {**episodes.get(pol, {}), key: value}
     t0 = time.perf_counter()
     info = run_episode(scene, model, task["policy"], out, run=task["run"], rep=task["rep"], touches=task["touches"],
                        settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
@@ -139,6 +150,7 @@ def run_one(task: dict) -> str:
     mparams = dict(cfg["metrics"])
     gt_points = metrics.sample_surface(truth, int(mparams["chamfer_samples"]), 1)
     rows = []
+    free = info.get("free_space", {})
     for k in range(task["touches"] + 1):
         pts, _ = read_cloud(out / f"cloud_k{k}.ply")
         recs = {"hull": trimesh.convex.convex_hull(pts)}
@@ -158,7 +170,9 @@ def run_one(task: dict) -> str:
     later = [s["seconds_completion"] + s["seconds_uncertainty"] for s in steps[1:]]
     for r in rows:
         r.update(episode_s=seconds, step0_s=first, later_step_s=float(np.median(later)) if later else np.nan,
-                 contacts=info["contacts"])
+                 contacts=info["contacts"], free_paths=free.get("paths", np.nan),
+                 free_length_m=free.get("length_m", np.nan),
+                 attempts=sum(s.get("attempts", 0) for s in steps))
     pd.DataFrame(rows).to_csv(out / "scores.csv", index=False)
     igr5 = [r["chamfer_mm"] for r in rows if r["method"] == "igr"]
     return (f"{task['variant']}/{task['policy']}/{task['run']}/{task['rep']}: {seconds:.0f} s, IGR Chamfer "
@@ -172,7 +186,7 @@ def collect(out_root: Path) -> pd.DataFrame:
     return pd.concat([pd.read_csv(f) for f in files], ignore_index=True)
 
 
-def summary(df: pd.DataFrame, touches: int) -> str:
+def summary(df: pd.DataFrame, touches: int, baseline: str = "all") -> str:
     """Markdown tables: per variant, IGR and hull Chamfer / Jaccard at k = 0 and k = N for each policy,
     the paired Act-VH minus random difference at k = N, the variance-error statistics and the times."""
     from actvh.stats import paired_table
@@ -202,12 +216,42 @@ def summary(df: pd.DataFrame, touches: int) -> str:
         for variant, g in a.groupby("variant"):
             lines.append(f"| {variant} | {g['var_err_corr'].mean():.3f} | {g['top_var_error_fraction'].mean():.3f} | "
                          f"{g['max_variance'].mean():.3f} |")
+    lines += variant_pairs(df, touches, baseline)
     t = df[(df["method"] == "igr") & (df["k"] == 0)]
-    lines += ["", "| variant | policy | episode s (median) | first step s | later step s (median) |", "|---|---|---|---|---|"]
+    lines += ["", "| variant | policy | episode s (median) | first step s | later step s (median) | contacts | "
+              "attempts | free paths |", "|---|---|---|---|---|---|---|---|"]
     for (variant, policy), g in t.groupby(["variant", "policy"]):
+        extra = (f" {g['contacts'].sum()} | {g['attempts'].sum() if 'attempts' in g else float('nan'):.0f} | "
+                 f"{g['free_paths'].sum() if 'free_paths' in g else float('nan'):.0f} |")
         lines.append(f"| {variant} | {policy} | {g['episode_s'].median():.1f} | {g['step0_s'].median():.1f} | "
-                     f"{g['later_step_s'].median():.1f} |")
+                     f"{g['later_step_s'].median():.1f} |" + extra)
     return "\n".join(lines)
+
+
+def variant_pairs(df: pd.DataFrame, touches: int, baseline: str = "all") -> list[str]:
+    """Markdown: each variant minus ``baseline`` on the same (policy, run, rep), after k = 1..N touches:
+    mean difference, bootstrap 95 % CI, Wilcoxon p and wins (Chamfer lower / Jaccard higher)."""
+    from actvh.stats import paired_table
+
+    if baseline not in set(df["variant"]):
+        return []
+    lines = ["", f"Paired variant minus {baseline} (same policy, run and rep) after k touches (mean, bootstrap "
+             "95 % CI, Wilcoxon p, wins):", "",
+             "| variant | policy | method | metric | k | mean variant | mean base | mean diff | 95 % CI | p | wins / pairs |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for variant in sorted(set(df["variant"]) - {baseline}):
+        for policy in sorted(set(df["policy"])):
+            d = df[(df["policy"] == policy) & df["variant"].isin([variant, baseline])].copy()
+            d["policy"] = d["variant"]
+            if not {variant, baseline} <= set(d["policy"]):
+                continue
+            for k in range(1, touches + 1):
+                t = paired_table(d, variant, baseline, k, ["igr", "hull"], k_col="k")
+                for _, r in t.iterrows():
+                    lines.append(f"| {variant} | {policy} | {r['method']} | {r['metric']} | {k} | {r['mean_a']:.3f} | "
+                                 f"{r['mean_b']:.3f} | {r['mean_diff']:+.3f} | [{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] "
+                                 f"| {r['p_wilcoxon']:.3g} | {r['wins']} / {r['n']} |")
+    return lines
 
 
 def main(argv=None) -> int:
@@ -223,6 +267,7 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default=str(REPO / "results/bench_touches"))
     ap.add_argument("--markdown", default=None, help="also write the summary here")
+    ap.add_argument("--baseline", default="all", help="the variant the others are paired against (default all)")
     args = ap.parse_args(argv)
     out_root = Path(args.out)
     if args.action == "run":
@@ -244,7 +289,7 @@ def main(argv=None) -> int:
             for line in pool.map(run_one, tasks):
                 print(line, flush=True)
         print(f"all done in {time.perf_counter() - t0:.0f} s", flush=True)
-    text = summary(collect(out_root), args.touches)
+    text = summary(collect(out_root), args.touches, args.baseline)
     print(text)
     if args.markdown:
         Path(args.markdown).write_text(text + "\n")

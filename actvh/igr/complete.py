@@ -12,6 +12,12 @@ One-view clouds: the bounding box of the visible half lies nearer the camera tha
 ``[offset_min, offset_max]``) is optimised jointly with the latent; the returned frame includes
 it. Later completions of the same object pass ``frame=`` to reuse that frame (no shift is then
 optimised) and ``init_latent=`` to warm-start.
+
+Free space (``free_space: true`` and ``free_segments_m`` given): every step also draws
+``free_space_points_per_step`` points uniformly along the finger's free paths
+(:mod:`actvh.free_space`) and adds ``free_space_weight * mean relu(r - f(x))``, ``r`` the finger
+radius in normalised units, to the loss: the finger swept those points, so the surface is at least
+``r`` away from them.
 """
 
 from __future__ import annotations
@@ -46,6 +52,9 @@ COMPLETION_DEFAULTS: dict[str, Any] = {
     "refit_frame": True,
     "shape_samples": "chains",
     "chains": 3,
+    "free_space": False,
+    "free_space_weight": 1.0,
+    "free_space_points_per_step": 128,
 }
 
 
@@ -197,6 +206,48 @@ def _initial_latents(cfg: dict, d: int, chains: int, init_latent, gen: torch.Gen
     return torch.stack(rows)
 
 
+class _FreeSampler:
+    """Points drawn uniformly along free segments (normalised frame of ``base``), ``points`` per draw."""
+
+    def __init__(self, segments_norm: np.ndarray, points: int, clearance: float):
+        a = segments_norm[:, 0]
+        d = segments_norm[:, 1] - segments_norm[:, 0]
+        lengths = np.linalg.norm(d, axis=1)
+        self.a = torch.as_tensor(a, dtype=torch.float32)
+        self.d = torch.as_tensor(d, dtype=torch.float32)
+        self.lengths = torch.as_tensor(lengths, dtype=torch.float64)
+        self.cum = torch.cumsum(self.lengths, 0)
+        self.total = float(lengths.sum())
+        self.points, self.clearance, self.paths = int(points), float(clearance), int(len(segments_norm))
+
+    def sample(self, gen: torch.Generator) -> torch.Tensor:
+        """(points, 3) float32: arc-length positions u * total, u ~ U[0, 1), located on their segments."""
+        s = torch.rand(self.points, generator=gen, dtype=torch.float64) * self.total
+        j = torch.searchsorted(self.cum, s, right=True).clamp_(max=len(self.cum) - 1)
+        t = ((s - (self.cum[j] - self.lengths[j])) / self.lengths[j].clamp(min=1e-12)).clamp_(0.0, 1.0)
+        return self.a[j] + t.to(torch.float32)[:, None] * self.d[j]
+
+
+def _free_sampler(cfg: dict, segments_m, radius_m: float, base: NormFrame) -> _FreeSampler | None:
+    """The free-space sampler of a completion, or None (``free_space`` off, no paths, or all of length 0)."""
+    if not bool(cfg["free_space"]) or segments_m is None:
+        return None
+    seg = np.asarray(segments_m, dtype=float)
+    if seg.size == 0:
+        return None
+    if seg.ndim != 3 or seg.shape[1:] != (2, 3) or not np.isfinite(seg).all():
+        raise ValueError(f"complete: free_segments_m must be finite (m, 2, 3) metres, got shape {seg.shape}")
+    if not (np.isfinite(radius_m) and radius_m >= 0):
+        raise ValueError(f"complete: free_radius_m must be a finite value >= 0 (metres), got {radius_m}")
+    points = int(cfg["free_space_points_per_step"])
+    if points < 1:
+        raise ValueError(f"igr.completion.free_space_points_per_step must be >= 1, got {points}")
+    seg_n = base.to_norm(seg.reshape(-1, 3)).reshape(-1, 2, 3)
+    if np.linalg.norm(seg_n[:, 1] - seg_n[:, 0], axis=1).sum() <= 0:
+        return None
+    return _FreeSampler(seg_n, points, float(radius_m) * base.scale)
+
+
 def complete(
     model: IGRModel,
     points_m: np.ndarray,
@@ -211,6 +262,8 @@ def complete(
     normal_weights: np.ndarray | None = None,
     init_offsets: np.ndarray | None = None,
     init_centres_m: np.ndarray | None = None,
+    free_segments_m: np.ndarray | None = None,
+    free_radius_m: float = 0.0,
     **overrides: Any,
 ) -> Completion:
     """Complete a cloud by optimising a latent; keep shape samples along the way.
@@ -235,6 +288,9 @@ def complete(
     init_centres_m : (C', 3) metres, the previous step's frame centre of each chain
         (``chain_centres_m``): when the frame is estimated anew, chain c's shift along the view axis
         starts where it puts the centre nearest that point (clamped to [offset_min, offset_max]).
+    free_segments_m : (m, 2, 3) metres, the finger's free paths (tip-sphere centres,
+        :class:`actvh.free_space.FreePaths` ``segments_m``), used when ``free_space`` is true.
+    free_radius_m : the finger tip's radius, metres: the clearance the hinge asks for along the paths.
     overrides : any ``igr.completion`` key (points_per_step, lr, latent_weight, precision, chains, ...).
 
     With ``shape_samples: chains`` (``chains`` = C > 1) C latents (and frame shifts) are optimised
@@ -292,13 +348,15 @@ def complete(
         m = min(chains, len(t_prev))
         offset0[:m] = t_prev[:m]
     offset = torch.as_tensor(offset0).requires_grad_(optimise_offset)
+    free = _free_sampler(cfg, free_segments_m, free_radius_m, base)
     params = [{"params": [z], "lr": float(cfg["lr"])}]
     if optimise_offset:
         params.append({"params": [offset], "lr": float(cfg["offset_lr"])})
     opt = torch.optim.Adam(params)
     v_t = torch.as_tensor(v if v is not None else np.zeros(3), dtype=torch.float32)
     weights = LossWeights(normal=float(cfg["normal_weight"]), eikonal=float(cfg["eikonal_weight"]),
-                          latent=float(cfg["latent_weight"]))
+                          latent=float(cfg["latent_weight"]),
+                          free_space=float(cfg["free_space_weight"]) if free is not None else 0.0)
     # Eikonal samples as in training (igr.local_sigma, global_extent, uniform_fraction)
     sigma = float(model.config.get("local_sigma", model.train_config.get("local_sigma", 0.01)))
     extent = float(model.config.get("global_extent", model.train_config.get("global_extent", 1.8)))
@@ -308,6 +366,7 @@ def complete(
     for p in net.parameters():
         p.requires_grad_(False)
     losses = np.empty(steps)
+    free_final = float("nan")  # the free-space term of the last step (unweighted)
     samples, sample_steps = [], []
     n = len(pts_n)
     shifted = optimise_offset or bool(offset0.any())
@@ -320,8 +379,15 @@ def complete(
                     surf = surf - offset[:, None, None] * v_t
                 eik = eikonal_points(surf.detach(), sigma, extent, fraction, generator=gen)
                 nw = None if w_t is None else w_t[idx][None].expand(chains, -1)
+                fp, clearance = None, 0.0
+                if free is not None:  # points along the free paths, in each chain's frame
+                    fp = free.sample(gen)[None].expand(chains, -1, -1)
+                    if shifted:
+                        fp = fp - offset[:, None, None] * v_t
+                    fp, clearance = fp.to(device), free.clearance
                 loss, terms = igr_loss(net, z, surf.to(device), nrm_t[idx][None].expand(chains, -1, -1).to(device),
-                                       eik.to(device), weights, precision, normal_weights=nw)
+                                       eik.to(device), weights, precision, normal_weights=nw,
+                                       free_points=fp, free_clearance=clearance)
                 opt.zero_grad(set_to_none=True)
                 loss.backward()
                 opt.step()
@@ -329,6 +395,7 @@ def complete(
                     with torch.no_grad():
                         offset.clamp_(float(cfg["offset_min"]), float(cfg["offset_max"]))
                 losses[step] = terms["total"]
+                free_final = terms.get("free_space", free_final)
                 if mode == "trajectory" and (step + 1) % every == 0:
                     samples.append(z[0].detach().cpu().numpy().copy())
                     sample_steps.append(step + 1)
@@ -358,7 +425,10 @@ def complete(
         chain_centres_m=base.centre_m[None] + (offsets[:, None] * (v if v is not None else np.zeros(3))[None])
         / base.scale,
         info={"points": n, "points_per_step": batch, "offset_optimised": optimise_offset, "chains": chains,
-              "shape_samples": mode, "precision": precision},
+              "shape_samples": mode, "precision": precision,
+              **({} if free is None else {"free_paths": free.paths, "free_points_per_step": free.points,
+                                          "free_clearance_norm": free.clearance,
+                                          "free_space_final": float(free_final)})},
     )
 
 

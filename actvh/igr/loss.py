@@ -4,8 +4,11 @@
          + normal_weight  * mean w(x_s) || grad f(x_s) - n(x_s) ||   w: per-point weight (1 by default)
          + eikonal_weight * mean (|| grad f(x_e) || - 1)^2    x_e: x_s + N(0, sigma^2), uniform in the box
          + latent_weight  * mean || z ||
+         + free_space_weight * mean relu(r - f(x_f))           x_f: points on the finger's free paths
 
-All coordinates are in the normalised frame.
+The last term only in completion with ``igr.completion.free_space`` (:mod:`actvh.free_space`): the
+finger swept those points, so the surface is at least its radius ``r`` away. All coordinates, and
+``r``, are in the normalised frame.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ class LossWeights:
     normal: float = 1.0
     eikonal: float = 0.1
     latent: float = 1e-3
+    free_space: float = 0.0
 
 
 def eikonal_points(
@@ -62,6 +66,8 @@ def igr_loss(
     weights: LossWeights,
     precision: str = "fp32",
     normal_weights: torch.Tensor | None = None,
+    free_points: torch.Tensor | None = None,
+    free_clearance: float = 0.0,
 ) -> tuple[torch.Tensor, dict[str, float]]:
     """The IGR loss of a batch of shapes.
 
@@ -78,23 +84,31 @@ def igr_loss(
     normal_weights : (B, N) or (N,) tensor of per-point weights of the normal term, or None (all 1):
         the term is ``mean_i w_i || grad f(x_i) - n_i ||`` (a point of weight 0 constrains only the
         position, e.g. a touch whose normal is only a guess).
+    free_points : (B, P, 3) tensor or None, points known to be at least ``free_clearance`` outside the
+        surface (normalised); adds ``weights.free_space * mean relu(free_clearance - f(x))``.
+    free_clearance : float, normalised units (the finger radius times the frame's scale).
 
     Returns
     -------
     total : scalar tensor.
-    terms : dict of floats ``surface, normal, eikonal, latent, total`` (unweighted terms, weighted total).
+    terms : dict of floats ``surface, normal, eikonal, latent, total`` (unweighted terms, weighted total),
+        and ``free_space`` when ``free_points`` are given.
     """
     n = surface.shape[1]
     if not surface.requires_grad:
         surface = surface.requires_grad_(True)
     eikonal = eikonal.detach().requires_grad_(True)
-    points = torch.cat([surface, eikonal], dim=1)
+    parts = [surface, eikonal]
+    if free_points is not None:
+        parts.append(free_points.to(surface.dtype))
+    points = torch.cat(parts, dim=1)
     with autocast_context(precision, points.device):
         f = network(latent[:, None, :], points)
     f = f.float()
     g = gradient(f, points).float()
     f_surf = f[:, :n]
-    g_surf, g_eik = g[:, :n], g[:, n:]
+    m = eikonal.shape[1]
+    g_surf, g_eik = g[:, :n], g[:, n:n + m]
     surface_term = f_surf.abs().mean()
     normal_err = (g_surf - normals).norm(dim=-1)
     if normal_weights is not None:
@@ -103,6 +117,10 @@ def igr_loss(
     eikonal_term = ((g_eik.norm(dim=-1) - 1.0) ** 2).mean()
     latent_term = latent.norm(dim=-1).mean() if latent.shape[-1] else torch.zeros((), device=latent.device)
     total = surface_term + weights.normal * normal_term + weights.eikonal * eikonal_term + weights.latent * latent_term
+    free_term = None
+    if free_points is not None:
+        free_term = torch.relu(float(free_clearance) - f[:, n + m:]).mean()
+        total = total + weights.free_space * free_term
     terms = {
         "surface": float(surface_term.detach()),
         "normal": float(normal_term.detach()),
@@ -110,4 +128,6 @@ def igr_loss(
         "latent": float(latent_term.detach()),
         "total": float(total.detach()),
     }
+    if free_term is not None:
+        terms["free_space"] = float(free_term.detach())
     return total, terms

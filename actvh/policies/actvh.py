@@ -13,6 +13,11 @@ are clustered and ranked the same way, then finally the reconstruction's surface
 step touches the most uncertain place the robot can reach; when even the surface has no usable
 cluster 5 cm from earlier touches (a small object after a few touches), the spacing is halved down to
 ``min_touch_distance_floor_m``. ``fallback: false`` is the paper's rule.
+
+With ``exclude_free_space`` (beyond the paper; off by default) the voxels whose centre lies within the
+finger radius of a free path of an earlier attempt (:mod:`actvh.free_space`) are no candidates, and a
+cluster whose target lies that close to a free path is skipped: the finger passed through there, so it
+is not the object.
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ from actvh import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
-            "fallback": True, "min_touch_distance_floor_m": 0.0125}
+            "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": False}
 
 
 class ActVHPolicy(PolicyBase):
@@ -40,16 +45,21 @@ class ActVHPolicy(PolicyBase):
         if state.mesh_m is None or state.variance is None or state.occupied is None:
             self.last_info = {"reason": "no reconstruction surface to choose a touch on"}
             return []
+        occupied, excluded = state.occupied, 0
+        if p["exclude_free_space"]:
+            passed = state.free_voxels(occupied)
+            excluded = int(passed.sum())
+            occupied = occupied & ~passed
         levels: list = [None]
         if p["fallback"]:
-            levels += uncertainty.variance_levels(state.variance, state.occupied)[1:] + [0.0]
+            levels += uncertainty.variance_levels(state.variance, occupied)[1:] + [0.0]
         faces = uncertainty.MeshFaces(state.mesh_m)
         # the spacing from earlier touches: the protocol's 5 cm, then (fallback) halved while it stays
         # at least min_touch_distance_floor_m, so a small object does not run out of places to touch
         spacings = [float(p["min_touch_distance_m"])]
         while p["fallback"] and spacings[-1] / 2 >= float(p["min_touch_distance_floor_m"]):
             spacings.append(spacings[-1] / 2)
-        near = unreachable = low = n_clusters = 0
+        near = unreachable = low = n_clusters = on_path = 0
         out: list[TouchCandidate] = []
         used_level = used_spacing = None
         ranked = {}
@@ -57,7 +67,7 @@ class ActVHPolicy(PolicyBase):
             for level in levels:
                 if level not in ranked:
                     ranked[level] = uncertainty.rank_clusters(
-                        state.variance, state.occupied, state.frame, state.bounds, state.mesh_m,
+                        state.variance, occupied, state.frame, state.bounds, state.mesh_m,
                         state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS}, faces=faces,
                         level=level)
                 clusters = ranked[level]
@@ -68,6 +78,9 @@ class ActVHPolicy(PolicyBase):
                         continue
                     if not far_from_touches(c.target_m, state.touches_m, spacing):
                         near += 1
+                        continue
+                    if p["exclude_free_space"] and state.on_free_path(c.target_m):
+                        on_path += 1
                         continue
                     if not state.is_reachable(c.target_m, c.approach):
                         unreachable += 1
@@ -84,9 +97,12 @@ class ActVHPolicy(PolicyBase):
                           "skipped_unreachable": unreachable, "skipped_low": low,
                           "levels_tried": levels.index(used_level) + 1 if out else len(levels),
                           "fallback_level": used_level, "touch_spacing_m": used_spacing}
+        if p["exclude_free_space"]:
+            self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=on_path)
         if not out:
             self.last_info["reason"] = (
                 f"no usable cluster: {n_clusters} clusters over {len(levels)} variance level(s) and "
                 f"{len(spacings)} spacing(s) down to {spacings[-1]} m, {near} too near earlier touches, "
-                f"{low} below {p['min_height_m']} m, {unreachable} unreachable")
+                f"{low} below {p['min_height_m']} m, {unreachable} unreachable"
+                + (f", {on_path} on free paths" if p["exclude_free_space"] else ""))
         return out

@@ -61,6 +61,8 @@ class PolicyState:
     variance : (R, R, R) float or None -- per-voxel variance of the shape samples' occupancy.
     touches_m : (t, 3) float, metres -- contact points of earlier touches (perceived).
     reachable : callable ``(target_m, approach) -> bool`` or None (None: everything is reachable).
+    free_paths : :class:`actvh.free_space.FreePaths` or None -- the finger's free paths of earlier
+        attempts (metres; a voxel within ``free_paths.radius_m`` of one was passed through).
     """
 
     k: int
@@ -76,6 +78,23 @@ class PolicyState:
     variance: np.ndarray | None = None
     touches_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     reachable: Callable[[np.ndarray, np.ndarray], bool] | None = None
+    free_paths: Any = None
+
+    def free_voxels(self, mask: np.ndarray) -> np.ndarray:
+        """(R, R, R) bool: the voxels of ``mask`` the finger passed through (within its radius of a free
+        path; :func:`actvh.free_space.voxels_near_paths`), all False without free paths."""
+        from actvh.free_space import voxels_near_paths
+
+        return voxels_near_paths(mask, self.frame, self.bounds, self.free_paths)
+
+    def on_free_path(self, target_m: np.ndarray) -> bool:
+        """Whether ``target_m`` (3,) metres lies within the finger radius of a free path (the finger was there)."""
+        from actvh.free_space import segment_distances
+
+        if self.free_paths is None or len(self.free_paths) == 0:
+            return False
+        d = segment_distances(np.asarray(target_m, dtype=float)[None], self.free_paths.segments_m)[0]
+        return bool(d <= self.free_paths.radius_m)
 
     def is_reachable(self, target_m: np.ndarray, approach: np.ndarray) -> bool:
         """``reachable(target_m, approach)``, True when no reachability check is set."""

@@ -6,7 +6,10 @@ reconstruction's occupancy grid are shuffled with ``rng``; each is projected ont
 reconstruction mesh (the target) and approached along minus the mean normal of the ``n_faces``
 nearest faces, like Act-VH. The first ``max_candidates`` reachable ones are returned in the
 shuffled order, so the first is "the first reachable one" and the rest are fall-backs when a
-touch misses. Targets lower than ``min_height_m`` above the table top are skipped.
+touch misses. Targets lower than ``min_height_m`` above the table top are skipped. With
+``exclude_free_space`` (beyond the paper; off by default) surface voxels within the finger radius of a
+free path of an earlier attempt (:mod:`actvh.free_space`) are left out, and so are targets that close to
+one: the finger passed through there.
 """
 
 from __future__ import annotations
@@ -16,7 +19,8 @@ import numpy as np
 from actvh import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate
 
-DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.01}
+DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.01,
+            "exclude_free_space": False}
 
 
 class RandomPolicy(PolicyBase):
@@ -33,18 +37,27 @@ class RandomPolicy(PolicyBase):
         if state.mesh_m is None or state.occupied is None or not np.any(state.occupied):
             self.last_info = {"reason": "no reconstruction surface to sample touches on"}
             return []
-        surf = np.argwhere(uncertainty.surface_voxels(state.occupied))
+        surf_mask = uncertainty.surface_voxels(state.occupied)
+        excluded = 0
+        if p["exclude_free_space"]:
+            passed = state.free_voxels(surf_mask)
+            excluded = int(passed.sum())
+            surf_mask = surf_mask & ~passed
+        surf = np.argwhere(surf_mask)
         order = rng.permutation(len(surf))
         faces = uncertainty.MeshFaces(state.mesh_m)
         resolution = state.occupied.shape[0]
         out: list[TouchCandidate] = []
-        checked = unreachable = 0
+        checked = unreachable = on_path = 0
         for i in order[: p["max_checks"]]:
             checked += 1
             centre = uncertainty.to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds),
                                            state.frame)[0]
             target = faces.closest_point(centre)[0]
             if target[2] < p["min_height_m"]:
+                continue
+            if p["exclude_free_space"] and state.on_free_path(target):
+                on_path += 1
                 continue
             approach, flat = faces.approach_and_flatness(target, p["n_faces"])
             if not state.is_reachable(target, approach):
@@ -56,6 +69,8 @@ class RandomPolicy(PolicyBase):
                 break
         self.last_info = {"surface_voxels": int(len(surf)), "checked": checked,
                           "skipped_unreachable": unreachable}
+        if p["exclude_free_space"]:
+            self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=on_path)
         if not out:
             self.last_info["reason"] = f"none of {checked} sampled surface voxels is reachable"
         return out

@@ -57,7 +57,14 @@ class TouchResult:
         detection_delay_s: simulated time from the first true contact to the alarm (nan if none).
         contact_force_n: normal force of the finger contact at the alarm, N (nan if none).
         q_contact: (7,) joints at the alarm (for pictures), or None.
-        target_m, approach: the request.
+        target_m, approach: the request (``approach`` normalised: the direction moved along).
+        start_m: (3,) the finger tip at the start pose, world metres (``target_m - start_offset_m *
+            approach``), or None when the finger did not move (unreachable) or the run timed out.
+        path_end_m: (3,) where the tip's free motion ended, world metres: the perceived contact, or
+            the end of the planned line (``target + beyond_m * approach``, shorter where its end had
+            no IK solution) when nothing was met; None with ``start_m``. The segment
+            ``start_m -> path_end_m`` is the path the tip swept through empty space
+            (:mod:`actvh.free_space`).
     """
 
     outcome: str
@@ -73,6 +80,8 @@ class TouchResult:
     target_m: np.ndarray | None = None
     approach: np.ndarray | None = None
     extras: dict = field(default_factory=dict)
+    start_m: np.ndarray | None = None
+    path_end_m: np.ndarray | None = None
 
 
 class Cusum:
@@ -357,7 +366,7 @@ def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
         why = "path cleared the object" if first_contact is None else \
             f"the finger touched the {first_contact[3]} but the torques stayed under the threshold"
         return result("no_contact", why, touched=None if first_contact is None else first_contact[3],
-                      extras=extras)
+                      extras=extras, start_m=plan.start_m.copy(), path_end_m=plan.start_m + length * direction)
     t_alarm, perceived, q_alarm, s_alarm = alarm
     force_now = _finger_contact(scene, d)
     # the return: back along the path to the start, simulated
@@ -376,10 +385,11 @@ def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
     scene.set_arm(scene.arm.home_qpos)
     if first_contact is None:
         return result("contact", "torque alarm without a simulator contact (false alarm)",
-                      perceived_m=perceived, q_contact=q_alarm, extras=extras)
+                      perceived_m=perceived, q_contact=q_alarm, extras=extras, start_m=plan.start_m.copy(),
+                      path_end_m=perceived.copy())
     t_c, true_pos, _, touched = first_contact
     return result("contact", f"contact with the {touched}", perceived_m=perceived, true_m=true_pos,
                   error_mm=float(np.linalg.norm(perceived - true_pos) * 1000), touched=touched,
                   detection_delay_s=float(t_alarm - t_c),
                   contact_force_n=float("nan") if force_now is None else force_now[1],
-                  q_contact=q_alarm, extras=extras)
+                  q_contact=q_alarm, extras=extras, start_m=plan.start_m.copy(), path_end_m=perceived.copy())

@@ -443,6 +443,26 @@ properties:
             type: integer
             minimum: 1
             default: 3
+          free_space:
+            description: >-
+              Free space from the finger's path (beyond the paper; actvh.free_space): every touch attempt
+              swept empty space from its start pose to the perceived contact (an attempt without contact:
+              the whole line start -> target + beyond), and the completion adds a hinge
+              free_space_weight * mean relu(r - f(x)) on points sampled along those paths, r the finger
+              radius (sim.robot.finger_radius_m) in normalised units. The paths are recorded
+              (free_space.npz) either way. Off by default (measured in docs/touches.md).
+            type: boolean
+            default: false
+          free_space_weight:
+            description: Weight of the free-space hinge in the completion loss (with free_space true).
+            type: number
+            minimum: 0
+            default: 1.0
+          free_space_points_per_step:
+            description: Points drawn uniformly along the free paths per optimisation step (with free_space true), from the completion's own random generator.
+            type: integer
+            minimum: 1
+            default: 128
   touches:
     description: Touch steps N of an episode (paper 5); outputs are written for k = 0..N touches.
     type: integer
@@ -500,6 +520,7 @@ properties:
           min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
           fallback: {description: "When every maximum-variance cluster is dropped (near a touch, too low, unreachable), rank the occupied voxels of the next lower variance levels, then the surface, instead of leaving the step without a touch (false is the paper's rule).", type: boolean, default: true}
           min_touch_distance_floor_m: {description: "With fallback, when no cluster of any level is min_touch_distance_m from earlier touches, that spacing is halved while it stays at least this (metres; two finger widths).", type: number, exclusiveMinimum: 0, default: 0.0125}
+          exclude_free_space: {description: "Drop candidate voxels whose centre lies within the finger radius of a free path of an earlier attempt (the finger passed through them: not surface; actvh.free_space). Beyond the paper; off by default.", type: boolean, default: false}
       random:
         description: The random policy (actvh.policies.random_policy).
         type: object
@@ -510,6 +531,7 @@ properties:
           max_candidates: {description: "Reachable candidates returned per step.", type: integer, minimum: 1, default: 10}
           max_checks: {description: "Surface voxels checked for reachability per step at most.", type: integer, minimum: 1, default: 200}
           min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
+          exclude_free_space: {description: "Drop surface voxels whose centre lies within the finger radius of a free path of an earlier attempt (as episodes.actvh.exclude_free_space). Off by default.", type: boolean, default: false}
       gpis:
         description: The GPIS policy (actvh.policies.gpis_policy, actvh.gpis).
         type: object

@@ -1,0 +1,29 @@
+"""Seeds of an episode: SHA-256 mixes, stable across processes (unlike Python's salted ``hash``).
+
+:func:`episode_seed` mixes the config's base seed, the run, the policy and the repetition; every random
+draw of the episode (the capture, each completion, each policy call, each touch, each disc) gets its
+own seed from it with :func:`sub_seed`, e.g. ``sub_seed(seed, "complete", k)``. The simulated episodes
+(:mod:`actvh.episode`) and ``python -m actvh next-touch`` (:mod:`actvh.next_touch`) use the same labels,
+so a replayed episode draws the same numbers.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from typing import Any
+
+
+def stable_hash(*parts: Any) -> int:
+    """A 63-bit integer from the string forms of ``parts`` (SHA-256; stable across processes)."""
+    text = "\x1f".join(str(p) for p in parts)
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little") >> 1
+
+
+def episode_seed(base_seed: int, run: str, policy: str, rep: int) -> int:
+    """The seed of one episode, from the config's base seed, the run, the policy and the repetition."""
+    return stable_hash("episode", int(base_seed), run, policy, int(rep))
+
+
+def sub_seed(seed: int, *label: Any) -> int:
+    """A 31-bit seed for one random draw of an episode (``label`` e.g. ``("touch", k, attempt)``)."""
+    return stable_hash(seed, *label) % (2**31 - 1)

@@ -1,0 +1,335 @@
+"""One step of Algorithm 1, wherever the cloud and the contacts come from.
+
+    complete the cloud with IGR (k = 0: ``steps`` from random latents; k > 0: ``steps_after_touch``,
+        each chain warm-started from the previous step's latent)
+    reconstruct the mesh; voxelise the shape samples; per-voxel occupancy variance
+    the policy ranks the next touches (best first)
+
+:func:`run_step` is that step. The simulated episode (:func:`actvh.episode.run_episode`) calls it once per
+k with the simulator's camera cloud and contacts; ``python -m actvh next-touch``
+(:mod:`actvh.next_touch`) calls it once per invocation with a robot's cloud and contacts from files, so a
+replayed episode gives the same touches. What one step hands to the next is a :class:`CompletionState`
+(chain latents and frames), which ``next-touch`` keeps in a state file between calls.
+
+The cloud is built the same way by both (:class:`Cloud`): camera points with normals estimated and
+oriented towards the camera, then one touch disc per contact (``episodes.touch_disc``), drawn with the
+seed ``sub_seed(seed, "disc", k)`` of the step ``k`` whose touch made it.
+
+Units: metres in the world frame (clouds, contacts, targets, meshes); the network's grids are in the
+step's normalised frame ``x_norm = (x_m - frame.centre_m) * frame.scale``.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from actvh import uncertainty
+from actvh.seeds import sub_seed
+from actvh.touch_cloud import touch_disc, write_cloud
+
+#: format tag of :class:`CompletionState` files
+STATE_FORMAT = "actvh-completion-state-1"
+
+
+def completion_normals(points_m: np.ndarray, normals_m: np.ndarray, touch_mask: np.ndarray,
+                       touch_normals: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """Normals (n, 3) and per-point normal weights (n,) or None that the completion gets for a cloud.
+
+    points_m, normals_m : (n, 3) the episode's cloud (metres) and its normals (camera points: estimated
+    towards the camera; touch points: minus the approach). touch_mask : (n,) bool, touch points.
+    touch_normals (``igr.completion.touch_normals``): ``approach`` -- as they are, weight 1 (the paper);
+    ``none`` -- weight 0 on touch points (position only); ``estimated`` -- touch points get normals
+    estimated on the merged cloud (Open3D, 30 neighbours), oriented to agree with minus the approach.
+    """
+    mask = np.asarray(touch_mask, dtype=bool)
+    if touch_normals == "approach" or not mask.any():
+        return normals_m, None
+    if touch_normals == "none":
+        return normals_m, np.where(mask, 0.0, 1.0)
+    if touch_normals == "estimated":
+        from actvh import igr
+
+        pts = np.asarray(points_m, dtype=float)
+        # orientation is fixed below; any viewpoint keeps Open3D from the slow consistent propagation
+        est = igr.estimate_normals(pts, camera_position_m=pts.mean(axis=0) + 10.0, knn=30)
+        flip = np.einsum("ij,ij->i", est, normals_m) < 0
+        est[flip] = -est[flip]
+        out = np.array(normals_m, dtype=float, copy=True)
+        out[mask] = est[mask]
+        return out, None
+    raise ValueError(f"igr.completion.touch_normals must be none, approach or estimated, got {touch_normals!r}")
+
+
+def jsonable(x):
+    """``x`` with numpy arrays and scalars turned into lists and Python numbers, non-finite floats into None."""
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return jsonable(x.tolist())
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (np.floating, float)):
+        return None if not np.isfinite(x) else float(x)
+    if isinstance(x, (np.bool_,)):
+        return bool(x)
+    return x
+
+
+@dataclass
+class Camera:
+    """Where the cloud was seen from. camera_position_m : (3,) metres; view_direction : (3,) unit vector
+    from the camera towards the object (the optical axis)."""
+
+    camera_position_m: np.ndarray
+    view_direction: np.ndarray
+
+    def __post_init__(self):
+        self.camera_position_m = np.asarray(self.camera_position_m, dtype=float).reshape(3)
+        self.view_direction = np.asarray(self.view_direction, dtype=float).reshape(3)
+        n = np.linalg.norm(self.view_direction)
+        if not (np.isfinite(self.camera_position_m).all() and np.isfinite(n) and n > 0):
+            raise ValueError(f"camera: position {self.camera_position_m} and view direction {self.view_direction} "
+                             "must be finite, the direction non-zero")
+
+
+@dataclass
+class Cloud:
+    """The cloud a step completes: camera points plus touch discs (world frame, metres).
+
+    points_m : (n, 3); normals_m : (n, 3) unit (camera points: estimated towards the camera; touch
+    points: minus the approach); touch_mask : (n,) bool, the touch points.
+    """
+
+    points_m: np.ndarray
+    normals_m: np.ndarray
+    touch_mask: np.ndarray
+
+    @classmethod
+    def from_camera(cls, points_m: np.ndarray, camera_position_m: np.ndarray) -> "Cloud":
+        """A camera cloud (n, 3) metres, normals estimated with Open3D and oriented towards the camera."""
+        from actvh import igr
+
+        points = np.asarray(points_m, dtype=float)
+        normals = igr.estimate_normals(points, camera_position_m)
+        return cls(points, normals, np.zeros(len(points), dtype=bool))
+
+    def with_touch(self, contact_m: np.ndarray, approach: np.ndarray, n_points: int, seed: int,
+                   disc: dict) -> "Cloud":
+        """This cloud plus the touch disc at ``contact_m`` (3,) metres along ``approach`` (3,): ``n_points``
+        points drawn with ``np.random.default_rng(seed)`` (the episode: ``sub_seed(seed, "disc", k)``);
+        ``disc`` the ``episodes.touch_disc`` block (radius_m, rings, noise_m)."""
+        pts, nrm = touch_disc(contact_m, approach, n_points, np.random.default_rng(seed),
+                              radius_m=disc["radius_m"], rings=disc["rings"], noise_m=disc["noise_m"])
+        return Cloud(np.vstack([self.points_m, pts]), np.vstack([self.normals_m, nrm]),
+                     np.concatenate([self.touch_mask, np.ones(len(pts), dtype=bool)]))
+
+
+@dataclass
+class CompletionState:
+    """What step k hands to step k + 1: each chain's final latent and frame.
+
+    k : the step that wrote it. chain_latents : (C, d) float32. chain_centres_m : (C, 3) metres, each
+    chain's frame centre. chain_offsets_norm : (C,) each chain's shift along the view axis relative to
+    ``frame`` (normalised). frame : the step's :class:`actvh.igr.NormFrame` (chain 0's).
+    meta : JSON-serialisable facts for checks (seed, policy, camera points, ...).
+    """
+
+    k: int
+    chain_latents: np.ndarray
+    chain_centres_m: np.ndarray
+    chain_offsets_norm: np.ndarray
+    frame: Any
+    meta: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_completion(cls, completion, k: int, meta: dict | None = None) -> "CompletionState":
+        return cls(int(k), completion.chain_latents, completion.chain_centres_m, completion.chain_offsets_norm,
+                   completion.frame, dict(meta or {}))
+
+    def save(self, path: str | Path) -> None:
+        """An npz: ``format``, ``k``, ``chain_latents``, ``chain_centres_m``, ``chain_offsets_norm``,
+        ``frame_centre_m``, ``frame_scale``, ``meta`` (JSON text)."""
+        np.savez(path, format=STATE_FORMAT, k=self.k, chain_latents=np.asarray(self.chain_latents),
+                 chain_centres_m=np.asarray(self.chain_centres_m, dtype=float),
+                 chain_offsets_norm=np.asarray(self.chain_offsets_norm, dtype=float),
+                 frame_centre_m=np.asarray(self.frame.centre_m, dtype=float), frame_scale=float(self.frame.scale),
+                 meta=json.dumps(self.meta))
+
+    @classmethod
+    def load(cls, path: str | Path) -> "CompletionState":
+        """Read a file written by :meth:`save`; a missing file or key raises naming the file."""
+        from actvh.igr import NormFrame
+
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"state file {path} does not exist (leave it out on the first call)")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                if "format" not in z.files or str(z["format"]) != STATE_FORMAT:
+                    raise ValueError(f"state file {path} is not a completion state ({STATE_FORMAT})")
+                missing = {"k", "chain_latents", "chain_centres_m", "chain_offsets_norm", "frame_centre_m",
+                           "frame_scale", "meta"} - set(z.files)
+                if missing:
+                    raise ValueError(f"state file {path} lacks {sorted(missing)}")
+                return cls(int(z["k"]), z["chain_latents"], z["chain_centres_m"], z["chain_offsets_norm"],
+                           NormFrame(z["frame_centre_m"], float(z["frame_scale"])), json.loads(str(z["meta"])))
+        except (OSError, EOFError) as exc:  # not an npz at all
+            raise ValueError(f"state file {path} cannot be read as npz: {exc}") from exc
+
+
+@dataclass
+class StepResult:
+    """One step's completion, reconstruction, uncertainty and (when a policy was given) ranked touches.
+
+    completion : :class:`actvh.igr.Completion`; frame : its NormFrame. mesh : trimesh.Trimesh (metres) or
+    None with ``failure`` (why there is no surface). occupied : (R, R, R) bool, the reconstruction's
+    occupancy; variance : (R, R, R) float, the shape samples' occupancy variance (NaN without
+    variance). candidates : list of :class:`actvh.policies.TouchCandidate`, best first; policy_info :
+    the policy's diagnostics. Times in seconds (wall and CPU) per phase.
+    """
+
+    k: int
+    completion: Any
+    mesh: Any
+    failure: str | None
+    occupied: np.ndarray
+    variance: np.ndarray
+    n_samples: int
+    seconds_completion: float
+    cpu_seconds_completion: float
+    seconds_uncertainty: float
+    cpu_seconds_uncertainty: float
+    candidates: list = field(default_factory=list)
+    policy_info: dict = field(default_factory=dict)
+    seconds_policy: float = 0.0
+    cpu_seconds_policy: float = 0.0
+
+    @property
+    def frame(self):
+        return self.completion.frame
+
+    def state(self, meta: dict | None = None) -> CompletionState:
+        """The :class:`CompletionState` the next step warm-starts from."""
+        return CompletionState.from_completion(self.completion, self.k, meta)
+
+    def write(self, out_dir: Path, cloud: Cloud, bounds: float) -> None:
+        """The episode's files of step k: ``cloud_k{k}.ply``, ``touch_points_k{k}.npy``, ``igr_k{k}.ply`` (or
+        ``igr_k{k}.failed.json``), ``uncertainty_k{k}.npz`` (docs/architecture.md)."""
+        k = self.k
+        write_cloud(out_dir / f"cloud_k{k}.ply", cloud.points_m, cloud.normals_m)
+        np.save(out_dir / f"touch_points_k{k}.npy", np.asarray(cloud.touch_mask, dtype=bool))
+        if self.mesh is not None:
+            self.mesh.export(out_dir / f"igr_k{k}.ply")
+        else:
+            (out_dir / f"igr_k{k}.failed.json").write_text(json.dumps(
+                {"k": k, "status": "failed", "reason": self.failure}, indent=2))
+        np.savez_compressed(out_dir / f"uncertainty_k{k}.npz", variance=self.variance.astype(np.float32),
+                            occupied=self.occupied, centre_m=self.frame.centre_m, scale=self.frame.scale,
+                            bounds=bounds, n_samples=self.n_samples)
+
+
+def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings: dict,
+             previous: CompletionState | None = None, with_variance: bool = True, policy=None,
+             contacts_m: np.ndarray | None = None, free_paths=None,
+             reachable: Callable[[np.ndarray, np.ndarray], bool] | None = None) -> StepResult:
+    """One step of Algorithm 1 (see the module docstring).
+
+    Parameters
+    ----------
+    model : :class:`actvh.igr.IGRModel`; its ``config["completion"]`` (``igr.completion``) gives the
+        completion's settings.
+    cloud : the current :class:`Cloud`; camera : the :class:`Camera` it was seen from.
+    k : the step (touch steps so far): k = 0 completes from random latents with ``steps``, k > 0
+        warm-starts from ``previous`` with ``steps_after_touch``.
+    seed : the episode's seed (:func:`actvh.seeds.episode_seed`); the completion draws with
+        ``sub_seed(seed, "complete", k)``, the policy with ``sub_seed(seed, "policy", k)``.
+    settings : the resolved ``episodes:`` block (:func:`actvh.episode.episode_settings`): resolution, bounds.
+    previous : the previous step's :class:`CompletionState` (None at k = 0).
+    with_variance : run the extra chains and their grids (the policy looks at the variance).
+    policy : an :class:`actvh.policies.Policy`, or None to stop after the uncertainty (the last step).
+    contacts_m : (t, 3) metres, the contacts added to the cloud so far (the policy keeps away from them).
+    free_paths : :class:`actvh.free_space.FreePaths` of earlier attempts, or None: the completion uses them
+        with ``igr.completion.free_space``, the policies with their ``exclude_free_space``.
+    reachable : ``(target_m, approach) -> bool`` or None (everything reachable).
+    """
+    from actvh import igr
+    from actvh.policies import PolicyState
+
+    res, bounds = int(settings["resolution"]), float(settings["bounds"])
+    cfg = igr.completion_config(model)
+    if k > 0 and previous is None:
+        raise ValueError(f"step k = {k}: a step after a touch needs the previous step's completion state")
+    t0, c0 = time.perf_counter(), time.process_time()
+    steps = cfg["steps"] if k == 0 else cfg["steps_after_touch"]
+    normals_c, weights = completion_normals(cloud.points_m, cloud.normals_m, cloud.touch_mask, cfg["touch_normals"])
+    kwargs = dict(steps=int(steps), sample_every=cfg["sample_every"], seed=sub_seed(seed, "complete", k),
+                  normal_weights=weights, camera_position_m=camera.camera_position_m)
+    if not with_variance:  # a policy that does not look at the variance: the reconstruction's chain only
+        kwargs["chains"] = 1
+    if previous is not None:
+        kwargs["init_latent"] = previous.chain_latents
+    if k == 0 or bool(cfg["refit_frame"]):
+        kwargs["view_direction"] = camera.view_direction
+        if previous is not None:
+            kwargs["init_centres_m"] = previous.chain_centres_m
+    else:
+        kwargs.update(frame=previous.frame, init_offsets=previous.chain_offsets_norm,
+                      view_direction=camera.view_direction)
+    if free_paths is not None and len(free_paths):
+        kwargs.update(free_segments_m=free_paths.segments_m, free_radius_m=free_paths.radius_m)
+    completion = igr.complete(model, cloud.points_m, normals_c, **kwargs)
+    frame = completion.frame
+    mesh, failure = None, None
+    vol = igr.sdf_grid(model, completion.latent, res, bounds)  # fp32: the mesh and its occupancy
+    try:
+        mesh = igr.mesh_from_sdf(vol, frame, bounds)
+    except igr.NoSurfaceError as exc:
+        failure = str(exc)
+    seconds_completion = time.perf_counter() - t0
+    cpu_seconds_completion = time.process_time() - c0
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    occupied = vol < 0
+    samples = completion.shape_samples
+    offsets = completion.sample_offsets_norm
+    if len(samples) == 0:
+        samples, offsets = completion.latent[None], np.zeros((1, 3))
+    if not with_variance:  # a policy that does not look at the variance (episodes.uncertainty_policies)
+        samples, offsets = samples[:0], offsets[:0]
+    # a sample equal to the final latent in the same frame has the reconstruction's grid already
+    same = [bool(np.array_equal(z, completion.latent) and not np.any(o)) for z, o in zip(samples, offsets)]
+    others = [i for i, s_ in enumerate(same) if not s_]
+    grids = (igr.occupancy_grids(model, samples[others], res, bounds, offsets_norm=offsets[others]) if others
+             else np.zeros((0,) + vol.shape, dtype=bool))
+    if len(others) < len(samples):
+        grids = np.concatenate([grids, np.repeat(occupied[None], len(samples) - len(others), axis=0)])
+    variance = (uncertainty.occupancy_variance(grids) if len(grids)
+                else np.full(vol.shape, np.nan, dtype=np.float32))
+    out = StepResult(k=int(k), completion=completion, mesh=mesh, failure=failure, occupied=occupied,
+                     variance=variance, n_samples=len(samples), seconds_completion=seconds_completion,
+                     cpu_seconds_completion=cpu_seconds_completion,
+                     seconds_uncertainty=time.perf_counter() - t0, cpu_seconds_uncertainty=time.process_time() - c0)
+    if policy is None:
+        return out
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    contacts = np.zeros((0, 3)) if contacts_m is None else np.asarray(contacts_m, dtype=float).reshape(-1, 3)
+    state = PolicyState(
+        k=len(contacts), points_m=cloud.points_m, normals_m=cloud.normals_m, touch_mask=cloud.touch_mask,
+        camera_position_m=np.asarray(camera.camera_position_m, float),
+        view_direction=np.asarray(camera.view_direction, float), frame=frame, bounds=bounds,
+        mesh_m=mesh, occupied=occupied, variance=variance if with_variance else None,
+        touches_m=contacts, reachable=reachable, free_paths=free_paths)
+    out.candidates = policy.propose(state, np.random.default_rng(sub_seed(seed, "policy", k)))
+    out.policy_info = dict(policy.last_info)
+    out.seconds_policy = time.perf_counter() - t0
+    out.cpu_seconds_policy = time.process_time() - c0
+    return out
