@@ -169,3 +169,19 @@ def test_policies_can_leave_out_voxels_the_finger_passed_through(name):
 
     assert near(a), "the plain policy proposes targets on the path (the test would prove nothing)"
     assert not near(b)
+
+
+def test_schema_defaults_match_the_library(repo):
+    """One source of every default: the schema's igr.completion and policy blocks equal the library's."""
+    import yaml
+
+    from actvh.igr.complete import COMPLETION_DEFAULTS
+    from actvh.policies import POLICIES
+
+    schema = yaml.safe_load((repo / "workflow/schemas/config.schema.yaml").read_text())
+    props = schema["properties"]
+    completion = props["igr"]["properties"]["completion"]["properties"]
+    assert {k: v["default"] for k, v in completion.items()} == COMPLETION_DEFAULTS
+    for name in ("actvh", "random"):
+        block = props["episodes"]["properties"][name]["properties"]
+        assert {k: v["default"] for k, v in block.items()} == POLICIES[name].defaults, name

@@ -450,7 +450,7 @@ properties:
               the whole line start -> target + beyond), and the completion adds a hinge
               free_space_weight * mean relu(r - f(x)) on points sampled along those paths, r the finger
               radius (sim.robot.finger_radius_m) in normalised units. The paths are recorded
-              (free_space.npz) either way. Off by default (measured in docs/touches.md).
+              (free_space.npz) either way. Off by default (measured in docs/episodes.md, "Free space: measured").
             type: boolean
             default: false
           free_space_weight:
