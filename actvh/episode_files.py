@@ -10,13 +10,13 @@ from __future__ import annotations
 #: Every file name (glob) an episode may write in its folder (``igr_k{k}.ply`` or, when the
 #: completion gave no surface, ``igr_k{k}.failed.json``).
 PATTERNS: tuple[str, ...] = ("cloud_k*.ply", "touch_points_k*.npy", "igr_k*.ply", "igr_k*.failed.json",
-                             "uncertainty_k*.npz", "touches.csv", "timings.csv", "episode.json",
-                             "object_world.ply")
+                             "uncertainty_k*.npz", "touches.csv", "timings.csv", "free_space.npz",
+                             "episode.json", "object_world.ply")
 
 
 def declared_files(touches: int) -> dict[str, str | list[str]]:
     """The files a finished episode with N = ``touches`` always has, by role, relative to its folder:
-    ``episode``, ``touches``, ``timings``, ``object_world`` (one name each) and ``clouds``,
+    ``episode``, ``touches``, ``timings``, ``free_space``, ``object_world`` (one name each) and ``clouds``,
     ``touch_masks``, ``uncertainty`` (one name per k = 0..N). ``igr_k{k}.ply`` /
     ``igr_k{k}.failed.json`` are not among them: which of the two exists is known only after the run."""
     ks = range(int(touches) + 1)
@@ -24,6 +24,7 @@ def declared_files(touches: int) -> dict[str, str | list[str]]:
         "episode": "episode.json",
         "touches": "touches.csv",
         "timings": "timings.csv",
+        "free_space": "free_space.npz",
         "object_world": "object_world.ply",
         "clouds": [f"cloud_k{k}.ply" for k in ks],
         "touch_masks": [f"touch_points_k{k}.npy" for k in ks],

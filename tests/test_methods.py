@@ -60,6 +60,7 @@ def make_episode(folder: Path, touches: int = 2, igr_fail_k=(1,), seed=0) -> Pat
     """A synthetic episode folder in the layout of docs/architecture.md ("episodes"): every file an
     episode writes (actvh.episode_files), so that the workflow's rules find all their inputs."""
     from actvh.episode import CSV_COLUMNS, TIMING_COLUMNS
+    from actvh.free_space import FreePaths
 
     folder.mkdir(parents=True, exist_ok=True)
     box = true_box()
@@ -92,6 +93,7 @@ def make_episode(folder: Path, touches: int = 2, igr_fail_k=(1,), seed=0) -> Pat
                             bounds=1.2, n_samples=0)
     pd.DataFrame(touch_rows, columns=CSV_COLUMNS).to_csv(folder / "touches.csv", index=False)
     pd.DataFrame(timing_rows, columns=TIMING_COLUMNS).fillna(0.0).to_csv(folder / "timings.csv", index=False)
+    FreePaths(0.01).save(folder / "free_space.npz")  # no free paths recorded
     (folder / "episode.json").write_text(json.dumps({"policy": "actvh", "touches": touches, "status": "ok"}))
     return folder
 
