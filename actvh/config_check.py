@@ -173,13 +173,19 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
 SCHEMA_PATH = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
 
 
-def load_config(path: str | Path | None, schema_path: str | Path | None = None) -> dict:
+#: top-level lists the workflow needs non-empty (schema ``minItems``) but a single step does not
+WORKFLOW_LISTS = ("test_objects", "policies", "methods")
+
+
+def load_config(path: str | Path | None, schema_path: str | Path | None = None, workflow: bool = True) -> dict:
     """A config YAML validated against the workflow's schema, with every default filled in (as
     ``snakemake.utils.validate(config, schema, set_default=True)`` does, without importing Snakemake).
 
     path : the YAML file, or None for the schema's defaults alone. Raises :class:`ConfigError` naming
     the file and the key (``igr.completion.steps: 'x' is not of type 'integer'``) for a file that is
-    missing, not a mapping, or does not match the schema.
+    missing, not a mapping, or does not match the schema. workflow : False for a caller that runs
+    one step outside the workflow (``python -m actvh next-touch``): the lists only the workflow uses
+    (:data:`WORKFLOW_LISTS`: test objects, policies, methods) may then be empty.
     """
     import jsonschema
     import yaml
@@ -190,6 +196,9 @@ def load_config(path: str | Path | None, schema_path: str | Path | None = None) 
         raise ConfigError(f"config schema {schema_path} not found (run from a source checkout or an editable "
                           "install, or pass the schema's path)")
     schema = yaml.safe_load(schema_path.read_text())
+    if not workflow:
+        for key in WORKFLOW_LISTS:
+            schema["properties"].get(key, {}).pop("minItems", None)
     config: dict = {}
     if path is not None:
         path = Path(path)

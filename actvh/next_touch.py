@@ -387,7 +387,7 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     from actvh.policies import make_policy
     from actvh.seeds import episode_seed
 
-    cfg = load_config(config_path)
+    cfg = load_config(config_path, workflow=False)
     points = read_camera_cloud(cloud_path)
     cam_args = {"camera_position_m": camera_position_m, "view_direction": view_direction, "look_at_m": look_at_m}
     if camera_path is not None:
