@@ -149,6 +149,17 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     missing = [m for m in grasping.get("methods", []) if m not in methods]
     if methods and missing:
         problems.append(f"grasping.methods: {missing} are not in methods {methods} (grasps are planned on their meshes)")
+    late = [k for k in grasping.get("touches", []) if k > touches]
+    if late:
+        problems.append(f"grasping.touches: {late} exceed touches = {touches} (no episode has them); "
+                        f"set grasping.touches")
+    g_reps = int(grasping.get("repetitions", 0))
+    if g_reps > reps:
+        problems.append(f"grasping.repetitions: {g_reps} but the episodes have repetitions = {reps}; set it to at "
+                        f"most {reps} (0: every repetition)")
+    stray = [r for r in grasping.get("objects", []) if r not in tests]
+    if tests and stray:
+        problems.append(f"grasping.objects: {stray} are not in test_objects {tests} (grasps use their episodes)")
     long = config.get("long_exploration", {})
     if long.get("runs") and int(long.get("touches", 50)) > 0:
         folder = long.get("folder", "actvh_long")

@@ -56,6 +56,9 @@ def _plan(work, change):
       "igr": {"threads": 2, "mem_mb": 3000, "runtime_min": 100, "checkpoint_every": 3}}, {}),
     # the issue's case: one touch more -> every episode (3 policies x 2 runs) and all after it, no dataset/training
     ({"touches": 3}, {"episode": 6, "reconstruct_episode": 6}),
+    # a completion setting or the episodes' seed -> every episode
+    ({"igr": {"completion": {"steps_after_touch": 90}}}, {"episode": 6, "reconstruct_episode": 6}),
+    ({"episodes": {"seed": 1}}, {"episode": 6, "reconstruct_episode": 6}),
     # a setting of one policy -> that policy's 2 episodes only
     ({"episodes": {"actvh": {"bandwidth_voxels": 3.0}}}, {"episode": 2, "reconstruct_episode": 2}),
     # a method's parameter -> the evaluations, not the episodes
