@@ -92,6 +92,9 @@ MpiDefault=none
 DefMemPerCPU=1000
 # Finished jobs stay visible to squeue for 10 min (the executor's squeue status needs >= 120 s).
 MinJobAge=600
+# Jobs ask for their rules' runtime (sbatch --time) but are not killed past it: on a test machine shared
+# with other work a job can take many times its runtime (seen: reconstruct_episode killed at 60 min).
+OverTimeLimit=UNLIMITED
 GresTypes=gpu
 AccountingStorageType=$AST
 AccountingStorageHost=localhost
