@@ -154,10 +154,6 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     if late:
         problems.append(f"grasping.touches: {late} exceed touches = {touches} (no episode has them); "
                         f"set grasping.touches")
-    g_reps = int(grasping.get("repetitions", 0))
-    if g_reps > reps:
-        problems.append(f"grasping.repetitions: {g_reps} but the episodes have repetitions = {reps}; set it to at "
-                        f"most {reps} (0: every repetition)")
     stray = [r for r in grasping.get("objects", []) if r not in tests]
     if tests and stray:
         problems.append(f"grasping.objects: {stray} are not in test_objects {tests} (grasps use their episodes)")

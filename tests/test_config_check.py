@@ -84,7 +84,6 @@ def _default(repo, **change):
     ({"repetitions": 1, "figures": {"mesh_rep": "2"}}, "figures.mesh_rep: '2' is not a repetition folder"),
     ({"touches": 3}, "figures.summary_touches: [5] exceed touches = 3"),
     ({"touches": 3, "grasping": {"touches": [0, 4]}}, "grasping.touches: [4] exceed touches = 3"),
-    ({"repetitions": 1, "grasping": {"repetitions": 3}}, "grasping.repetitions: 3 but the episodes have repetitions = 1"),
     ({"grasping": {"objects": ["013_apple"]}}, "grasping.objects: ['013_apple'] are not in test_objects"),
     ({"long_exploration": {"runs": ["003_cracker_box"], "folder": "random"}}, "long_exploration.folder: 'random'"),
     ({"long_exploration": {"runs": ["nothing_here"]}}, "long_exploration.runs: unknown object 'nothing_here'"),
