@@ -20,6 +20,7 @@ import pandas as pd
 import trimesh
 
 from actvh import metrics as M
+from actvh.assets import sha256_file
 from actvh.methods._base import Method, MethodFailed, check_mesh
 
 log = logging.getLogger(__name__)
@@ -210,17 +211,9 @@ def _version(name: str) -> str:
         return ""
 
 
-def _sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
 def episode_digest(episode_dir: str | Path) -> dict[str, str]:
     """sha256 of every file of an episode folder, by name (what any method may read)."""
-    return {p.name: _sha256_file(p) for p in sorted(Path(episode_dir).iterdir()) if p.is_file()}
+    return {p.name: sha256_file(p) for p in sorted(Path(episode_dir).iterdir()) if p.is_file()}
 
 
 def method_fingerprint(method: Method, episode: dict[str, str], metric_params: dict, ids: dict | None,
@@ -231,9 +224,9 @@ def method_fingerprint(method: Method, episode: dict[str, str], metric_params: d
     import actvh
 
     root = Path(actvh.__file__).parent
-    code = {name: _sha256_file(root / name) for name in _EVALUATION_CODE}
+    code = {name: sha256_file(root / name) for name in _EVALUATION_CODE}
     src = getattr(method.module, "__file__", None)
-    code["method"] = _sha256_file(Path(src)) if src else method.module.__name__
+    code["method"] = sha256_file(Path(src)) if src else method.module.__name__
     code["libraries"] = {name: _version(name) for name in _LIBRARIES}
     blob = json.dumps({"method": method.name, "module": method.module.__name__, "params": method.params,
                        "metrics": metric_params, "ids": ids or {}, "seed": seed, "episode": episode, "code": code},
@@ -241,19 +234,20 @@ def method_fingerprint(method: Method, episode: dict[str, str], metric_params: d
     return hashlib.sha256(blob.encode()).hexdigest()
 
 
-def _kept(method_dir: Path, fingerprint: str) -> bool:
-    """Restore ``metrics.csv`` of a method whose results were made from the same fingerprint."""
+def _kept(method_dir: Path, fingerprint: str) -> pd.DataFrame | None:
+    """Restore ``metrics.csv`` of a method whose results were made from the same fingerprint and
+    return its table; None when there is nothing to keep."""
     fp, kept = method_dir / FINGERPRINT, method_dir / KEPT_METRICS
     if not (fp.exists() and kept.exists()) or fp.read_text().strip() != fingerprint:
-        return False
+        return None
     try:
         table = pd.read_csv(kept, keep_default_na=True, dtype={"reason": str, "rep": str})
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
-        return False
+        return None
     if not all((method_dir / m).exists() for m in table["mesh"].dropna().astype(str)):
-        return False
+        return None
     shutil.copyfile(kept, method_dir / "metrics.csv")
-    return True
+    return table
 
 
 def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out_root: str | Path,
@@ -278,8 +272,8 @@ def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out
         t0 = time.perf_counter()
         method_dir = Path(out_root) / method.name
         fingerprint = method_fingerprint(method, digest, p, ids, seed)
-        if reuse and _kept(method_dir, fingerprint):
-            table = pd.read_csv(method_dir / "metrics.csv", keep_default_na=True, dtype={"reason": str, "rep": str})
+        table = _kept(method_dir, fingerprint) if reuse else None
+        if table is not None:
             log.info("%s: kept, its results were made from the same episode files, code and settings",
                      method.name)
             tables.append(table)
