@@ -33,7 +33,8 @@ def _add_next_touch(sub) -> None:
     p.add_argument("--checkpoint", required=True, help="IGR checkpoint (model.pt), e.g. models/igr_default/model.pt")
     p.add_argument("--config", help="config YAML, validated against workflow/schemas/config.schema.yaml "
                                     "(default: the schema's defaults)")
-    p.add_argument("--policy", default="actvh", choices=["actvh", "random", "gpis"], help="touch policy (default actvh)")
+    p.add_argument("--policy", default="actvh",
+                   help="touch policy: actvh (default), random, gpis, or a module of the config's policy_packages")
     seed = p.add_mutually_exclusive_group(required=True)
     seed.add_argument("--run", help="a name for the object: the seed is episode_seed(episodes.seed, run, policy, rep)")
     seed.add_argument("--seed", type=int, help="the episode seed itself")
@@ -50,6 +51,7 @@ def _next_touch(args) -> int:
 
     from actvh.config_check import ConfigError
     from actvh.next_touch import InputError, next_touch_from_files
+    from actvh.policies import PolicyError
 
     torch.set_num_threads(max(1, args.threads))
     ws = None if args.workspace is None else (args.workspace[:3], args.workspace[3:])
@@ -59,7 +61,7 @@ def _next_touch(args) -> int:
             camera_position_m=args.camera_position, view_direction=args.view_direction, look_at_m=args.look_at,
             touches_path=args.touches, state_path=args.state, policy=args.policy, run=args.run, rep=args.rep,
             seed=args.seed, workspace_m=ws)
-    except (InputError, ConfigError, FileNotFoundError) as exc:
+    except (InputError, ConfigError, PolicyError, FileNotFoundError) as exc:
         print(f"actvh next-touch: error: {exc}", file=sys.stderr)
         return 2
     t = rec["next_touch"]

@@ -160,7 +160,7 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     long = config.get("long_exploration", {})
     if long.get("runs") and int(long.get("touches", 50)) > 0:
         folder = long.get("folder", "actvh_long")
-        if folder in ("actvh", "random", "gpis"):
+        if folder in {"actvh", "random", "gpis"} | set(config.get("policies", [])):
             problems.append(f"long_exploration.folder: {folder!r} is a policy's episode folder; choose another name")
         for run in long["runs"]:
             try:

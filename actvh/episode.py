@@ -54,7 +54,7 @@ import numpy as np
 
 from actvh import episode_files
 from actvh.free_space import FreePaths, free_segment
-from actvh.policies import make_policy
+from actvh.policies import BUILTIN_POLICIES, make_policy
 from actvh.seeds import episode_seed, stable_hash, sub_seed
 from actvh.step import Camera, Cloud, completion_normals, run_step
 from actvh.step import jsonable as _jsonable
@@ -105,7 +105,7 @@ def episode_settings(params: dict | None) -> dict:
     ``mem_mb``, ``runtime_min``) pass through untouched.
     """
     params = dict(params or {})
-    passthrough = {"actvh", "random", "gpis", "threads", "mem_mb", "runtime_min"}
+    passthrough = set(BUILTIN_POLICIES) | {"threads", "mem_mb", "runtime_min"}
     unknown = set(params) - set(DEFAULTS) - passthrough
     if unknown:
         known = sorted(set(DEFAULTS) | passthrough)
@@ -134,7 +134,8 @@ def _vec(v, n=3):
 
 
 def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str, rep: int, touches: int,
-                settings: dict | None = None, policy_params: dict | None = None) -> dict:
+                settings: dict | None = None, policy_params: dict | None = None,
+                policy_packages: list[str] | tuple = ()) -> dict:
     """Run one episode and write every output into ``out_dir``.
 
     Parameters
@@ -143,7 +144,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         ``config["robot"]["finger_radius_m"]`` is the finger's radius for the free paths).
     model : :class:`actvh.igr.IGRModel`; its ``config["completion"]`` gives the completion settings
         (``steps`` for k = 0, ``steps_after_touch`` after, ``sample_every``, ``free_space``, ...).
-    policy_name : ``"actvh"``, ``"random"`` or ``"gpis"``; policy_params : its settings.
+    policy_name : ``"actvh"``, ``"random"``, ``"gpis"`` or a module of ``policy_packages``
+        (:func:`actvh.policies.make_policy`); policy_params : its settings.
     run : test run name (``"021_bleach_cleanser@y90"``), rep : repetition (0, 1, ...).
     touches : N, the number of touch steps.
     settings : the ``episodes:`` block (:data:`DEFAULTS`).
@@ -157,7 +159,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     out_dir.mkdir(parents=True, exist_ok=True)
     clear_outputs(out_dir)
     seed = episode_seed(s["seed"], run, policy_name, rep)
-    policy = make_policy(policy_name, policy_params)
+    policy = make_policy(policy_name, policy_params, policy_packages)
     bounds = float(s["bounds"])
     disc = s["touch_disc"]
 
@@ -319,7 +321,9 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     info_path : the object's ``results/dataset/<object>/info.json``: an object that cleaning
     excluded (not watertight, not in metres, ...) is refused with the manifest's reason
     (:class:`actvh.dataset.ObjectError`) before anything is loaded, so it has no episode to score.
-    The policy's settings are ``episodes[policy]``.
+    episodes : the block :func:`actvh.provenance.episode_params` gives: the shared settings, the
+    policy's own settings as ``episodes[policy]`` (a built-in's ``episodes.<policy>``, a user policy's
+    ``policy_params.<policy>``) and, for a user policy, ``episodes["policy_packages"]``.
     """
     import trimesh
 
@@ -339,6 +343,8 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     model = igr.load_model(model_path, igr_config)
     scene = sim.build_scene(mesh, run, sim_config, cache_dir=sim_cache_dir)
     episodes = dict(episodes or {})
+    packages = episodes.pop("policy_packages", [])
+    own = episodes.pop(policy, {})
     return run_episode(scene, model, policy, out_dir, run=run, rep=rep, touches=touches,
-                       settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
-                       policy_params=episodes.get(policy, {}))
+                       settings={k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES},
+                       policy_params=own, policy_packages=packages)

@@ -384,7 +384,7 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     from actvh import igr
     from actvh.config_check import load_config
     from actvh.episode import episode_settings
-    from actvh.policies import make_policy
+    from actvh.policies import BUILTIN_POLICIES, make_policy, policy_settings
     from actvh.seeds import episode_seed
 
     cfg = load_config(config_path, workflow=False)
@@ -407,8 +407,8 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
             raise InputError("a seed or a run name is needed (the episode seed derives from the run, policy and rep)")
         seed = episode_seed(cfg["episodes"]["seed"], run, policy, rep)
     episodes = dict(cfg["episodes"])
-    settings = episode_settings({k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")})
-    pol = make_policy(policy, episodes.get(policy, {}))
+    settings = episode_settings({k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES})
+    pol = make_policy(policy, policy_settings(policy, episodes, cfg.get("policy_params")), cfg.get("policy_packages", []))
     model = igr.load_model(checkpoint_path, cfg["igr"])
     previous = CompletionState.load(state_path) if state_path is not None else None
     touches = read_touches_csv(touches_path) if touches_path is not None else []

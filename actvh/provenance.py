@@ -41,16 +41,25 @@ def igr_episode_params(igr: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def episode_params(episodes: dict[str, Any], policy: str) -> dict[str, Any]:
+def episode_params(episodes: dict[str, Any], policy: str, policy_params: dict[str, Any] | None = None,
+                   policy_packages: list[str] | None = None) -> dict[str, Any]:
     """The ``episodes:`` block as an episode of ``policy`` sees it: the shared settings without the
     resources, its own policy block only, and ``uncertainty_policies`` reduced to ``[policy]`` or
     ``[]`` (whether this episode computes the shape-sample variance). A change of another policy's
     settings then reruns none of this policy's episodes; :func:`actvh.episode.run_episode_from_files`
-    takes the result as its ``episodes`` argument."""
+    takes the result as its ``episodes`` argument.
+
+    A user's policy (not in :data:`POLICY_BLOCKS`) gets ``policy_params[policy]`` as its block and
+    ``policy_packages`` under the key ``policy_packages`` (where its module is found); a built-in
+    policy's block is exactly what it was before plug-ins existed, so finished runs stay current."""
     out = {k: v for k, v in episodes.items() if k not in RESOURCE_KEYS and k not in POLICY_BLOCKS}
     out["uncertainty_policies"] = [p for p in episodes.get("uncertainty_policies", []) if p == policy]
-    if policy in episodes:
-        out[policy] = episodes[policy]
+    if policy in POLICY_BLOCKS:
+        if policy in episodes:
+            out[policy] = episodes[policy]
+    else:
+        out[policy] = dict((policy_params or {}).get(policy, {}) or {})
+        out["policy_packages"] = list(policy_packages or [])
     return out
 
 

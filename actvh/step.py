@@ -268,17 +268,18 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     if k > 0 and previous is None:
         raise ValueError(f"step k = {k}: a step after a touch needs the previous step's completion state")
     t0, c0 = time.perf_counter(), time.process_time()
-    steps = cfg["steps"] if k == 0 else cfg["steps_after_touch"]
+    warm = k > 0 and bool(cfg["warm_start"])  # false: every step completes from fresh latents
+    steps = cfg["steps_after_touch"] if warm else cfg["steps"]
     normals_c, weights = completion_normals(cloud.points_m, cloud.normals_m, cloud.touch_mask, cfg["touch_normals"])
     kwargs = dict(steps=int(steps), sample_every=cfg["sample_every"], seed=sub_seed(seed, "complete", k),
                   normal_weights=weights, camera_position_m=camera.camera_position_m)
     if not with_variance:  # a policy that does not look at the variance: the reconstruction's chain only
         kwargs["chains"] = 1
-    if previous is not None:
+    if previous is not None and warm:
         kwargs["init_latent"] = previous.chain_latents
     if k == 0 or bool(cfg["refit_frame"]):
         kwargs["view_direction"] = camera.view_direction
-        if previous is not None:
+        if previous is not None and warm:
             kwargs["init_centres_m"] = previous.chain_centres_m
     else:
         kwargs.update(frame=previous.frame, init_offsets=previous.chain_offsets_norm,

@@ -15,7 +15,9 @@ Variants (``--variants``, comma-separated; each is a set of ``igr.completion`` o
     normals    paper + touch_normals none            frame      paper + refit_frame true
     chains     paper + 3 chains, 100 steps after     estimated  paper + touch_normals estimated
     fallback   paper + episodes.actvh.fallback true
-    all        the new defaults: none + refit + chains + fallback
+    all        none + refit + chains + fallback, warm-started after a touch (the defaults until warm_start)
+    fresh      all + warm_start false: every step completes from fresh latents (300 steps)
+    fresh150   fresh with 150 steps per completion (k = 0 too)
     free       all + free space from the finger's path (issue 18): igr.completion.free_space and
                episodes.<policy>.exclude_free_space
     free_completion / free_policy   all + only the completion's / only the policies' free space
@@ -41,7 +43,7 @@ import pandas as pd
 REPO = Path(__file__).resolve().parents[1]
 
 PAPER = {"touch_normals": "approach", "refit_frame": False, "shape_samples": "trajectory", "steps_after_touch": 150,
-         "fallback": False}
+         "warm_start": True, "fallback": False}
 #: each variant: overrides of igr.completion, and ``fallback`` of episodes.actvh
 VARIANTS = {
     "paper": PAPER,
@@ -51,8 +53,10 @@ VARIANTS = {
     "chains": {**PAPER, "shape_samples": "chains", "steps_after_touch": 100},
     "fallback": {**PAPER, "fallback": True},
     "all": {"touch_normals": "none", "refit_frame": True, "shape_samples": "chains", "steps_after_touch": 100,
-            "fallback": True},
+            "warm_start": True, "fallback": True},
 }
+VARIANTS["fresh"] = {**VARIANTS["all"], "warm_start": False}
+VARIANTS["fresh150"] = {**VARIANTS["all"], "warm_start": False, "steps": 150}
 VARIANTS["free"] = {**VARIANTS["all"], "free_space": True, "exclude_free_space": True}
 VARIANTS["free_completion"] = {**VARIANTS["all"], "free_space": True}
 VARIANTS["free_policy"] = {**VARIANTS["all"], "exclude_free_space": True}

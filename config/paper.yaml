@@ -30,6 +30,7 @@ igr:
     lr: 0.005
     latent_weight: 0.01
     steps_after_touch: 150
+    warm_start: true             # after a touch, each chain goes on from its latent
     touch_normals: approach      # the paper's touch normals (minus the approach), weight 1
     refit_frame: false           # the first view's frame for the whole episode
     shape_samples: trajectory    # one chain, a latent every 50 steps

@@ -371,3 +371,129 @@ def test_denormals_are_kept_again_after_the_network_s_work():
     with igr.denormals_flushed():
         assert not denormals_survive()  # the test can see the mode
     assert denormals_survive()
+
+
+# ---------------------------------------------------------------- policies as plug-ins
+
+EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[1] / "docs/examples"
+
+
+def _user_package(tmp_path, name="userpols"):
+    import textwrap
+
+    pkg = tmp_path / name
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "nearest.py").write_text(textwrap.dedent("""
+        import numpy as np
+        from actvh.policies import TouchCandidate
+        def propose(state, rng):                      # no params, no DEFAULTS
+            p = state.points_m[np.argmin(state.points_m[:, 2])]
+            return [TouchCandidate(p, [0, 0, -1], 1.0)]
+    """))
+    (pkg / "broken.py").write_text("def propose(state, rng, params):\n    return [(0, 0, 0)]\n")
+    (pkg / "nopropose.py").write_text("X = 1\n")
+    return name
+
+
+def test_a_user_policy_is_found_built_and_checked(tmp_path, monkeypatch):
+    from actvh.policies import PolicyError, available_policies, check_policy_config
+
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    pkg = _user_package(tmp_path)
+    assert {"actvh", "random", "gpis", "nearest", "broken"} <= set(available_policies([pkg]))
+    assert "top_first" in available_policies(["mypolicies"])
+    st = make_state(*camera_cloud())
+    near = make_policy("nearest", None, [pkg])
+    (c,) = near.propose(st, np.random.default_rng(0))
+    assert np.isclose(c.target_m[2], st.points_m[:, 2].min()) and near.last_info == {"candidates": 1}
+    top = make_policy("top_first", {"max_candidates": 3}, ["mypolicies"])
+    cands = top.propose(st, np.random.default_rng(0))
+    assert len(cands) == 3 and cands[0].target_m[2] >= cands[-1].target_m[2]
+    assert np.allclose(cands[0].target_m[2], box_mesh().vertices[:, 2].max())
+    assert top.last_info["candidates"] == 3 and "checked_up_to" in top.last_info
+    with pytest.raises(TypeError, match="TouchCandidate"):
+        make_policy("broken", None, [pkg]).propose(st, np.random.default_rng(0))
+    with pytest.raises(PolicyError, match=r"policy_params.top_first: unknown setting\(s\) \['radius'\]"):
+        make_policy("top_first", {"radius": 1}, ["mypolicies"])
+    with pytest.raises(PolicyError, match="has no function propose"):
+        make_policy("nopropose", None, [pkg])
+    with pytest.raises(PolicyError, match="unknown policy 'bogus'.*nearest"):
+        make_policy("bogus", None, [pkg])
+    with pytest.raises(PolicyError, match="'nosuchpkg'.*cannot be imported"):
+        make_policy("nearest", None, ["nosuchpkg"])
+    # the workflow's check: names, settings of both kinds, duplicates, uncertainty_policies
+    built = check_policy_config(["actvh", "top_first"], {"actvh": {"max_candidates": 4}},
+                                {"top_first": {"max_candidates": 2}}, ["mypolicies"])
+    assert [p.name for p in built] == ["actvh", "top_first"] and built[1].params["max_candidates"] == 2
+    with pytest.raises(PolicyError, match="twice"):
+        check_policy_config(["random", "random"], {})
+    with pytest.raises(PolicyError, match="policy 'actvh'.*episodes.actvh: unknown setting"):
+        check_policy_config(["actvh"], {"actvh": {"bogus": 1}})
+    with pytest.raises(PolicyError, match=r"policy_params: \['random'\] are built-in"):
+        check_policy_config(["random"], {}, {"random": {}})
+    with pytest.raises(PolicyError, match=r"uncertainty_policies: unknown policy name\(s\) \['actvhh'\]"):
+        check_policy_config(["actvh"], {"uncertainty_policies": ["actvhh"]})
+
+
+def test_episode_params_of_a_user_policy_and_unchanged_builtin_blocks():
+    from actvh.provenance import episode_params
+
+    eps = {"seed": 0, "threads": 1, "actvh": {"fallback": True}, "random": {}, "uncertainty_policies": ["actvh"]}
+    builtin = episode_params(eps, "actvh", {"top_first": {"max_candidates": 2}}, ["mypolicies"])
+    assert builtin == {"seed": 0, "uncertainty_policies": ["actvh"], "actvh": {"fallback": True}}
+    user = episode_params(eps, "top_first", {"top_first": {"max_candidates": 2}}, ["mypolicies"])
+    assert user == {"seed": 0, "uncertainty_policies": [], "top_first": {"max_candidates": 2},
+                    "policy_packages": ["mypolicies"]}
+
+
+@pytest.mark.slow
+def test_workflow_runs_a_user_policy(tmp_path):
+    """One module and two config lines: the real workflow runs episodes of the user's policy
+    (docs/examples/mypolicies/top_first.py), scores them, and its touches are the policy's."""
+    import json
+    import shutil
+
+    import pandas as pd
+
+    from workflow_utils import run_snakemake
+
+    work = tmp_path / "work"
+    work.mkdir()
+    shutil.copytree(EXAMPLES / "mypolicies", work / "mypolicies")
+    trimesh.creation.box(extents=(0.06, 0.08, 0.10)).export(work / "box.stl")
+    config = {
+        "custom_objects": {"box": "box.stl"},
+        "test_objects": ["box"],
+        "policies": ["top_first", "random"],
+        "policy_packages": ["mypolicies"],
+        "policy_params": {"top_first": {"max_candidates": 3}},
+        "touches": 2,
+        "repetitions": 1,
+        "methods": ["igr", "hull"],
+        "metrics": {"chamfer_samples": 2000},
+        "long_exploration": {"runs": []},
+        "igr": {"pretrained": "models/igr_default/model.pt", "completion": {"steps": 60, "steps_after_touch": 30}},
+        "sim": {"camera": {"width": 320, "height": 240}},
+        # the figures and grasps name a policy and touch counts of their own: this study's
+        "figures": {"mesh_policy": "top_first", "summary_touches": [0, 2], "curve_touches": 2, "mesh_touches": 2},
+        "grasping": {"policy": "top_first", "touches": [0, 2], "objects": ["box"]},
+    }
+    res = run_snakemake(work, config, "--", "results/metrics.csv", timeout=900)
+    assert res.returncode == 0, res.stderr[-3000:]
+    table = pd.read_csv(work / "results/metrics.csv")
+    assert set(table.policy) == {"top_first", "random"} and len(table) == 2 * 2 * 3  # policies x methods x k
+    ep = work / "results/episodes/top_first/box/0"
+    info = json.loads((ep / "episode.json").read_text())
+    assert info["policy"] == "top_first" and info["policy_params"] == {"max_candidates": 3, "min_spacing_m": 0.03}
+    touches = pd.read_csv(ep / "touches.csv")
+    made = touches[touches.added.astype(bool)]
+    assert len(made) >= 1
+    # straight down onto the top of the 10 cm box (table top at z = 0): the policy's own touches
+    assert np.allclose(made[["approach_x", "approach_y", "approach_z"]].to_numpy(), [0, 0, -1], atol=1e-6)
+    assert (made.perceived_z_m > 0.085).all(), made.perceived_z_m
+    # a bad setting of the user's policy stops the run before any job, naming the key
+    config["policy_params"] = {"top_first": {"radius": 1}}
+    res = run_snakemake(work, config, "-n", "--", "results/metrics.csv", timeout=300)
+    assert res.returncode != 0 and "policy_params.top_first: unknown setting(s) ['radius']" in res.stdout + res.stderr

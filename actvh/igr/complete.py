@@ -35,6 +35,7 @@ from .network import IGRModel, denormals_flushed
 COMPLETION_DEFAULTS: dict[str, Any] = {
     "steps": 300,
     "steps_after_touch": 100,
+    "warm_start": True,
     "sample_every": 50,
     "points_per_step": 256,
     "lr": 0.005,

@@ -130,6 +130,13 @@ from actvh.methods import check_method_config  # noqa: E402
 check_method_config(
     config["methods"], config["method_params"], config["method_packages"]
 )
+# policies: built in (episodes.<name>) or modules of policy_packages (policy_params.<name>)
+from actvh.policies import check_policy_config  # noqa: E402
+
+check_policy_config(
+    list(dict.fromkeys(config["policies"] + [config["long_exploration"]["policy"]])),
+    config["episodes"], config["policy_params"], config["policy_packages"],
+)
 
 
 def method_metrics_files(wildcards=None):

@@ -20,7 +20,7 @@ rule episode:
         # shared episode settings, the network and completion keys, the simulator; no resources
         policy=lambda wc: wc.policy,
         touches=config["touches"],
-        episodes=lambda wc: episode_params(EPISODES, wc.policy),
+        episodes=lambda wc: episode_params(EPISODES, wc.policy, config["policy_params"], config["policy_packages"]),
         igr=igr_episode_params(config["igr"]),
         sim=config["sim"],
         sim_cache=lambda wc, input: str(Path(input.collision).parent),
@@ -48,7 +48,8 @@ use rule episode as long_episode with:
     params:
         policy=config["long_exploration"]["policy"],
         touches=config["long_exploration"]["touches"],
-        episodes=episode_params(EPISODES, config["long_exploration"]["policy"]),
+        episodes=episode_params(EPISODES, config["long_exploration"]["policy"], config["policy_params"],
+                                config["policy_packages"]),
         igr=igr_episode_params(config["igr"]),
         sim=config["sim"],
         sim_cache=lambda wc, input: str(Path(input.collision).parent),

@@ -351,10 +351,17 @@ properties:
             minimum: 1
             default: 300
           steps_after_touch:
-            description: Optimisation steps after each touch, warm-started (paper 150; 100 by default, so that Act-VH's three chains keep the study within its time).
+            description: Optimisation steps after each touch when warm_start is true (paper 150; 100 by default, so that Act-VH's three chains keep the study within its time).
             type: integer
             minimum: 1
             default: 100
+          warm_start:
+            description: >-
+              true (the paper): after a touch each chain starts from its previous latent (plus warm_start_std noise)
+              and runs steps_after_touch steps. false: every step completes its cloud afresh, from new random
+              latents with steps steps (docs/igr.md: warm-started chains stay near the shape they had before the touch).
+            type: boolean
+            default: true
           sample_every:
             description: A shape sample (latent) is kept every this many steps (paper L = 50).
             type: integer
@@ -479,11 +486,23 @@ properties:
     minimum: 1
     default: 3
   policies:
-    description: Touch policies of the main experiment (actvh.policies), one episode folder each; at least one.
+    description: >
+      Touch policies of the main experiment, one episode folder each; at least one. Built in: actvh,
+      random, gpis (actvh.policies); or a module of a package in policy_packages.
     type: array
-    items: {type: string, enum: [actvh, random, gpis]}
+    items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
     minItems: 1
     default: [actvh, random, gpis]
+  policy_packages:
+    description: Importable Python packages (e.g. a folder in the working directory) searched for policy modules (propose(state, rng[, params]), optional DEFAULTS) besides the built-in policies.
+    type: array
+    items: {type: string}
+    default: []
+  policy_params:
+    description: Settings of the policies from policy_packages, one block per policy name, checked against the module's DEFAULTS (the built-in policies' settings are episodes.actvh, episodes.random, episodes.gpis).
+    type: object
+    additionalProperties: {type: object}
+    default: {}
   episodes:
     description: The touch episodes (actvh.episode, actvh.policies; docs/episodes.md).
     type: object
@@ -560,7 +579,7 @@ properties:
       runs: {description: "Test runs explored (paper: three objects); empty: no long exploration.", type: array, items: {type: string}, default: []}
       touches: {description: "Touch steps of each long episode (paper 50).", type: integer, minimum: 0, default: 50}
       repetitions: {description: "Repetitions per run (paper 3).", type: integer, minimum: 1, default: 3}
-      policy: {description: "Policy of the long episodes.", type: string, enum: [actvh, random, gpis], default: actvh}
+      policy: {description: "Policy of the long episodes (a name that policies may hold).", type: string, pattern: "^[A-Za-z0-9_]+$", default: actvh}
       folder: {description: "Episode folder name under results/episodes (set figures.long_exploration.policy to it for Fig. 8).", type: string, pattern: "^[A-Za-z0-9_]+$", default: actvh_long}
   methods:
     description: >
