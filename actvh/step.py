@@ -1,7 +1,7 @@
 """One step of Algorithm 1, wherever the cloud and the contacts come from.
 
     complete the cloud with IGR (k = 0: ``steps`` from random latents; k > 0: ``steps_after_touch``,
-        each chain warm-started from the previous step's latent)
+        from new random latents, or with ``warm_start`` each chain from the previous step's latent)
     reconstruct the mesh; voxelise the shape samples; per-voxel occupancy variance
     the policy ranks the next touches (best first)
 
@@ -248,7 +248,8 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         completion's settings.
     cloud : the current :class:`Cloud`; camera : the :class:`Camera` it was seen from.
     k : the step (touch steps so far): k = 0 completes from random latents with ``steps``, k > 0
-        warm-starts from ``previous`` with ``steps_after_touch``.
+        with ``steps_after_touch``, from new random latents (``warm_start: false``) or warm-started
+        from ``previous``.
     seed : the episode's seed (:func:`actvh.seeds.episode_seed`); the completion draws with
         ``sub_seed(seed, "complete", k)``, the policy with ``sub_seed(seed, "policy", k)``.
     settings : the resolved ``episodes:`` block (:func:`actvh.episode.episode_settings`): resolution, bounds.
@@ -268,8 +269,8 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     if k > 0 and previous is None:
         raise ValueError(f"step k = {k}: a step after a touch needs the previous step's completion state")
     t0, c0 = time.perf_counter(), time.process_time()
-    warm = k > 0 and bool(cfg["warm_start"])  # false: every step completes from fresh latents
-    steps = cfg["steps_after_touch"] if warm else cfg["steps"]
+    warm = k > 0 and bool(cfg["warm_start"])  # false: each step after a touch starts from fresh latents
+    steps = cfg["steps"] if k == 0 else cfg["steps_after_touch"]
     normals_c, weights = completion_normals(cloud.points_m, cloud.normals_m, cloud.touch_mask, cfg["touch_normals"])
     kwargs = dict(steps=int(steps), sample_every=cfg["sample_every"], seed=sub_seed(seed, "complete", k),
                   normal_weights=weights, camera_position_m=camera.camera_position_m)

@@ -16,8 +16,8 @@ Variants (``--variants``, comma-separated; each is a set of ``igr.completion`` o
     chains     paper + 3 chains, 100 steps after     estimated  paper + touch_normals estimated
     fallback   paper + episodes.actvh.fallback true
     all        none + refit + chains + fallback, warm-started after a touch (the defaults until warm_start)
-    fresh      all + warm_start false: every step completes from fresh latents (300 steps)
-    fresh150   fresh with 150 steps per completion (k = 0 too)
+    fresh      all + warm_start false: each step after a touch completes from fresh latents, 150 steps
+    fresh150   fresh with 150 steps at k = 0 too
     free       all + free space from the finger's path (issue 18): igr.completion.free_space and
                episodes.<policy>.exclude_free_space
     free_completion / free_policy   all + only the completion's / only the policies' free space
@@ -55,8 +55,8 @@ VARIANTS = {
     "all": {"touch_normals": "none", "refit_frame": True, "shape_samples": "chains", "steps_after_touch": 100,
             "warm_start": True, "fallback": True},
 }
-VARIANTS["fresh"] = {**VARIANTS["all"], "warm_start": False}
-VARIANTS["fresh150"] = {**VARIANTS["all"], "warm_start": False, "steps": 150}
+VARIANTS["fresh"] = {**VARIANTS["all"], "warm_start": False, "steps_after_touch": 150}
+VARIANTS["fresh150"] = {**VARIANTS["all"], "warm_start": False, "steps": 150, "steps_after_touch": 150}
 VARIANTS["free"] = {**VARIANTS["all"], "free_space": True, "exclude_free_space": True}
 VARIANTS["free_completion"] = {**VARIANTS["all"], "free_space": True}
 VARIANTS["free_policy"] = {**VARIANTS["all"], "exclude_free_space": True}

@@ -351,15 +351,15 @@ properties:
             minimum: 1
             default: 300
           steps_after_touch:
-            description: Optimisation steps after each touch when warm_start is true (paper 150; 100 by default, so that Act-VH's three chains keep the study within its time).
+            description: Optimisation steps of each completion after a touch (paper 150, warm-started).
             type: integer
             minimum: 1
             default: 100
           warm_start:
             description: >-
-              true (the paper): after a touch each chain starts from its previous latent (plus warm_start_std noise)
-              and runs steps_after_touch steps. false: every step completes its cloud afresh, from new random
-              latents with steps steps (docs/igr.md: warm-started chains stay near the shape they had before the touch).
+              true (the paper): after a touch each chain starts from its previous latent (plus warm_start_std
+              noise). false: each completion after a touch starts from new random latents (docs/igr.md:
+              warm-started chains stay near the shape they had before the touch).
             type: boolean
             default: true
           sample_every:
