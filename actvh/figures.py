@@ -135,8 +135,9 @@ def touch_curves_figure(table: pd.DataFrame, max_touches: int | None = 5, spread
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
-    method_handles = [matplotlib.lines.Line2D([], [], color=colours[m], marker=markers[m], ms=5, mec="white",
-                                              mew=0.5, linewidth=1.4, label=METHOD_LABELS.get(m, m))
+    # the method legend shows colour and marker only: a line there would read as a policy's line style
+    method_handles = [matplotlib.lines.Line2D([], [], color=colours[m], marker=markers[m], ms=7, mec="white",
+                                              mew=0.5, linestyle="", label=METHOD_LABELS.get(m, m))
                       for m in methods]
     policy_handles = [matplotlib.lines.Line2D([], [], color="0.2", linestyle=styles[p], linewidth=1.4,
                                               label=POLICY_LABELS.get(p, p)) for p in policies]
@@ -144,7 +145,7 @@ def touch_curves_figure(table: pd.DataFrame, max_touches: int | None = 5, spread
     fig.subplots_adjust(left=0.07, right=0.99, bottom=0.12, top=top, wspace=0.22)
     leg = fig.legend(handles=method_handles, title="method (colour, marker)", loc="lower left",
                      bbox_to_anchor=(0.06, top + 0.01), ncol=len(methods), fontsize=8, title_fontsize=8,
-                     frameon=False, handlelength=1.8, columnspacing=1.0)
+                     frameon=False, handlelength=1.0, columnspacing=1.0)
     leg._legend_box.align = "left"
     leg2 = fig.legend(handles=policy_handles, title="touch policy (line)", loc="lower right",
                       bbox_to_anchor=(0.99, top + 0.01), ncol=len(policies), fontsize=8, title_fontsize=8,

@@ -118,6 +118,9 @@ def test_touch_curves_figure_reads_at_a_glance():
     assert np.allclose(hull[3], alpha[3])  # equal values ...
     assert np.all(alpha[2] - hull[2] > 0.05) and np.allclose(np.round(hull[2]), np.arange(6))  # ... side by side
     assert len({tuple(np.round(c, 3)) for c in colours.values()}) == 3
+    # the method legend shows colour and marker, no line (a line there would read as a policy)
+    assert all(h.get_linestyle() == "None" and h.get_marker() not in ("", "None")
+               for h in fig.legends[0].legend_handles)
     plt.close(fig)
     fig = F.touch_curves_figure(t, 5, "none")
     assert not any(s[4] for s in _series(fig.axes[0]))

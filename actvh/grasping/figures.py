@@ -46,7 +46,8 @@ def plot_grasping(table: pd.DataFrame, png, pdf=None, per_object_touches: int | 
 
 def grasping_figure(table: pd.DataFrame, per_object_touches: int | None = None):
     """Fig. 9, the Figure. Left: success rate against touches per method (error bars: standard error over the
-    trials), and the paper's real-robot rates after 5 touches as open stars in a column of their own.
+    trials; each method shifted sideways by up to 5 % of the touch range, so equal rates stay visible), and
+    the paper's real-robot rates after 5 touches as open stars in a column of their own.
     Right: success rate per object after ``per_object_touches`` (default: the most), each bar labelled
     with its successes/trials, so that a rate of zero reads "0/3" and an object without trials "n/a".
     Colours per method as in Fig. 5a; one legend for both panels, above them."""
@@ -69,13 +70,16 @@ def grasping_figure(table: pd.DataFrame, per_object_touches: int | None = None):
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4), gridspec_kw={"width_ratios": [1, 2]})
 
     # left: the rate against touches, the paper's values in a column right of the last touch count
-    paper_x = max(touches) + max(1.5, 0.3 * (max(touches) - min(touches)))
+    span = max(max(touches) - min(touches), 1)
+    paper_x = max(touches) + max(1.5, 0.3 * span)
     show_paper = 5 in touches and any(m in PAPER_SUCCESS_5 for m in methods)
+    # methods side by side (up to 5 % of the touch range each way), so equal rates stay visible
+    dodge = np.linspace(-0.05, 0.05, len(methods)) * span if len(methods) > 1 else [0.0]
     for i, m in enumerate(methods):
         g = table[table.method == m].groupby("touches").success
         mean, n = g.mean(), g.count()
         sem = np.sqrt(mean * (1 - mean) / np.maximum(n - 1, 1))
-        ax1.errorbar(mean.index, mean.values, yerr=sem.values, marker="o", capsize=3, color=colours[m],
+        ax1.errorbar(mean.index + dodge[i], mean.values, yerr=sem.values, marker="o", capsize=3, color=colours[m],
                      label=label[m])
         if show_paper and m in PAPER_SUCCESS_5:
             ax1.scatter([paper_x + (i - (len(methods) - 1) / 2) * 0.25], [PAPER_SUCCESS_5[m]], marker="*", s=150,
