@@ -101,11 +101,10 @@ class ObjectNotSeenError(RuntimeError):
 def episode_settings(params: dict | None) -> dict:
     """:data:`DEFAULTS` updated by ``params`` (the ``episodes:`` block); unknown keys raise ValueError.
 
-    Policy sub-blocks (``actvh``, ``random``, ``gpis``) and the job resources (``threads``,
-    ``mem_mb``, ``runtime_min``) pass through untouched.
+    Policy sub-blocks (``actvh``, ``random``, ``gpis``) pass through untouched.
     """
     params = dict(params or {})
-    passthrough = set(BUILTIN_POLICIES) | {"threads", "mem_mb", "runtime_min"}
+    passthrough = set(BUILTIN_POLICIES)
     unknown = set(params) - set(DEFAULTS) - passthrough
     if unknown:
         known = sorted(set(DEFAULTS) | passthrough)

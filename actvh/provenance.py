@@ -14,7 +14,8 @@ from __future__ import annotations
 
 from typing import Any
 
-#: Settings of a job's resources, in the ``igr:`` and ``episodes:`` blocks.
+#: Job resource keys: config ``resources.<rule>`` (older configs had them in ``igr:`` and ``episodes:``,
+#: :data:`actvh.config_check.MOVED_KEYS`); kept out of params wherever they appear.
 RESOURCE_KEYS: tuple[str, ...] = ("threads", "mem_mb", "runtime_min")
 #: The ``igr:`` keys of the network; equal to :data:`actvh.igr.network.NETWORK_KEYS` (tested).
 IGR_NETWORK_KEYS: tuple[str, ...] = ("latent_size", "width", "depth", "skip_in", "softplus_beta",

@@ -116,9 +116,6 @@ igr:
   seed: 0
   checkpoint_every: 5
   rotations: null
-  threads: 2            # training runs alone: nothing else is ready until the model exists
-  mem_mb: 4000
-  runtime_min: 90
   pretrained: null
   completion:
     steps: 300
@@ -151,7 +148,6 @@ episodes:
   bounds: 1.2
   min_camera_points: 50
   table_margin_m: 0.008
-  threads: 1
   touch_disc: {radius_m: 0.006, rings: 25, fraction: 0.075, noise_m: 0.0005}
   actvh: {bandwidth_voxels: 2.0, n_faces: 10, far_side_bonus: 10.0, flatness_floor: 1.0, min_touch_distance_m: 0.05}
   random: {n_faces: 10, max_checks: 200}
@@ -220,3 +216,9 @@ grasping:
   repetitions: 3
   planner: {n_points: 300, mu: 0.5, n_edges: 8, max_evaluated: 80}
   execution: {density_kg_m3: 500.0, friction: 0.8, lift_m: 0.1, rotate_deg: 90.0, collision: decompose}
+
+# Job resources per rule (threads, mem_mb, runtime_min; every rule in the schema's resources block):
+# the SLURM profile passes them on; changing them reruns nothing.
+resources:
+  train_igr: {threads: 2, mem_mb: 4000, runtime_min: 90}   # training runs alone: nothing else is ready until the model exists
+  episode: {threads: 1, mem_mb: 3000, runtime_min: 30}

@@ -22,9 +22,6 @@ igr:
   latent_weight: 0.001
   precision: fp32
   device: cuda
-  threads: 4
-  mem_mb: 32000
-  runtime_min: 4320
   completion:
     points_per_step: 1000
     lr: 0.005
@@ -46,3 +43,5 @@ long_exploration:
 episodes:
   actvh:
     fallback: false              # the paper's rule: no usable maximum-variance cluster, no touch
+resources:
+  train_igr: {threads: 4, mem_mb: 32000, runtime_min: 4320}

@@ -24,8 +24,6 @@ igr:
   points_pool: 8192
   lr_step_epochs: 20
   precision: auto
-  threads: 1
-  runtime_min: 20
 
 # Episodes: 2 touches, one repetition, every policy; no long exploration.
 touches: 2
@@ -60,3 +58,5 @@ grasping:
   touches: [0, 2]
   repetitions: 1
   planner: {n_points: 200, max_evaluated: 50}
+resources:
+  train_igr: {threads: 1, runtime_min: 20}

@@ -60,7 +60,7 @@ def test_igr_network_training_and_completion(schema):
     assert_same({k: signature[k].default for k in igr_network.NETWORK_KEYS}, net, "IGRNetwork.__init__")
     train = {k: v for k, v in igr.items() if k in igr_train.TRAIN_DEFAULTS}
     assert_same(igr_train.TRAIN_DEFAULTS, train, "igr (training)")
-    jobs = {"completion", "pretrained", "threads", "mem_mb", "runtime_min"}  # not training settings
+    jobs = {"completion", "pretrained"}  # not training settings
     assert set(igr) - set(igr_train.TRAIN_DEFAULTS) - set(igr_network.NETWORK_DEFAULTS) == jobs
     assert_same(igr_complete.COMPLETION_DEFAULTS, igr["completion"], "igr.completion")
 
@@ -68,8 +68,7 @@ def test_igr_network_training_and_completion(schema):
 def test_episodes_and_policies(schema):
     ep = schema_defaults(schema["episodes"])
     policies = {"actvh": actvh_policy, "random": random_policy, "gpis": gpis_policy}
-    jobs = {"threads", "mem_mb", "runtime_min"}
-    assert_same(episode.DEFAULTS, {k: v for k, v in ep.items() if k not in set(policies) | jobs}, "episodes")
+    assert_same(episode.DEFAULTS, {k: v for k, v in ep.items() if k not in set(policies)}, "episodes")
     for name, module in policies.items():
         assert_same(module.DEFAULTS, ep[name], f"episodes.{name}")
     assert set(uncertainty.DEFAULTS) <= set(actvh_policy.DEFAULTS)

@@ -278,8 +278,8 @@ def test_the_policies_of_an_episode_run_with_denormals_kept(tiny_model_path, tmp
     seen = []
     make = E.make_policy
 
-    def spy(name, params=None):
-        pol = make(name, params)
+    def spy(name, params=None, packages=()):
+        pol = make(name, params, packages)
         propose = pol.propose
 
         def wrapped(state, rng):

@@ -52,8 +52,10 @@ def _plan(work, change):
 @pytest.mark.slow
 @pytest.mark.parametrize("change, expected", [
     # resources and bookkeeping rerun nothing
-    ({"episodes": {"threads": 2, "mem_mb": 2000, "runtime_min": 60},
-      "igr": {"threads": 2, "mem_mb": 3000, "runtime_min": 100, "checkpoint_every": 3}}, {}),
+    ({"resources": {"episode": {"threads": 2, "mem_mb": 2000, "runtime_min": 60},
+                    "train_igr": {"threads": 2, "mem_mb": 3000, "runtime_min": 100},
+                    "reconstruct_episode": {"mem_mb": 5000}},
+      "igr": {"checkpoint_every": 3}}, {}),
     # the issue's case: one touch more -> every episode (3 policies x 2 runs) and all after it, no dataset/training
     ({"touches": 3}, {"episode": 6, "reconstruct_episode": 6}),
     # a completion setting or the episodes' seed -> every episode
@@ -119,3 +121,16 @@ def test_a_smaller_metrics_table_is_reported_and_the_previous_one_kept(finished,
     assert "gpis/014_lemon/0/alpha/0" in out  # the first of the groups left out, sorted
     assert len(pd.read_csv(work / "results" / "metrics.csv")) == 36
     assert len(pd.read_csv(work / "results" / "metrics.previous.csv")) == 108
+
+
+def test_resources_in_the_old_science_blocks_name_their_new_place():
+    from actvh.config_check import ConfigError, check_moved_keys, load_config
+
+    check_moved_keys({"igr": {"width": 8}, "episodes": {"seed": 1}, "resources": {"episode": {"threads": 2}}})
+    with pytest.raises(ConfigError, match=r"igr.threads is now resources.train_igr.threads; "
+                                          r"episodes.runtime_min is now resources.episode.runtime_min"):
+        check_moved_keys({"igr": {"threads": 2}, "episodes": {"runtime_min": 5}})
+    cfg = load_config(None, workflow=False)
+    assert cfg["resources"]["episode"] == {"threads": 1, "mem_mb": 3000, "runtime_min": 30}
+    assert cfg["resources"]["train_igr"]["runtime_min"] == 90 and "threads" not in cfg["igr"]
+

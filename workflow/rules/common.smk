@@ -7,7 +7,7 @@ from snakemake.utils import validate
 
 # The workflow's own package, importable even before `pip install -e .`.
 sys.path.insert(0, str(Path(workflow.basedir).resolve()))
-from actvh.config_check import check_config, check_pretrained, resolve_pretrained  # noqa: E402
+from actvh.config_check import check_config, check_moved_keys, check_pretrained, resolve_pretrained  # noqa: E402
 from actvh.dataset import catalogue, split_run  # noqa: E402
 from actvh.episode_files import declared_paths  # noqa: E402
 from actvh.provenance import (  # noqa: E402
@@ -19,8 +19,11 @@ from actvh.provenance import (  # noqa: E402
 )
 
 
+check_moved_keys(config)
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
 check_config(config)
+# job resources per rule (config resources.<rule>: threads, mem_mb, runtime_min)
+RES = config["resources"]
 # igr.pretrained: found (working directory, else the workflow folder), readable, the configured network
 IGR_PRETRAINED = resolve_pretrained(config["igr"]["pretrained"], os.getcwd(), Path(workflow.basedir))
 if IGR_PRETRAINED is not None:

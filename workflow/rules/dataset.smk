@@ -17,12 +17,12 @@ rule prepare_object:
         "results/logs/dataset/{object}.prepare.log",
     benchmark:
         "results/benchmarks/dataset/{object}.prepare.tsv"
-    threads: 1
+    threads: RES["prepare_object"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=RES["prepare_object"]["mem_mb"],
+        runtime=RES["prepare_object"]["runtime_min"],
     script:
         "../scripts/prepare_object.py"
 
@@ -42,12 +42,12 @@ rule sample_object:
         "results/logs/dataset/{object}.sample.log",
     benchmark:
         "results/benchmarks/dataset/{object}.sample.tsv"
-    threads: 1
+    threads: RES["sample_object"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=RES["sample_object"]["mem_mb"],
+        runtime=RES["sample_object"]["runtime_min"],
     script:
         "../scripts/sample_object.py"
 
@@ -65,11 +65,11 @@ rule dataset_manifest:
         "results/logs/dataset/manifest.log",
     benchmark:
         "results/benchmarks/dataset/manifest.tsv"
-    threads: 1
+    threads: RES["dataset_manifest"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=RES["dataset_manifest"]["mem_mb"],
+        runtime=RES["dataset_manifest"]["runtime_min"],
     script:
         "../scripts/dataset_manifest.py"

@@ -28,12 +28,12 @@ rule episode:
         "results/logs/episodes/{policy}/{run}/{rep}.log",
     benchmark:
         "results/benchmarks/episodes/{policy}/{run}/{rep}.tsv"
-    threads: EPISODES["threads"]
+    threads: RES["episode"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=EPISODES["mem_mb"],
-        runtime=EPISODES["runtime_min"],
+        mem_mb=RES["episode"]["mem_mb"],
+        runtime=RES["episode"]["runtime_min"],
     script:
         "../scripts/episode.py"
 
@@ -54,8 +54,8 @@ use rule episode as long_episode with:
         sim=config["sim"],
         sim_cache=lambda wc, input: str(Path(input.collision).parent),
     resources:
-        mem_mb=EPISODES["mem_mb"],
-        runtime=EPISODES["runtime_min"] * max(1, config["long_exploration"]["touches"] // max(1, config["touches"])),
+        mem_mb=RES["episode"]["mem_mb"],
+        runtime=RES["episode"]["runtime_min"] * max(1, config["long_exploration"]["touches"] // max(1, config["touches"])),
     priority: 10
 
 

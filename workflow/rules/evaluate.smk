@@ -26,10 +26,10 @@ rule reconstruct_episode:
         rep="[0-9]+",
     conda:
         CONDA_ENV
-    threads: 1
+    threads: RES["reconstruct_episode"]["threads"]
     resources:
-        mem_mb=4000,
-        runtime=60,
+        mem_mb=RES["reconstruct_episode"]["mem_mb"],
+        runtime=RES["reconstruct_episode"]["runtime_min"],
     params:
         methods=config["methods"],
         method_params=method_params_of(config["method_params"], config["methods"]),
@@ -71,9 +71,9 @@ rule metrics_table:
         "results/benchmarks/metrics_table.tsv"
     conda:
         "../envs/actvh.yaml"
-    threads: 1
+    threads: RES["metrics_table"]["threads"]
     resources:
-        mem_mb=2000,
-        runtime=5,
+        mem_mb=RES["metrics_table"]["mem_mb"],
+        runtime=RES["metrics_table"]["runtime_min"],
     script:
         "../scripts/metrics_table.py"

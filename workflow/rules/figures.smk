@@ -19,10 +19,10 @@ rule fig_touch_curves:
         "results/benchmarks/figures/fig5a.tsv"
     conda:
         "../envs/actvh.yaml"
-    threads: 1
+    threads: RES["fig_touch_curves"]["threads"]
     resources:
-        mem_mb=2000,
-        runtime=5,
+        mem_mb=RES["fig_touch_curves"]["mem_mb"],
+        runtime=RES["fig_touch_curves"]["runtime_min"],
     params:
         policies=episode_policies(),
         methods=config["methods"],
@@ -50,10 +50,10 @@ rule fig_long_exploration:
         "results/benchmarks/figures/fig8.tsv"
     conda:
         "../envs/actvh.yaml"
-    threads: 1
+    threads: RES["fig_long_exploration"]["threads"]
     resources:
-        mem_mb=2000,
-        runtime=5,
+        mem_mb=RES["fig_long_exploration"]["mem_mb"],
+        runtime=RES["fig_long_exploration"]["runtime_min"],
     params:
         policies=[config["long_exploration"]["folder"]],
         methods=[config["figures"]["long_method"]],
@@ -81,10 +81,10 @@ rule summary_table:
         "results/benchmarks/figures/summary.tsv"
     conda:
         "../envs/actvh.yaml"
-    threads: 1
+    threads: RES["summary_table"]["threads"]
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=RES["summary_table"]["mem_mb"],
+        runtime=RES["summary_table"]["runtime_min"],
     params:
         touches=config["figures"]["summary_touches"],
         policies=episode_policies(),
@@ -122,10 +122,10 @@ rule fig_meshes:
         "results/benchmarks/figures/fig6.tsv"
     conda:
         "../envs/actvh.yaml"
-    threads: 1
+    threads: RES["fig_meshes"]["threads"]
     resources:
-        mem_mb=4000,
-        runtime=10,
+        mem_mb=RES["fig_meshes"]["mem_mb"],
+        runtime=RES["fig_meshes"]["runtime_min"],
     params:
         runs=fig_mesh_runs(),
         methods=config["methods"],
@@ -162,10 +162,10 @@ rule fig_igr_sequence:
         "results/benchmarks/figures/fig7.tsv"
     conda:
         "../envs/actvh.yaml"
-    threads: 1
+    threads: RES["fig_igr_sequence"]["threads"]
     resources:
-        mem_mb=4000,
-        runtime=10,
+        mem_mb=RES["fig_igr_sequence"]["mem_mb"],
+        runtime=RES["fig_igr_sequence"]["runtime_min"],
     params:
         run=fig_sequence_run(),
         max_faces=config["figures"]["max_faces"],

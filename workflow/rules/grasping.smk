@@ -23,12 +23,12 @@ rule grasp_episode:
         "results/logs/grasping/{policy}/{run}/{rep}/{method}.log",
     benchmark:
         "results/benchmarks/grasping/{policy}/{run}/{rep}/{method}.tsv"
-    threads: 1
+    threads: RES["grasp_episode"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=RES["grasp_episode"]["mem_mb"],
+        runtime=RES["grasp_episode"]["runtime_min"],
     script:
         "../scripts/grasp_episode.py"
 
@@ -43,12 +43,12 @@ rule grasping_table:
         "results/logs/grasping/table.log",
     benchmark:
         "results/benchmarks/grasping/table.tsv"
-    threads: 1
+    threads: RES["grasping_table"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=1000,
-        runtime=5,
+        mem_mb=RES["grasping_table"]["mem_mb"],
+        runtime=RES["grasping_table"]["runtime_min"],
     script:
         "../scripts/grasping_table.py"
 
@@ -70,11 +70,11 @@ rule fig_grasping:
         "results/logs/figures/fig9.log",
     benchmark:
         "results/benchmarks/figures/fig9.tsv"
-    threads: 1
+    threads: RES["fig_grasping"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=2000,
-        runtime=5,
+        mem_mb=RES["fig_grasping"]["mem_mb"],
+        runtime=RES["fig_grasping"]["runtime_min"],
     script:
         "../scripts/fig_grasping.py"

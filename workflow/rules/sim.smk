@@ -15,12 +15,12 @@ rule sim_collision:
         "results/logs/sim/{object}.collision.log",
     benchmark:
         "results/benchmarks/sim/{object}.collision.tsv"
-    threads: 1
+    threads: RES["sim_collision"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=RES["sim_collision"]["mem_mb"],
+        runtime=RES["sim_collision"]["runtime_min"],
     script:
         "../scripts/sim_collision.py"
 
@@ -48,12 +48,12 @@ rule sim_scene:
         "results/logs/sim/{run}.scene.log",
     benchmark:
         "results/benchmarks/sim/{run}.scene.tsv"
-    threads: 1
+    threads: RES["sim_scene"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=RES["sim_scene"]["mem_mb"],
+        runtime=RES["sim_scene"]["runtime_min"],
     script:
         "../scripts/sim_scene.py"
 
@@ -68,11 +68,11 @@ rule sim_table:
         "results/logs/sim/scene_checks.log",
     benchmark:
         "results/benchmarks/sim/scene_checks.tsv"
-    threads: 1
+    threads: RES["sim_table"]["threads"]
     conda:
         CONDA_ENV
     resources:
-        mem_mb=500,
-        runtime=5,
+        mem_mb=RES["sim_table"]["mem_mb"],
+        runtime=RES["sim_table"]["runtime_min"],
     script:
         "../scripts/sim_table.py"

@@ -6,8 +6,8 @@
 IGR_MODEL = str(IGR_PRETRAINED) if IGR_PRETRAINED is not None else "results/igr/model.pt"
 # Resources of the training job; a GPU only when igr.device is cuda.
 IGR_RESOURCES = {
-    "mem_mb": config["igr"]["mem_mb"],
-    "runtime": config["igr"]["runtime_min"],
+    "mem_mb": RES["train_igr"]["mem_mb"],
+    "runtime": RES["train_igr"]["runtime_min"],
 }
 if str(config["igr"]["device"]).startswith("cuda"):
     IGR_RESOURCES["gpu"] = 1
@@ -30,7 +30,7 @@ rule train_igr:
         "results/logs/train_igr.log",
     benchmark:
         "results/benchmarks/train_igr.tsv"
-    threads: config["igr"]["threads"]
+    threads: RES["train_igr"]["threads"]
     conda:
         CONDA_ENV
     resources:

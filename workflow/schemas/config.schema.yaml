@@ -316,21 +316,6 @@ properties:
         type: ["array", "null"]
         items: {type: string}
         default: null
-      threads:
-        description: CPU threads of the training job.
-        type: integer
-        minimum: 1
-        default: 1
-      mem_mb:
-        description: Memory resource of the training job, MB.
-        type: integer
-        minimum: 100
-        default: 4000
-      runtime_min:
-        description: Runtime resource of the training job, minutes.
-        type: integer
-        minimum: 1
-        default: 90
       pretrained:
         description: >
           A shipped checkpoint (e.g. models/igr_default/model.pt) used instead of training; null means
@@ -516,9 +501,6 @@ properties:
       min_camera_points: {description: "An episode fails, naming the object, when the camera sees fewer object points.", type: integer, minimum: 1, default: 50}
       uncertainty_policies: {description: "Policies whose episodes compute the shape samples' occupancy variance (uncertainty_k{k}.npz 'variance'); the others skip it (NaN, n_samples 0), since they never look at it. Add your own policy here when it uses state.variance.", type: array, items: {type: string}, default: [actvh]}
       table_margin_m: {description: "Contacts perceived lower than this above the table top are table hits (the finger tip is 6 mm in radius): recorded, not added to the cloud.", type: number, minimum: 0, default: 0.008}
-      threads: {description: "CPU threads of an episode job (torch).", type: integer, minimum: 1, default: 1}
-      mem_mb: {description: "Memory resource of an episode job, MB.", type: integer, minimum: 100, default: 3000}
-      runtime_min: {description: "Runtime resource of an episode job, minutes (the long exploration scales it by its touches).", type: integer, minimum: 1, default: 30}
       touch_disc:
         description: The points a touch adds (protocol "Uncertainty and the next touch").
         type: object
@@ -757,3 +739,173 @@ properties:
           gripper_close_ctrl: {description: "Closed command of the 2F-85's knuckles (rad; robosuite 0.8).", type: number, exclusiveMinimum: 0, maximum: 0.8, default: 0.8}
           arm_kp: {description: "Stiffness of the arm's joint position servos (N m/rad; torque limits as robosuite's motors).", type: number, exclusiveMinimum: 0, default: 300.0}
           rigid_linkage: {description: "Keep the pads parallel with joint equalities (true) instead of robosuite's soft tendons (false).", type: boolean, default: true}
+  resources:
+    description: >
+      Job resources per rule, apart from the science settings (a change here reruns nothing):
+      threads, mem_mb (MB) and runtime_min (minutes), which the SLURM profile passes on.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      prepare_object:
+        description: "Rule prepare_object: clean one object's mesh."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 1000}
+          runtime_min: {type: integer, minimum: 1, default: 5}
+      sample_object:
+        description: "Rule sample_object: sample one object's surface."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 2000}
+          runtime_min: {type: integer, minimum: 1, default: 10}
+      dataset_manifest:
+        description: "Rule dataset_manifest: the dataset manifest."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 1000}
+          runtime_min: {type: integer, minimum: 1, default: 5}
+      train_igr:
+        description: "Rule train_igr: IGR training (its threads are torch's; a GPU is requested where igr.device is cuda)."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 4000}
+          runtime_min: {type: integer, minimum: 1, default: 90}
+      sim_collision:
+        description: "Rule sim_collision: one object's convex decomposition."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 2000}
+          runtime_min: {type: integer, minimum: 1, default: 10}
+      sim_scene:
+        description: "Rule sim_scene: one test run's scene checks and pictures."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 2000}
+          runtime_min: {type: integer, minimum: 1, default: 10}
+      sim_table:
+        description: "Rule sim_table: the scene checks table."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 500}
+          runtime_min: {type: integer, minimum: 1, default: 5}
+      episode:
+        description: "Rule episode: one touch episode (the long exploration's runtime is this times long_exploration.touches / touches)."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 3000}
+          runtime_min: {type: integer, minimum: 1, default: 30}
+      reconstruct_episode:
+        description: "Rule reconstruct_episode: every method on one episode."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 4000}
+          runtime_min: {type: integer, minimum: 1, default: 60}
+      metrics_table:
+        description: "Rule metrics_table: results/metrics.csv."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 2000}
+          runtime_min: {type: integer, minimum: 1, default: 5}
+      fig_touch_curves:
+        description: "Rule fig_touch_curves: Fig. 5a."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 2000}
+          runtime_min: {type: integer, minimum: 1, default: 5}
+      fig_long_exploration:
+        description: "Rule fig_long_exploration: Fig. 8."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 2000}
+          runtime_min: {type: integer, minimum: 1, default: 5}
+      summary_table:
+        description: "Rule summary_table: the summary table."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 1000}
+          runtime_min: {type: integer, minimum: 1, default: 5}
+      fig_meshes:
+        description: "Rule fig_meshes: Fig. 6."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 4000}
+          runtime_min: {type: integer, minimum: 1, default: 10}
+      fig_igr_sequence:
+        description: "Rule fig_igr_sequence: Fig. 7."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 4000}
+          runtime_min: {type: integer, minimum: 1, default: 10}
+      grasp_episode:
+        description: "Rule grasp_episode: the grasps of one episode."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 2000}
+          runtime_min: {type: integer, minimum: 1, default: 30}
+      grasping_table:
+        description: "Rule grasping_table: results/grasping.csv."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 1000}
+          runtime_min: {type: integer, minimum: 1, default: 5}
+      fig_grasping:
+        description: "Rule fig_grasping: Fig. 9."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 2000}
+          runtime_min: {type: integer, minimum: 1, default: 5}

@@ -1,8 +1,11 @@
 """Snakemake adapter: one touch episode (actvh.episode.run_episode_from_files)."""
+import os
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
+if os.getcwd() not in sys.path:  # user policy packages (policy_packages) live in the working directory
+    sys.path.insert(1, os.getcwd())
 import torch  # noqa: E402
 
 from actvh.episode import run_episode_from_files  # noqa: E402
