@@ -101,7 +101,7 @@ def test_figure_shows_zero_rates_paper_values_apart_and_a_legend_outside_the_bar
 
 
 def test_equal_rates_stand_side_by_side():
-    """IGR and the hull at the same rate (0.5 after 0 touches here): both markers visible, not one under
+    """IGR and the hull at the same rate (1 of 4 after 0 touches here): both markers visible, not one under
     the other; the touch counts themselves stay the ticks."""
     import matplotlib.pyplot as plt
 
@@ -112,7 +112,7 @@ def test_equal_rates_stand_side_by_side():
     left = fig.axes[0]
     lines = {c.lines[0].get_color(): c.lines[0] for c in left.containers}
     (xa, ya), (xb, yb) = [(line.get_xdata(), line.get_ydata()) for line in lines.values()]
-    assert ya[0] == yb[0] == 0.5
+    assert ya[0] == yb[0] == 0.25
     assert abs(xa[0] - xb[0]) >= 0.25 and abs(xa[0] + xb[0]) / 2 < 1e-9  # apart, centred on 0 touches
     assert [t.get_text() for t in left.get_xticklabels()][:2] == ["0", "5"]
     plt.close(fig)
