@@ -4,8 +4,8 @@ One episode = one (policy, test run, repetition)::
 
     capture the camera cloud; estimate its normals (towards the camera)
     for k = 0 .. N:
-        complete the cloud with IGR (igr.completion.steps at k = 0, steps_after_touch warm-started
-        after), keep shape samples
+        complete the cloud with IGR (igr.completion.steps at k = 0, steps_after_touch after, from
+        fresh latents or warm-started: warm_start), keep shape samples
         reconstruct the mesh, voxelise the samples and the reconstruction, per-voxel variance
         write cloud_k, touch_points_k, igr_k, uncertainty_k
         if k < N:  the policy proposes touches; try them in order until one makes contact

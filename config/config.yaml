@@ -119,7 +119,8 @@ igr:
   pretrained: null
   completion:
     steps: 300
-    steps_after_touch: 100   # paper 150; 100 keeps Act-VH's three chains within the study's time
+    steps_after_touch: 150   # paper 150
+    warm_start: false        # each step after a touch from fresh latents (paper: warm start; docs/igr.md)
     sample_every: 50
     points_per_step: 256
     lr: 0.005

@@ -34,8 +34,8 @@ from .network import IGRModel, denormals_flushed
 #: schema defaults of ``igr.completion``.
 COMPLETION_DEFAULTS: dict[str, Any] = {
     "steps": 300,
-    "steps_after_touch": 100,
-    "warm_start": True,
+    "steps_after_touch": 150,
+    "warm_start": False,
     "sample_every": 50,
     "points_per_step": 256,
     "lr": 0.005,

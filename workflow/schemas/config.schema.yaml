@@ -336,17 +336,17 @@ properties:
             minimum: 1
             default: 300
           steps_after_touch:
-            description: Optimisation steps of each completion after a touch (paper 150, warm-started).
+            description: Optimisation steps of each completion after a touch (paper 150, warm-started; here 150 from fresh latents).
             type: integer
             minimum: 1
-            default: 100
+            default: 150
           warm_start:
             description: >-
               true (the paper): after a touch each chain starts from its previous latent (plus warm_start_std
               noise). false: each completion after a touch starts from new random latents (docs/igr.md:
               warm-started chains stay near the shape they had before the touch).
             type: boolean
-            default: true
+            default: false
           sample_every:
             description: A shape sample (latent) is kept every this many steps (paper L = 50).
             type: integer
