@@ -23,7 +23,6 @@ Frames: the cleaned mesh stays in metres in its source frame; the normalised fra
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import tempfile
@@ -83,10 +82,18 @@ def family(name: str) -> str:
     return name
 
 
-def split_run(run: str) -> tuple[str, str]:
-    """A test run ``'<object>[@<rotation>]'`` -> (object, rotation label)."""
-    obj, _, rot = run.partition("@")
-    rot = rot or "r0"
+def split_run(run: str, rotation: str = "r0") -> tuple[str, str]:
+    """A test run ``'<object>[@<rotation>]'`` -> (object, rotation label), e.g.
+    ``"021_bleach_cleanser@y90"`` -> ``("021_bleach_cleanser", "y90")``; a plain name gets ``rotation``
+    (default ``"r0"``). A run that carries a label other than a given ``rotation`` raises ValueError,
+    as does an unknown label (:func:`actvh.rotations.rotation_matrix`)."""
+    obj, sep, label = run.partition("@")
+    if sep:
+        if rotation not in ("r0", "", label):
+            raise ValueError(f"test run {run!r} carries rotation {label!r} but rotation={rotation!r} was given")
+        rot = label
+    else:
+        rot = rotation or "r0"
     rotation_matrix(rot)  # validates the label
     return obj, rot
 
@@ -244,9 +251,11 @@ def to_metres(points_norm: np.ndarray, centre_m: np.ndarray, scale: float) -> np
 
 # --------------------------------------------------------------------------- sampling
 def stable_seed(*parts: object) -> int:
-    """A seed from any parts (names, numbers) that is the same on every run and machine."""
-    digest = hashlib.sha256("/".join(str(p) for p in parts).encode()).digest()
-    return int.from_bytes(digest[:4], "little")
+    """A seed from any parts (names, numbers) that is the same on every run and machine
+    (:func:`actvh.seeds.dataset_seed`)."""
+    from actvh.seeds import dataset_seed
+
+    return dataset_seed(*parts)
 
 
 def sample_surface(mesh: trimesh.Trimesh, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:

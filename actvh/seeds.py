@@ -5,11 +5,16 @@ draw of the episode (the capture, each completion, each policy call, each touch,
 own seed from it with :func:`sub_seed`, e.g. ``sub_seed(seed, "complete", k)``. The simulated episodes
 (:mod:`actvh.episode`) and ``python -m actvh next-touch`` (:mod:`actvh.next_touch`) use the same labels,
 so a replayed episode draws the same numbers.
+
+Every seed of the project is made here. The dataset's samples (:func:`dataset_seed`) and the grasp
+trials (:func:`trial_seed`) keep the mixes they were first made with, a 32-bit SHA-256 and a CRC-32:
+one mix for all three would change every dataset sample and grasp trial, so every published number.
 """
 
 from __future__ import annotations
 
 import hashlib
+import zlib
 from typing import Any
 
 
@@ -27,3 +32,15 @@ def episode_seed(base_seed: int, run: str, policy: str, rep: int) -> int:
 def sub_seed(seed: int, *label: Any) -> int:
     """A 31-bit seed for one random draw of an episode (``label`` e.g. ``("touch", k, attempt)``)."""
     return stable_hash(seed, *label) % (2**31 - 1)
+
+
+def dataset_seed(*parts: Any) -> int:
+    """A 32-bit seed of a dataset draw (object, rotation label, base seed): SHA-256 of the parts
+    joined by "/" (the dataset stage's mix, :func:`actvh.dataset.stable_seed`)."""
+    digest = hashlib.sha256("/".join(str(p) for p in parts).encode()).digest()
+    return int.from_bytes(digest[:4], "little")
+
+
+def trial_seed(*parts: Any) -> int:
+    """A reproducible 31-bit seed of a grasp trial from its labels (run, rep, method, touches): CRC-32."""
+    return zlib.crc32("/".join(map(str, parts)).encode()) & 0x7FFFFFFF

@@ -19,7 +19,6 @@ from __future__ import annotations
 import json
 import logging
 import time
-import zlib
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +27,7 @@ import trimesh
 
 from actvh.grasping.execute import ExecutionSettings, GraspScene, execute_grasp
 from actvh.grasping.planner import PlannerSettings, plan_grasps
+from actvh.seeds import trial_seed  # the grasp trials' seeds (re-exported)
 
 log = logging.getLogger(__name__)
 
@@ -46,9 +46,6 @@ DEFAULT_OBJECTS = ["003_cracker_box", "004_sugar_box", "005_tomato_soup_can", "0
                    "057_racquetball", "065-h_cups"]
 
 
-def trial_seed(*parts) -> int:
-    """A reproducible 31-bit seed from the trial's labels (run, rep, method, touches)."""
-    return zlib.crc32("/".join(map(str, parts)).encode()) & 0x7FFFFFFF
 
 
 def collision_parts_for(object_world: trimesh.Trimesh, mesh_m: trimesh.Trimesh | None, cache_dir,

@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 import trimesh
 
-from ..dataset import size_problem
+from ..dataset import size_problem, split_run
 from ..rotations import rotation_matrix
 from . import camera as cam
 from .collision import load_or_compute
@@ -35,16 +35,6 @@ from .robot import CONAFFINITY_ENV, GROUP_COLLISION, ArmIK, ArmInfo, load_arm
 OBJECT_VISUAL = "object_visual"
 TABLE = "table"
 CAMERA = "depth_camera"
-
-
-def split_run(name: str, rotation: str = "r0") -> tuple[str, str]:
-    """``"021_bleach_cleanser@y90"`` -> ``("021_bleach_cleanser", "y90")``; a plain name keeps ``rotation``."""
-    if "@" in name:
-        obj, label = name.split("@", 1)
-        if rotation not in ("r0", "", label):
-            raise ValueError(f"test run {name!r} carries rotation {label!r} but rotation={rotation!r} was given")
-        return obj, label
-    return name, rotation
 
 
 def placement_transform(mesh_m: trimesh.Trimesh, rotation: str, xy_m, yaw_deg: float = 0.0) -> np.ndarray:
