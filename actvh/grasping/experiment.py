@@ -26,6 +26,7 @@ import pandas as pd
 import trimesh
 
 from actvh.grasping.execute import ExecutionSettings, GraspScene, execute_grasp
+from actvh.grasping.objects import DEFAULT_OBJECTS  # noqa: F401  (re-exported)
 from actvh.grasping.planner import PlannerSettings, plan_grasps
 from actvh.seeds import trial_seed  # the grasp trials' seeds (re-exported)
 
@@ -37,13 +38,6 @@ COLUMNS = ["object", "run", "rotation", "rep", "method", "touches", "success", "
            "grasps", "grasp_index", "width_mm", "lift_mm", "mass_kg", "seconds_plan", "seconds_execute",
            "seconds", "cpu_seconds"]
 
-#: The default objects: ten of the paper's test runs of different sizes and shapes (boxes, cans,
-#: a lemon, a ball, a cup, a clamp, the drill lying and upside down). The mini
-#: soccer ball, the wood block and the pitcher are wider than the 85 mm stroke nearly everywhere
-#: and are left out; the bleach bottle lying (y90) rolls away as a free body.
-DEFAULT_OBJECTS = ["003_cracker_box", "004_sugar_box", "005_tomato_soup_can", "014_lemon",
-                   "021_bleach_cleanser", "035_power_drill", "035_power_drill@y180", "050_medium_clamp",
-                   "057_racquetball", "065-h_cups"]
 
 
 

@@ -193,7 +193,7 @@ def figure_targets():
 
 
 # ---------------------------------------------------------------- grasping
-from actvh.grasping.experiment import DEFAULT_OBJECTS  # noqa: E402
+from actvh.grasping.objects import DEFAULT_OBJECTS  # noqa: E402  (no MuJoCo while planning)
 
 GRASP = config["grasping"]
 
