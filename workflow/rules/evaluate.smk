@@ -70,7 +70,7 @@ rule metrics_table:
     benchmark:
         "results/benchmarks/metrics_table.tsv"
     conda:
-        "../envs/actvh.yaml"
+        CONDA_ENV
     threads: RES["metrics_table"]["threads"]
     resources:
         mem_mb=RES["metrics_table"]["mem_mb"],

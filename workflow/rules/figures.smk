@@ -1,4 +1,5 @@
 # The paper's figures (Fig. 5a, 6, 7, 8) and the summary table, from results/metrics.csv and the
+# episodes' and reconstructions' files (Fig. 9, the grasps, is in grasping.smk).
 
 
 rule fig_touch_curves:
@@ -18,7 +19,7 @@ rule fig_touch_curves:
     benchmark:
         "results/benchmarks/figures/fig5a.tsv"
     conda:
-        "../envs/actvh.yaml"
+        CONDA_ENV
     threads: RES["fig_touch_curves"]["threads"]
     resources:
         mem_mb=RES["fig_touch_curves"]["mem_mb"],
@@ -49,7 +50,7 @@ rule fig_long_exploration:
     benchmark:
         "results/benchmarks/figures/fig8.tsv"
     conda:
-        "../envs/actvh.yaml"
+        CONDA_ENV
     threads: RES["fig_long_exploration"]["threads"]
     resources:
         mem_mb=RES["fig_long_exploration"]["mem_mb"],
@@ -80,7 +81,7 @@ rule summary_table:
     benchmark:
         "results/benchmarks/figures/summary.tsv"
     conda:
-        "../envs/actvh.yaml"
+        CONDA_ENV
     threads: RES["summary_table"]["threads"]
     resources:
         mem_mb=RES["summary_table"]["mem_mb"],
@@ -121,7 +122,7 @@ rule fig_meshes:
     benchmark:
         "results/benchmarks/figures/fig6.tsv"
     conda:
-        "../envs/actvh.yaml"
+        CONDA_ENV
     threads: RES["fig_meshes"]["threads"]
     resources:
         mem_mb=RES["fig_meshes"]["mem_mb"],
@@ -161,7 +162,7 @@ rule fig_igr_sequence:
     benchmark:
         "results/benchmarks/figures/fig7.tsv"
     conda:
-        "../envs/actvh.yaml"
+        CONDA_ENV
     threads: RES["fig_igr_sequence"]["threads"]
     resources:
         mem_mb=RES["fig_igr_sequence"]["mem_mb"],
