@@ -315,104 +315,36 @@ def complete(
     pts_m, nrm = _check_cloud(points_m, normals_m, batch)
     if nrm is None:
         nrm = estimate_normals(pts_m, camera_position_m)
-    device = model.device
     d = model.latent_size
     gen = torch.Generator().manual_seed(int(seed))
 
     fixed = frame is not None
     base = frame if fixed else NormFrame.from_points(pts_m)
-    pts_n = torch.as_tensor(base.to_norm(pts_m), dtype=torch.float32)
-    nrm_t = torch.as_tensor(nrm, dtype=torch.float32)
-    w_t = None
-    if normal_weights is not None:
-        w = np.asarray(normal_weights, dtype=float).reshape(-1)
-        if len(w) != len(pts_m) or not np.isfinite(w).all() or (w < 0).any():
-            raise ValueError(f"complete: normal_weights must be {len(pts_m)} finite values >= 0, got {w.shape}")
-        w_t = torch.as_tensor(w, dtype=torch.float32)
+    w_t = _normal_weights(normal_weights, len(pts_m))
     optimise_offset = (not fixed) and view_direction is not None and bool(cfg["optimise_offset"])
-    v = None
-    if view_direction is not None:
-        v = np.asarray(view_direction, dtype=float).reshape(3)
-        if not np.isfinite(v).all() or np.linalg.norm(v) == 0:
-            raise ValueError(f"complete: view_direction {v} is not a finite non-zero vector")
-        v = v / np.linalg.norm(v)
-
-    z = _initial_latents(cfg, d, chains, init_latent, gen).to(device).requires_grad_(True)
-    offset0 = np.zeros(chains, dtype=np.float32)
-    if fixed and init_offsets is not None and v is not None:
-        prev = np.asarray(init_offsets, dtype=np.float32).reshape(-1)
-        offset0[: min(chains, len(prev))] = prev[: min(chains, len(prev))]
-    elif optimise_offset and init_centres_m is not None:
-        prev_c = np.asarray(init_centres_m, dtype=float).reshape(-1, 3)
-        t_prev = ((prev_c - base.centre_m) @ v) * base.scale
-        t_prev = np.clip(t_prev, float(cfg["offset_min"]), float(cfg["offset_max"]))
-        m = min(chains, len(t_prev))
-        offset0[:m] = t_prev[:m]
+    v = _unit(view_direction)
+    z = _initial_latents(cfg, d, chains, init_latent, gen).to(model.device).requires_grad_(True)
+    offset0 = _initial_offsets(cfg, chains, fixed, optimise_offset, init_offsets, init_centres_m, base, v)
+    run = _Run(model=model, cfg=cfg, chains=chains, batch=batch, precision=precision, gen=gen,
+               pts_n=torch.as_tensor(base.to_norm(pts_m), dtype=torch.float32),
+               nrm_t=torch.as_tensor(nrm, dtype=torch.float32), w_t=w_t,
+               v_t=torch.as_tensor(v if v is not None else np.zeros(3), dtype=torch.float32),
+               free=_free_sampler(cfg, free_segments_m, free_radius_m, base))
     offset = torch.as_tensor(offset0).requires_grad_(optimise_offset)
-    free = _free_sampler(cfg, free_segments_m, free_radius_m, base)
-    params = [{"params": [z], "lr": float(cfg["lr"])}]
-    if optimise_offset:
-        params.append({"params": [offset], "lr": float(cfg["offset_lr"])})
-    opt = torch.optim.Adam(params)
-    v_t = torch.as_tensor(v if v is not None else np.zeros(3), dtype=torch.float32)
-    weights = LossWeights(normal=float(cfg["normal_weight"]), eikonal=float(cfg["eikonal_weight"]),
-                          latent=float(cfg["latent_weight"]),
-                          free_space=float(cfg["free_space_weight"]) if free is not None else 0.0)
-    # Eikonal samples as in training (igr.local_sigma, global_extent, uniform_fraction)
-    sigma = float(model.config.get("local_sigma", model.train_config.get("local_sigma", 0.01)))
-    extent = float(model.config.get("global_extent", model.train_config.get("global_extent", 1.8)))
-    fraction = float(model.config.get("uniform_fraction", model.train_config.get("uniform_fraction", 0.125)))
-    net = model.network
-    net.eval()
-    for p in net.parameters():
-        p.requires_grad_(False)
-    losses = np.empty(steps)
-    free_final = float("nan")  # the free-space term of the last step (unweighted)
-    samples, sample_steps = [], []
-    n = len(pts_n)
-    shifted = optimise_offset or bool(offset0.any())
-    try:
-        with denormals_flushed():  # 4x faster here (actvh.igr.network.denormals_flushed)
-            for step in range(steps):
-                idx = torch.randperm(n, generator=gen)[:batch]
-                surf = pts_n[idx][None].expand(chains, -1, -1)
-                if shifted:
-                    surf = surf - offset[:, None, None] * v_t
-                eik = eikonal_points(surf.detach(), sigma, extent, fraction, generator=gen)
-                nw = None if w_t is None else w_t[idx][None].expand(chains, -1)
-                fp, clearance = None, 0.0
-                if free is not None:  # points along the free paths, in each chain's frame
-                    fp = free.sample(gen)[None].expand(chains, -1, -1)
-                    if shifted:
-                        fp = fp - offset[:, None, None] * v_t
-                    fp, clearance = fp.to(device), free.clearance
-                loss, terms = igr_loss(net, z, surf.to(device), nrm_t[idx][None].expand(chains, -1, -1).to(device),
-                                       eik.to(device), weights, precision, normal_weights=nw,
-                                       free_points=fp, free_clearance=clearance)
-                opt.zero_grad(set_to_none=True)
-                loss.backward()
-                opt.step()
-                if optimise_offset:
-                    with torch.no_grad():
-                        offset.clamp_(float(cfg["offset_min"]), float(cfg["offset_max"]))
-                losses[step] = terms["total"]
-                free_final = terms.get("free_space", free_final)
-                if mode == "trajectory" and (step + 1) % every == 0:
-                    samples.append(z[0].detach().cpu().numpy().copy())
-                    sample_steps.append(step + 1)
-    finally:
-        for p in net.parameters():
-            p.requires_grad_(True)
+    samples, sample_steps, losses, free_final = _optimise(run, z, offset, optimise_offset, bool(offset0.any()),
+                                                          steps, every if mode == "trajectory" else 0)
     offsets = offset.detach().cpu().numpy().astype(float)
     latents = z.detach().cpu().numpy().astype(np.float32)
     t = float(offsets[0]) if optimise_offset else 0.0
     out_frame = base if not optimise_offset else NormFrame(base.centre_m + v * t / base.scale, base.scale)
+    axis = v if v is not None else np.zeros(3)
     if mode == "chains":
         samples, sample_steps = list(latents), [steps] * chains
         rel = offsets - offsets[0]  # each chain's frame centre relative to chain 0's, along v
-        sample_offsets = rel[:, None] * (v if v is not None else np.zeros(3))[None]
+        sample_offsets = rel[:, None] * axis[None]
     else:
         sample_offsets = np.zeros((len(samples), 3))
+    free = run.free
     return Completion(
         latent=latents[0],
         shape_samples=np.asarray(samples, dtype=np.float32).reshape(len(samples), d),
@@ -423,14 +355,130 @@ def complete(
         sample_offsets_norm=np.asarray(sample_offsets, dtype=float).reshape(-1, 3),
         chain_latents=latents,
         chain_offsets_norm=(offsets - (offsets[0] if optimise_offset else 0.0)),
-        chain_centres_m=base.centre_m[None] + (offsets[:, None] * (v if v is not None else np.zeros(3))[None])
-        / base.scale,
-        info={"points": n, "points_per_step": batch, "offset_optimised": optimise_offset, "chains": chains,
+        chain_centres_m=base.centre_m[None] + (offsets[:, None] * axis[None]) / base.scale,
+        info={"points": len(pts_m), "points_per_step": batch, "offset_optimised": optimise_offset, "chains": chains,
               "shape_samples": mode, "precision": precision,
               **({} if free is None else {"free_paths": free.paths, "free_points_per_step": free.points,
                                           "free_clearance_norm": free.clearance,
                                           "free_space_final": float(free_final)})},
     )
+
+
+def _normal_weights(normal_weights, n: int) -> torch.Tensor | None:
+    """Per-point normal weights (n,) as a tensor, checked; None stays None (all 1)."""
+    if normal_weights is None:
+        return None
+    w = np.asarray(normal_weights, dtype=float).reshape(-1)
+    if len(w) != n or not np.isfinite(w).all() or (w < 0).any():
+        raise ValueError(f"complete: normal_weights must be {n} finite values >= 0, got {w.shape}")
+    return torch.as_tensor(w, dtype=torch.float32)
+
+
+def _unit(view_direction) -> np.ndarray | None:
+    """The view direction as a unit (3,) vector, or None."""
+    if view_direction is None:
+        return None
+    v = np.asarray(view_direction, dtype=float).reshape(3)
+    if not np.isfinite(v).all() or np.linalg.norm(v) == 0:
+        raise ValueError(f"complete: view_direction {v} is not a finite non-zero vector")
+    return v / np.linalg.norm(v)
+
+
+def _initial_offsets(cfg: dict, chains: int, fixed: bool, optimise_offset: bool, init_offsets, init_centres_m,
+                     base: NormFrame, v: np.ndarray | None) -> np.ndarray:
+    """(chains,) float32 starting shifts along the view axis: a fixed frame's previous shifts, or where the
+    previous centres lie along the axis of a new frame (clamped to [offset_min, offset_max]), else 0."""
+    offset0 = np.zeros(chains, dtype=np.float32)
+    if fixed and init_offsets is not None and v is not None:
+        prev = np.asarray(init_offsets, dtype=np.float32).reshape(-1)
+        offset0[: min(chains, len(prev))] = prev[: min(chains, len(prev))]
+    elif optimise_offset and init_centres_m is not None:
+        prev_c = np.asarray(init_centres_m, dtype=float).reshape(-1, 3)
+        t_prev = ((prev_c - base.centre_m) @ v) * base.scale
+        t_prev = np.clip(t_prev, float(cfg["offset_min"]), float(cfg["offset_max"]))
+        m = min(chains, len(t_prev))
+        offset0[:m] = t_prev[:m]
+    return offset0
+
+
+@dataclass
+class _Run:
+    """What the optimisation loop of :func:`complete` reads: the model, the settings, the cloud in the
+    normalised frame (points, normals, normal weights), the view axis, the free-space sampler."""
+
+    model: IGRModel
+    cfg: dict
+    chains: int
+    batch: int
+    precision: str
+    gen: torch.Generator
+    pts_n: torch.Tensor
+    nrm_t: torch.Tensor
+    w_t: torch.Tensor | None
+    v_t: torch.Tensor
+    free: "_FreeSampler | None"
+
+
+def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset: bool, shifted0: bool,
+              steps: int, every: int) -> tuple[list, list, np.ndarray, float]:
+    """Adam on the latents (and the frame shifts when ``optimise_offset``) for ``steps`` steps of the IGR
+    loss on random mini-batches; with ``every`` > 0, chain 0's latent is kept after every ``every`` steps.
+    Returns (kept latents, their steps, the loss of each step, the last free-space term or NaN)."""
+    cfg, net, device, gen, chains = run.cfg, run.model.network, run.model.device, run.gen, run.chains
+    params = [{"params": [z], "lr": float(cfg["lr"])}]
+    if optimise_offset:
+        params.append({"params": [offset], "lr": float(cfg["offset_lr"])})
+    opt = torch.optim.Adam(params)
+    weights = LossWeights(normal=float(cfg["normal_weight"]), eikonal=float(cfg["eikonal_weight"]),
+                          latent=float(cfg["latent_weight"]),
+                          free_space=float(cfg["free_space_weight"]) if run.free is not None else 0.0)
+    # Eikonal samples as in training (igr.local_sigma, global_extent, uniform_fraction)
+    model = run.model
+    sigma = float(model.config.get("local_sigma", model.train_config.get("local_sigma", 0.01)))
+    extent = float(model.config.get("global_extent", model.train_config.get("global_extent", 1.8)))
+    fraction = float(model.config.get("uniform_fraction", model.train_config.get("uniform_fraction", 0.125)))
+    net.eval()
+    for p in net.parameters():
+        p.requires_grad_(False)
+    losses = np.empty(steps)
+    free_final = float("nan")  # the free-space term of the last step (unweighted)
+    samples, sample_steps = [], []
+    n = len(run.pts_n)
+    shifted = optimise_offset or shifted0
+    v_t = run.v_t
+    try:
+        with denormals_flushed():  # 4x faster here (actvh.igr.network.denormals_flushed)
+            for step in range(steps):
+                idx = torch.randperm(n, generator=gen)[:run.batch]
+                surf = run.pts_n[idx][None].expand(chains, -1, -1)
+                if shifted:
+                    surf = surf - offset[:, None, None] * v_t
+                eik = eikonal_points(surf.detach(), sigma, extent, fraction, generator=gen)
+                nw = None if run.w_t is None else run.w_t[idx][None].expand(chains, -1)
+                fp, clearance = None, 0.0
+                if run.free is not None:  # points along the free paths, in each chain's frame
+                    fp = run.free.sample(gen)[None].expand(chains, -1, -1)
+                    if shifted:
+                        fp = fp - offset[:, None, None] * v_t
+                    fp, clearance = fp.to(device), run.free.clearance
+                loss, terms = igr_loss(net, z, surf.to(device), run.nrm_t[idx][None].expand(chains, -1, -1).to(device),
+                                       eik.to(device), weights, run.precision, normal_weights=nw,
+                                       free_points=fp, free_clearance=clearance)
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+                if optimise_offset:
+                    with torch.no_grad():
+                        offset.clamp_(float(cfg["offset_min"]), float(cfg["offset_max"]))
+                losses[step] = terms["total"]
+                free_final = terms.get("free_space", free_final)
+                if every and (step + 1) % every == 0:
+                    samples.append(z[0].detach().cpu().numpy().copy())
+                    sample_steps.append(step + 1)
+    finally:
+        for p in net.parameters():
+            p.requires_grad_(True)
+    return samples, sample_steps, losses, free_final
 
 
 def grid_points(resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
