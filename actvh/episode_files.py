@@ -36,3 +36,15 @@ def declared_paths(folder: str, touches: int) -> dict[str, str | list[str]]:
     """:func:`declared_files` under ``folder`` (joined with ``/``; ``folder`` may hold wildcards)."""
     return {role: ([f"{folder}/{n}" for n in names] if isinstance(names, list) else f"{folder}/{names}")
             for role, names in declared_files(touches).items()}
+
+
+def reconstruction_dir(episode_dir) -> "Path":
+    """The folder of an episode's reconstructions, ``<results>/reconstructions/<policy>/<run>/<rep>``, for
+    its episode folder ``<results>/episodes/<policy>/<run>/<rep>`` (the workflow's layout,
+    docs/architecture.md); raises ValueError for a folder that is not under an ``episodes`` folder."""
+    from pathlib import Path
+
+    ep = Path(episode_dir)
+    if len(ep.parts) < 4 or ep.parents[2].name != "episodes":
+        raise ValueError(f"{episode_dir} is not an episode folder <results>/episodes/<policy>/<run>/<rep>")
+    return ep.parents[3] / "reconstructions" / ep.parents[1].name / ep.parent.name / ep.name

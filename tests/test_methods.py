@@ -396,3 +396,15 @@ def test_a_shorter_episode_leaves_no_stale_meshes(tmp_path):
     (ep / "cloud_k2.ply").unlink()
     evaluate_episode(ep, get_method("hull"), out, {"chamfer_samples": 2000})
     assert not (out / "k2.ply").exists() and (out / "k1.ply").exists()
+
+
+def test_the_reconstruction_folder_of_an_episode_folder():
+    from pathlib import Path
+
+    from actvh.episode_files import reconstruction_dir
+
+    assert reconstruction_dir("results/episodes/actvh/021_bleach_cleanser@y90/2") == \
+        Path("results/reconstructions/actvh/021_bleach_cleanser@y90/2")
+    assert reconstruction_dir(Path("/x/results/episodes/random/box/0")) == Path("/x/results/reconstructions/random/box/0")
+    with pytest.raises(ValueError, match="not an episode folder"):
+        reconstruction_dir("results/other/actvh/box/0")
