@@ -408,3 +408,24 @@ def test_the_reconstruction_folder_of_an_episode_folder():
     assert reconstruction_dir(Path("/x/results/episodes/random/box/0")) == Path("/x/results/reconstructions/random/box/0")
     with pytest.raises(ValueError, match="not an episode folder"):
         reconstruction_dir("results/other/actvh/box/0")
+
+
+def test_the_fingerprint_of_an_episode_ignores_its_times(tmp_path):
+    """A rerun whose clouds are the same but whose timings differ keeps every method's results."""
+    import json
+
+    from actvh.methods._episode import episode_digest
+
+    ep = make_episode(tmp_path / "ep", touches=1, igr_fail_k=())
+    rec = json.loads((ep / "episode.json").read_text()) if (ep / "episode.json").exists() else {}
+    rec.update({"run": "box", "seconds": 1.0, "steps": [{"k": 0, "seconds_completion": 2.0, "cpu_seconds_policy": 0.1}]})
+    (ep / "episode.json").write_text(json.dumps(rec))
+    (ep / "timings.csv").write_text("k,seconds_completion\n0,2.0\n")
+    before = episode_digest(ep)
+    rec.update({"seconds": 9.0, "steps": [{"k": 0, "seconds_completion": 7.0, "cpu_seconds_policy": 0.3}]})
+    (ep / "episode.json").write_text(json.dumps(rec))
+    (ep / "timings.csv").write_text("k,seconds_completion\n0,7.0\n")
+    assert episode_digest(ep) == before and "timings.csv" not in before
+    rec["run"] = "other"  # anything else in episode.json still counts
+    (ep / "episode.json").write_text(json.dumps(rec))
+    assert episode_digest(ep)["episode.json"] != before["episode.json"]

@@ -219,8 +219,9 @@ def test_training_asks_slurm_for_a_gpu_when_the_config_says_cuda(runs):
         cmd += ["--default-resources", f"slurm_account={ACCOUNT}"]
     rc, output, _ = _run(cmd, run, "snakemake.out")
     assert rc != 0, output[-3000:]
-    jobs = _jobs(output)
-    assert [r for r, _, _ in jobs if r != "all"] == ["train_igr"], jobs
+    # one job; the failed job's own SLURM log, which the executor prints, repeats its rule block
+    jobs = [(r, j, is_local) for r, j, is_local in _jobs(output) if r != "all"]
+    assert {(r, j) for r, j, _ in jobs} == {("train_igr", jobs[0][1])}, jobs
     slurm_id, _ = _submissions(output)[jobs[0][1]]
     show = subprocess.run(["scontrol", "show", "job", slurm_id], capture_output=True, text=True, check=True).stdout
     assert re.search(r"TresPerJob=gres:gpu:1\b", show), show

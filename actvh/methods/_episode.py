@@ -211,9 +211,37 @@ def _version(name: str) -> str:
         return ""
 
 
+#: Files of an episode folder that hold only times (left out of the fingerprint), and the keys of
+#: ``episode.json`` that are times (dropped before it is hashed): a rerun that changes nothing else
+#: keeps every method's results.
+_TIMING_FILES = ("timings.csv",)
+_TIMING_KEY = re.compile(r"(^|_)seconds($|_)|^elapsed")
+
+
+def _without_times(value):
+    if isinstance(value, dict):
+        return {k: _without_times(v) for k, v in value.items() if not (isinstance(k, str) and _TIMING_KEY.search(k))}
+    if isinstance(value, list):
+        return [_without_times(v) for v in value]
+    return value
+
+
 def episode_digest(episode_dir: str | Path) -> dict[str, str]:
-    """sha256 of every file of an episode folder, by name (what any method may read)."""
-    return {p.name: sha256_file(p) for p in sorted(Path(episode_dir).iterdir()) if p.is_file()}
+    """sha256 of every file of an episode folder, by name (what any method may read), but for the
+    times: ``timings.csv`` is left out and ``episode.json`` is hashed without its time keys."""
+    out = {}
+    for p in sorted(Path(episode_dir).iterdir()):
+        if not p.is_file() or p.name in _TIMING_FILES:
+            continue
+        if p.name == "episode.json":
+            try:
+                record = _without_times(json.loads(p.read_text()))
+                out[p.name] = hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()
+                continue
+            except (json.JSONDecodeError, UnicodeDecodeError):
+                pass
+        out[p.name] = sha256_file(p)
+    return out
 
 
 def method_fingerprint(method: Method, episode: dict[str, str], metric_params: dict, ids: dict | None,

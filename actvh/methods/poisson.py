@@ -8,7 +8,7 @@ import trimesh
 from actvh.methods import MethodFailed, from_open3d, open3d_cloud
 
 DEFAULTS = {"depth": 8, "width": 0, "scale": 1.1, "linear_fit": False, "crop": True}
-CLOUD_ONLY = True  # Open3D's Poisson is deterministic on one thread: a repeated cloud reuses its result
+CLOUD_ONLY = True  # deterministic on one thread (n_threads=1 below): a repeated cloud reuses its result
 
 
 def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict) -> trimesh.Trimesh:
@@ -20,7 +20,7 @@ def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict) -> tr
     pcd = open3d_cloud(points_m, normals_m)
     mesh, _ = o3d.geometry.TriangleMesh.create_from_point_cloud_poisson(
         pcd, depth=int(params["depth"]), width=float(params["width"]), scale=float(params["scale"]),
-        linear_fit=bool(params["linear_fit"]))
+        linear_fit=bool(params["linear_fit"]), n_threads=1)  # more threads: a different mesh on every run
     if params["crop"]:
         mesh = mesh.crop(pcd.get_axis_aligned_bounding_box())
     return from_open3d(mesh)

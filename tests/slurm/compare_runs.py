@@ -6,8 +6,8 @@ Every file under ``results/`` except ``results/logs/`` and ``results/benchmarks/
 each job) is compared. Bytes first; a file whose bytes differ is compared again after leaving out what
 is a measured time or a date and so differs between any two runs:
 
-* CSV: columns named ``seconds``, ``seconds_*``, ``*_seconds``, ``elapsed*`` or ``*_s``;
-* JSON and PyTorch checkpoints (``.pt``): keys of the same names, at any depth;
+* CSV: columns named ``seconds``, ``seconds_*``, ``*_seconds``, ``*_seconds_*``, ``elapsed*`` or ``*_s``;
+* JSON and PyTorch checkpoints (``.pt``): keys of the same names, at any depth, and ``commit``;
 * NPZ: the zip entries' dates (the arrays are compared);
 * PDF: ``/CreationDate``.
 
@@ -26,7 +26,10 @@ import numpy as np
 import pandas as pd
 
 SKIPPED = ("results/logs/", "results/benchmarks/")
-TIMING = re.compile(r"^(seconds|elapsed.*|.*_seconds|seconds_.*|.*_s)$")
+TIMING = re.compile(r"^(seconds|elapsed.*|.*_seconds|seconds_.*|.*_seconds_.*|.*_s)$")
+#: JSON keys that name the code's commit: two runs of the same files may come from two commits
+#: (a finished run is reused while the workflow and library files are unchanged; test_slurm.py)
+PROVENANCE_KEYS = ("commit",)
 
 
 def result_files(run: Path) -> set[str]:
@@ -41,7 +44,8 @@ def result_files(run: Path) -> set[str]:
 
 def _drop_timing(value):
     if isinstance(value, dict):
-        return {k: _drop_timing(v) for k, v in value.items() if not (isinstance(k, str) and TIMING.match(k))}
+        return {k: _drop_timing(v) for k, v in value.items()
+                if not (isinstance(k, str) and (TIMING.match(k) or k in PROVENANCE_KEYS))}
     if isinstance(value, (list, tuple)):
         return type(value)(_drop_timing(v) for v in value)
     return value
