@@ -6,6 +6,7 @@ import copy
 from pathlib import Path
 
 from actvh.dataset import MESH_SUFFIXES, ObjectError, catalogue, check_split, family, split_run
+from actvh.provenance import POLICY_BLOCKS
 from actvh.rotations import rotation_matrix
 
 
@@ -182,7 +183,7 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     long = config.get("long_exploration", {})
     if long.get("runs") and int(long.get("touches", 50)) > 0:
         folder = long.get("folder", "actvh_long")
-        if folder in {"actvh", "random", "gpis"} | set(config.get("policies", [])):
+        if folder in set(POLICY_BLOCKS) | set(config.get("policies", [])):
             problems.append(f"long_exploration.folder: {folder!r} is a policy's episode folder; choose another name")
         for run in long["runs"]:
             try:

@@ -24,7 +24,8 @@ IGR_NETWORK_KEYS: tuple[str, ...] = ("latent_size", "width", "depth", "skip_in",
 IGR_COMPLETION_SAMPLING_KEYS: tuple[str, ...] = ("local_sigma", "global_extent", "uniform_fraction")
 #: ``igr:`` keys that change no trained weights: resources, checkpoint spacing, the shipped model.
 IGR_NOT_TRAINING: tuple[str, ...] = RESOURCE_KEYS + ("checkpoint_every", "pretrained", "completion")
-#: The per-policy sub-blocks of ``episodes:``.
+#: The per-policy sub-blocks of ``episodes:``: the built-in policies (equal to the registry's
+#: :data:`actvh.policies.BUILTIN_POLICIES`, tested; repeated here so that planning imports no numpy).
 POLICY_BLOCKS: tuple[str, ...] = ("actvh", "random", "gpis")
 
 

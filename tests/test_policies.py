@@ -497,3 +497,10 @@ def test_workflow_runs_a_user_policy(tmp_path):
     config["policy_params"] = {"top_first": {"radius": 1}}
     res = run_snakemake(work, config, "-n", "--", "results/metrics.csv", timeout=300)
     assert res.returncode != 0 and "policy_params.top_first: unknown setting(s) ['radius']" in res.stdout + res.stderr
+
+
+def test_the_planning_modules_name_the_registry_s_built_in_policies():
+    from actvh.policies import BUILTIN_POLICIES
+    from actvh.provenance import POLICY_BLOCKS
+
+    assert POLICY_BLOCKS == tuple(BUILTIN_POLICIES)
