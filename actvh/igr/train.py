@@ -19,6 +19,7 @@ import csv
 import logging
 import os
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -26,7 +27,8 @@ import numpy as np
 import torch
 
 from .loss import LossWeights, eikonal_points, igr_loss
-from .network import NETWORK_KEYS, build_network, network_config
+from .network import NETWORK_KEYS, IGRNetwork, build_network, network_config
+from .precision import resolve_precision
 
 log = logging.getLogger(__name__)
 
@@ -138,6 +140,193 @@ def resolve_device(name: str) -> torch.device:
     raise ValueError(f"igr.device must be 'cpu' or 'cuda', got {name!r}")
 
 
+@dataclass
+class _TrainingState:
+    """What one training run updates and its checkpoint keeps.
+
+    ``latents`` is an (S, d) sparse embedding, one row per name of ``names``; ``config`` is the full
+    ``igr:`` block with defaults (``precision_chosen`` added) that a checkpoint must match to resume;
+    ``history`` holds one row per epoch trained, this run's and the resumed ones'. ``start_epoch``
+    and ``elapsed_before`` (seconds) come from the checkpoint resumed (0 when starting over);
+    ``t0`` is the wall-clock time this run's epochs started.
+    """
+
+    network: IGRNetwork
+    latents: torch.nn.Embedding
+    opt_net: torch.optim.Adam
+    opt_lat: torch.optim.SparseAdam
+    names: list[str]
+    config: dict[str, Any]
+    history: list[dict[str, float]] = field(default_factory=list)
+    start_epoch: int = 0
+    elapsed_before: float = 0.0
+    t0: float = 0.0
+
+    def elapsed_s(self) -> float:
+        """Seconds of training so far, the resumed runs' included."""
+        return self.elapsed_before + time.time() - self.t0
+
+
+def _resolved_config(igr_config: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any], torch.device]:
+    """``(cfg, full_cfg, device)``: the training keys with defaults and ``precision`` resolved from
+    ``auto``, the whole block as the checkpoint records it, and the torch device."""
+    cfg = training_config(igr_config)
+    full_cfg = {**igr_config, **network_config(igr_config), **cfg}
+    device = resolve_device(str(cfg["device"]))
+    cfg["precision"], why = resolve_precision(str(cfg["precision"]), str(device))
+    full_cfg["precision_chosen"] = cfg["precision"]
+    log.info("precision: %s", why)
+    return cfg, full_cfg, device
+
+
+def _training_tensors(
+    sample_paths: Sequence[str | os.PathLike], data: tuple[np.ndarray, np.ndarray, list[str]] | None,
+    cfg: dict[str, Any], device: torch.device,
+) -> tuple[torch.Tensor, torch.Tensor, list[str]]:
+    """The point pool on ``device``: points (S, K, 3), normals (S, K, 3) (normalised frame) and the S
+    shape names, read from ``sample_paths`` unless ``data`` gives them."""
+    t_load = time.time()
+    if data is None:
+        points_np, normals_np, names = load_training_samples(sample_paths, int(cfg["points_pool"]), int(cfg["seed"]),
+                                                             cfg["rotations"])
+    else:
+        points_np, normals_np, names = data
+    n_shapes, pool = points_np.shape[:2]
+    p = int(cfg["points_per_shape"])
+    if pool < p:
+        raise ValueError(f"igr.points_per_shape ({p}) exceeds the points available per shape ({pool})")
+    log.info("training data: %d shapes x %d points (%.1f s to load)", n_shapes, pool, time.time() - t_load)
+    return torch.from_numpy(points_np).to(device), torch.from_numpy(normals_np).to(device), names
+
+
+def _new_state(full_cfg: dict[str, Any], cfg: dict[str, Any], names: list[str], n_shapes: int,
+               device: torch.device) -> _TrainingState:
+    """The initialised network (weights from ``seed``), ``n_shapes`` latents from
+    N(0, ``latent_init_std``^2) (default 1/d; generator ``seed + 1``) and their optimisers."""
+    seed = int(cfg["seed"])
+    network = build_network(full_cfg, seed=seed).to(device)
+    d = network.latent_size
+    std = cfg["latent_init_std"] if cfg["latent_init_std"] is not None else 1.0 / max(1, d)
+    gen0 = torch.Generator().manual_seed(seed + 1)
+    latents = torch.nn.Embedding(n_shapes, d, sparse=True).to(device)
+    with torch.no_grad():
+        latents.weight.copy_(torch.randn((n_shapes, d), generator=gen0) * float(std))
+    opt_net = torch.optim.Adam(network.parameters(), lr=float(cfg["lr_network"]))
+    opt_lat = torch.optim.SparseAdam(latents.parameters(), lr=float(cfg["lr_latent"]))
+    return _TrainingState(network, latents, opt_net, opt_lat, names, full_cfg)
+
+
+def _resume(state: _TrainingState, checkpoint_path: Path, device: torch.device) -> None:
+    """Load the network, latents, optimiser states and history of ``checkpoint_path`` into ``state``
+    when it was made with the same resume keys and shapes; else leave ``state`` as it is (and say so)."""
+    if not checkpoint_path.exists():
+        return
+    ckpt = torch.load(checkpoint_path, map_location=device, weights_only=False)
+    same_cfg = all(ckpt.get("config", {}).get(k) == state.config.get(k) for k in _RESUME_KEYS)
+    if not (same_cfg and ckpt.get("shape_names") == state.names):
+        log.warning("checkpoint %s was made with another configuration or data; starting over", checkpoint_path)
+        return
+    state.network.load_state_dict(ckpt["network"])
+    with torch.no_grad():
+        state.latents.weight.copy_(ckpt["latents"])
+    state.opt_net.load_state_dict(ckpt["optimizer_network"])
+    state.opt_lat.load_state_dict(ckpt["optimizer_latent"])
+    state.history = list(ckpt["history"])
+    state.start_epoch = int(ckpt["epoch"])
+    state.elapsed_before = float(ckpt.get("elapsed_s", 0.0))
+    log.info("resuming from %s at epoch %d", checkpoint_path, state.start_epoch)
+
+
+def _train_step(
+    state: _TrainingState, points_t: torch.Tensor, normals_t: torch.Tensor, idx: torch.Tensor,
+    gen: torch.Generator, cfg: dict[str, Any], weights: LossWeights, epoch: int, device: torch.device,
+) -> dict[str, float]:
+    """One optimiser step on the shapes ``idx`` (B,): ``points_per_shape`` random pool points of each
+    (drawn from ``gen``, then the Eikonal samples from ``gen``). Returns the loss terms."""
+    pidx = torch.randint(points_t.shape[1], (len(idx), int(cfg["points_per_shape"])), generator=gen).to(device)
+    surf = points_t[idx[:, None], pidx]
+    nrm = normals_t[idx[:, None], pidx]
+    eik = eikonal_points(surf.cpu(), float(cfg["local_sigma"]), float(cfg["global_extent"]),
+                         float(cfg["uniform_fraction"]), generator=gen).to(device)
+    z = state.latents(idx)
+    loss, terms = igr_loss(state.network, z, surf, nrm, eik, weights, str(cfg["precision"]))
+    if not np.isfinite(terms["total"]):
+        raise FloatingPointError(f"IGR training loss became {terms['total']} at epoch {epoch + 1}")
+    state.opt_net.zero_grad(set_to_none=True)
+    state.opt_lat.zero_grad(set_to_none=True)
+    loss.backward()
+    state.opt_net.step()
+    state.opt_lat.step()
+    return terms
+
+
+def _train_epoch(
+    state: _TrainingState, points_t: torch.Tensor, normals_t: torch.Tensor, cfg: dict[str, Any],
+    weights: LossWeights, epoch: int, device: torch.device,
+) -> tuple[dict[str, float], int]:
+    """One pass over the shapes in a random order (generator from ``(seed, epoch)``), in batches of
+    ``shapes_per_batch``, at the learning rates of ``epoch``. Returns the history row of the epoch
+    (mean loss terms, learning rates, ``elapsed_s``) and the number of steps."""
+    factor = _lr_factor(cfg, epoch)
+    for g in state.opt_net.param_groups:
+        g["lr"] = float(cfg["lr_network"]) * factor
+    for g in state.opt_lat.param_groups:
+        g["lr"] = float(cfg["lr_latent"]) * factor
+    gen = torch.Generator().manual_seed(int(cfg["seed"]) * 1_000_003 + epoch)
+    n_shapes, b = points_t.shape[0], int(cfg["shapes_per_batch"])
+    order = torch.randperm(n_shapes, generator=gen)
+    sums: dict[str, float] = {}
+    steps = 0
+    state.network.train()
+    for a in range(0, n_shapes, b):
+        terms = _train_step(state, points_t, normals_t, order[a:a + b].to(device), gen, cfg, weights, epoch, device)
+        for k, v in terms.items():
+            sums[k] = sums.get(k, 0.0) + v
+        steps += 1
+    elapsed = state.elapsed_s()
+    row = {"epoch": epoch + 1, **{k: v / steps for k, v in sums.items()},
+           "lr_network": float(cfg["lr_network"]) * factor, "lr_latent": float(cfg["lr_latent"]) * factor,
+           "elapsed_s": elapsed}
+    return row, steps
+
+
+def _log_epoch(state: _TrainingState, row: dict[str, float], epochs: int, steps: int) -> None:
+    """The progress line of the epoch of ``row``: loss terms, learning rate, seconds, steps per second."""
+    log.info("epoch %d/%d loss %.5f (surface %.5f normal %.4f eikonal %.4f latent %.4f) lr %.2g "
+             "elapsed %.0f s (%.2f steps/s)", row["epoch"], epochs, row["total"], row["surface"], row["normal"],
+             row["eikonal"], row["latent"], row["lr_network"], row["elapsed_s"],
+             steps * (row["epoch"] - state.start_epoch) / max(1e-9, time.time() - state.t0))
+
+
+def _snapshot(state: _TrainingState, epoch: int, with_optimizer: bool) -> dict[str, Any]:
+    """The checkpoint dict after ``epoch`` epochs (tensors on the CPU); the optimiser states only
+    in the resumable checkpoint."""
+    out = {
+        "network": {k: v.detach().cpu() for k, v in state.network.state_dict().items()},
+        "latents": state.latents.weight.detach().cpu().clone(),
+        "shape_names": list(state.names),
+        "config": state.config,
+        "epoch": epoch,
+        "history": list(state.history),
+        "elapsed_s": state.elapsed_s(),
+    }
+    if with_optimizer:
+        out["optimizer_network"] = state.opt_net.state_dict()
+        out["optimizer_latent"] = state.opt_lat.state_dict()
+    return out
+
+
+def _write_model(final: dict[str, Any], model_path: Path, loss_csv: str | os.PathLike | None,
+                 loss_png: str | os.PathLike | None) -> None:
+    """The outputs of a finished training: ``model_path``, ``loss_csv`` and ``loss_png``."""
+    _atomic_save(final, model_path)
+    if loss_csv:
+        write_loss_csv(final["history"], loss_csv)
+    if loss_png:
+        plot_loss(final["history"], loss_png)
+    log.info("wrote %s after %d epochs, %.0f s of training", model_path, len(final["history"]), final["elapsed_s"])
+
+
 def train(
     sample_paths: Sequence[str | os.PathLike],
     igr_config: dict[str, Any],
@@ -163,136 +352,31 @@ def train(
 
     Returns the final checkpoint dict.
     """
-    cfg = training_config(igr_config)
-    full_cfg = {**igr_config, **network_config(igr_config), **cfg}
-    device = resolve_device(str(cfg["device"]))
-    from .precision import resolve_precision
-
-    cfg["precision"], why = resolve_precision(str(cfg["precision"]), str(device))
-    full_cfg["precision_chosen"] = cfg["precision"]
-    log.info("precision: %s", why)
+    cfg, full_cfg, device = _resolved_config(igr_config)
     model_path = Path(model_path)
     model_path.parent.mkdir(parents=True, exist_ok=True)
     checkpoint_path = Path(checkpoint_path) if checkpoint_path else model_path.parent / "checkpoint.pt"
-    seed = int(cfg["seed"])
-
-    t_load = time.time()
-    if data is None:
-        points_np, normals_np, names = load_training_samples(sample_paths, int(cfg["points_pool"]), seed,
-                                                             cfg["rotations"])
-    else:
-        points_np, normals_np, names = data
-    n_shapes, pool = points_np.shape[:2]
-    p = int(cfg["points_per_shape"])
-    if pool < p:
-        raise ValueError(f"igr.points_per_shape ({p}) exceeds the points available per shape ({pool})")
-    log.info("training data: %d shapes x %d points (%.1f s to load)", n_shapes, pool, time.time() - t_load)
-    points_t = torch.from_numpy(points_np).to(device)
-    normals_t = torch.from_numpy(normals_np).to(device)
-
-    network = build_network(full_cfg, seed=seed).to(device)
-    d = network.latent_size
-    std = cfg["latent_init_std"] if cfg["latent_init_std"] is not None else 1.0 / max(1, d)
-    gen0 = torch.Generator().manual_seed(seed + 1)
-    latents = torch.nn.Embedding(n_shapes, d, sparse=True).to(device)
-    with torch.no_grad():
-        latents.weight.copy_(torch.randn((n_shapes, d), generator=gen0) * float(std))
-    opt_net = torch.optim.Adam(network.parameters(), lr=float(cfg["lr_network"]))
-    opt_lat = torch.optim.SparseAdam(latents.parameters(), lr=float(cfg["lr_latent"]))
+    points_t, normals_t, names = _training_tensors(sample_paths, data, cfg, device)
+    state = _new_state(full_cfg, cfg, names, points_t.shape[0], device)
     weights = LossWeights(normal=float(cfg["normal_weight"]), eikonal=float(cfg["eikonal_weight"]),
                           latent=float(cfg["latent_weight"]))
-
-    history: list[dict[str, float]] = []
-    start_epoch, elapsed_before = 0, 0.0
-    if checkpoint_path.exists():
-        ckpt = torch.load(checkpoint_path, map_location=device, weights_only=False)
-        same_cfg = all(ckpt.get("config", {}).get(k) == full_cfg.get(k) for k in _RESUME_KEYS)
-        if same_cfg and ckpt.get("shape_names") == names:
-            network.load_state_dict(ckpt["network"])
-            with torch.no_grad():
-                latents.weight.copy_(ckpt["latents"])
-            opt_net.load_state_dict(ckpt["optimizer_network"])
-            opt_lat.load_state_dict(ckpt["optimizer_latent"])
-            history = list(ckpt["history"])
-            start_epoch = int(ckpt["epoch"])
-            elapsed_before = float(ckpt.get("elapsed_s", 0.0))
-            log.info("resuming from %s at epoch %d", checkpoint_path, start_epoch)
-        else:
-            log.warning("checkpoint %s was made with another configuration or data; starting over", checkpoint_path)
+    _resume(state, checkpoint_path, device)
 
     epochs = int(cfg["epochs"])
-    b = int(cfg["shapes_per_batch"])
-    t0 = time.time()
-
-    def snapshot(epoch: int, with_optimizer: bool) -> dict[str, Any]:
-        out = {
-            "network": {k: v.detach().cpu() for k, v in network.state_dict().items()},
-            "latents": latents.weight.detach().cpu().clone(),
-            "shape_names": list(names),
-            "config": full_cfg,
-            "epoch": epoch,
-            "history": list(history),
-            "elapsed_s": elapsed_before + time.time() - t0,
-        }
-        if with_optimizer:
-            out["optimizer_network"] = opt_net.state_dict()
-            out["optimizer_latent"] = opt_lat.state_dict()
-        return out
-
-    end_epoch = epochs if max_epochs_this_run is None else min(epochs, start_epoch + max_epochs_this_run)
-    for epoch in range(start_epoch, end_epoch):
-        factor = _lr_factor(cfg, epoch)
-        for g in opt_net.param_groups:
-            g["lr"] = float(cfg["lr_network"]) * factor
-        for g in opt_lat.param_groups:
-            g["lr"] = float(cfg["lr_latent"]) * factor
-        gen = torch.Generator().manual_seed(seed * 1_000_003 + epoch)
-        order = torch.randperm(n_shapes, generator=gen)
-        sums: dict[str, float] = {}
-        steps = 0
-        network.train()
-        for a in range(0, n_shapes, b):
-            idx = order[a:a + b].to(device)
-            pidx = torch.randint(pool, (len(idx), p), generator=gen).to(device)
-            surf = points_t[idx[:, None], pidx]
-            nrm = normals_t[idx[:, None], pidx]
-            eik = eikonal_points(surf.cpu(), float(cfg["local_sigma"]), float(cfg["global_extent"]),
-                                 float(cfg["uniform_fraction"]), generator=gen).to(device)
-            z = latents(idx)
-            loss, terms = igr_loss(network, z, surf, nrm, eik, weights, str(cfg["precision"]))
-            if not np.isfinite(terms["total"]):
-                raise FloatingPointError(f"IGR training loss became {terms['total']} at epoch {epoch + 1}")
-            opt_net.zero_grad(set_to_none=True)
-            opt_lat.zero_grad(set_to_none=True)
-            loss.backward()
-            opt_net.step()
-            opt_lat.step()
-            for k, v in terms.items():
-                sums[k] = sums.get(k, 0.0) + v
-            steps += 1
-        elapsed = elapsed_before + time.time() - t0
-        row = {"epoch": epoch + 1, **{k: v / steps for k, v in sums.items()},
-               "lr_network": float(cfg["lr_network"]) * factor, "lr_latent": float(cfg["lr_latent"]) * factor,
-               "elapsed_s": elapsed}
-        history.append(row)
-        log.info("epoch %d/%d loss %.5f (surface %.5f normal %.4f eikonal %.4f latent %.4f) lr %.2g "
-                 "elapsed %.0f s (%.2f steps/s)", epoch + 1, epochs, row["total"], row["surface"], row["normal"],
-                 row["eikonal"], row["latent"], row["lr_network"], elapsed,
-                 steps * (epoch + 1 - start_epoch) / max(1e-9, time.time() - t0))
-        done = epoch + 1 == end_epoch
-        if (epoch + 1) % max(1, int(cfg["checkpoint_every"])) == 0 or done:
-            _atomic_save(snapshot(epoch + 1, True), checkpoint_path)
+    end_epoch = epochs if max_epochs_this_run is None else min(epochs, state.start_epoch + max_epochs_this_run)
+    state.t0 = time.time()
+    for epoch in range(state.start_epoch, end_epoch):
+        row, steps = _train_epoch(state, points_t, normals_t, cfg, weights, epoch, device)
+        state.history.append(row)
+        _log_epoch(state, row, epochs, steps)
+        if (epoch + 1) % max(1, int(cfg["checkpoint_every"])) == 0 or epoch + 1 == end_epoch:
+            _atomic_save(_snapshot(state, epoch + 1, True), checkpoint_path)
             if loss_csv:
-                write_loss_csv(history, loss_csv)
+                write_loss_csv(state.history, loss_csv)
 
-    final = snapshot(len(history), False)
-    if len(history) >= epochs:
-        _atomic_save(final, model_path)
-        if loss_csv:
-            write_loss_csv(history, loss_csv)
-        if loss_png:
-            plot_loss(history, loss_png)
-        log.info("wrote %s after %d epochs, %.0f s of training", model_path, len(history), final["elapsed_s"])
+    final = _snapshot(state, len(state.history), False)
+    if len(state.history) >= epochs:
+        _write_model(final, model_path, loss_csv, loss_png)
     return final
 
 
