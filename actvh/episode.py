@@ -52,7 +52,7 @@ from typing import Any
 
 import numpy as np
 
-from actvh import episode_files
+from actvh import episode_files as files
 from actvh.free_space import FreePaths, free_segment
 from actvh.policies import BUILTIN_POLICIES, make_policy
 from actvh.seeds import episode_seed, stable_hash, sub_seed
@@ -91,7 +91,7 @@ CSV_COLUMNS = [
 #: Columns of ``timings.csv``: the same rows' wall-clock seconds (per-step phases on attempt 0 only).
 TIMING_COLUMNS = ["k", "attempt", "seconds_completion", "seconds_uncertainty", "seconds_policy", "seconds_touch"]
 #: Every file name (glob) an episode writes in its folder (actvh.episode_files).
-OUTPUT_PATTERNS = episode_files.PATTERNS
+OUTPUT_PATTERNS = files.PATTERNS
 
 
 class ObjectNotSeenError(RuntimeError):
@@ -162,7 +162,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     bounds = float(s["bounds"])
     disc = s["touch_disc"]
 
-    scene.object_mesh_world.export(out_dir / "object_world.ply")
+    scene.object_mesh_world.export(out_dir / files.OBJECT_WORLD)
     camera = scene.capture(seed=sub_seed(seed, "capture"))
     n_cam = len(camera.points_m)
     if n_cam < int(s["min_camera_points"]):
@@ -262,9 +262,9 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         record.update(seconds_touch=seconds_touch, cpu_seconds_touch=cpu_touch)
         steps.append(record)
 
-    _write_csv(out_dir / "touches.csv", rows, CSV_COLUMNS)
-    _write_csv(out_dir / "timings.csv", rows, TIMING_COLUMNS)
-    free.save(out_dir / "free_space.npz")
+    _write_csv(out_dir / files.TOUCHES_CSV, rows, CSV_COLUMNS)
+    _write_csv(out_dir / files.TIMINGS_CSV, rows, TIMING_COLUMNS)
+    free.save(out_dir / files.FREE_SPACE_NPZ)
     n_contacts = len(contacts)
     from actvh import igr
 
@@ -278,7 +278,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         "free_space": free.summary(), "seconds": time.perf_counter() - t_start,
         "bf16": dict(zip(("fast", "why"), igr.precision.bf16_is_fast(str(model.device)))),
     }
-    (out_dir / "episode.json").write_text(json.dumps(_jsonable(info), indent=2))
+    (out_dir / files.EPISODE_JSON).write_text(json.dumps(_jsonable(info), indent=2))
     log.info("episode %s/%s/%s done: %d of %d touches made contact, %.1f s", policy_name, run, rep,
              n_contacts, touches, info["seconds"])
     return info

@@ -27,6 +27,8 @@ import pandas as pd  # noqa: E402
 import trimesh  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
+from actvh import episode_files as files  # noqa: E402
+
 POLICY_STYLES = {"actvh": "-", "random": ":", "gpis": "--"}
 POLICY_LABELS = {"actvh": "Act-VH", "random": "random", "gpis": "GPIS"}
 METHOD_LABELS = {"igr": "IGR", "bpa": "BPA", "poisson": "Poisson", "hull": "Hull", "alpha": "Alpha",
@@ -242,13 +244,13 @@ def read_touch_points(episode_dir: str | Path, k: int) -> np.ndarray:
     from actvh.methods import read_cloud
 
     episode_dir = Path(episode_dir)
-    mask_path = episode_dir / f"touch_points_k{k}.npy"
-    pts, _ = read_cloud(episode_dir / f"cloud_k{k}.ply")
+    mask_path = episode_dir / files.touch_mask(k)
+    pts, _ = read_cloud(episode_dir / files.cloud(k))
     if not mask_path.exists():
         return np.empty((0, 3))
     mask = np.load(mask_path).astype(bool)
     if mask.shape != (len(pts),):
-        raise ValueError(f"{mask_path} has shape {mask.shape}, cloud_k{k}.ply has {len(pts)} points")
+        raise ValueError(f"{mask_path} has shape {mask.shape}, {files.cloud(k)} has {len(pts)} points")
     return pts[mask]
 
 
@@ -257,7 +259,7 @@ def load_reconstruction(method_dir: str | Path, k: int) -> tuple[trimesh.Trimesh
     import json
 
     method_dir = Path(method_dir)
-    ply, failed = method_dir / f"k{k}.ply", method_dir / f"k{k}.failed.json"
+    ply, failed = method_dir / files.method_mesh(k), method_dir / files.method_failed(k)
     if ply.exists():
         m = trimesh.load(ply, force="mesh", process=False)
         return trimesh.Trimesh(m.vertices, m.faces, process=False), ""
@@ -282,7 +284,7 @@ def plot_mesh_grid(rows: list[dict], methods: list[str], out_base: str | Path, k
     for r, row in enumerate(rows):
         from actvh.methods._episode import load_mesh
 
-        gt = load_mesh(Path(row["episode_dir"]) / "object_world.ply")
+        gt = load_mesh(Path(row["episode_dir"]) / files.OBJECT_WORLD)
         touches = read_touch_points(row["episode_dir"], k)
         bounds = gt.bounds.copy()
         bounds[0] -= 0.01
@@ -311,7 +313,7 @@ def plot_sequence(episode_dir: str | Path, method_dir: str | Path, out_base: str
     ks = list(ks) if ks is not None else episode_ks(episode_dir)
     if not ks:
         raise ValueError(f"episode {episode_dir} has no clouds to draw")
-    gt = load_mesh(Path(episode_dir) / "object_world.ply")
+    gt = load_mesh(Path(episode_dir) / files.OBJECT_WORLD)
     bounds = gt.bounds.copy()
     bounds[0] -= 0.01
     bounds[1] += 0.01

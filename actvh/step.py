@@ -29,6 +29,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from actvh import episode_files as files
 from actvh import uncertainty
 from actvh.seeds import sub_seed
 from actvh.touch_cloud import touch_disc, write_cloud
@@ -221,17 +222,17 @@ class StepResult:
         return CompletionState.from_completion(self.completion, self.k, meta)
 
     def write(self, out_dir: Path, cloud: Cloud, bounds: float) -> None:
-        """The episode's files of step k: ``cloud_k{k}.ply``, ``touch_points_k{k}.npy``, ``igr_k{k}.ply`` (or
-        ``igr_k{k}.failed.json``), ``uncertainty_k{k}.npz`` (docs/architecture.md)."""
+        """The episode's files of step k (:mod:`actvh.episode_files`): the cloud, its touch mask, the IGR
+        mesh (or the record of its failure) and the uncertainty grids."""
         k = self.k
-        write_cloud(out_dir / f"cloud_k{k}.ply", cloud.points_m, cloud.normals_m)
-        np.save(out_dir / f"touch_points_k{k}.npy", np.asarray(cloud.touch_mask, dtype=bool))
+        write_cloud(out_dir / files.cloud(k), cloud.points_m, cloud.normals_m)
+        np.save(out_dir / files.touch_mask(k), np.asarray(cloud.touch_mask, dtype=bool))
         if self.mesh is not None:
-            self.mesh.export(out_dir / f"igr_k{k}.ply")
+            self.mesh.export(out_dir / files.igr_mesh(k))
         else:
-            (out_dir / f"igr_k{k}.failed.json").write_text(json.dumps(
+            (out_dir / files.igr_failed(k)).write_text(json.dumps(
                 {"k": k, "status": "failed", "reason": self.failure}, indent=2))
-        np.savez_compressed(out_dir / f"uncertainty_k{k}.npz", variance=self.variance.astype(np.float32),
+        np.savez_compressed(out_dir / files.uncertainty(k), variance=self.variance.astype(np.float32),
                             occupied=self.occupied, centre_m=self.frame.centre_m, scale=self.frame.scale,
                             bounds=bounds, n_samples=self.n_samples)
 

@@ -93,9 +93,10 @@ def variance_error(ep_dir: Path, k: int, truth_world) -> dict:
     """
     from scipy import ndimage
 
+    from actvh import episode_files as files
     from actvh import uncertainty
 
-    u = np.load(ep_dir / f"uncertainty_k{k}.npz")
+    u = np.load(ep_dir / files.uncertainty(k))
     var, occ = u["variance"].astype(float), u["occupied"]
     if not np.isfinite(var).any():
         return {}
@@ -123,6 +124,7 @@ def run_one(task: dict) -> str:
 
     import trimesh
 
+    from actvh import episode_files as files
     from actvh import igr, metrics, sim
     from actvh.episode import run_episode
     from actvh.touch_cloud import read_cloud
@@ -150,16 +152,16 @@ def run_one(task: dict) -> str:
                        settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
                        policy_params=episodes.get(task["policy"], {}))
     seconds = time.perf_counter() - t0
-    truth = trimesh.load(out / "object_world.ply", force="mesh", process=False)
+    truth = trimesh.load(out / files.OBJECT_WORLD, force="mesh", process=False)
     mparams = dict(cfg["metrics"])
     gt_points = metrics.sample_surface(truth, int(mparams["chamfer_samples"]), 1)
     rows = []
     free = info.get("free_space", {})
     for k in range(task["touches"] + 1):
-        pts, _ = read_cloud(out / f"cloud_k{k}.ply")
+        pts, _ = read_cloud(out / files.cloud(k))
         recs = {"hull": trimesh.convex.convex_hull(pts)}
-        if (out / f"igr_k{k}.ply").is_file():
-            recs["igr"] = trimesh.load(out / f"igr_k{k}.ply", force="mesh", process=False)
+        if (out / files.igr_mesh(k)).is_file():
+            recs["igr"] = trimesh.load(out / files.igr_mesh(k), force="mesh", process=False)
         for method in ("igr", "hull"):
             row = {"variant": task["variant"], "run": task["run"], "policy": task["policy"], "rep": task["rep"],
                    "k": k, "method": method, "chamfer_mm": np.nan, "jaccard": np.nan,

@@ -37,11 +37,12 @@ def one(ep_dir: Path, k: int, model, cfg: dict, mode: str) -> dict:
     from actvh import igr, uncertainty
     from actvh.episode import completion_normals, sub_seed
     from actvh.touch_cloud import read_cloud
+    from actvh import episode_files as files
     from bench_touches import variance_error
 
-    info = json.loads((ep_dir / "episode.json").read_text())
-    pts, nrm = read_cloud(ep_dir / f"cloud_k{k}.ply")
-    mask = np.load(ep_dir / f"touch_points_k{k}.npy")
+    info = json.loads((ep_dir / files.EPISODE_JSON).read_text())
+    pts, nrm = read_cloud(ep_dir / files.cloud(k))
+    mask = np.load(ep_dir / files.touch_mask(k))
     comp = igr.completion_config(model)
     nrm_c, w = completion_normals(pts, nrm, mask, comp["touch_normals"])
     t0 = time.process_time()
@@ -53,9 +54,9 @@ def one(ep_dir: Path, k: int, model, cfg: dict, mode: str) -> dict:
     grids = igr.occupancy_grids(model, c.shape_samples, res, bounds, offsets_norm=c.sample_offsets_norm)
     var = uncertainty.occupancy_variance(grids)
     cpu = time.process_time() - t0
-    truth = trimesh.load(ep_dir / "object_world.ply", force="mesh", process=False)
+    truth = trimesh.load(ep_dir / files.OBJECT_WORLD, force="mesh", process=False)
     with tempfile.TemporaryDirectory() as tmp:
-        np.savez(Path(tmp) / f"uncertainty_k{k}.npz", variance=var, occupied=vol < 0, centre_m=c.frame.centre_m,
+        np.savez(Path(tmp) / files.uncertainty(k), variance=var, occupied=vol < 0, centre_m=c.frame.centre_m,
                  scale=c.frame.scale, bounds=bounds)
         stats = variance_error(Path(tmp), k, truth)
     return {"run": info["run"], "rep": info["rep"], "k": k, "mode": mode, "samples": len(c.shape_samples),

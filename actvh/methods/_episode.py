@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 import trimesh
 
+from actvh import episode_files as files
 from actvh import metrics as M
 from actvh.assets import sha256_file
 from actvh.methods._base import Method, MethodFailed, check_mesh
@@ -50,12 +51,7 @@ def read_cloud(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
 def episode_ks(episode_dir: str | Path) -> list[int]:
     """The touch counts k with a ``cloud_k{k}.ply`` in the episode folder, sorted."""
-    ks = []
-    for p in Path(episode_dir).glob("cloud_k*.ply"):
-        m = re.fullmatch(r"cloud_k(\d+)\.ply", p.name)
-        if m:
-            ks.append(int(m.group(1)))
-    return sorted(ks)
+    return files.cloud_touch_counts(episode_dir)
 
 
 def load_mesh(path: str | Path) -> trimesh.Trimesh:
@@ -74,7 +70,7 @@ class EpisodeInputs:
     def __init__(self, episode_dir: str | Path, metric_params: dict | None = None):
         self.episode_dir = Path(episode_dir)
         self._params = M.metric_params(metric_params)
-        if not (self.episode_dir / "object_world.ply").exists():
+        if not (self.episode_dir / files.OBJECT_WORLD).exists():
             raise EpisodeError(f"episode {self.episode_dir} has no object_world.ply (the true mesh)")
         self._mesh = self._points = None
         self._clouds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -83,7 +79,7 @@ class EpisodeInputs:
     def mesh(self) -> trimesh.Trimesh:
         """The true mesh, read on first use (a job whose methods are all kept never reads it)."""
         if self._mesh is None:
-            self._mesh = load_mesh(self.episode_dir / "object_world.ply")
+            self._mesh = load_mesh(self.episode_dir / files.OBJECT_WORLD)
         return self._mesh
 
     @property
@@ -96,7 +92,7 @@ class EpisodeInputs:
     def cloud(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Copies of the points (n, 3) and normals (n, 3) of ``cloud_k{k}.ply`` (a method may change them)."""
         if k not in self._clouds:
-            self._clouds[k] = read_cloud(self.episode_dir / f"cloud_k{k}.ply")
+            self._clouds[k] = read_cloud(self.episode_dir / files.cloud(k))
         return tuple(a.copy() for a in self._clouds[k])
 
 
@@ -124,16 +120,16 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     ks = episode_ks(episode_dir) if ks is None else list(ks)
     if not ks:
         raise EpisodeError(f"episode {episode_dir} has no cloud_k{{k}}.ply")
-    for stale in list(out_dir.glob("k*.ply")) + list(out_dir.glob("k*.failed.json")):
-        m = re.fullmatch(r"k(\d+)(\.ply|\.failed\.json)", stale.name)
-        if m and int(m.group(1)) not in ks:  # from an earlier episode with more touches
+    for stale in list(out_dir.glob(files.method_mesh("*"))) + list(out_dir.glob(files.method_failed("*"))):
+        k_stale = files.method_file_touch_count(stale.name)
+        if k_stale is not None and k_stale not in ks:  # from an earlier episode with more touches
             stale.unlink()
     rows = []
     reuse = method.cloud_only
     previous = None  # (k, points, normals, row) of the last cloud, for a method whose mesh depends on it alone
     for k in ks:
         points, normals = inputs.cloud(k)
-        ply, failed = out_dir / f"k{k}.ply", out_dir / f"k{k}.failed.json"
+        ply, failed = out_dir / files.method_mesh(k), out_dir / files.method_failed(k)
         if reuse and previous is not None and np.array_equal(points, previous[1]) \
                 and np.array_equal(normals, previous[2]):
             row = _repeat_row(previous[0], previous[3], k, out_dir)
@@ -173,7 +169,7 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
         rows.append(row)
         previous = (k, *inputs.cloud(k), row)  # fresh copies: the method may have changed its input
     table = pd.DataFrame(rows).reindex(columns=COLUMNS)
-    table.to_csv(out_dir / "metrics.csv", index=False)
+    table.to_csv(out_dir / files.METRICS_CSV, index=False)
     return table
 
 
@@ -183,8 +179,8 @@ def _repeat_row(k_prev: int, row_prev: dict, k: int, out_dir: Path) -> dict:
     if row["status"] == "ok":
         row["reason"] = f"cloud of k={k_prev} repeated: its result reused"
     src = out_dir / row_prev["mesh"]
-    dst = out_dir / (f"k{k}.ply" if row_prev["mesh"].endswith(".ply") else f"k{k}.failed.json")
-    other = out_dir / (f"k{k}.failed.json" if dst.suffix == ".ply" else f"k{k}.ply")
+    dst = out_dir / (files.method_mesh(k) if row_prev["mesh"].endswith(".ply") else files.method_failed(k))
+    other = out_dir / (files.method_failed(k) if dst.suffix == ".ply" else files.method_mesh(k))
     if dst.suffix == ".ply":
         shutil.copyfile(src, dst)
     else:
@@ -195,10 +191,7 @@ def _repeat_row(k_prev: int, row_prev: dict, k: int, out_dir: Path) -> dict:
     return row
 
 
-#: in a method's folder: the fingerprint of the inputs, code and settings its files were made from,
-#: and a copy of its metrics.csv (Snakemake removes a job's declared outputs before it runs).
-FINGERPRINT, KEPT_METRICS = ".fingerprint", ".metrics.kept.csv"
-_EVALUATION_CODE = ("methods/_episode.py", "methods/_base.py", "metrics.py")
+_EVALUATION_CODE = ("methods/_episode.py", "methods/_base.py", "metrics.py", "episode_files.py")
 _LIBRARIES = ("numpy", "scipy", "trimesh", "open3d-cpu", "open3d", "scikit-image", "torch")
 
 
@@ -214,7 +207,7 @@ def _version(name: str) -> str:
 #: Files of an episode folder that hold only times (left out of the fingerprint), and the keys of
 #: ``episode.json`` that are times (dropped before it is hashed): a rerun that changes nothing else
 #: keeps every method's results.
-_TIMING_FILES = ("timings.csv",)
+_TIMING_FILES = (files.TIMINGS_CSV,)
 _TIMING_KEY = re.compile(r"(^|_)seconds($|_)|^elapsed")
 
 
@@ -233,7 +226,7 @@ def episode_digest(episode_dir: str | Path) -> dict[str, str]:
     for p in sorted(Path(episode_dir).iterdir()):
         if not p.is_file() or p.name in _TIMING_FILES:
             continue
-        if p.name == "episode.json":
+        if p.name == files.EPISODE_JSON:
             try:
                 record = _without_times(json.loads(p.read_text()))
                 out[p.name] = hashlib.sha256(json.dumps(record, sort_keys=True).encode()).hexdigest()
@@ -265,7 +258,7 @@ def method_fingerprint(method: Method, episode: dict[str, str], metric_params: d
 def _kept(method_dir: Path, fingerprint: str) -> pd.DataFrame | None:
     """Restore ``metrics.csv`` of a method whose results were made from the same fingerprint and
     return its table; None when there is nothing to keep."""
-    fp, kept = method_dir / FINGERPRINT, method_dir / KEPT_METRICS
+    fp, kept = method_dir / files.FINGERPRINT, method_dir / files.KEPT_METRICS
     if not (fp.exists() and kept.exists()) or fp.read_text().strip() != fingerprint:
         return None
     try:
@@ -274,7 +267,7 @@ def _kept(method_dir: Path, fingerprint: str) -> pd.DataFrame | None:
         return None
     if not all((method_dir / m).exists() for m in table["mesh"].dropna().astype(str)):
         return None
-    shutil.copyfile(kept, method_dir / "metrics.csv")
+    shutil.copyfile(kept, method_dir / files.METRICS_CSV)
     return table
 
 
@@ -306,10 +299,10 @@ def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out
                      method.name)
             tables.append(table)
             continue
-        (method_dir / FINGERPRINT).unlink(missing_ok=True)
+        (method_dir / files.FINGERPRINT).unlink(missing_ok=True)
         table = evaluate_episode(episode_dir, method, method_dir, p, ids, seed, inputs=inputs)
-        shutil.copyfile(method_dir / "metrics.csv", method_dir / KEPT_METRICS)
-        (method_dir / FINGERPRINT).write_text(fingerprint + "\n")
+        shutil.copyfile(method_dir / files.METRICS_CSV, method_dir / files.KEPT_METRICS)
+        (method_dir / files.FINGERPRINT).write_text(fingerprint + "\n")
         log.info("%s: %d clouds, %d ok, %.1f s", method.name, len(table), int((table.status == "ok").sum()),
                  time.perf_counter() - t0)
         tables.append(table)

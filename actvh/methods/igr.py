@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
+from actvh import episode_files as files
 from actvh.methods import MethodFailed
 
 DEFAULTS: dict = {}
@@ -18,8 +19,8 @@ def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict, conte
     """Reads ``<episode_dir>/igr_k{k}.ply`` (metres, world frame); ``igr_k{k}.failed.json`` -> failure."""
     episode = Path(context["episode_dir"])
     k = int(context["k"])
-    failed = episode / f"igr_k{k}.failed.json"
-    path = episode / f"igr_k{k}.ply"
+    failed = episode / files.igr_failed(k)
+    path = episode / files.igr_mesh(k)
     if failed.exists():
         try:
             reason = json.loads(failed.read_text()).get("reason", "no reason given")

@@ -9,7 +9,12 @@ from snakemake.utils import validate
 sys.path.insert(0, str(Path(workflow.basedir).resolve()))
 from actvh.config_check import check_config, check_moved_keys, check_pretrained, resolve_pretrained  # noqa: E402
 from actvh.dataset import catalogue, split_run  # noqa: E402
-from actvh.episode_files import declared_paths  # noqa: E402
+from actvh.episode_files import (  # noqa: E402  the layout of episode and reconstruction files
+    EPISODE_DIR, EPISODE_JSON, METRICS_CSV, RECONSTRUCTION_DIR, declared_paths,
+)
+
+EPISODE_RECORD = f"{EPISODE_DIR}/{EPISODE_JSON}"  # results/episodes/{policy}/{run}/{rep}/episode.json
+METHOD_METRICS = f"{RECONSTRUCTION_DIR}/{METRICS_CSV}"  # results/reconstructions/{policy}/{run}/{rep}/{method}/..
 from actvh.provenance import (  # noqa: E402
     custom_object_of,
     episode_params,
@@ -91,17 +96,16 @@ def episode_files(touches):
     per-k cloud, touch mask and uncertainty grid, the touches table, its timings, the placed object
     and episode.json. (igr_k{k}.ply or igr_k{k}.failed.json is written too; which of the two is
     known only after the run.)"""
-    return declared_paths("results/episodes/{policy}/{run}/{rep}", touches)
+    return declared_paths(EPISODE_DIR, touches)
 
 
 def episode_targets(wildcards=None):
     """episode.json of every episode: policies x test runs x repetitions, plus the long exploration."""
-    targets = expand("results/episodes/{policy}/{run}/{rep}/episode.json",
-                     policy=episode_policies(), run=TEST_RUNS, rep=episode_reps())
+    targets = expand(EPISODE_RECORD, policy=episode_policies(), run=TEST_RUNS, rep=episode_reps())
     long = config["long_exploration"]
     if long["runs"] and long["touches"] > 0:
-        targets += expand("results/episodes/{policy}/{run}/{rep}/episode.json", policy=long["folder"],
-                          run=long["runs"], rep=episode_reps(long["repetitions"]))
+        targets += expand(EPISODE_RECORD, policy=long["folder"], run=long["runs"],
+                          rep=episode_reps(long["repetitions"]))
     return targets
 
 
@@ -145,7 +149,7 @@ check_policy_config(
 def method_metrics_files(wildcards=None):
     """Every per-(episode, method) metrics.csv of the main experiment."""
     return expand(
-        "results/reconstructions/{policy}/{run}/{rep}/{method}/metrics.csv",
+        METHOD_METRICS,
         policy=episode_policies(),
         run=TEST_RUNS,
         rep=episode_reps(),
@@ -159,7 +163,7 @@ def long_metrics_files(wildcards=None):
     if not long["runs"] or long["touches"] <= 0:
         return []
     return expand(
-        "results/reconstructions/{policy}/{run}/{rep}/{method}/metrics.csv",
+        METHOD_METRICS,
         policy=long["folder"],
         run=long["runs"],
         rep=episode_reps(long["repetitions"]),

@@ -14,8 +14,7 @@ rule reconstruct_episode:
         # episode's files (touches), the episode job misses outputs and reruns, and with it this job
         **episode_files(config["touches"]),
     output:
-        metrics=expand("results/reconstructions/{{policy}}/{{run}}/{{rep}}/{method}/metrics.csv",
-                       method=config["methods"]),
+        metrics=expand(METHOD_METRICS, method=config["methods"], allow_missing=True),
     log:
         "results/logs/reconstructions/{policy}/{run}/{rep}.log",
     benchmark:
@@ -44,8 +43,7 @@ use rule reconstruct_episode as reconstruct_long_episode with:
     input:
         **episode_files(config["long_exploration"]["touches"]),
     output:
-        metrics=expand("results/reconstructions/{{policy}}/{{run}}/{{rep}}/{method}/metrics.csv",
-                       method=config["figures"]["long_method"]),
+        metrics=expand(METHOD_METRICS, method=config["figures"]["long_method"], allow_missing=True),
     wildcard_constraints:
         policy=config["long_exploration"]["folder"],
         run="[A-Za-z0-9_.-]+(@[a-z0-9]+)?",

@@ -97,14 +97,14 @@ rule fig_meshes:
     """Fig. 6: every method's reconstruction after k touches for three objects, truth beside them."""
     input:
         metrics=lambda wc: expand(
-            "results/reconstructions/{policy}/{run}/{rep}/{method}/metrics.csv",
+            METHOD_METRICS,
             policy=config["figures"]["mesh_policy"],
             run=fig_mesh_runs(),
             rep=config["figures"]["mesh_rep"],
             method=config["methods"],
         ),
         episodes=lambda wc: expand(
-            "results/episodes/{policy}/{run}/{rep}/episode.json",
+            EPISODE_RECORD,
             policy=config["figures"]["mesh_policy"],
             run=fig_mesh_runs(),
             rep=config["figures"]["mesh_rep"],
@@ -139,12 +139,13 @@ rule fig_meshes:
 rule fig_igr_sequence:
     """Fig. 7: the IGR reconstruction after each touch for one object."""
     input:
-        metrics=lambda wc: "results/reconstructions/{policy}/{run}/{rep}/igr/metrics.csv".format(
+        metrics=lambda wc: METHOD_METRICS.format(
             policy=config["figures"]["mesh_policy"],
             run=fig_sequence_run(),
             rep=config["figures"]["mesh_rep"],
+            method="igr",
         ),
-        episode=lambda wc: "results/episodes/{policy}/{run}/{rep}/episode.json".format(
+        episode=lambda wc: EPISODE_RECORD.format(
             policy=config["figures"]["mesh_policy"],
             run=fig_sequence_run(),
             rep=config["figures"]["mesh_rep"],

@@ -8,8 +8,8 @@
 rule grasp_episode:
     """Grasp trials of one method on one episode, one per touch count (planning + simulation)."""
     input:
-        reconstructions="results/reconstructions/{policy}/{run}/{rep}/{method}/metrics.csv",
-        episode="results/episodes/{policy}/{run}/{rep}/episode.json",
+        reconstructions=METHOD_METRICS,
+        episode=EPISODE_RECORD,
         mesh=lambda w: f"results/dataset/{split_run(w.run)[0]}/mesh.ply",
         collision=lambda w: f"results/sim/{split_run(w.run)[0]}/collision.npz",
     output:
