@@ -33,6 +33,7 @@ import numpy as np
 import trimesh
 
 from actvh.rotations import rotation_matrix
+from actvh.sample import sample_surface
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply")
 
@@ -258,30 +259,21 @@ def stable_seed(*parts: object) -> int:
     return dataset_seed(*parts)
 
 
-def sample_surface(mesh: trimesh.Trimesh, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """Area-uniform surface samples with outward face normals.
-
-    Returns ``points (count, 3)`` and unit ``normals (count, 3)``, float32, in the mesh's units.
-    """
-    rng = np.random.default_rng(seed)
-    points, face_index = trimesh.sample.sample_surface(mesh, count, seed=rng)
-    normals = mesh.face_normals[face_index]
-    return points.astype(np.float32), normals.astype(np.float32)
-
-
 def rotated_samples(
     mesh_norm: trimesh.Trimesh, rotations: list[str], count: int, seed: int
 ) -> tuple[np.ndarray, np.ndarray]:
     """Surface samples of the normalised mesh in each rotation: ``(R, count, 3)`` points, normals.
 
     A 90-degree rotation about the origin keeps the bounding box centred with the same longest
-    side, so the rotated samples stay normalised. Each rotation draws its own samples.
+    side, so the rotated samples stay normalised. Each rotation draws its own samples
+    (:func:`actvh.sample.sample_surface`, cast to float32 before the rotation).
     """
     pts = np.empty((len(rotations), count, 3), np.float32)
     nrm = np.empty_like(pts)
     for i, label in enumerate(rotations):
         R = rotation_matrix(label)
         p, n = sample_surface(mesh_norm, count, stable_seed(seed, label))
+        p, n = p.astype(np.float32), n.astype(np.float32)
         pts[i] = p @ R.T.astype(np.float32)
         nrm[i] = n @ R.T.astype(np.float32)
     return pts, nrm

@@ -31,6 +31,8 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
+from actvh.sample import sample_surface
+
 #: Defaults of config ``metrics`` (protocol.md "Metrics").
 DEFAULTS = {
     "chamfer_samples": 100000,
@@ -53,12 +55,6 @@ def _check_mesh(mesh: trimesh.Trimesh, what: str) -> None:
         raise MetricError(f"{what} mesh has non-finite vertices")
     if not mesh.area > 0:
         raise MetricError(f"{what} mesh has zero surface area")
-
-
-def sample_surface(mesh: trimesh.Trimesh, n: int, seed: int = 0) -> np.ndarray:
-    """``n`` points (n, 3) uniformly on the surface (area-weighted), metres."""
-    pts, _ = trimesh.sample.sample_surface(mesh, int(n), seed=seed)
-    return np.asarray(pts, dtype=float)
 
 
 def nearest_distances(queries: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -85,13 +81,13 @@ def chamfer_mm(rec: trimesh.Trimesh, gt: trimesh.Trimesh, n_samples: int = 10000
     """Chamfer distance in millimetres between two meshes in metres (protocol: 100,000 samples each).
 
     The two meshes are sampled with seeds ``seed`` and ``seed + 1``; pass ``gt_points`` (m, 3)
-    (e.g. ``sample_surface(gt, n_samples, seed + 1)``) to reuse the ground truth's samples.
+    (e.g. ``actvh.sample.sample_surface(gt, n_samples, seed + 1)[0]``) to reuse the ground truth's samples.
     """
     _check_mesh(rec, "reconstructed")
     if gt_points is None:
         _check_mesh(gt, "ground-truth")
-        gt_points = sample_surface(gt, n_samples, seed + 1)
-    a = sample_surface(rec, n_samples, seed)
+        gt_points = sample_surface(gt, n_samples, seed + 1)[0]
+    a = sample_surface(rec, n_samples, seed)[0]
     return 1000.0 * chamfer_points(a, gt_points)
 
 
@@ -213,7 +209,7 @@ def evaluate(rec: trimesh.Trimesh, gt: trimesh.Trimesh, params: dict | None = No
              gt_points: np.ndarray | None = None) -> dict:
     """``{"chamfer_mm": float, "jaccard": float}`` with config ``metrics`` settings ``params``.
 
-    gt_points : optional cached ``sample_surface(gt, chamfer_samples, seed + 1)``.
+    gt_points : optional cached ``actvh.sample.sample_surface(gt, chamfer_samples, seed + 1)[0]``.
     """
     p = metric_params(params)
     return {

@@ -125,6 +125,7 @@ def run_one(task: dict) -> str:
 
     from actvh import igr, metrics, sim
     from actvh.episode import run_episode
+    from actvh.sample import sample_surface
     from actvh.touch_cloud import read_cloud
 
     logging.basicConfig(level=logging.WARNING)
@@ -152,7 +153,7 @@ def run_one(task: dict) -> str:
     seconds = time.perf_counter() - t0
     truth = trimesh.load(out / "object_world.ply", force="mesh", process=False)
     mparams = dict(cfg["metrics"])
-    gt_points = metrics.sample_surface(truth, int(mparams["chamfer_samples"]), 1)
+    gt_points = sample_surface(truth, int(mparams["chamfer_samples"]), 1)[0]
     rows = []
     free = info.get("free_space", {})
     for k in range(task["touches"] + 1):

@@ -6,6 +6,7 @@ import trimesh
 
 from actvh import dataset as ds
 from actvh.config_check import ConfigError, check_config
+from actvh.sample import sample_surface
 
 
 def _unmerged(mesh):
@@ -60,14 +61,18 @@ def test_normalisation_round_trip(box_mesh):
 
 
 def test_surface_samples_lie_on_mesh_with_outward_normals(sphere_mesh):
-    pts, nrm = ds.sample_surface(sphere_mesh, 2000, seed=1)
+    pts, nrm = sample_surface(sphere_mesh, 2000, seed=1)
+    assert pts.dtype == nrm.dtype == np.float64 and pts.shape == nrm.shape == (2000, 3)
     _, dist, _ = trimesh.proximity.closest_point(sphere_mesh, pts)
     assert dist.max() < 1e-6
     np.testing.assert_allclose(np.linalg.norm(nrm, axis=1), 1.0, atol=1e-5)
     outward = np.einsum("ij,ij->i", nrm, pts - sphere_mesh.center_mass)
     assert (outward > 0).all()
-    again, _ = ds.sample_surface(sphere_mesh, 2000, seed=1)
+    again, _ = sample_surface(sphere_mesh, 2000, seed=1)
     np.testing.assert_array_equal(pts, again)
+    # an int seed draws as trimesh's own seed does (the metrics' samples), a Generator as itself
+    np.testing.assert_array_equal(pts, trimesh.sample.sample_surface(sphere_mesh, 2000, seed=1)[0])
+    np.testing.assert_array_equal(pts, sample_surface(sphere_mesh, 2000, np.random.default_rng(1))[0])
 
 
 def test_rotated_samples_stay_normalised_and_rotate(box_mesh):
@@ -76,7 +81,7 @@ def test_rotated_samples_stay_normalised_and_rotate(box_mesh):
     norm.apply_transform(ds.normalisation_matrix(centre, scale))
     labels = ["r0", "y90", "x90z90"]
     pts, nrm = ds.rotated_samples(norm, labels, 3000, seed=0)
-    assert pts.shape == nrm.shape == (3, 3000, 3)
+    assert pts.shape == nrm.shape == (3, 3000, 3) and pts.dtype == nrm.dtype == np.float32
     for i, label in enumerate(labels):
         assert np.abs(pts[i]).max() <= 1.0 + 1e-5
         rotated = norm.copy()
