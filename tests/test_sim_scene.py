@@ -9,8 +9,9 @@ import trimesh
 import yaml
 
 from actvh.rotations import rotation_matrix
-from actvh.sim import ArmIK, build_scene, load_arm, placement_transform, resolve_sim_config
-from actvh.sim.collision import load_or_compute
+from actvh.sim import (TABLE_FRICTION, ArmIK, add_table, build_scene, cache_is_fresh, load_arm, load_or_compute,
+                       placement_transform, resolve_sim_config)
+from actvh.sim.collision import DEFAULT_COLLISION
 from actvh.sim.config import DEFAULT_SIM_CONFIG
 from actvh.sim.robot import kinova3_dir
 
@@ -139,6 +140,43 @@ def test_collision_cache_is_reused_and_refreshed(tmp_path):
     assert info2["cached"] and len(again) == len(parts)
     _, info3 = load_or_compute(ell, tmp_path, {"threshold": 0.04})  # other parameters: stale
     assert not info3["cached"]
+
+
+def test_cache_is_fresh_for_its_mesh_and_parameters_only(tmp_path):
+    box = trimesh.creation.box(extents=(0.1, 0.05, 0.04))
+    params = {"method": "hull"}
+    assert not cache_is_fresh(box, tmp_path, params)  # nothing there yet
+    assert not cache_is_fresh(box, None, params)
+    load_or_compute(box, tmp_path, params)
+    assert cache_is_fresh(box, tmp_path, params)
+    assert cache_is_fresh(box, tmp_path, {**DEFAULT_COLLISION, **params})  # completed with the defaults alike
+    assert not cache_is_fresh(box, tmp_path, {**params, "max_hulls": 8})  # other parameters
+    moved = box.copy()
+    moved.apply_translation((0.001, 0, 0))
+    assert not cache_is_fresh(moved, tmp_path, params)  # the mesh changed
+    before = (tmp_path / "collision.json").read_text()
+    assert load_or_compute(moved, None, params)[1]["cached"] is False  # no cache dir: nothing written
+    assert (tmp_path / "collision.json").read_text() == before
+    (tmp_path / "collision.npz").unlink()
+    assert not cache_is_fresh(box, tmp_path, params)  # the parts are gone
+
+
+def test_add_table_contype_friction_and_colour():
+    spec = mujoco.MjSpec()
+    table = DEFAULT_SIM_CONFIG["table"]
+    add_table(spec, table, contype=0, rgba=(0.72, 0.6, 0.45, 1.0))
+    m = spec.compile()
+    g = m.geom("table")
+    assert m.geom_contype[g.id] == 0 and m.geom_conaffinity[g.id] == 3
+    np.testing.assert_array_equal(m.geom_friction[g.id], TABLE_FRICTION)
+    np.testing.assert_array_equal(m.geom_friction[g.id], mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><geom size='1'/></worldbody></mujoco>").geom_friction[0])  # MuJoCo's default
+    top = m.geom_pos[g.id][2] + m.geom_size[g.id][2]
+    assert top == pytest.approx(0.0, abs=1e-12)
+    assert m.geom_size[g.id][:2] == pytest.approx(np.array(table["size_xy_m"]) / 2)
+    spec = mujoco.MjSpec()
+    add_table(spec, table, contype=1)
+    assert spec.compile().geom_contype[0] == 1
 
 
 @pytest.fixture(scope="module")

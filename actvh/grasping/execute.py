@@ -1,15 +1,15 @@
 """Executing a planned grasp in MuJoCo: the Kinova Gen3 with a Robotiq 2F-85.
 
-The scene: a table (top at z = 0), the Kinova Gen3 from :func:`actvh.sim.robot.load_arm`
+The scene: a table (top at z = 0), the Kinova Gen3 from :func:`actvh.sim.load_arm`
 (``tool="none"``) with the Robotiq 2F-85 of the robosuite wheel's assets
 (``models/assets/grippers/robotiq_gripper_85.xml``, extracted by :mod:`actvh.assets`; robosuite
 is neither installed nor imported) mounted on the wrist flange, and the
-true object as a free body: its convex parts (:func:`actvh.sim.collision.load_or_compute`, or its
+true object as a free body: its convex parts (:func:`actvh.sim.load_or_compute`, or its
 convex hull) with density ``density_kg_m3`` and friction ``friction``.
 
 The arm is position-controlled (robosuite's torque motors are turned into position servos
 with the same torque limits; the links are gravity-compensated as on the real Gen3). Inverse
-kinematics: :class:`actvh.sim.robot.ArmIK` (mink) on the gripper's TCP, the centre between the
+kinematics: :class:`actvh.sim.ArmIK` (mink) on the gripper's TCP, the centre between the
 finger pads, whose frame is the grasp frame of :mod:`actvh.grasping.planner`.
 
 A trial (:func:`execute_grasp`):
@@ -46,8 +46,7 @@ import trimesh
 
 from actvh.grasping.gripper import PAD_CENTRE_DEPTH_M, angle_for_gap, gripper_spec, robotiq85_xml
 from actvh.grasping.planner import Grasp
-from actvh.sim.config import resolve_sim_config
-from actvh.sim.robot import READY_QPOS, ArmIK, load_arm
+from actvh.sim import TABLE_FRICTION, ArmIK, add_table, load_arm, load_or_compute, resolve_sim_config
 
 log = logging.getLogger(__name__)
 
@@ -114,11 +113,12 @@ class GraspOutcome:
     log: list = field(default_factory=list)
 
 
-def _ik_model(base_pos) -> tuple[mujoco.MjModel, str]:
+def _ik(base_pos) -> ArmIK:
+    """Inverse kinematics of the gripper's TCP on a model of the bare arm (its only joints)."""
     spec = mujoco.MjSpec()
     info = load_arm(spec, tool="none", base_pos_m=base_pos)
     spec.body(info.prefix + "right_hand").add_site(name="tcp", pos=[0, 0, PAD_CENTRE_DEPTH_M])
-    return spec.compile(), "tcp"
+    return ArmIK(spec.compile(), "tcp", info.ready_qpos, position_tolerance_m=2e-3, angle_tolerance_rad=0.03)
 
 
 class GraspScene:
@@ -131,12 +131,12 @@ class GraspScene:
     settings : ExecutionSettings
     collision_parts : list of trimesh.Trimesh, optional
         Convex parts of the object (world frame); default: by ``settings.collision``
-        (``decompose`` uses :func:`actvh.sim.collision.load_or_compute` with ``cache_dir``).
+        (``decompose`` uses :func:`actvh.sim.load_or_compute` with ``cache_dir``).
     cache_dir : path, optional
         Where the convex decomposition is cached.
     sim_config : dict, optional
         The ``sim:`` config block; the table and the arm base are placed as in the touch
-        scene (:mod:`actvh.sim.scene`), and ``sim.collision`` sets the decomposition.
+        scene (:func:`actvh.sim.add_table`), and ``sim.collision`` sets the decomposition.
     name : str
         The object's name, for messages.
     """
@@ -157,8 +157,6 @@ class GraspScene:
             if s.collision == "hull":
                 collision_parts = [object_mesh.convex_hull]
             else:
-                from actvh.sim.collision import load_or_compute
-
                 collision_parts, _ = load_or_compute(object_mesh, cache_dir, collision_params)
         self.parts = collision_parts
         spec = mujoco.MjSpec()
@@ -166,11 +164,7 @@ class GraspScene:
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
         spec.option.noslip_iterations = 3
-        tb = cfg["table"]
-        spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_BOX,
-                                size=[tb["size_xy_m"][0] / 2, tb["size_xy_m"][1] / 2, tb["thickness_m"] / 2],
-                                pos=[tb["centre_xy_m"][0], tb["centre_xy_m"][1], -tb["thickness_m"] / 2],
-                                friction=[1.0, 0.005, 0.0001], contype=1, conaffinity=3)
+        add_table(spec, cfg["table"], contype=1, friction=TABLE_FRICTION)
         self.robot_base_m = (cfg["robot"]["base_xy_m"][0], cfg["robot"]["base_xy_m"][1], 0.0)
         self.arm = load_arm(spec, tool="none", base_pos_m=self.robot_base_m)
         prefix = self.arm.prefix
@@ -220,8 +214,7 @@ class GraspScene:
                                                     "grip/right_inner_knuckle")}
         self.gripper_qadr = np.array([m.jnt_qposadr[j] for j in range(m.njnt) if m.joint(j).name.startswith("grip/")])
         self.object_mass_kg = float(m.body_subtreemass[self.obj_body])
-        ik_model, tcp = _ik_model(self.robot_base_m)
-        self.ik = ArmIK(ik_model, tcp, READY_QPOS, position_tolerance_m=2e-3, angle_tolerance_rad=0.03)
+        self.ik = _ik(self.robot_base_m)
 
     # ---------------------------------------------------------------- kinematics
     def solve_grasp(self, grasp: Grasp, rng: np.random.Generator) -> dict | None:

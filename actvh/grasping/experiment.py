@@ -16,7 +16,6 @@ produced no mesh for that cloud (its ``k{k}.failed.json``).
 
 from __future__ import annotations
 
-import json
 import logging
 import time
 from pathlib import Path
@@ -37,9 +36,6 @@ __all__ = ["COLUMNS", "grasp_episode", "collision_parts_for", "trial_seed", "DEF
 COLUMNS = ["object", "run", "rotation", "rep", "method", "touches", "success", "reason", "quality",
            "grasps", "grasp_index", "width_mm", "lift_mm", "mass_kg", "seconds_plan", "seconds_execute",
            "seconds", "cpu_seconds"]
-
-
-
 
 
 def collision_parts_for(object_world: trimesh.Trimesh, mesh_m: trimesh.Trimesh | None, cache_dir,
@@ -66,17 +62,12 @@ def collision_parts_for(object_world: trimesh.Trimesh, mesh_m: trimesh.Trimesh |
     list of trimesh.Trimesh
         Convex parts in the world frame.
     """
-    from actvh.sim.collision import DEFAULT_COLLISION, load_or_compute, mesh_hash
-    from actvh.sim.config import resolve_sim_config
-    from actvh.sim.scene import placement_transform
+    from actvh.sim import cache_is_fresh, load_or_compute, placement_transform, resolve_sim_config
 
     cfg = resolve_sim_config(sim_config)
-    params = {**DEFAULT_COLLISION, **cfg["collision"]}
+    params = cfg["collision"]
     if mesh_m is not None:
-        fresh = False
-        if cache_dir is not None and (Path(cache_dir) / "collision.json").is_file():
-            info = json.loads((Path(cache_dir) / "collision.json").read_text())
-            fresh = info.get("mesh_sha1") == mesh_hash(mesh_m) and info.get("params") == params
+        fresh = cache_is_fresh(mesh_m, cache_dir, params)  # a stale cache is not rewritten here
         parts, _ = load_or_compute(mesh_m, cache_dir if fresh else None, params)
         T = placement_transform(mesh_m, rotation, cfg["object"]["xy_m"], cfg["object"]["yaw_deg"])
         placed = mesh_m.copy()

@@ -95,12 +95,38 @@ def convex_decomposition(mesh: trimesh.Trimesh, params: dict | None = None) -> l
     return parts
 
 
+def _fresh_info(cache_dir: str | Path | None, digest: str, params: dict) -> dict | None:
+    """The ``collision.json`` content of a fresh cache in ``cache_dir``, else None."""
+    if cache_dir is None:
+        return None
+    cache_dir = Path(cache_dir)
+    npz, meta = cache_dir / "collision.npz", cache_dir / "collision.json"
+    if not (npz.is_file() and meta.is_file()):
+        return None
+    info = json.loads(meta.read_text())
+    if info.get("mesh_sha1") == digest and info.get("params") == params:
+        return info
+    return None
+
+
+def cache_is_fresh(mesh: trimesh.Trimesh, cache_dir: str | Path | None, params: dict | None = None) -> bool:
+    """Whether ``cache_dir`` holds a decomposition of ``mesh`` made with ``params``.
+
+    Fresh means both files exist and ``collision.json`` has the mesh's :func:`mesh_hash` and the
+    same method and parameters (``params`` completed with :data:`DEFAULT_COLLISION`);
+    :func:`load_or_compute` reads exactly such a cache and recomputes any other. Reads nothing
+    but ``collision.json``; ``cache_dir=None`` is never fresh.
+    """
+    p = {**DEFAULT_COLLISION, **(params or {})}
+    return _fresh_info(cache_dir, mesh_hash(mesh), p) is not None
+
+
 def load_or_compute(mesh: trimesh.Trimesh, cache_dir: str | Path | None,
                     params: dict | None = None) -> tuple[list[trimesh.Trimesh], dict]:
     """The convex parts of ``mesh``, from ``cache_dir`` if fresh, else computed and stored.
 
-    The cache is fresh when its mesh hash, method and parameters match. ``cache_dir=None``
-    computes without caching.
+    The cache is fresh when its mesh hash, method and parameters match (:func:`cache_is_fresh`).
+    ``cache_dir=None`` computes without caching.
 
     Returns:
         (parts, info): the parts (mesh frame, metres) and the ``collision.json`` content
@@ -108,16 +134,12 @@ def load_or_compute(mesh: trimesh.Trimesh, cache_dir: str | Path | None,
     """
     p = {**DEFAULT_COLLISION, **(params or {})}
     digest = mesh_hash(mesh)
-    if cache_dir is not None:
-        cache_dir = Path(cache_dir)
-        npz, meta = cache_dir / "collision.npz", cache_dir / "collision.json"
-        if npz.is_file() and meta.is_file():
-            info = json.loads(meta.read_text())
-            if info.get("mesh_sha1") == digest and info.get("params") == p:
-                with np.load(npz) as z:
-                    parts = [trimesh.Trimesh(z[f"vertices_{i}"], z[f"faces_{i}"], process=False)
-                             for i in range(info["parts"])]
-                return parts, {**info, "cached": True}
+    info = _fresh_info(cache_dir, digest, p)
+    if info is not None:
+        with np.load(Path(cache_dir) / "collision.npz") as z:
+            parts = [trimesh.Trimesh(z[f"vertices_{i}"], z[f"faces_{i}"], process=False)
+                     for i in range(info["parts"])]
+        return parts, {**info, "cached": True}
     t0 = time.perf_counter()
     parts = convex_decomposition(mesh, p)
     info = {"mesh_sha1": digest, "params": p, "parts": len(parts),

@@ -35,6 +35,43 @@ from .robot import CONAFFINITY_ENV, GROUP_COLLISION, ArmIK, ArmInfo, load_arm
 OBJECT_VISUAL = "object_visual"
 TABLE = "table"
 CAMERA = "depth_camera"
+#: The table's sliding, torsional and rolling friction: MuJoCo's default geom friction, which the
+#: touch scene has always used (implicitly) and the grasping scene wrote out.
+TABLE_FRICTION: tuple[float, float, float] = (1.0, 0.005, 0.0001)
+#: The table's colour in the touch scene's pictures and camera.
+TABLE_RGBA: tuple[float, float, float, float] = (0.72, 0.6, 0.45, 1.0)
+
+
+def add_table(spec: mujoco.MjSpec, table: dict, *, contype: int, friction=TABLE_FRICTION, rgba=None):
+    """Add the table to ``spec``'s world body: a box whose top is at z = 0.
+
+    Both the touch scene (:func:`build_scene`) and the grasping scene
+    (:class:`actvh.grasping.execute.GraspScene`) build their table here, from the same
+    ``sim.table`` block, so they stand on the same table.
+
+    Args:
+        spec: the scene being built.
+        table: the ``sim.table`` block: ``centre_xy_m`` (2,), ``size_xy_m`` (2,) and ``thickness_m``,
+            metres.
+        contype: the table's collision type. The touch scene uses 0: its object is welded to the
+            world, so only the arm and the finger (whose contype the table's affinity matches) must
+            touch the table. The grasping scene uses 1: its object is a free body that rests on it.
+        friction: (3,) sliding, torsional and rolling friction. Both scenes use
+            :data:`TABLE_FRICTION` (the values are the same in both and kept as they were).
+        rgba: (4,) colour, or None for MuJoCo's default grey (the grasping scene is never drawn).
+
+    Returns:
+        The added geom (named :data:`TABLE`), with conaffinity
+        :data:`actvh.sim.robot.CONAFFINITY_ENV` and geom group 0.
+    """
+    geom = spec.worldbody.add_geom(
+        name=TABLE, type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[table["size_xy_m"][0] / 2, table["size_xy_m"][1] / 2, table["thickness_m"] / 2],
+        pos=[table["centre_xy_m"][0], table["centre_xy_m"][1], -table["thickness_m"] / 2],
+        friction=list(friction), contype=contype, conaffinity=CONAFFINITY_ENV, group=0)
+    if rgba is not None:
+        geom.rgba = list(rgba)
+    return geom
 
 
 def placement_transform(mesh_m: trimesh.Trimesh, rotation: str, xy_m, yaw_deg: float = 0.0) -> np.ndarray:
@@ -200,11 +237,7 @@ def build_scene(mesh_m: trimesh.Trimesh, name: str, sim_config: dict | None = No
     wb.add_light(name="sun", pos=[0.5, -0.5, 2.5], dir=[-0.1, 0.2, -1], diffuse=[0.7, 0.7, 0.7], castshadow=True)
     wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1], pos=[0, 0, -0.75],
                 rgba=[0.55, 0.57, 0.6, 1], contype=0, conaffinity=0)
-    tb = cfg["table"]
-    wb.add_geom(name=TABLE, type=mujoco.mjtGeom.mjGEOM_BOX,
-                size=[tb["size_xy_m"][0] / 2, tb["size_xy_m"][1] / 2, tb["thickness_m"] / 2],
-                pos=[tb["centre_xy_m"][0], tb["centre_xy_m"][1], -tb["thickness_m"] / 2],
-                rgba=[0.72, 0.6, 0.45, 1], contype=0, conaffinity=CONAFFINITY_ENV, group=0)
+    add_table(spec, cfg["table"], contype=0, rgba=TABLE_RGBA)
 
     # the object: static body, exact visual mesh + convex collision parts (group 3, hidden)
     body = wb.add_body(name="object")
