@@ -109,3 +109,10 @@ def test_cusum_protocol_numbers():
     assert not any(quiet.update(rng.normal(0, 0.05, 7)) for _ in range(5000))
     scaled = Cusum(1, threshold=1.25, drift=0.25, unit=10.0)  # N m per unit
     assert not any(scaled.update(np.array([2.0])) for _ in range(100))
+
+
+def test_scene_cached_makes_a_helper_once(box_scene):
+    calls = []
+    first = box_scene.cached("test_helper", lambda: calls.append(1) or object())
+    assert box_scene.cached("test_helper", lambda: calls.append(1) or object()) is first
+    assert calls == [1]

@@ -113,6 +113,9 @@ class Scene:
             camera axes as columns; look_at_m (3,).
         collision_info: the decomposition's ``collision.json`` (+ ``cached``).
         build_seconds: wall time of :func:`build_scene`.
+
+    Helpers that capture and touch build once per scene (the renderer, scratch MuJoCo data, id
+    sets) are kept in the scene's own cache: :meth:`cached`.
     """
 
     name: str
@@ -131,6 +134,15 @@ class Scene:
     collision_info: dict
     build_seconds: float = 0.0
     _cache: dict = field(default_factory=dict, repr=False)
+
+    def cached(self, key: str, factory):
+        """The scene's helper ``key``, made by ``factory()`` on first use and kept for the scene's life.
+
+        For what depends on the scene alone (its model, arm and object), never on a touch's request.
+        """
+        if key not in self._cache:
+            self._cache[key] = factory()
+        return self._cache[key]
 
     # ids used by capture and touch
     @property

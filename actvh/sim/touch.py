@@ -133,8 +133,8 @@ def _arm_collides(scene, q, scratch: mujoco.MjData) -> str | None:
     scratch.qpos[:] = q
     mujoco.mj_kinematics(m, scratch)
     mujoco.mj_collision(m, scratch)
-    tool = scene._cache.setdefault("tool_geoms", {m.geom(g).id for g in scene.arm.tool_geoms})
-    arm_bodies = scene._cache.setdefault("arm_bodies", _arm_body_ids(scene))
+    tool = _tool_geom_ids(scene)
+    arm_bodies = _arm_body_ids(scene)
     for i in range(scratch.ncon):
         c = scratch.contact[i]
         for g in (c.geom1, c.geom2):
@@ -144,8 +144,16 @@ def _arm_collides(scene, q, scratch: mujoco.MjData) -> str | None:
 
 
 def _arm_body_ids(scene) -> set[int]:
+    """Ids of the arm's bodies (the finger's included), cached on the scene."""
     m = scene.model
-    return {b for b in range(m.nbody) if m.body(b).name.startswith(scene.arm.prefix)}
+    prefix = scene.arm.prefix
+    return scene.cached("arm_bodies", lambda: {b for b in range(m.nbody) if m.body(b).name.startswith(prefix)})
+
+
+def _tool_geom_ids(scene) -> set[int]:
+    """Geom ids of the tool (the finger), cached on the scene."""
+    m = scene.model
+    return scene.cached("tool_geoms", lambda: {m.geom(g).id for g in scene.arm.tool_geoms})
 
 
 def plan_touch(scene, target_m, approach, seed: int = 0) -> TouchPlan:
@@ -184,7 +192,7 @@ def _plan_from(scene, q_start, start, direction) -> TouchPlan:
     length = tc["start_offset_m"] + tc["beyond_m"]
     n = max(2, int(np.ceil(length / tc["waypoint_m"])) + 1)
     s = np.linspace(0.0, length, n)
-    scratch = scene._cache.setdefault("scratch", mujoco.MjData(scene.model))
+    scratch = scene.cached("scratch", lambda: mujoco.MjData(scene.model))
     scratch.qpos[:] = q_start
     mujoco.mj_kinematics(scene.model, scratch)
     mujoco.mj_collision(scene.model, scratch)
@@ -246,13 +254,7 @@ class _Controller:
 
     def __init__(self, scene, gain: float, noise_nm: float, rng: np.random.Generator):
         m = scene.model
-        cache = scene._cache
-        if "model_free" not in cache:
-            mf = copy.deepcopy(m)
-            mf.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
-            cache["model_free"] = mf
-            cache["data_free"] = mujoco.MjData(mf)
-        self.mf, self.df = cache["model_free"], cache["data_free"]
+        self.mf, self.df = scene.cached("free_model", lambda: _free_model(m))
         self.kp, self.kd = gain ** 2, 2 * gain
         self.noise_nm, self.rng = noise_nm, rng
         self.lo, self.hi = m.actuator_ctrlrange[:, 0].copy(), m.actuator_ctrlrange[:, 1].copy()
@@ -276,17 +278,25 @@ class _Controller:
         return measured, measured - tau_free
 
 
+def _free_model(m: mujoco.MjModel) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """A copy of ``m`` without constraints (contacts, limits) and its data: the inverse dynamics of
+    free motion."""
+    mf = copy.deepcopy(m)
+    mf.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    return mf, mujoco.MjData(mf)
+
+
 def _finger_contact(scene, data):
     """(position (3,), normal force N, touched 'object'|'table') of the first finger contact, or None."""
     m = scene.model
-    tool = scene._cache.setdefault("tool_geoms", {m.geom(g).id for g in scene.arm.tool_geoms})
+    tool, arm_bodies = _tool_geom_ids(scene), _arm_body_ids(scene)
     table = m.geom("table").id
     force = np.zeros(6)
     for i in range(data.ncon):
         c = data.contact[i]
         if c.geom1 in tool or c.geom2 in tool:
             other = c.geom2 if c.geom1 in tool else c.geom1
-            if other not in tool and m.geom_bodyid[other] not in scene._cache["arm_bodies"]:
+            if other not in tool and m.geom_bodyid[other] not in arm_bodies:
                 mujoco.mj_contactForce(m, data, i, force)
                 return c.pos.copy(), float(abs(force[0])), "table" if other == table else "object"
     return None
@@ -313,7 +323,6 @@ def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
     plan = plan_touch(scene, target, direction, seed=seed)
     if not plan.ok:
         return result("unreachable", plan.reason)
-    scene._cache.setdefault("arm_bodies", _arm_body_ids(scene))
     m, d = scene.model, scene.data
     rng = np.random.default_rng([seed, 1])
     spline = CubicSpline(plan.s_m, plan.q, axis=0, bc_type="natural")
