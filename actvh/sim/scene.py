@@ -210,6 +210,62 @@ class Scene:
         return plan_touch(self, target_m, approach, seed=0).ok
 
 
+def _check_object_mesh(mesh_m, obj_name: str) -> None:
+    """Raise ``ValueError`` unless ``mesh_m`` is a non-empty mesh of a real-size object in metres."""
+    if not isinstance(mesh_m, trimesh.Trimesh) or len(mesh_m.faces) == 0:
+        raise ValueError(f"build_scene({obj_name!r}): the mesh is empty or not a trimesh.Trimesh")
+    problem = size_problem(mesh_m.extents)
+    if problem:
+        raise ValueError(f"build_scene({obj_name!r}): not a real-size object in metres: {problem}")
+
+
+def _new_spec(obj_name: str, cfg: dict) -> mujoco.MjSpec:
+    """The scene's spec with its options, the light, the floor and the table."""
+    spec = mujoco.MjSpec()
+    spec.modelname = f"actvh_{obj_name}"
+    spec.option.timestep = float(cfg["touch"]["timestep_s"])
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.visual.global_.offwidth = max(1280, int(cfg["camera"]["width"]))
+    spec.visual.global_.offheight = max(960, int(cfg["camera"]["height"]))
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    wb = spec.worldbody
+    wb.add_light(name="sun", pos=[0.5, -0.5, 2.5], dir=[-0.1, 0.2, -1], diffuse=[0.7, 0.7, 0.7], castshadow=True)
+    wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1], pos=[0, 0, -0.75],
+                rgba=[0.55, 0.57, 0.6, 1], contype=0, conaffinity=0)
+    add_table(spec, cfg["table"], contype=0, rgba=TABLE_RGBA)
+    return spec
+
+
+def _add_object(spec: mujoco.MjSpec, world_mesh: trimesh.Trimesh, parts: list[trimesh.Trimesh], T: np.ndarray) -> None:
+    """The object: a static body with the exact visual mesh (world frame) and the convex collision
+    parts (mesh frame, moved by ``T``; group 3, hidden)."""
+    body = spec.worldbody.add_body(name="object")
+    vis = spec.add_mesh(name="object_mesh", uservert=np.asarray(world_mesh.vertices, float).ravel().tolist(),
+                        userface=np.asarray(world_mesh.faces, np.int32).ravel().tolist())
+    vis.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+    body.add_geom(name=OBJECT_VISUAL, type=mujoco.mjtGeom.mjGEOM_MESH, meshname="object_mesh",
+                  rgba=[0.2, 0.45, 0.8, 1], contype=0, conaffinity=0, group=0)
+    for i, part in enumerate(parts):
+        pv = trimesh.transform_points(np.asarray(part.vertices), T)
+        spec.add_mesh(name=f"object_part_{i}", uservert=pv.ravel().tolist(),
+                      userface=np.asarray(part.faces, np.int32).ravel().tolist(),
+                      inertia=mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX)
+        body.add_geom(name=f"object_collision_{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"object_part_{i}",
+                      rgba=[0.9, 0.2, 0.2, 0.4], contype=0, conaffinity=CONAFFINITY_ENV, group=GROUP_COLLISION)
+
+
+def _add_camera(spec: mujoco.MjSpec, c: dict, world_mesh: trimesh.Trimesh):
+    """The depth camera of the ``sim.camera`` block ``c``, looking at ``look_at_m`` or the object's
+    bounding-box centre. Returns (intrinsics, position (3,), look-at point (3,), rotation (3, 3))."""
+    intr = cam.realsense_intrinsics(int(c["width"]), int(c["height"]), c["focal_px"])
+    cam_pos = np.asarray(c["position_m"], float)
+    look_at = world_mesh.bounds.mean(axis=0) if c["look_at_m"] is None else np.asarray(c["look_at_m"], float)
+    cam_rot = cam.look_at_rotation(cam_pos, look_at)
+    spec.worldbody.add_camera(name=CAMERA, pos=cam_pos.tolist(), quat=_quat_from_matrix(cam_rot).tolist(),
+                              fovy=intr.fovy_deg)
+    return intr, cam_pos, look_at, cam_rot
+
+
 def build_scene(mesh_m: trimesh.Trimesh, name: str, sim_config: dict | None = None, rotation: str = "r0",
                 cache_dir: str | Path | None = None) -> Scene:
     """Build the scene for one object (or test run).
@@ -227,55 +283,18 @@ def build_scene(mesh_m: trimesh.Trimesh, name: str, sim_config: dict | None = No
     t0 = time.perf_counter()
     cfg = resolve_sim_config(sim_config)
     obj_name, rotation = split_run(name, rotation)
-    if not isinstance(mesh_m, trimesh.Trimesh) or len(mesh_m.faces) == 0:
-        raise ValueError(f"build_scene({obj_name!r}): the mesh is empty or not a trimesh.Trimesh")
-    problem = size_problem(mesh_m.extents)
-    if problem:
-        raise ValueError(f"build_scene({obj_name!r}): not a real-size object in metres: {problem}")
+    _check_object_mesh(mesh_m, obj_name)
     parts, collision_info = load_or_compute(mesh_m, cache_dir, cfg["collision"])
-
     T = placement_transform(mesh_m, rotation, cfg["object"]["xy_m"], cfg["object"]["yaw_deg"])
     world_mesh = mesh_m.copy()
     world_mesh.apply_transform(T)
 
-    spec = mujoco.MjSpec()
-    spec.modelname = f"actvh_{obj_name}"
-    spec.option.timestep = float(cfg["touch"]["timestep_s"])
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.visual.global_.offwidth = max(1280, int(cfg["camera"]["width"]))
-    spec.visual.global_.offheight = max(960, int(cfg["camera"]["height"]))
-    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
-    wb = spec.worldbody
-    wb.add_light(name="sun", pos=[0.5, -0.5, 2.5], dir=[-0.1, 0.2, -1], diffuse=[0.7, 0.7, 0.7], castshadow=True)
-    wb.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[3, 3, 0.1], pos=[0, 0, -0.75],
-                rgba=[0.55, 0.57, 0.6, 1], contype=0, conaffinity=0)
-    add_table(spec, cfg["table"], contype=0, rgba=TABLE_RGBA)
-
-    # the object: static body, exact visual mesh + convex collision parts (group 3, hidden)
-    body = wb.add_body(name="object")
-    vis = spec.add_mesh(name="object_mesh", uservert=np.asarray(world_mesh.vertices, float).ravel().tolist(),
-                        userface=np.asarray(world_mesh.faces, np.int32).ravel().tolist())
-    vis.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
-    body.add_geom(name=OBJECT_VISUAL, type=mujoco.mjtGeom.mjGEOM_MESH, meshname="object_mesh",
-                  rgba=[0.2, 0.45, 0.8, 1], contype=0, conaffinity=0, group=0)
-    for i, part in enumerate(parts):
-        pv = trimesh.transform_points(np.asarray(part.vertices), T)
-        spec.add_mesh(name=f"object_part_{i}", uservert=pv.ravel().tolist(),
-                      userface=np.asarray(part.faces, np.int32).ravel().tolist(),
-                      inertia=mujoco.mjtMeshInertia.mjMESH_INERTIA_CONVEX)
-        body.add_geom(name=f"object_collision_{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"object_part_{i}",
-                      rgba=[0.9, 0.2, 0.2, 0.4], contype=0, conaffinity=CONAFFINITY_ENV, group=GROUP_COLLISION)
-
+    spec = _new_spec(obj_name, cfg)
+    _add_object(spec, world_mesh, parts, T)
     rb = cfg["robot"]
     arm = load_arm(spec, tool="finger", base_pos_m=(rb["base_xy_m"][0], rb["base_xy_m"][1], 0.0),
                    finger_length_m=rb["finger_length_m"], finger_radius_m=rb["finger_radius_m"])
-
-    c = cfg["camera"]
-    intr = cam.realsense_intrinsics(int(c["width"]), int(c["height"]), c["focal_px"])
-    cam_pos = np.asarray(c["position_m"], float)
-    look_at = world_mesh.bounds.mean(axis=0) if c["look_at_m"] is None else np.asarray(c["look_at_m"], float)
-    cam_rot = cam.look_at_rotation(cam_pos, look_at)
-    wb.add_camera(name=CAMERA, pos=cam_pos.tolist(), quat=_quat_from_matrix(cam_rot).tolist(), fovy=intr.fovy_deg)
+    intr, cam_pos, look_at, cam_rot = _add_camera(spec, cfg["camera"], world_mesh)
     try:
         model = spec.compile()
     except Exception as err:  # mujoco raises ValueError with the compiler message

@@ -302,6 +302,115 @@ def _finger_contact(scene, data):
     return None
 
 
+class _JointPath:
+    """The planned joint path: a natural cubic spline of the joints (7,) over the arc length s (m)."""
+
+    def __init__(self, plan: TouchPlan):
+        self.q = CubicSpline(plan.s_m, plan.q, axis=0, bc_type="natural")
+        self.dq, self.ddq = self.q.derivative(1), self.q.derivative(2)
+        self.length_m = float(plan.s_m[-1])
+
+    def reference(self, s: float, sd: float, sdd: float):
+        """Joint position, velocity and acceleration references (7,) at ``s`` moving at ``sd``, ``sdd``."""
+        return self.q(s), self.dq(s) * sd, self.ddq(s) * sd ** 2 + self.dq(s) * sdd
+
+
+@dataclass
+class _Forward:
+    """What the forward motion met."""
+
+    alarm: tuple | None = None  # (time s, perceived tip (3,) m, joints (7,) rad, arc length m)
+    first_contact: tuple | None = None  # (time s, position (3,) m, normal force N, touched)
+    max_deviation_nm: float = 0.0
+    timed_out: bool = False
+
+
+def _move_and_detect(scene, path: _JointPath, ctrl: _Controller, wall_limit: float) -> _Forward:
+    """Follow the path from its start until the torque alarm, the path's end or the wall-clock limit."""
+    tc, cc = scene.config["touch"], scene.config["contact"]
+    m, d = scene.model, scene.data
+    duration, prof = _profile(path.length_m, tc["speed_m_s"])
+    detector = Cusum(7, cc["threshold"], cc["drift"], cc["torque_unit_nm"])
+    every = max(1, int(round(1.0 / (cc["rate_hz"] * m.opt.timestep))))
+    tip = m.site(scene.arm.tip_site).id
+    settle = 0.1
+    t_end = settle + duration + 0.5
+    out = _Forward()
+    step = 0
+    while d.time < t_end:
+        s, sd, sdd = prof(d.time - settle)
+        _, dev = ctrl.step(d, *path.reference(s, sd, sdd))
+        if step % every == 0:
+            out.max_deviation_nm = max(out.max_deviation_nm, float(np.max(np.abs(dev))))
+            if detector.update(dev):
+                out.alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), s)
+        mujoco.mj_step(m, d)
+        step += 1
+        if out.first_contact is None and d.ncon:
+            fc = _finger_contact(scene, d)
+            if fc is not None:
+                out.first_contact = (d.time, *fc)
+        if out.alarm is not None:
+            break
+        if step % 200 == 0 and time.perf_counter() > wall_limit:
+            out.timed_out = True
+            break
+    return out
+
+
+def _move_back(scene, path: _JointPath, ctrl: _Controller, s_alarm: float) -> float:
+    """Simulate the return from the alarm back along the path to its start; the simulated seconds."""
+    m, d = scene.model, scene.data
+    back_len = max(float(s_alarm), 1e-3)
+    back_dur, back = _profile(back_len, scene.config["touch"]["return_speed_m_s"], ramp_s=0.1)
+    t_back = d.time
+    hold_q = d.qpos.copy()
+    while d.time - t_back < back_dur + 0.05:
+        sb, sbd, sbdd = back(d.time - t_back)
+        sb_path = s_alarm - sb
+        # blend from the held pose (the finger against the surface) into the path
+        q_ref = path.q(sb_path) + (hold_q - path.q(s_alarm)) * max(0.0, 1 - sb / back_len)
+        ctrl.step(d, q_ref, -path.dq(sb_path) * sbd, np.zeros(m.nv))
+        mujoco.mj_step(m, d)
+    return float(d.time - t_back)
+
+
+def _without_alarm(scene, plan: TouchPlan, path: _JointPath, direction: np.ndarray, fwd: _Forward, extras: dict,
+                   result) -> TouchResult:
+    """The outcome of a forward motion that ended without an alarm: ``no_contact`` or ``timeout``.
+
+    ``direction`` is the touch's unit approach (the end of the line is ``start + length * direction``)."""
+    end = plan.start_m + path.length_m * direction
+    reached = np.linalg.norm(scene.data.site_xpos[scene.model.site(scene.arm.tip_site).id] - end)
+    scene.set_arm(scene.arm.home_qpos)
+    if reached > 0.01:
+        return result("timeout", f"no contact detected but the finger stopped {reached * 1000:.0f} mm short "
+                      "of the path's end", extras=extras)
+    touched = None if fwd.first_contact is None else fwd.first_contact[3]
+    why = "path cleared the object" if touched is None else \
+        f"the finger touched the {touched} but the torques stayed under the threshold"
+    return result("no_contact", why, touched=touched, extras=extras, start_m=plan.start_m.copy(), path_end_m=end)
+
+
+def _with_alarm(scene, plan: TouchPlan, path: _JointPath, ctrl: _Controller, fwd: _Forward, extras: dict,
+                result) -> TouchResult:
+    """The outcome of a torque alarm (``contact``), after the simulated return."""
+    t_alarm, perceived, q_alarm, s_alarm = fwd.alarm
+    force_now = _finger_contact(scene, scene.data)
+    extras["return_s"] = _move_back(scene, path, ctrl, s_alarm)
+    scene.set_arm(scene.arm.home_qpos)
+    path_kw = {"start_m": plan.start_m.copy(), "path_end_m": perceived.copy()}
+    if fwd.first_contact is None:
+        return result("contact", "torque alarm without a simulator contact (false alarm)",
+                      perceived_m=perceived, q_contact=q_alarm, extras=extras, **path_kw)
+    t_c, true_pos, _, touched = fwd.first_contact
+    return result("contact", f"contact with the {touched}", perceived_m=perceived, true_m=true_pos,
+                  error_mm=float(np.linalg.norm(perceived - true_pos) * 1000), touched=touched,
+                  detection_delay_s=float(t_alarm - t_c),
+                  contact_force_n=float("nan") if force_now is None else force_now[1],
+                  q_contact=q_alarm, extras=extras, **path_kw)
+
+
 def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
     """Plan and simulate one touch (see the module docstring). Reproducible for a seed.
 
@@ -313,7 +422,7 @@ def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
     """
     t0 = time.perf_counter()
     target, direction = _validate(target_m, approach)
-    tc, cc = scene.config["touch"], scene.config["contact"]
+    tc = scene.config["touch"]
 
     def result(outcome, reason, **kw):
         return TouchResult(outcome=outcome, reason=reason, seconds=time.perf_counter() - t0,
@@ -323,82 +432,15 @@ def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
     plan = plan_touch(scene, target, direction, seed=seed)
     if not plan.ok:
         return result("unreachable", plan.reason)
-    m, d = scene.model, scene.data
-    rng = np.random.default_rng([seed, 1])
-    spline = CubicSpline(plan.s_m, plan.q, axis=0, bc_type="natural")
-    dspline, ddspline = spline.derivative(1), spline.derivative(2)
-    length = float(plan.s_m[-1])
-    duration, prof = _profile(length, tc["speed_m_s"])
-    ctrl = _Controller(scene, tc["gain_rad_s"], tc["torque_noise_nm"], rng)
-    detector = Cusum(7, cc["threshold"], cc["drift"], cc["torque_unit_nm"])
-    dt = m.opt.timestep
-    every = max(1, int(round(1.0 / (cc["rate_hz"] * dt))))
-    tip = m.site(scene.arm.tip_site).id
-
+    path = _JointPath(plan)
+    ctrl = _Controller(scene, tc["gain_rad_s"], tc["torque_noise_nm"], np.random.default_rng([seed, 1]))
     scene.set_arm(plan.q[0])
-    settle = 0.1
-    t_end = settle + duration + 0.5
-    first_contact = None  # (time, pos, force, touched)
-    alarm = None
-    step = 0
-    wall_limit = t0 + float(tc["timeout_s"])
-    max_dev = 0.0
-    while d.time < t_end:
-        t = d.time - settle
-        s, sd, sdd = prof(t)
-        q_ref = spline(s)
-        qd_ref = dspline(s) * sd
-        qdd_ref = ddspline(s) * sd ** 2 + dspline(s) * sdd
-        _, dev = ctrl.step(d, q_ref, qd_ref, qdd_ref)
-        if step % every == 0:
-            max_dev = max(max_dev, float(np.max(np.abs(dev))))
-            if detector.update(dev):
-                alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), s)
-        mujoco.mj_step(m, d)
-        step += 1
-        if first_contact is None and d.ncon:
-            fc = _finger_contact(scene, d)
-            if fc is not None:
-                first_contact = (d.time, *fc)
-        if alarm is not None:
-            break
-        if step % 200 == 0 and time.perf_counter() > wall_limit:
-            scene.set_arm(scene.arm.home_qpos)
-            return result("timeout", f"wall-clock limit {tc['timeout_s']} s reached")
-    extras = {"max_deviation_nm": max_dev, "planned_length_m": length, "sim_time_s": float(d.time)}
-    if alarm is None:
-        reached = np.linalg.norm(d.site_xpos[tip] - (plan.start_m + length * direction))
+    fwd = _move_and_detect(scene, path, ctrl, wall_limit=t0 + float(tc["timeout_s"]))
+    if fwd.timed_out:
         scene.set_arm(scene.arm.home_qpos)
-        if reached > 0.01:
-            return result("timeout", f"no contact detected but the finger stopped {reached * 1000:.0f} mm short "
-                          "of the path's end", extras=extras)
-        why = "path cleared the object" if first_contact is None else \
-            f"the finger touched the {first_contact[3]} but the torques stayed under the threshold"
-        return result("no_contact", why, touched=None if first_contact is None else first_contact[3],
-                      extras=extras, start_m=plan.start_m.copy(), path_end_m=plan.start_m + length * direction)
-    t_alarm, perceived, q_alarm, s_alarm = alarm
-    force_now = _finger_contact(scene, d)
-    # the return: back along the path to the start, simulated
-    back_len = max(float(s_alarm), 1e-3)
-    back_dur, back = _profile(back_len, tc["return_speed_m_s"], ramp_s=0.1)
-    t_back = d.time
-    hold_q = d.qpos.copy()
-    while d.time - t_back < back_dur + 0.05:
-        sb, sbd, sbdd = back(d.time - t_back)
-        sb_path = s_alarm - sb
-        # blend from the held pose (the finger against the surface) into the path
-        q_ref = spline(sb_path) + (hold_q - spline(s_alarm)) * max(0.0, 1 - sb / back_len)
-        ctrl.step(d, q_ref, -dspline(sb_path) * sbd, np.zeros(m.nv))
-        mujoco.mj_step(m, d)
-    extras["return_s"] = float(d.time - t_back)
-    scene.set_arm(scene.arm.home_qpos)
-    if first_contact is None:
-        return result("contact", "torque alarm without a simulator contact (false alarm)",
-                      perceived_m=perceived, q_contact=q_alarm, extras=extras, start_m=plan.start_m.copy(),
-                      path_end_m=perceived.copy())
-    t_c, true_pos, _, touched = first_contact
-    return result("contact", f"contact with the {touched}", perceived_m=perceived, true_m=true_pos,
-                  error_mm=float(np.linalg.norm(perceived - true_pos) * 1000), touched=touched,
-                  detection_delay_s=float(t_alarm - t_c),
-                  contact_force_n=float("nan") if force_now is None else force_now[1],
-                  q_contact=q_alarm, extras=extras, start_m=plan.start_m.copy(), path_end_m=perceived.copy())
+        return result("timeout", f"wall-clock limit {tc['timeout_s']} s reached")
+    extras = {"max_deviation_nm": fwd.max_deviation_nm, "planned_length_m": path.length_m,
+              "sim_time_s": float(scene.data.time)}
+    if fwd.alarm is None:
+        return _without_alarm(scene, plan, path, direction, fwd, extras, result)
+    return _with_alarm(scene, plan, path, ctrl, fwd, extras, result)
