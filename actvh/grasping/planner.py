@@ -275,6 +275,97 @@ def _close_jaws(mesh, centre, R, settings, forward_m: float = 0.0, half_open_m: 
     return np.vstack(contacts), np.vstack(normals), float(width), float(np.mean(firsts))
 
 
+#: The eight corners of a box (lo, hi) as indices into its (2, 3) bounds.
+_CORNERS = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
+
+
+def _box_corners(boxes: np.ndarray) -> np.ndarray:
+    """(8 b, 3) corners of boxes (b, 2, 3), hand frame."""
+    return boxes[:, _CORNERS, [0, 1, 2]].reshape(-1, 3)
+
+
+def _collision_cloud(mesh, settings: PlannerSettings, rng: np.random.Generator) -> np.ndarray:
+    """``settings.cloud_points`` evenly spread surface points (m, 3) the hand boxes must not contain."""
+    cloud = trimesh.sample.sample_surface_even(mesh, settings.cloud_points, seed=int(rng.integers(2**31)))[0]
+    if len(cloud) < settings.cloud_points // 2:  # sample_surface_even rejects too many on odd meshes
+        cloud = trimesh.sample.sample_surface(mesh, settings.cloud_points, seed=int(rng.integers(2**31)))[0]
+    return cloud
+
+
+def _approach_directions(axis: np.ndarray, settings: PlannerSettings, rng: np.random.Generator) -> list:
+    """Unit approaches (3,) normal to the closing ``axis``: top-down first (unless the axis is near
+    vertical), then ``n_approach`` around it from a random phase; those moving up faster than
+    ``max_approach_up`` dropped."""
+    u, v = _perpendicular_basis(axis)
+    approaches = [np.cos(th) * u + np.sin(th) * v
+                  for th in 2 * np.pi * (np.arange(settings.n_approach) + rng.uniform()) / settings.n_approach]
+    down = np.array([0.0, 0.0, -1.0]) - axis * -axis[2]  # straight down, in the plane normal to the axis
+    if np.linalg.norm(down) > 0.3:  # the axis is not near vertical: try the top-down approach first
+        approaches.insert(0, down / np.linalg.norm(down))
+    return [z for z in approaches if not z[2] > settings.max_approach_up]
+
+
+def _hand_opening(pair_width: float, settings: PlannerSettings) -> float:
+    """The pad gap the hand approaches with, m: fully open, or the pair's width plus the pre-shape margin."""
+    opening = 2 * PAD_OPEN_HALF_M
+    if settings.preshape_margin_m > 0:
+        opening = min(opening, pair_width + 2 * settings.preshape_margin_m)
+    return opening
+
+
+def _above_table(centre: np.ndarray, R: np.ndarray, corners: np.ndarray, settings: PlannerSettings) -> bool:
+    """Whether hand-frame ``corners`` (n, 3) of the hand at ``centre``, ``R`` clear the table."""
+    return not (centre + corners @ R.T)[:, 2].min() < settings.table_z_m + settings.table_clearance_m
+
+
+def _closure(mesh, cloud, centre, R, opening: float, settings: PlannerSettings):
+    """Close the jaws of a hand at ``centre``, ``R`` approaching with ``opening``, if it is collision free.
+
+    Returns (centre (3,), contacts (m, 3), inward normals (m, 3), width m) with the centre slid to
+    centre the contacts on the pads, or None when the pads meet nothing, the hand or its approach
+    hits the table or the ``cloud``, or the closed width is out of range.
+    """
+    # where the pads would meet the mesh if the hand were here
+    closed = _close_jaws(mesh, centre, R, settings, half_open_m=opening / 2)
+    if closed is None:
+        return None
+    if abs(closed[3]) > 0.001:  # contacts off the pad centre: slide the grasp over
+        centre = centre + closed[3] * R[:, 0]
+    width0 = closed[2]
+    # table: every corner of the hand, on its way from the pre-grasp pose, above the table
+    if not _above_table(centre, R, _box_corners(gripper_boxes(0.0, settings.pregrasp_m, opening)), settings):
+        return None
+    if _in_boxes((cloud - centre) @ R, gripper_boxes(settings.collision_margin_m, settings.pregrasp_m, opening)):
+        return None
+    # where the pads really meet the object: the linkage carries them forward
+    closed = _close_jaws(mesh, centre, R, settings, pad_forward_m(width0), opening / 2)
+    if closed is None:
+        return None
+    contacts, normals, width, _ = closed
+    # the fingertips, carried forward by the linkage, must stay above the table
+    if not _above_table(centre, R, _box_corners(gripper_boxes(0.0, 0.0, width)[-2:]), settings):
+        return None
+    if width > 2 * PAD_OPEN_HALF_M or width < settings.min_width_m:
+        return None
+    return centre, contacts, normals, width
+
+
+def _grasp_along(mesh, cloud, mid, pair_width: float, axis, z, settings: PlannerSettings, centre_obj, radius):
+    """The grasp of the pair at ``mid`` along approach ``z``: the first collision-free depth of
+    ``settings.depths_m``. Returns (scored, grasp): ``scored`` whether a candidate was scored, ``grasp``
+    None when none was or its quality is not positive."""
+    R = np.column_stack([np.cross(axis, z), axis, z])
+    opening = _hand_opening(pair_width, settings)  # the hand is pre-shaped (or fully open)
+    for depth in settings.depths_m:
+        found = _closure(mesh, cloud, mid + depth * z, R, opening, settings)
+        if found is None:
+            continue
+        centre, contacts, normals, width = found
+        q = epsilon_quality(contacts, normals, centre_obj, radius, settings.mu, settings.n_edges)
+        return True, (Grasp(centre, R, width, q, contacts, normals, opening) if q > 0 else None)
+    return False, None
+
+
 def plan_grasps(mesh: trimesh.Trimesh, settings: PlannerSettings | None = None, seed: int = 0,
                 name: str = "mesh") -> list[Grasp]:
     """Plan parallel-jaw grasps on ``mesh`` (world frame, metres), best first.
@@ -299,12 +390,9 @@ def plan_grasps(mesh: trimesh.Trimesh, settings: PlannerSettings | None = None, 
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise ValueError(f"plan_grasps({name}): need a non-empty triangle mesh")
     rng = np.random.default_rng(seed)
-    cloud = trimesh.sample.sample_surface_even(mesh, settings.cloud_points, seed=int(rng.integers(2**31)))[0]
-    if len(cloud) < settings.cloud_points // 2:  # sample_surface_even rejects too many on odd meshes
-        cloud = trimesh.sample.sample_surface(mesh, settings.cloud_points, seed=int(rng.integers(2**31)))[0]
+    cloud = _collision_cloud(mesh, settings, rng)
     centre_obj = mesh.center_mass if mesh.is_watertight and mesh.volume > 0 else cloud.mean(axis=0)
     radius = characteristic_radius(mesh.vertices, centre_obj)
-    corners_idx = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)])
 
     p1, p2, axes = _antipodal_pairs(mesh, settings, rng)
     log.info("%s: %d antipodal pairs from %d points", name, len(p1), settings.n_points)
@@ -314,58 +402,12 @@ def plan_grasps(mesh: trimesh.Trimesh, settings: PlannerSettings | None = None, 
         if evaluated >= settings.max_evaluated:
             break
         a, b, axis = p1[i], p2[i], axes[i]
-        mid = 0.5 * (a + b)
-        pair_width = float(np.linalg.norm(b - a))
-        u, v = _perpendicular_basis(axis)
-        approaches = [np.cos(th) * u + np.sin(th) * v
-                      for th in 2 * np.pi * (np.arange(settings.n_approach) + rng.uniform()) / settings.n_approach]
-        down = np.array([0.0, 0.0, -1.0]) - axis * -axis[2]  # straight down, in the plane normal to the axis
-        if np.linalg.norm(down) > 0.3:  # the axis is not near vertical: try the top-down approach first
-            approaches.insert(0, down / np.linalg.norm(down))
-        for z in approaches:
-            if z[2] > settings.max_approach_up:
-                continue
-            y = axis
-            x = np.cross(y, z)
-            R = np.column_stack([x, y, z])
-            for depth in settings.depths_m:
-                centre = mid + depth * z
-                # the hand is pre-shaped to the pair's width plus the margin (or fully open)
-                opening = 2 * PAD_OPEN_HALF_M
-                if settings.preshape_margin_m > 0:
-                    opening = min(opening, pair_width + 2 * settings.preshape_margin_m)
-                # where the pads would meet the mesh if the hand were here
-                closed = _close_jaws(mesh, centre, R, settings, half_open_m=opening / 2)
-                if closed is None:
-                    continue
-                if abs(closed[3]) > 0.001:  # contacts off the pad centre: slide the grasp over
-                    centre = centre + closed[3] * x
-                width0 = closed[2]
-                # table: every corner of the hand, on its way from the pre-grasp pose, above the table
-                corners = gripper_boxes(0.0, settings.pregrasp_m, opening)[:, corners_idx, [0, 1, 2]].reshape(-1, 3)
-                if (centre + corners @ R.T)[:, 2].min() < settings.table_z_m + settings.table_clearance_m:
-                    continue
-                if _in_boxes((cloud - centre) @ R, gripper_boxes(settings.collision_margin_m,
-                                                                 settings.pregrasp_m, opening)):
-                    continue
-                # where the pads really meet the object: the linkage carries them forward
-                closed = _close_jaws(mesh, centre, R, settings, pad_forward_m(width0), opening / 2)
-                if closed is None:
-                    continue
-                contacts, normals, width, _ = closed
-                # the fingertips, carried forward by the linkage, must stay above the table
-                tips = gripper_boxes(0.0, 0.0, width)[-2:]
-                tip_corners = tips[:, corners_idx, [0, 1, 2]].reshape(-1, 3)
-                if (centre + tip_corners @ R.T)[:, 2].min() < settings.table_z_m + settings.table_clearance_m:
-                    continue
-                if width > 2 * PAD_OPEN_HALF_M or width < settings.min_width_m:
-                    continue
-                evaluated += 1
-                q = epsilon_quality(contacts, normals, centre_obj, radius, settings.mu, settings.n_edges)
-                if q <= 0:
-                    break
-                grasps.append(Grasp(centre, R, width, q, contacts, normals, opening))
-                break  # the first collision-free depth for this approach
+        mid, pair_width = 0.5 * (a + b), float(np.linalg.norm(b - a))
+        for z in _approach_directions(axis, settings, rng):
+            scored, grasp = _grasp_along(mesh, cloud, mid, pair_width, axis, z, settings, centre_obj, radius)
+            evaluated += int(scored)
+            if grasp is not None:
+                grasps.append(grasp)
     grasps.sort(key=lambda g: -g.quality)
     log.info("%s: %d force-closure grasps among %d collision-free candidates", name, len(grasps), evaluated)
     return grasps[: settings.max_grasps]
