@@ -121,6 +121,70 @@ def _ik(base_pos) -> ArmIK:
     return ArmIK(spec.compile(), "tcp", info.ready_qpos, position_tolerance_m=2e-3, angle_tolerance_rad=0.03)
 
 
+def _check_object(object_mesh, name: str) -> None:
+    """Raise ``ValueError`` unless ``object_mesh`` is a non-empty mesh standing on the table (world frame)."""
+    if not isinstance(object_mesh, trimesh.Trimesh) or len(object_mesh.faces) == 0:
+        raise ValueError(f"GraspScene({name}): the object mesh is empty")
+    if object_mesh.bounds[0, 2] < -0.01:
+        raise ValueError(f"GraspScene({name}): the object reaches {object_mesh.bounds[0, 2]:.3f} m, "
+                         "below the table top (z = 0); is it in the world frame?")
+
+
+def _new_spec(s: ExecutionSettings, table: dict) -> mujoco.MjSpec:
+    """The grasping scene's spec: its options and the table of ``sim.table`` (the free object rests on it)."""
+    spec = mujoco.MjSpec()
+    spec.option.timestep = s.timestep_s
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.noslip_iterations = 3
+    add_table(spec, table, contype=1, friction=TABLE_FRICTION)
+    return spec
+
+
+def _add_servo_arm(spec: mujoco.MjSpec, s: ExecutionSettings, base_pos_m):
+    """The arm without a tool, its torque motors turned into position servos with the same limits
+    and its links gravity-compensated. Returns its :class:`actvh.sim.ArmInfo`."""
+    arm = load_arm(spec, tool="none", base_pos_m=base_pos_m)
+    for name_a in arm.actuators:
+        act = spec.actuator(name_a)
+        limit = float(abs(act.ctrlrange[1]))
+        act.set_to_position(kp=s.arm_kp, dampratio=1.0)
+        act.ctrllimited = False
+        act.forcelimited = True
+        act.forcerange = [-limit, limit]
+    for body in spec.bodies:
+        if body.name.startswith(arm.prefix):
+            body.gravcomp = 1.0
+    return arm
+
+
+def _add_gripper(spec: mujoco.MjSpec, s: ExecutionSettings, hand) -> None:
+    """Attach the 2F-85 (prefix ``grip/``) to the flange body ``hand`` and add the ``tcp`` site."""
+    frame = hand.add_frame()
+    grip = gripper_spec(s.rigid_linkage)
+    for geom in grip.geoms:
+        if geom.contype or geom.conaffinity:
+            geom.contype, geom.conaffinity = 2, 0  # tool: collides with the table and object only
+            geom.friction = [s.friction, 0.005, 0.0001]
+    for body in grip.bodies:
+        body.gravcomp = 1.0
+    spec.attach(grip, prefix="grip/", frame=frame)
+    hand.add_site(name="tcp", pos=[0, 0, PAD_CENTRE_DEPTH_M])
+
+
+def _add_free_object(spec: mujoco.MjSpec, s: ExecutionSettings, parts) -> None:
+    """The object: a free body of its convex ``parts`` (world frame) with the settings' density and friction."""
+    obj = spec.worldbody.add_body(name="object")
+    obj.add_freejoint(name="object_free")
+    for i, part in enumerate(parts):
+        mname = f"object_part_{i}"
+        spec.add_mesh(name=mname, uservert=np.asarray(part.vertices, float).ravel().tolist(),
+                      userface=np.asarray(part.faces, np.int32).ravel().tolist())
+        obj.add_geom(name=f"object_geom_{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mname,
+                     density=s.density_kg_m3, friction=[s.friction, s.torsional_friction_m, 0.0001],
+                     condim=4, contype=1, conaffinity=3, rgba=[0.8, 0.6, 0.3, 1])
+
+
 class GraspScene:
     """The table, the arm with the 2F-85 and the object as a free body.
 
@@ -147,74 +211,38 @@ class GraspScene:
         self.settings = s = settings or ExecutionSettings()
         self.name = name
         cfg = resolve_sim_config(sim_config)
-        collision_params = cfg["collision"]
-        if not isinstance(object_mesh, trimesh.Trimesh) or len(object_mesh.faces) == 0:
-            raise ValueError(f"GraspScene({name}): the object mesh is empty")
-        if object_mesh.bounds[0, 2] < -0.01:
-            raise ValueError(f"GraspScene({name}): the object reaches {object_mesh.bounds[0, 2]:.3f} m, "
-                             "below the table top (z = 0); is it in the world frame?")
+        _check_object(object_mesh, name)
         if collision_parts is None:
             if s.collision == "hull":
                 collision_parts = [object_mesh.convex_hull]
             else:
-                collision_parts, _ = load_or_compute(object_mesh, cache_dir, collision_params)
+                collision_parts, _ = load_or_compute(object_mesh, cache_dir, cfg["collision"])
         self.parts = collision_parts
-        spec = mujoco.MjSpec()
-        spec.option.timestep = s.timestep_s
-        spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-        spec.option.noslip_iterations = 3
-        add_table(spec, cfg["table"], contype=1, friction=TABLE_FRICTION)
+        spec = _new_spec(s, cfg["table"])
         self.robot_base_m = (cfg["robot"]["base_xy_m"][0], cfg["robot"]["base_xy_m"][1], 0.0)
-        self.arm = load_arm(spec, tool="none", base_pos_m=self.robot_base_m)
-        prefix = self.arm.prefix
-        # torque motors -> position servos with the same limits; gravity-compensated links
-        for name_j, name_a in zip(self.arm.joints, self.arm.actuators):
-            act = spec.actuator(name_a)
-            limit = float(abs(act.ctrlrange[1]))
-            act.set_to_position(kp=s.arm_kp, dampratio=1.0)
-            act.ctrllimited = False
-            act.forcelimited = True
-            act.forcerange = [-limit, limit]
-        for body in spec.bodies:
-            if body.name.startswith(prefix):
-                body.gravcomp = 1.0
-        hand = spec.body(prefix + "right_hand")
-        frame = hand.add_frame()
-        grip = gripper_spec(s.rigid_linkage)
-        for geom in grip.geoms:
-            if geom.contype or geom.conaffinity:
-                geom.contype, geom.conaffinity = 2, 0  # tool: collides with the table and object only
-                geom.friction = [s.friction, 0.005, 0.0001]
-        for body in grip.bodies:
-            body.gravcomp = 1.0
-        spec.attach(grip, prefix="grip/", frame=frame)
-        hand.add_site(name="tcp", pos=[0, 0, PAD_CENTRE_DEPTH_M])
-        obj = spec.worldbody.add_body(name="object")
-        obj.add_freejoint(name="object_free")
-        for i, part in enumerate(collision_parts):
-            mname = f"object_part_{i}"
-            spec.add_mesh(name=mname, uservert=np.asarray(part.vertices, float).ravel().tolist(),
-                          userface=np.asarray(part.faces, np.int32).ravel().tolist())
-            obj.add_geom(name=f"object_geom_{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mname,
-                         density=s.density_kg_m3, friction=[s.friction, s.torsional_friction_m, 0.0001],
-                         condim=4, contype=1, conaffinity=3, rgba=[0.8, 0.6, 0.3, 1])
+        self.arm = _add_servo_arm(spec, s, self.robot_base_m)
+        _add_gripper(spec, s, spec.body(self.arm.prefix + "right_hand"))
+        _add_free_object(spec, s, collision_parts)
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
+        self._index(len(collision_parts))
+        self.ik = _ik(self.robot_base_m)
+
+    def _index(self, n_parts: int) -> None:
+        """The ids and addresses of the arm, the gripper and the object in the compiled model."""
         m = self.model
         self.arm_qadr = np.array([m.jnt_qposadr[m.joint(j).id] for j in self.arm.joints])
         self.arm_act = np.array([m.actuator(a).id for a in self.arm.actuators])
         self.grip_act = np.array([m.actuator("grip/finger_1").id, m.actuator("grip/finger_2").id])
         self.obj_body = m.body("object").id
         self.obj_qadr = m.jnt_qposadr[m.joint("object_free").id]
-        self.obj_geoms = {m.geom(f"object_geom_{i}").id for i in range(len(collision_parts))}
+        self.obj_geoms = {m.geom(f"object_geom_{i}").id for i in range(n_parts)}
         self.left_bodies = {m.body(b).id for b in ("grip/left_outer_knuckle", "grip/left_inner_finger",
                                                    "grip/left_inner_knuckle")}
         self.right_bodies = {m.body(b).id for b in ("grip/right_outer_knuckle", "grip/right_inner_finger",
                                                     "grip/right_inner_knuckle")}
         self.gripper_qadr = np.array([m.jnt_qposadr[j] for j in range(m.njnt) if m.joint(j).name.startswith("grip/")])
         self.object_mass_kg = float(m.body_subtreemass[self.obj_body])
-        self.ik = _ik(self.robot_base_m)
 
     # ---------------------------------------------------------------- kinematics
     def solve_grasp(self, grasp: Grasp, rng: np.random.Generator) -> dict | None:
