@@ -2,13 +2,13 @@
 single camera view, executed on the true object (a check of the planner and the simulator,
 and the two ends of the experiment: a perfect reconstruction and the hull before any touch).
 
-Run (one CPU core, a few minutes for the ten default objects x 3 repetitions)::
+    OMP_NUM_THREADS=1 python benchmarks/bench_grasping.py --out results/grasping/benchmark.csv
+        [--objects 004_sugar_box 014_lemon ...] [--repetitions 3] [--preshape 0.01]
 
-    OMP_NUM_THREADS=1 python -m actvh.grasping.benchmark --out results/grasping/benchmark.csv
-
-Needs the cleaned meshes ``results/dataset/<object>/mesh.ply``. The convex decompositions are
-cached in ``--cache-dir`` (default ``results/grasping/benchmark_cache/<object>``), never in the
-simulator's folder.
+One CPU core, a few minutes for the ten default objects (``actvh.grasping.objects.DEFAULT_OBJECTS``)
+x 3 repetitions. Needs the cleaned meshes ``results/dataset/<object>/mesh.ply``. The convex
+decompositions are cached in ``--cache-dir`` (default ``results/grasping/benchmark_cache/<object>``),
+never in the simulator's folder. docs/grasping.md quotes the tables.
 """
 
 from __future__ import annotations
@@ -24,8 +24,10 @@ import trimesh
 from actvh.grasping.execute import ExecutionSettings, GraspScene, execute_grasp
 from actvh.grasping.experiment import DEFAULT_OBJECTS, trial_seed
 from actvh.grasping.planner import PlannerSettings, plan_grasps
+from actvh.sim import build_scene, load_or_compute
 
-log = logging.getLogger(__name__)
+REPO = Path(__file__).resolve().parents[1]
+log = logging.getLogger("bench_grasping")
 
 
 def benchmark(objects, dataset_dir="results/dataset", cache_dir="results/grasping/benchmark_cache",
@@ -33,9 +35,6 @@ def benchmark(objects, dataset_dir="results/dataset", cache_dir="results/graspin
               sim_config: dict | None = None) -> pd.DataFrame:
     """One row per (run, recon in {true, hull_k0}, rep): ``success, reason, quality, grasps,
     grasp_index, lift_mm, mass_kg, seconds_plan, seconds_execute, seconds, cpu_seconds``."""
-    from actvh.sim import build_scene
-    from actvh.sim.collision import load_or_compute
-
     rows = []
     for run in objects:
         obj = run.partition("@")[0]
@@ -69,8 +68,8 @@ def main(argv=None) -> None:
     ap.add_argument("--objects", nargs="*", default=DEFAULT_OBJECTS)
     ap.add_argument("--repetitions", type=int, default=3)
     ap.add_argument("--preshape", type=float, default=0.0, help="planner preshape_margin_m")
-    ap.add_argument("--dataset-dir", default="results/dataset")
-    ap.add_argument("--cache-dir", default="results/grasping/benchmark_cache")
+    ap.add_argument("--dataset-dir", default=str(REPO / "results/dataset"))
+    ap.add_argument("--cache-dir", default=str(REPO / "results/grasping/benchmark_cache"))
     ap.add_argument("--out", required=True)
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(message)s")
