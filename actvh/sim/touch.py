@@ -133,8 +133,8 @@ def _arm_collides(scene, q, scratch: mujoco.MjData) -> str | None:
     scratch.qpos[:] = q
     mujoco.mj_kinematics(m, scratch)
     mujoco.mj_collision(m, scratch)
-    tool = scene._cache.setdefault("tool_geoms", {m.geom(g).id for g in scene.arm.tool_geoms})
-    arm_bodies = scene._cache.setdefault("arm_bodies", _arm_body_ids(scene))
+    tool = _tool_geom_ids(scene)
+    arm_bodies = _arm_body_ids(scene)
     for i in range(scratch.ncon):
         c = scratch.contact[i]
         for g in (c.geom1, c.geom2):
@@ -144,8 +144,16 @@ def _arm_collides(scene, q, scratch: mujoco.MjData) -> str | None:
 
 
 def _arm_body_ids(scene) -> set[int]:
+    """Ids of the arm's bodies (the finger's included), cached on the scene."""
     m = scene.model
-    return {b for b in range(m.nbody) if m.body(b).name.startswith(scene.arm.prefix)}
+    prefix = scene.arm.prefix
+    return scene.cached("arm_bodies", lambda: {b for b in range(m.nbody) if m.body(b).name.startswith(prefix)})
+
+
+def _tool_geom_ids(scene) -> set[int]:
+    """Geom ids of the tool (the finger), cached on the scene."""
+    m = scene.model
+    return scene.cached("tool_geoms", lambda: {m.geom(g).id for g in scene.arm.tool_geoms})
 
 
 def plan_touch(scene, target_m, approach, seed: int = 0) -> TouchPlan:
@@ -184,7 +192,7 @@ def _plan_from(scene, q_start, start, direction) -> TouchPlan:
     length = tc["start_offset_m"] + tc["beyond_m"]
     n = max(2, int(np.ceil(length / tc["waypoint_m"])) + 1)
     s = np.linspace(0.0, length, n)
-    scratch = scene._cache.setdefault("scratch", mujoco.MjData(scene.model))
+    scratch = scene.cached("scratch", lambda: mujoco.MjData(scene.model))
     scratch.qpos[:] = q_start
     mujoco.mj_kinematics(scene.model, scratch)
     mujoco.mj_collision(scene.model, scratch)
@@ -246,13 +254,7 @@ class _Controller:
 
     def __init__(self, scene, gain: float, noise_nm: float, rng: np.random.Generator):
         m = scene.model
-        cache = scene._cache
-        if "model_free" not in cache:
-            mf = copy.deepcopy(m)
-            mf.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
-            cache["model_free"] = mf
-            cache["data_free"] = mujoco.MjData(mf)
-        self.mf, self.df = cache["model_free"], cache["data_free"]
+        self.mf, self.df = scene.cached("free_model", lambda: _free_model(m))
         self.kp, self.kd = gain ** 2, 2 * gain
         self.noise_nm, self.rng = noise_nm, rng
         self.lo, self.hi = m.actuator_ctrlrange[:, 0].copy(), m.actuator_ctrlrange[:, 1].copy()
@@ -276,20 +278,137 @@ class _Controller:
         return measured, measured - tau_free
 
 
+def _free_model(m: mujoco.MjModel) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """A copy of ``m`` without constraints (contacts, limits) and its data: the inverse dynamics of
+    free motion."""
+    mf = copy.deepcopy(m)
+    mf.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONSTRAINT)
+    return mf, mujoco.MjData(mf)
+
+
 def _finger_contact(scene, data):
     """(position (3,), normal force N, touched 'object'|'table') of the first finger contact, or None."""
     m = scene.model
-    tool = scene._cache.setdefault("tool_geoms", {m.geom(g).id for g in scene.arm.tool_geoms})
+    tool, arm_bodies = _tool_geom_ids(scene), _arm_body_ids(scene)
     table = m.geom("table").id
     force = np.zeros(6)
     for i in range(data.ncon):
         c = data.contact[i]
         if c.geom1 in tool or c.geom2 in tool:
             other = c.geom2 if c.geom1 in tool else c.geom1
-            if other not in tool and m.geom_bodyid[other] not in scene._cache["arm_bodies"]:
+            if other not in tool and m.geom_bodyid[other] not in arm_bodies:
                 mujoco.mj_contactForce(m, data, i, force)
                 return c.pos.copy(), float(abs(force[0])), "table" if other == table else "object"
     return None
+
+
+class _JointPath:
+    """The planned joint path: a natural cubic spline of the joints (7,) over the arc length s (m)."""
+
+    def __init__(self, plan: TouchPlan):
+        self.q = CubicSpline(plan.s_m, plan.q, axis=0, bc_type="natural")
+        self.dq, self.ddq = self.q.derivative(1), self.q.derivative(2)
+        self.length_m = float(plan.s_m[-1])
+
+    def reference(self, s: float, sd: float, sdd: float):
+        """Joint position, velocity and acceleration references (7,) at ``s`` moving at ``sd``, ``sdd``."""
+        return self.q(s), self.dq(s) * sd, self.ddq(s) * sd ** 2 + self.dq(s) * sdd
+
+
+@dataclass
+class _Forward:
+    """What the forward motion met."""
+
+    alarm: tuple | None = None  # (time s, perceived tip (3,) m, joints (7,) rad, arc length m)
+    first_contact: tuple | None = None  # (time s, position (3,) m, normal force N, touched)
+    max_deviation_nm: float = 0.0
+    timed_out: bool = False
+
+
+def _move_and_detect(scene, path: _JointPath, ctrl: _Controller, wall_limit: float) -> _Forward:
+    """Follow the path from its start until the torque alarm, the path's end or the wall-clock limit."""
+    tc, cc = scene.config["touch"], scene.config["contact"]
+    m, d = scene.model, scene.data
+    duration, prof = _profile(path.length_m, tc["speed_m_s"])
+    detector = Cusum(7, cc["threshold"], cc["drift"], cc["torque_unit_nm"])
+    every = max(1, int(round(1.0 / (cc["rate_hz"] * m.opt.timestep))))
+    tip = m.site(scene.arm.tip_site).id
+    settle = 0.1
+    t_end = settle + duration + 0.5
+    out = _Forward()
+    step = 0
+    while d.time < t_end:
+        s, sd, sdd = prof(d.time - settle)
+        _, dev = ctrl.step(d, *path.reference(s, sd, sdd))
+        if step % every == 0:
+            out.max_deviation_nm = max(out.max_deviation_nm, float(np.max(np.abs(dev))))
+            if detector.update(dev):
+                out.alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), s)
+        mujoco.mj_step(m, d)
+        step += 1
+        if out.first_contact is None and d.ncon:
+            fc = _finger_contact(scene, d)
+            if fc is not None:
+                out.first_contact = (d.time, *fc)
+        if out.alarm is not None:
+            break
+        if step % 200 == 0 and time.perf_counter() > wall_limit:
+            out.timed_out = True
+            break
+    return out
+
+
+def _move_back(scene, path: _JointPath, ctrl: _Controller, s_alarm: float) -> float:
+    """Simulate the return from the alarm back along the path to its start; the simulated seconds."""
+    m, d = scene.model, scene.data
+    back_len = max(float(s_alarm), 1e-3)
+    back_dur, back = _profile(back_len, scene.config["touch"]["return_speed_m_s"], ramp_s=0.1)
+    t_back = d.time
+    hold_q = d.qpos.copy()
+    while d.time - t_back < back_dur + 0.05:
+        sb, sbd, sbdd = back(d.time - t_back)
+        sb_path = s_alarm - sb
+        # blend from the held pose (the finger against the surface) into the path
+        q_ref = path.q(sb_path) + (hold_q - path.q(s_alarm)) * max(0.0, 1 - sb / back_len)
+        ctrl.step(d, q_ref, -path.dq(sb_path) * sbd, np.zeros(m.nv))
+        mujoco.mj_step(m, d)
+    return float(d.time - t_back)
+
+
+def _without_alarm(scene, plan: TouchPlan, path: _JointPath, direction: np.ndarray, fwd: _Forward, extras: dict,
+                   result) -> TouchResult:
+    """The outcome of a forward motion that ended without an alarm: ``no_contact`` or ``timeout``.
+
+    ``direction`` is the touch's unit approach (the end of the line is ``start + length * direction``)."""
+    end = plan.start_m + path.length_m * direction
+    reached = np.linalg.norm(scene.data.site_xpos[scene.model.site(scene.arm.tip_site).id] - end)
+    scene.set_arm(scene.arm.home_qpos)
+    if reached > 0.01:
+        return result("timeout", f"no contact detected but the finger stopped {reached * 1000:.0f} mm short "
+                      "of the path's end", extras=extras)
+    touched = None if fwd.first_contact is None else fwd.first_contact[3]
+    why = "path cleared the object" if touched is None else \
+        f"the finger touched the {touched} but the torques stayed under the threshold"
+    return result("no_contact", why, touched=touched, extras=extras, start_m=plan.start_m.copy(), path_end_m=end)
+
+
+def _with_alarm(scene, plan: TouchPlan, path: _JointPath, ctrl: _Controller, fwd: _Forward, extras: dict,
+                result) -> TouchResult:
+    """The outcome of a torque alarm (``contact``), after the simulated return."""
+    t_alarm, perceived, q_alarm, s_alarm = fwd.alarm
+    force_now = _finger_contact(scene, scene.data)
+    extras["return_s"] = _move_back(scene, path, ctrl, s_alarm)
+    scene.set_arm(scene.arm.home_qpos)
+    path_kw = {"start_m": plan.start_m.copy(), "path_end_m": perceived.copy()}
+    if fwd.first_contact is None:
+        return result("contact", "torque alarm without a simulator contact (false alarm)",
+                      perceived_m=perceived, q_contact=q_alarm, extras=extras, **path_kw)
+    t_c, true_pos, _, touched = fwd.first_contact
+    return result("contact", f"contact with the {touched}", perceived_m=perceived, true_m=true_pos,
+                  error_mm=float(np.linalg.norm(perceived - true_pos) * 1000), touched=touched,
+                  detection_delay_s=float(t_alarm - t_c),
+                  contact_force_n=float("nan") if force_now is None else force_now[1],
+                  q_contact=q_alarm, extras=extras, **path_kw)
 
 
 def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
@@ -303,7 +422,7 @@ def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
     """
     t0 = time.perf_counter()
     target, direction = _validate(target_m, approach)
-    tc, cc = scene.config["touch"], scene.config["contact"]
+    tc = scene.config["touch"]
 
     def result(outcome, reason, **kw):
         return TouchResult(outcome=outcome, reason=reason, seconds=time.perf_counter() - t0,
@@ -313,83 +432,15 @@ def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
     plan = plan_touch(scene, target, direction, seed=seed)
     if not plan.ok:
         return result("unreachable", plan.reason)
-    scene._cache.setdefault("arm_bodies", _arm_body_ids(scene))
-    m, d = scene.model, scene.data
-    rng = np.random.default_rng([seed, 1])
-    spline = CubicSpline(plan.s_m, plan.q, axis=0, bc_type="natural")
-    dspline, ddspline = spline.derivative(1), spline.derivative(2)
-    length = float(plan.s_m[-1])
-    duration, prof = _profile(length, tc["speed_m_s"])
-    ctrl = _Controller(scene, tc["gain_rad_s"], tc["torque_noise_nm"], rng)
-    detector = Cusum(7, cc["threshold"], cc["drift"], cc["torque_unit_nm"])
-    dt = m.opt.timestep
-    every = max(1, int(round(1.0 / (cc["rate_hz"] * dt))))
-    tip = m.site(scene.arm.tip_site).id
-
+    path = _JointPath(plan)
+    ctrl = _Controller(scene, tc["gain_rad_s"], tc["torque_noise_nm"], np.random.default_rng([seed, 1]))
     scene.set_arm(plan.q[0])
-    settle = 0.1
-    t_end = settle + duration + 0.5
-    first_contact = None  # (time, pos, force, touched)
-    alarm = None
-    step = 0
-    wall_limit = t0 + float(tc["timeout_s"])
-    max_dev = 0.0
-    while d.time < t_end:
-        t = d.time - settle
-        s, sd, sdd = prof(t)
-        q_ref = spline(s)
-        qd_ref = dspline(s) * sd
-        qdd_ref = ddspline(s) * sd ** 2 + dspline(s) * sdd
-        _, dev = ctrl.step(d, q_ref, qd_ref, qdd_ref)
-        if step % every == 0:
-            max_dev = max(max_dev, float(np.max(np.abs(dev))))
-            if detector.update(dev):
-                alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), s)
-        mujoco.mj_step(m, d)
-        step += 1
-        if first_contact is None and d.ncon:
-            fc = _finger_contact(scene, d)
-            if fc is not None:
-                first_contact = (d.time, *fc)
-        if alarm is not None:
-            break
-        if step % 200 == 0 and time.perf_counter() > wall_limit:
-            scene.set_arm(scene.arm.home_qpos)
-            return result("timeout", f"wall-clock limit {tc['timeout_s']} s reached")
-    extras = {"max_deviation_nm": max_dev, "planned_length_m": length, "sim_time_s": float(d.time)}
-    if alarm is None:
-        reached = np.linalg.norm(d.site_xpos[tip] - (plan.start_m + length * direction))
+    fwd = _move_and_detect(scene, path, ctrl, wall_limit=t0 + float(tc["timeout_s"]))
+    if fwd.timed_out:
         scene.set_arm(scene.arm.home_qpos)
-        if reached > 0.01:
-            return result("timeout", f"no contact detected but the finger stopped {reached * 1000:.0f} mm short "
-                          "of the path's end", extras=extras)
-        why = "path cleared the object" if first_contact is None else \
-            f"the finger touched the {first_contact[3]} but the torques stayed under the threshold"
-        return result("no_contact", why, touched=None if first_contact is None else first_contact[3],
-                      extras=extras, start_m=plan.start_m.copy(), path_end_m=plan.start_m + length * direction)
-    t_alarm, perceived, q_alarm, s_alarm = alarm
-    force_now = _finger_contact(scene, d)
-    # the return: back along the path to the start, simulated
-    back_len = max(float(s_alarm), 1e-3)
-    back_dur, back = _profile(back_len, tc["return_speed_m_s"], ramp_s=0.1)
-    t_back = d.time
-    hold_q = d.qpos.copy()
-    while d.time - t_back < back_dur + 0.05:
-        sb, sbd, sbdd = back(d.time - t_back)
-        sb_path = s_alarm - sb
-        # blend from the held pose (the finger against the surface) into the path
-        q_ref = spline(sb_path) + (hold_q - spline(s_alarm)) * max(0.0, 1 - sb / back_len)
-        ctrl.step(d, q_ref, -dspline(sb_path) * sbd, np.zeros(m.nv))
-        mujoco.mj_step(m, d)
-    extras["return_s"] = float(d.time - t_back)
-    scene.set_arm(scene.arm.home_qpos)
-    if first_contact is None:
-        return result("contact", "torque alarm without a simulator contact (false alarm)",
-                      perceived_m=perceived, q_contact=q_alarm, extras=extras, start_m=plan.start_m.copy(),
-                      path_end_m=perceived.copy())
-    t_c, true_pos, _, touched = first_contact
-    return result("contact", f"contact with the {touched}", perceived_m=perceived, true_m=true_pos,
-                  error_mm=float(np.linalg.norm(perceived - true_pos) * 1000), touched=touched,
-                  detection_delay_s=float(t_alarm - t_c),
-                  contact_force_n=float("nan") if force_now is None else force_now[1],
-                  q_contact=q_alarm, extras=extras, start_m=plan.start_m.copy(), path_end_m=perceived.copy())
+        return result("timeout", f"wall-clock limit {tc['timeout_s']} s reached")
+    extras = {"max_deviation_nm": fwd.max_deviation_nm, "planned_length_m": path.length_m,
+              "sim_time_s": float(scene.data.time)}
+    if fwd.alarm is None:
+        return _without_alarm(scene, plan, path, direction, fwd, extras, result)
+    return _with_alarm(scene, plan, path, ctrl, fwd, extras, result)
