@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 import trimesh
 
+from actvh import episode_files as files
 from actvh.grasping.execute import ExecutionSettings, GraspScene, execute_grasp
 from actvh.grasping.objects import DEFAULT_OBJECTS  # noqa: F401  (re-exported)
 from actvh.grasping.planner import PlannerSettings, plan_grasps
@@ -136,14 +137,15 @@ def grasp_episode(recon_dir, object_world_path, *, run: str, rep: int | str, met
     for k in touches:
         base = {"object": obj, "run": run, "rotation": rotation, "rep": int(rep), "method": method,
                 "touches": int(k), "mass_kg": scene.object_mass_kg}
-        ply = recon_dir / f"k{k}.ply"
+        ply = recon_dir / files.method_mesh(k)
         if not ply.is_file():
-            if (recon_dir / f"k{k}.failed.json").is_file():
+            if (recon_dir / files.method_failed(k)).is_file():
                 rows.append(_failed_row(base, "no_reconstruction"))
                 log.info("%s/%s %s k=%d: no reconstruction", run, rep, method, k)
                 continue
             raise FileNotFoundError(f"grasp_episode({run}/{rep}, {method}): neither {ply} nor "
-                                    f"k{k}.failed.json exists (is grasping.touches within the episode's touches?)")
+                                    f"{files.method_failed(k)} exists "
+                                    "(is grasping.touches within the episode's touches?)")
         recon = trimesh.load(ply, force="mesh")
         if not isinstance(recon, trimesh.Trimesh) or len(recon.faces) == 0:
             rows.append(_failed_row(base, "no_reconstruction"))

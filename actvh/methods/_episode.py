@@ -192,7 +192,7 @@ def _repeat_row(k_prev: int, row_prev: dict, k: int, out_dir: Path) -> dict:
     return row
 
 
-_EVALUATION_CODE = ("methods/_episode.py", "methods/_base.py", "metrics.py", "episode_files.py")
+_EVALUATION_CODE = ("methods/_episode.py", "methods/_base.py", "metrics.py", "sample.py", "episode_files.py")
 _LIBRARIES = ("numpy", "scipy", "trimesh", "open3d-cpu", "open3d", "scikit-image", "torch")
 
 
