@@ -161,15 +161,11 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     policy = make_policy(policy_name, policy_params, policy_packages)
     bounds = float(s["bounds"])
     disc = s["touch_disc"]
+    where = f"{policy_name}/{run}/{rep}"
 
     scene.object_mesh_world.export(out_dir / files.OBJECT_WORLD)
-    camera = scene.capture(seed=sub_seed(seed, "capture"))
+    camera = _first_view(scene, s, seed, where, run)
     n_cam = len(camera.points_m)
-    if n_cam < int(s["min_camera_points"]):
-        raise ObjectNotSeenError(
-            f"episode {policy_name}/{run}/{rep}: the camera sees {n_cam} points of object {run!r} "
-            f"(raw pixels {getattr(camera, 'raw_points', '?')}), fewer than episodes.min_camera_points = "
-            f"{s['min_camera_points']}; check sim.camera and sim.object placement")
     view = Camera(camera.camera_position_m, camera.view_direction)
     cloud = Cloud.from_camera(camera.points_m, camera.camera_position_m)
     n_disc = disc_size(n_cam, disc["fraction"], disc["rings"] + 1)
@@ -190,76 +186,21 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
                             contacts_m=np.asarray(contacts).reshape(-1, 3), free_paths=free,
                             reachable=scene.reachable)
         except ValueError as exc:  # e.g. a cloud smaller than a completion mini-batch
-            raise ValueError(f"episode {policy_name}/{run}/{rep}, step k = {k}: {exc}") from exc
+            raise ValueError(f"episode {where}, step k = {k}: {exc}") from exc
         previous = step.state()
         frame = step.frame
         step.write(out_dir, cloud, bounds)
-        record = {"k": k, "points": int(len(cloud.points_m)), "seconds_completion": step.seconds_completion,
-                  "seconds_uncertainty": step.seconds_uncertainty,
-                  "cpu_seconds_completion": step.cpu_seconds_completion,
-                  "cpu_seconds_uncertainty": step.cpu_seconds_uncertainty, "shape_samples": step.n_samples,
-                  "max_variance": float(np.nanmax(step.variance)) if with_variance else None,
-                  "frame": {"centre_m": frame.centre_m, "scale": frame.scale},
-                  "completion": dict(step.completion.info),
-                  "reconstruction": "ok" if step.mesh is not None else step.failure,
-                  "free_paths": len(free)}
+        record = _step_record(step, len(cloud.points_m), with_variance, len(free))
         if last:
             steps.append(record)
             break
         log.info("touch %d of %d (%s, %s rep %s)", k + 1, touches, policy_name, run, rep)
-        cands = step.candidates
-        per_step = {"seconds_completion": step.seconds_completion, "seconds_uncertainty": step.seconds_uncertainty,
-                    "seconds_policy": step.seconds_policy}
-        record.update(seconds_policy=step.seconds_policy, cpu_seconds_policy=step.cpu_seconds_policy,
-                      policy_info=step.policy_info, candidates=len(cands))
-        added = None
-        reasons = []
-        seconds_touch = cpu_touch = 0.0
-        for attempt, cand in enumerate(cands[: int(s["max_attempts"])]):
-            t0, c0 = time.perf_counter(), time.process_time()
-            res = scene.touch(cand.target_m, cand.approach, seed=sub_seed(seed, "touch", k, attempt))
-            seconds_touch += time.perf_counter() - t0
-            cpu_touch += time.process_time() - c0
-            ok = res.outcome == "contact" and res.perceived_m is not None
-            reason = res.reason
-            if ok and res.perceived_m[2] < float(s["table_margin_m"]):
-                ok = False
-                reason = (f"contact perceived at z = {res.perceived_m[2] * 1000:.1f} mm, under "
-                          f"episodes.table_margin_m: the table, not added ({res.reason})")
-            path_start, path_end = _free_motion(res)
-            if path_start is not None:
-                free = free.add(free_segment(path_start, path_end, res.approach, free.radius_m), k, attempt,
-                                res.outcome == "contact")
-            rows.append({
-                "k": k, "attempt": attempt, **_xyz("target", "_m", cand.target_m),
-                **_xyz("approach", "", cand.approach),
-                **_xyz("perceived", "_m", res.perceived_m), **_xyz("true", "_m", res.true_m),
-                "error_mm": res.error_mm, "outcome": res.outcome, "touched": res.touched or "",
-                "added": ok, "reason": reason, "score": cand.score,
-                **(per_step if attempt == 0 else {key: 0.0 for key in per_step}), "seconds_touch": res.seconds,
-                **_xyz("path_start", "_m", path_start), **_xyz("path_end", "_m", path_end)})
-            log.info("  attempt %d: %s (%s) %.1f s", attempt, res.outcome, reason, res.seconds)
-            if ok:
-                added = res
-                break
-            reasons.append(f"attempt {attempt}: {res.outcome} ({reason})")
-        if not cands:
-            why = step.policy_info.get("reason", "the policy proposed no touch")
-            rows.append({"k": k, "attempt": -1, **_xyz("target", "_m", None), **_xyz("approach", "", None),
-                         **_xyz("perceived", "_m", None), **_xyz("true", "_m", None), "error_mm": float("nan"),
-                         "outcome": "no_candidate", "touched": "", "added": False, "reason": why, "score": float("nan"),
-                         **per_step, "seconds_touch": 0.0, **_xyz("path_start", "_m", None),
-                         **_xyz("path_end", "_m", None)})
-            reasons.append(why)
+        added, free = _touch_step(scene, step, record, rows, free, k=k, seed=seed, settings=s)
         if added is not None:
             cloud = cloud.with_touch(added.perceived_m, added.approach, n_disc, sub_seed(seed, "disc", k), disc)
             contacts.append(np.asarray(added.perceived_m, dtype=float))
-            record.update(outcome="contact", contact_m=added.perceived_m, error_mm=added.error_mm)
         else:
-            record.update(outcome="no_contact", reason="; ".join(reasons))
-            log.warning("touch %d of %d: no contact: %s", k + 1, touches, "; ".join(reasons))
-        record["attempts"] = sum(1 for r in rows if r["k"] == k and r["attempt"] >= 0)
-        record.update(seconds_touch=seconds_touch, cpu_seconds_touch=cpu_touch)
+            log.warning("touch %d of %d: no contact: %s", k + 1, touches, record["reason"])
         steps.append(record)
 
     _write_csv(out_dir / files.TOUCHES_CSV, rows, CSV_COLUMNS)
@@ -282,6 +223,102 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     log.info("episode %s/%s/%s done: %d of %d touches made contact, %.1f s", policy_name, run, rep,
              n_contacts, touches, info["seconds"])
     return info
+
+
+def _first_view(scene, s: dict, seed: int, where: str, run: str):
+    """The camera's one view of the object (``scene.capture``); :class:`ObjectNotSeenError` when it
+    sees fewer than ``episodes.min_camera_points`` points."""
+    camera = scene.capture(seed=sub_seed(seed, "capture"))
+    n_cam = len(camera.points_m)
+    if n_cam < int(s["min_camera_points"]):
+        raise ObjectNotSeenError(
+            f"episode {where}: the camera sees {n_cam} points of object {run!r} "
+            f"(raw pixels {getattr(camera, 'raw_points', '?')}), fewer than episodes.min_camera_points = "
+            f"{s['min_camera_points']}; check sim.camera and sim.object placement")
+    return camera
+
+
+def _step_record(step, n_points: int, with_variance: bool, n_free_paths: int) -> dict:
+    """episode.json's record of one step before its touch: cloud size, times, frame, completion."""
+    frame = step.frame
+    return {"k": step.k, "points": int(n_points), "seconds_completion": step.seconds_completion,
+            "seconds_uncertainty": step.seconds_uncertainty,
+            "cpu_seconds_completion": step.cpu_seconds_completion,
+            "cpu_seconds_uncertainty": step.cpu_seconds_uncertainty, "shape_samples": step.n_samples,
+            "max_variance": float(np.nanmax(step.variance)) if with_variance else None,
+            "frame": {"centre_m": frame.centre_m, "scale": frame.scale},
+            "completion": dict(step.completion.info),
+            "reconstruction": "ok" if step.mesh is not None else step.failure,
+            "free_paths": n_free_paths}
+
+
+def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *, k: int, seed: int,
+                settings: dict):
+    """Try the step's candidates in order (at most ``episodes.max_attempts``) until one makes contact
+    above the table; append one ``touches.csv`` row per attempt to ``rows`` (a ``no_candidate`` row when
+    the policy proposed none) and the step's outcome, attempts and touch times to ``record``.
+
+    Returns ``(result, free)``: the touch result that made contact (None when none did) and the free
+    paths with every attempt's motion added."""
+    s = settings
+    cands = step.candidates
+    per_step = {"seconds_completion": step.seconds_completion, "seconds_uncertainty": step.seconds_uncertainty,
+                "seconds_policy": step.seconds_policy}
+    record.update(seconds_policy=step.seconds_policy, cpu_seconds_policy=step.cpu_seconds_policy,
+                  policy_info=step.policy_info, candidates=len(cands))
+    added = None
+    reasons = []
+    seconds_touch = cpu_touch = 0.0
+    for attempt, cand in enumerate(cands[: int(s["max_attempts"])]):
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = scene.touch(cand.target_m, cand.approach, seed=sub_seed(seed, "touch", k, attempt))
+        seconds_touch += time.perf_counter() - t0
+        cpu_touch += time.process_time() - c0
+        ok, reason = _usable_contact(res, float(s["table_margin_m"]))
+        path_start, path_end = _free_motion(res)
+        if path_start is not None:
+            free = free.add(free_segment(path_start, path_end, res.approach, free.radius_m), k, attempt,
+                            res.outcome == "contact")
+        rows.append({
+            "k": k, "attempt": attempt, **_xyz("target", "_m", cand.target_m),
+            **_xyz("approach", "", cand.approach),
+            **_xyz("perceived", "_m", res.perceived_m), **_xyz("true", "_m", res.true_m),
+            "error_mm": res.error_mm, "outcome": res.outcome, "touched": res.touched or "",
+            "added": ok, "reason": reason, "score": cand.score,
+            **(per_step if attempt == 0 else {key: 0.0 for key in per_step}), "seconds_touch": res.seconds,
+            **_xyz("path_start", "_m", path_start), **_xyz("path_end", "_m", path_end)})
+        log.info("  attempt %d: %s (%s) %.1f s", attempt, res.outcome, reason, res.seconds)
+        if ok:
+            added = res
+            break
+        reasons.append(f"attempt {attempt}: {res.outcome} ({reason})")
+    if not cands:
+        why = step.policy_info.get("reason", "the policy proposed no touch")
+        rows.append({"k": k, "attempt": -1, **_xyz("target", "_m", None), **_xyz("approach", "", None),
+                     **_xyz("perceived", "_m", None), **_xyz("true", "_m", None), "error_mm": float("nan"),
+                     "outcome": "no_candidate", "touched": "", "added": False, "reason": why,
+                     "score": float("nan"), **per_step, "seconds_touch": 0.0, **_xyz("path_start", "_m", None),
+                     **_xyz("path_end", "_m", None)})
+        reasons.append(why)
+    if added is not None:
+        record.update(outcome="contact", contact_m=added.perceived_m, error_mm=added.error_mm)
+    else:
+        record.update(outcome="no_contact", reason="; ".join(reasons))
+    record["attempts"] = sum(1 for r in rows if r["k"] == k and r["attempt"] >= 0)
+    record.update(seconds_touch=seconds_touch, cpu_seconds_touch=cpu_touch)
+    return added, free
+
+
+def _usable_contact(res, table_margin_m: float) -> tuple[bool, str]:
+    """(whether a touch result goes into the cloud, its reason): a contact whose perceived point lies
+    under ``episodes.table_margin_m`` is the table, not the object."""
+    ok = res.outcome == "contact" and res.perceived_m is not None
+    reason = res.reason
+    if ok and res.perceived_m[2] < table_margin_m:
+        ok = False
+        reason = (f"contact perceived at z = {res.perceived_m[2] * 1000:.1f} mm, under "
+                  f"episodes.table_margin_m: the table, not added ({res.reason})")
+    return ok, reason
 
 
 def _finger_radius_m(scene) -> float:
