@@ -173,7 +173,8 @@ def fetch_robosuite_assets(dest: str | Path | None = None, wheel: str | Path | N
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m actvh.assets", description=fetch_robosuite_assets.__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m actvh.assets",
+                                     description=fetch_robosuite_assets.__doc__.split("\n")[0])
     parser.add_argument("--dest", help=f"cache folder (default {default_cache_dir()})")
     parser.add_argument("--wheel", help="a robosuite-1.5.2 wheel on disk instead of pip download")
     parser.add_argument("--force", action="store_true", help="extract again even if the cache is complete")

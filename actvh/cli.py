@@ -27,7 +27,8 @@ def _add_next_touch(sub) -> None:
     look = p.add_mutually_exclusive_group()
     look.add_argument("--view-direction", nargs=3, type=float, metavar=("X", "Y", "Z"),
                       help="camera's viewing direction (default: towards the cloud's centroid)")
-    look.add_argument("--look-at", nargs=3, type=float, metavar=("X", "Y", "Z"), help="the point the camera looks at, m")
+    look.add_argument("--look-at", nargs=3, type=float, metavar=("X", "Y", "Z"),
+                      help="the point the camera looks at, m")
     p.add_argument("--touches", help="CSV of the touch attempts so far (contact_x_m.., approach_x.., optional k, "
                                      "path_start_x_m.., path_end_x_m..); leave out before the first touch")
     p.add_argument("--checkpoint", required=True, help="IGR checkpoint (model.pt), e.g. models/igr_default/model.pt")

@@ -14,7 +14,8 @@ class ConfigError(ValueError):
     """The configuration is wrong; the message names the key."""
 
 
-def resolve_pretrained(pretrained: str | None, workdir: str | Path, workflow_dir: str | Path | None = None) -> Path | None:
+def resolve_pretrained(pretrained: str | None, workdir: str | Path,
+                       workflow_dir: str | Path | None = None) -> Path | None:
     """The file ``igr.pretrained`` names, or None when it is not set.
 
     A relative path is read from the working directory (``workdir``, where ``--directory`` points),
@@ -144,7 +145,8 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     reps = int(config.get("repetitions", 3))
     for key, value in (("policies", policies), ("test_objects", tests), ("methods", methods)):
         if not value:
-            problems.append(f"{key}: is empty; nothing would be run or scored (results/metrics.csv would lose its rows)")
+            problems.append(f"{key}: is empty; nothing would be run or scored "
+                            "(results/metrics.csv would lose its rows)")
     if not config.get("train_objects") and not igr.get("pretrained"):
         problems.append("train_objects: is empty and igr.pretrained is not set: there is nothing to train the "
                         "IGR shape prior on; list training objects or set igr.pretrained")
@@ -172,7 +174,8 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
         problems.append(f"grasping.policy: {grasping.get('policy', 'actvh')!r} is not in policies {policies}")
     missing = [m for m in grasping.get("methods", []) if m not in methods]
     if methods and missing:
-        problems.append(f"grasping.methods: {missing} are not in methods {methods} (grasps are planned on their meshes)")
+        problems.append(f"grasping.methods: {missing} are not in methods {methods} "
+                        "(grasps are planned on their meshes)")
     late = [k for k in grasping.get("touches", []) if k > touches]
     if late:
         problems.append(f"grasping.touches: {late} exceed touches = {touches} (no episode has them); "

@@ -415,7 +415,8 @@ def split_of(name: str, train: list[str], test_runs: list[str]) -> str:
     return "unused"
 
 
-def write_manifest(info_files: list[Path | str], train: list[str], test_runs: list[str], out_csv: Path | str) -> "object":
+def write_manifest(info_files: list[Path | str], train: list[str], test_runs: list[str],
+                   out_csv: Path | str) -> "object":
     """Collect the per-object ``info.json`` into the manifest CSV; returns the DataFrame."""
     import pandas as pd
 

@@ -119,7 +119,8 @@ def read_touches_csv(path: str | Path) -> list[TouchRow]:
         for name in ("contact", "path_start", "path_end"):
             v = vec[name]
             if np.isnan(v).any() and not np.isnan(v).all():
-                raise InputError(f"{where}: {name} has {int(np.isnan(v).sum())} empty coordinate(s); give all three or none")
+                raise InputError(f"{where}: {name} has {int(np.isnan(v).sum())} empty coordinate(s); "
+                                 "give all three or none")
             if not np.isnan(v).all() and not np.isfinite(v).all():
                 raise InputError(f"{where}: {name} is not finite: {v.tolist()}")
         try:
@@ -408,7 +409,8 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
         seed = episode_seed(cfg["episodes"]["seed"], run, policy, rep)
     episodes = dict(cfg["episodes"])
     settings = episode_settings({k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES})
-    pol = make_policy(policy, policy_settings(policy, episodes, cfg.get("policy_params")), cfg.get("policy_packages", []))
+    pol = make_policy(policy, policy_settings(policy, episodes, cfg.get("policy_params")),
+                      cfg.get("policy_packages", []))
     model = igr.load_model(checkpoint_path, cfg["igr"])
     previous = CompletionState.load(state_path) if state_path is not None else None
     touches = read_touches_csv(touches_path) if touches_path is not None else []

@@ -104,7 +104,8 @@ def collect(out_root: Path) -> pd.DataFrame:
 
 
 def _fmt(r) -> str:
-    return (f"{r['mean_a']:.3f} | {r['mean_b']:.3f} | {r['mean_diff']:+.3f} | [{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] "
+    return (f"{r['mean_a']:.3f} | {r['mean_b']:.3f} | {r['mean_diff']:+.3f} | "
+            f"[{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] "
             f"| {r['p_wilcoxon']:.3g} | {r['wins']} / {r['n']} |")
 
 

@@ -151,7 +151,8 @@ def main(argv=None) -> None:
                             "median_overhead_s": g.overhead_s.median(), "sum_overhead_s": g.overhead_s.sum(),
                             "share": g.overhead_s.sum() / g.wall_s.sum()})
         print(out.round(3).to_string())
-        print(f"\nall: {jobs.overhead_s.sum():.0f} s of {jobs.wall_s.sum():.0f} s ({jobs.overhead_s.sum() / jobs.wall_s.sum():.1%})")
+        print(f"\nall: {jobs.overhead_s.sum():.0f} s of {jobs.wall_s.sum():.0f} s "
+              f"({jobs.overhead_s.sum() / jobs.wall_s.sum():.1%})")
         return
     table = read_benchmarks(Path(args.results), args.long_folder)
     per_rule = summary(table)

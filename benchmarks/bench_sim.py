@@ -83,7 +83,8 @@ def bench_box_errors(n: int = 30, seed: int = 0) -> pd.DataFrame:
             on_face = float(trimesh.proximity.closest_point(scene.object_mesh_world, res.true_m[None])[1][0] * 1000)
         perceived_to_face = float("nan")
         if res.perceived_m is not None:
-            perceived_to_face = float(trimesh.proximity.closest_point(scene.object_mesh_world, res.perceived_m[None])[1][0] * 1000)
+            perceived_to_face = float(trimesh.proximity.closest_point(scene.object_mesh_world,
+                                                                      res.perceived_m[None])[1][0] * 1000)
         rows.append({"face": face, "tilt_deg": round(np.degrees(tilt), 1), "outcome": res.outcome,
                      "error_mm": res.error_mm, "perceived_to_mesh_mm": perceived_to_face,
                      "true_to_mesh_mm": on_face, "delay_ms": res.detection_delay_s * 1000,

@@ -199,14 +199,17 @@ def summary(df: pd.DataFrame, touches: int, baseline: str = "all") -> str:
     from actvh.stats import paired_table
 
     lines = [f"CPU: {cpu_flags()}; episodes one torch thread each", ""]
-    lines.append("| variant | method | policy | Chamfer k=0 (mm) | Chamfer k=N | drop | Jaccard k=0 | Jaccard k=N | episodes |")
+    lines.append("| variant | method | policy | Chamfer k=0 (mm) | Chamfer k=N | drop | Jaccard k=0 | Jaccard k=N "
+                 "| episodes |")
     lines.append("|---|---|---|---|---|---|---|---|---|")
     for (variant, method, policy), g in df.groupby(["variant", "method", "policy"]):
         g0, gn = g[g["k"] == 0], g[g["k"] == touches]
-        lines.append(f"| {variant} | {method} | {policy} | {g0['chamfer_mm'].mean():.2f} | {gn['chamfer_mm'].mean():.2f} | "
+        lines.append(f"| {variant} | {method} | {policy} | {g0['chamfer_mm'].mean():.2f} | "
+                     f"{gn['chamfer_mm'].mean():.2f} | "
                      f"{g0['chamfer_mm'].mean() - gn['chamfer_mm'].mean():.2f} | {g0['jaccard'].mean():.3f} | "
                      f"{gn['jaccard'].mean():.3f} | {g0['run'].count()} |")
-    lines += ["", f"Paired Act-VH minus random after {touches} touches (mean, bootstrap 95 % CI, Wilcoxon p, wins):", "",
+    lines += ["", f"Paired Act-VH minus random after {touches} touches "
+              "(mean, bootstrap 95 % CI, Wilcoxon p, wins):", "",
               "| variant | method | metric | mean diff | 95 % CI | p | wins / pairs |", "|---|---|---|---|---|---|---|"]
     for variant, g in df.groupby("variant"):
         if not {"actvh", "random"} <= set(g["policy"]):
@@ -214,7 +217,8 @@ def summary(df: pd.DataFrame, touches: int, baseline: str = "all") -> str:
         t = paired_table(g, "actvh", "random", touches, ["igr", "hull"], k_col="k")
         for _, r in t.iterrows():
             lines.append(f"| {variant} | {r['method']} | {r['metric']} | {r['mean_diff']:+.3f} | "
-                         f"[{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] | {r['p_wilcoxon']:.3g} | {r['wins']} / {r['n']} |")
+                         f"[{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] | {r['p_wilcoxon']:.3g} | "
+                         f"{r['wins']} / {r['n']} |")
     a = df[(df["policy"] == "actvh") & (df["method"] == "igr") & (df["k"] > 0)]
     if "var_err_corr" in a:
         lines += ["", "Shape-sample variance against the reconstruction's voxel error (Act-VH episodes, k >= 1):", "",
@@ -244,7 +248,8 @@ def variant_pairs(df: pd.DataFrame, touches: int, baseline: str = "all") -> list
         return []
     lines = ["", f"Paired variant minus {baseline} (same policy, run and rep) after k touches (mean, bootstrap "
              "95 % CI, Wilcoxon p, wins):", "",
-             "| variant | policy | method | metric | k | mean variant | mean base | mean diff | 95 % CI | p | wins / pairs |",
+             "| variant | policy | method | metric | k | mean variant | mean base | mean diff | 95 % CI | p "
+             "| wins / pairs |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for variant in sorted(set(df["variant"]) - {baseline}):
         for policy in sorted(set(df["policy"])):
@@ -256,7 +261,8 @@ def variant_pairs(df: pd.DataFrame, touches: int, baseline: str = "all") -> list
                 t = paired_table(d, variant, baseline, k, ["igr", "hull"], k_col="k")
                 for _, r in t.iterrows():
                     lines.append(f"| {variant} | {policy} | {r['method']} | {r['metric']} | {k} | {r['mean_a']:.3f} | "
-                                 f"{r['mean_b']:.3f} | {r['mean_diff']:+.3f} | [{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] "
+                                 f"{r['mean_b']:.3f} | {r['mean_diff']:+.3f} | "
+                                 f"[{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] "
                                  f"| {r['p_wilcoxon']:.3g} | {r['wins']} / {r['n']} |")
     return lines
 

@@ -18,7 +18,8 @@ from pathlib import Path
 import pandas as pd
 
 PAPER = {
-    "actvh_vs_random": "Act-VH: about 10-20 % higher Jaccard than random touches and over 5 mm lower Chamfer (5 touches)",
+    "actvh_vs_random": ("Act-VH: about 10-20 % higher Jaccard than random touches and over 5 mm lower Chamfer "
+                        "(5 touches)"),
     "second": "Hull is the second-best method at about 15 mm Chamfer",
     "bpa_poisson": "Jaccard of BPA and Poisson falls with Act-VH touches",
     "long": "50 touches: Chamfer levels off after about 20 touches",
@@ -66,7 +67,8 @@ def paired(metrics: pd.DataFrame, k: int) -> None:
         per = per_run_table(metrics, "actvh", "random", k, method, k_col="touches")
         print(f"\nPer run, {method} after {k} touches (Act-VH a, random b; mean over repetitions):")
         print(per.round(3).to_string())
-    drop = metrics[(metrics.status == "ok") & (metrics.method == "igr")].groupby(["policy", "touches"]).chamfer_mm.mean()
+    drop = (metrics[(metrics.status == "ok") & (metrics.method == "igr")]
+            .groupby(["policy", "touches"]).chamfer_mm.mean())
     for policy in ("actvh", "random", "gpis"):
         if (policy, 0) in drop.index and (policy, k) in drop.index:
             print(f"IGR Chamfer with {policy} touches: {drop[(policy, 0)]:.2f} mm at 0 -> {drop[(policy, k)]:.2f} mm "

@@ -127,7 +127,8 @@ def test_pyproject_declares_every_package_the_library_imports():
 
 
 def test_environment_pins_no_robosuite_and_every_declared_dependency():
-    pins = {line.split("==")[0].lower().replace("_", "-") for line in (REPO / "environment.txt").read_text().splitlines()
+    pins = {line.split("==")[0].lower().replace("_", "-")
+            for line in (REPO / "environment.txt").read_text().splitlines()
             if line and not line.startswith("#")}
     assert "robosuite" not in pins and "torch" in pins and "setuptools" in pins
     for req in tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["dependencies"]:

@@ -42,7 +42,8 @@ def test_a_missing_pretrained_names_the_key_and_the_folders(tmp_path, repo):
 def test_a_truncated_checkpoint_is_named_not_torch_s_raw_error(tmp_path, shipped, default_igr):
     bad = tmp_path / "model.pt"
     bad.write_bytes(shipped.read_bytes()[:4096])
-    with pytest.raises(ConfigError, match=r"igr.pretrained: .*model.pt' cannot be read as a torch checkpoint.*truncated"):
+    with pytest.raises(ConfigError,
+                       match=r"igr.pretrained: .*model.pt' cannot be read as a torch checkpoint.*truncated"):
         check_pretrained(bad, default_igr)
 
 

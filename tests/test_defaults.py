@@ -38,7 +38,8 @@ def schema_defaults(node: dict) -> dict:
 def assert_same(library: dict, schema_block: dict, where: str, library_only=()):
     """Every library key is in the schema with the same default, and the other way round."""
     lib = {k: v for k, v in library.items() if k not in library_only}
-    assert set(lib) == set(schema_block), f"{where}: keys only in the library {sorted(set(lib) - set(schema_block))}, " \
+    assert set(lib) == set(schema_block), f"{where}: keys only in the library " \
+                                          f"{sorted(set(lib) - set(schema_block))}, " \
                                           f"only in the schema {sorted(set(schema_block) - set(lib))}"
     for k in lib:
         a, b = lib[k], schema_block[k]

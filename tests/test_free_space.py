@@ -156,7 +156,8 @@ def test_policies_can_leave_out_voxels_the_finger_passed_through(name):
     seg = free_segment([0.6, 0.0, 0.2], [0.6, 0.0, -0.05], [0, 0, -1], 0.015)
     paths = FreePaths(0.015, seg[None], [0], [0], [False])
     state = _box_state(paths)
-    plain = make_policy(name, {"max_candidates": 200, "max_checks": 5000} if name == "random" else {"max_candidates": 200})
+    plain = make_policy(name, {"max_candidates": 200, "max_checks": 5000} if name == "random"
+                        else {"max_candidates": 200})
     excl = make_policy(name, {"exclude_free_space": True, "max_candidates": 200, "max_checks": 5000}
                        if name == "random" else {"exclude_free_space": True, "max_candidates": 200})
     a = plain.propose(state, np.random.default_rng(0))

@@ -366,7 +366,8 @@ def test_an_added_or_changed_method_costs_only_its_own_work(tmp_path, monkeypatc
     assert calls == [] and loads == []  # nothing ran, the true mesh was not even read
     assert (out / "hull/metrics.csv").read_bytes() == first
     # a method added, and one whose parameters changed: only those run
-    table = R.evaluate_episode_methods(ep, [get_method("hull"), get_method("igr"), get_method("alpha", {"alpha": 0.05})],
+    table = R.evaluate_episode_methods(ep, [get_method("hull"), get_method("igr"),
+                                            get_method("alpha", {"alpha": 0.05})],
                                        out, params, ids)
     assert calls == ["alpha"] * 3 and list(table.method) == ["hull"] * 3 + ["igr"] * 3 + ["alpha"] * 3
     calls.clear()
@@ -405,7 +406,8 @@ def test_the_reconstruction_folder_of_an_episode_folder():
 
     assert reconstruction_dir("results/episodes/actvh/021_bleach_cleanser@y90/2") == \
         Path("results/reconstructions/actvh/021_bleach_cleanser@y90/2")
-    assert reconstruction_dir(Path("/x/results/episodes/random/box/0")) == Path("/x/results/reconstructions/random/box/0")
+    assert reconstruction_dir(Path("/x/results/episodes/random/box/0")) == \
+        Path("/x/results/reconstructions/random/box/0")
     with pytest.raises(ValueError, match="not an episode folder"):
         reconstruction_dir("results/other/actvh/box/0")
 
@@ -418,7 +420,8 @@ def test_the_fingerprint_of_an_episode_ignores_its_times(tmp_path):
 
     ep = make_episode(tmp_path / "ep", touches=1, igr_fail_k=())
     rec = json.loads((ep / "episode.json").read_text()) if (ep / "episode.json").exists() else {}
-    rec.update({"run": "box", "seconds": 1.0, "steps": [{"k": 0, "seconds_completion": 2.0, "cpu_seconds_policy": 0.1}]})
+    rec.update({"run": "box", "seconds": 1.0,
+                "steps": [{"k": 0, "seconds_completion": 2.0, "cpu_seconds_policy": 0.1}]})
     (ep / "episode.json").write_text(json.dumps(rec))
     (ep / "timings.csv").write_text("k,seconds_completion\n0,2.0\n")
     before = episode_digest(ep)

@@ -110,7 +110,8 @@ def test_a_smaller_metrics_table_is_reported_and_the_previous_one_kept(finished,
         policy, run, rep, method = f.parts[-5:-1]
         pd.DataFrame({"policy": policy, "run": run, "object": run.split("@")[0], "rotation": "r0", "rep": rep,
                       "method": method, "touches": [0, 1, 2], "chamfer_mm": 1.0, "jaccard": 0.5, "status": "ok",
-                      "reason": "", "seconds": 0.1, "n_points": 10, "n_faces": 4, "mesh": "k0.ply"}).to_csv(f, index=False)
+                      "reason": "", "seconds": 0.1, "n_points": 10, "n_faces": 4,
+                      "mesh": "k0.ply"}).to_csv(f, index=False)
     full = run_snakemake(work, BASE, "results/metrics.csv", timeout=600)
     assert full.returncode == 0, (full.stdout + full.stderr)[-3000:]
     assert len(pd.read_csv(work / "results" / "metrics.csv")) == 3 * 2 * 6 * 3  # policies x runs x methods x k

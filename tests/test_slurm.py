@@ -118,7 +118,8 @@ def _finished_run(base: Path, name: str, cmd: list[str], extra: dict) -> dict:
         shutil.rmtree(run)
     rc, output, wall = _run(cmd + ["--directory", str(run)], run, "snakemake.out")
     assert rc == 0, f"{name}: snakemake exited {rc} after {wall:.0f} s:\n{output[-4000:]}"
-    record = {"commit": _commit(), "code_sha256": _code_sha256(), "command": cmd, "wall_s": round(wall, 1), "dir": str(run), **extra}
+    record = {"commit": _commit(), "code_sha256": _code_sha256(), "command": cmd, "wall_s": round(wall, 1),
+              "dir": str(run), **extra}
     marker.write_text(json.dumps(record, indent=1))
     return record
 

@@ -109,7 +109,8 @@ def finger_geometry(steps: int = 17) -> dict:
                 a, n = model.mesh_vertadr[mid], model.mesh_vertnum[mid]
                 local = model.mesh_vert[a:a + n]
             else:
-                local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * model.geom_size[g]
+                local = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1)
+                                  for sz in (-1, 1)]) * model.geom_size[g]
             world = local @ R.T + data.geom_xpos[g]
             world[:, 2] -= PAD_CENTRE_DEPTH_M
             rows.append([world.min(axis=0), world.max(axis=0)])

@@ -165,7 +165,8 @@ def estimate_normals(points_m: np.ndarray, camera_position_m: np.ndarray | None 
     return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
 
 
-def _check_cloud(points_m: np.ndarray, normals_m: np.ndarray | None, batch: int) -> tuple[np.ndarray, np.ndarray | None]:
+def _check_cloud(points_m: np.ndarray, normals_m: np.ndarray | None,
+                 batch: int) -> tuple[np.ndarray, np.ndarray | None]:
     pts = np.asarray(points_m, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 3:
         raise ValueError(f"complete: points_m must be (n, 3), got shape {pts.shape}")

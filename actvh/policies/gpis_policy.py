@@ -15,8 +15,8 @@ approach minus the unit gradient of the mean (finite differences). Candidates ar
 reachable. The mean's gradient is taken by central differences on the grid.
 
 The heuristic first touch (used while the cloud holds no touch yet, and whenever the GP has no
-surface point inside its grid or none of its candidates is reachable): with ``d`` the camera's viewing direction projected on the table
-plane, ``c`` the cloud's centroid and ``u`` the horizontal axis perpendicular to ``d``, the
+surface point inside its grid or none of its candidates is reachable): with ``d`` the camera's viewing direction
+projected on the table plane, ``c`` the cloud's centroid and ``u`` the horizontal axis perpendicular to ``d``, the
 candidates are, in order, the far side ``c + d * max((p - c) . d)`` approached along ``-d`` (from
 behind the object towards the camera), the two sides ``c +/- u * max(|(p - c) . u|)`` approached
 along ``-/+u``, and the top ``(c_x, c_y, max p_z)`` approached straight down. The simulator's touch

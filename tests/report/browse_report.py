@@ -87,7 +87,8 @@ async def browse(report: Path, outdir: Path, views: list[str], settle_s: float =
         raise SystemExit("browse_report: no chromium on PATH (apt-get install chromium)")
     outdir.mkdir(parents=True, exist_ok=True)
     port, profile = _free_port(), tempfile.mkdtemp(prefix="browse-report-")
-    proc = subprocess.Popen([chromium, "--headless=new", "--no-sandbox", "--disable-gpu", f"--remote-debugging-port={port}",
+    proc = subprocess.Popen([chromium, "--headless=new", "--no-sandbox", "--disable-gpu",
+                             f"--remote-debugging-port={port}",
                              f"--user-data-dir={profile}", f"--window-size={WIDTH},1000", "about:blank"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     ok = True

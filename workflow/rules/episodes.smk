@@ -55,7 +55,8 @@ use rule episode as long_episode with:
         sim_cache=lambda wc, input: str(Path(input.collision).parent),
     resources:
         mem_mb=RES["episode"]["mem_mb"],
-        runtime=RES["episode"]["runtime_min"] * max(1, config["long_exploration"]["touches"] // max(1, config["touches"])),
+        runtime=RES["episode"]["runtime_min"] * max(1, config["long_exploration"]["touches"]
+                                                    // max(1, config["touches"])),
     priority: 10
 
 
