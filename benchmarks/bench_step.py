@@ -7,13 +7,22 @@ not depend on the weights) on the same synthetic cloud (a sphere of radius 0.5, 
 ``--points`` surface points per step, the Eikonal points of training: every surface point plus
 N(0, 0.01^2) noise and 1/8 as many uniform in [-1.8, 1.8]^3), with Adam, on one thread.
 
-* ``plain``: the formulation of IGR's published code, written here: separate forward passes for the
-  surface and the Eikonal points, each gradient by autograd with ``create_graph``, fp32, denormals
-  as the CPU leaves them.
-* ``plain+ftz``: the same with denormals flushed to zero (to show that effect on its own).
+* ``reference``: the step as IGR's published code computes it (``code/shapespace/latent_optimizer.py``
+  of amosgropp/IGR), written here: separate forward passes for the surface and the Eikonal points;
+  each gradient by autograd with ``create_graph`` with respect to the whole network input, the
+  latent and the point concatenated, and then cut to the point's three coordinates; the network's
+  weights left trainable, as that code leaves them (only the latent is in the optimiser, but every
+  backward pass also computes and accumulates the weights' gradients); the latent penalty
+  ``mean |z|``; fp32, denormals as the CPU leaves them. The ratios are to this one.
+* ``plain``: the same formulation with the weights frozen and the gradients taken with respect to
+  the points only (what the reference wastes, removed; everything else the same).
+* ``plain+ftz``: ``plain`` with denormals flushed to zero (to show that effect on its own).
 * ``ours fp32`` / ``ours bf16``: :func:`actvh.igr.complete` (one forward pass for surface and
   Eikonal points, network weights frozen, denormals flushed around the network's work), with
   ``precision`` forced. ``ours auto`` is what ``igr.completion.precision: auto`` picks here.
+  ``... expl``: the same with ``igr.completion.gradient: explicit``
+  (:meth:`actvh.igr.network.IGRNetwork.sdf_and_gradient`: the latent's share of the first and skip layers
+  once per chain, the gradient by an explicit reverse pass instead of ``create_graph``).
 * ``--chains C``: ours optimises C chains batched (``shape_samples: chains``), against C plain
   steps one after the other.
 
@@ -87,11 +96,59 @@ def plain_steps(net, points: np.ndarray, normals: np.ndarray, batch: int, steps:
             p.requires_grad_(True)
 
 
+def _forward_from_input(net, x_in: torch.Tensor) -> torch.Tensor:
+    """The network's SDF (n,) from its whole input ``x_in`` (n, d + 3) = [latent, point], layer by layer
+    as :class:`actvh.igr.network.IGRNetwork` computes it, so that autograd can differentiate with
+    respect to the concatenated input, as IGR's code does."""
+    x = x_in
+    last = len(net.layers) - 1
+    for i, lin in enumerate(net.layers):
+        if i in net.skip_in:
+            x = torch.cat([x, x_in], dim=-1) / np.sqrt(2.0)
+        x = lin(x)
+        if i < last:
+            x = net.activation(x)
+    return x[..., 0]
+
+
+def reference_steps(net, points: np.ndarray, normals: np.ndarray, batch: int, steps: int, seed: int = 0) -> float:
+    """CPU seconds per step of the step as IGR's published code computes it (see the module docstring)."""
+    gen = torch.Generator().manual_seed(seed)
+    pts, nrm = torch.as_tensor(points), torch.as_tensor(normals)
+    d = net.latent_size
+    z = (torch.randn(d, generator=gen) / d).requires_grad_(True)
+    opt = torch.optim.Adam([z], lr=0.005)
+    for p in net.parameters():
+        p.requires_grad_(True)
+    torch.set_flush_denormal(False)
+    try:
+        t0 = time.process_time()
+        for _ in range(steps):
+            idx = torch.randperm(len(pts), generator=gen)[:batch]
+            surf = pts[idx]
+            eik = eikonal_points(surf[None], 0.01, 1.8, 0.125, generator=gen)[0]
+            x_s = torch.cat([z.expand(len(surf), d), surf], dim=1).requires_grad_()
+            x_e = torch.cat([z.expand(len(eik), d), eik], dim=1).requires_grad_()
+            f_s = _forward_from_input(net, x_s)
+            f_e = _forward_from_input(net, x_e)
+            g_s = gradient(f_s, x_s)[:, -3:]
+            g_e = gradient(f_e, x_e)[:, -3:]
+            loss = (f_s.abs().mean() + 0.01 * z.abs().mean() + (g_s - nrm[idx]).norm(dim=-1).mean()
+                    + 0.1 * ((g_e.norm(dim=-1) - 1.0) ** 2).mean())
+            opt.zero_grad()  # the latent's only: the weights' gradients accumulate, as in the reference
+            loss.backward()
+            opt.step()
+        return (time.process_time() - t0) / steps
+    finally:
+        for p in net.parameters():
+            p.grad = None
+
+
 def ours_steps(model: IGRModel, points: np.ndarray, normals: np.ndarray, batch: int, steps: int,
-               precision: str, chains: int) -> float:
+               precision: str, chains: int, gradient_mode: str = "autograd") -> float:
     """CPU seconds per step of :func:`actvh.igr.complete` (set-up removed, see the module docstring)."""
     kw = dict(normals_m=normals, points_per_step=batch, precision=precision, chains=chains,
-              shape_samples="chains", seed=0)
+              shape_samples="chains", seed=0, gradient=gradient_mode)
     t0 = time.process_time()
     complete(model, points, steps=steps, **kw)
     t1 = time.process_time()
@@ -120,10 +177,13 @@ def main(argv=None) -> int:
     points, normals = sphere_cloud(max(4 * args.points, 4000))
     c = args.chains
     variants = {
+        "reference": lambda: c * reference_steps(net, points, normals, args.points, args.steps),
         "plain": lambda: c * plain_steps(net, points, normals, args.points, args.steps, ftz=False),
         "plain+ftz": lambda: c * plain_steps(net, points, normals, args.points, args.steps, ftz=True),
         "ours fp32": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c),
         "ours bf16": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c),
+        "ours fp32 expl": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c, "explicit"),
+        "ours bf16 expl": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c, "explicit"),
     }
     times: dict[str, list[float]] = {k: [] for k in variants}
     for r in range(args.rounds + 1):  # round 0 warms up and is dropped
@@ -133,13 +193,15 @@ def main(argv=None) -> int:
                 times[name].append(t)
     print(f"network {args.size} ({size}), {args.points} surface + {args.points + round(args.points / 8)} Eikonal "
           f"points per step, {c} chain(s), one thread, {args.rounds} rounds x {args.steps} steps")
-    base = float(np.median(times["plain"]))
-    print(f"{'variant':<12} {'ms/step (median)':>17} {'min':>7} {'max':>7} {'plain / this':>13}")
+    base = float(np.median(times["reference"]))
+    print(f"{'variant':<15} {'ms/step (median)':>17} {'min':>7} {'max':>7} {'reference / this':>17}")
     for name, ts in times.items():
         med = float(np.median(ts))
-        print(f"{name:<12} {1000 * med:>17.0f} {1000 * min(ts):>7.0f} {1000 * max(ts):>7.0f} {base / med:>12.2f}x")
+        print(f"{name:<15} {1000 * med:>17.0f} {1000 * min(ts):>7.0f} {1000 * max(ts):>7.0f} {base / med:>16.2f}x")
     ours_auto = "ours bf16" if auto == "bf16" else "ours fp32"
-    print(f"ours auto = {ours_auto}: {base / float(np.median(times[ours_auto])):.2f}x faster than plain")
+    auto_s = float(np.median(times[ours_auto]))
+    print(f"ours auto = {ours_auto}: {base / auto_s:.2f}x faster than the reference's step, "
+          f"{float(np.median(times['plain'])) / auto_s:.2f}x faster than plain")
     return 0
 
 

@@ -123,3 +123,54 @@ def test_network_evaluations_flush_denormals_and_restore():
     model = IGRModel(network=net, latents=torch.zeros((1, 4)), shape_names=["a"], config={})
     model.sdf(np.zeros(4), np.zeros((3, 3)))
     assert not flushed()
+
+
+@pytest.mark.parametrize("size", [
+    {"latent_size": 8, "width": 48, "depth": 4, "skip_in": [2], "softplus_beta": 100},
+    {"latent_size": 8, "width": 48, "depth": 5, "skip_in": [1, 3], "softplus_beta": 10},
+    {"latent_size": 0, "width": 32, "depth": 3, "skip_in": [1], "softplus_beta": 100},
+])
+def test_sdf_and_gradient_is_forward_and_autograd_gradient_with_the_same_derivatives(size):
+    """The explicit pass (igr.completion.gradient: explicit) gives the SDF, its point gradient and the
+    derivatives of a loss on both with respect to the latent and the points that autograd's
+    create_graph gives (float64: to rounding)."""
+    net = build_network(size, seed=1).double()
+    for p in net.parameters():
+        p.requires_grad_(False)
+    gen = torch.Generator().manual_seed(2)
+    d = size["latent_size"]
+    z = (torch.randn(2, d, generator=gen, dtype=torch.float64) * 0.3).requires_grad_(True)
+    x = (torch.rand(2, 40, 3, generator=gen, dtype=torch.float64) * 2 - 1).requires_grad_(True)
+    n = torch.randn(2, 40, 3, generator=gen, dtype=torch.float64)
+
+    def loss(f, g):
+        return f.abs().mean() + (g - n).norm(dim=-1).mean() + 0.1 * ((g.norm(dim=-1) - 1) ** 2).mean()
+
+    f_ref = net(z[:, None, :], x)
+    g_ref = gradient(f_ref, x)
+    f_new, g_new = net.sdf_and_gradient(z[:, None, :], x)
+    assert f_new.shape == f_ref.shape and g_new.shape == g_ref.shape
+    assert torch.allclose(f_new, f_ref, atol=1e-12) and torch.allclose(g_new, g_ref, atol=1e-10)
+    inputs = [z, x] if d else [x]
+    d_ref = torch.autograd.grad(loss(f_ref, g_ref), inputs)
+    d_new = torch.autograd.grad(loss(f_new, g_new), inputs)
+    for a, b in zip(d_ref, d_new):
+        assert torch.allclose(a, b, atol=1e-10)
+
+
+def test_igr_loss_explicit_gradient_equals_autograd_and_rejects_another_mode():
+    from actvh.igr.loss import LossWeights, igr_loss
+
+    net = build_network({"latent_size": 8, "width": 48, "depth": 4, "skip_in": [2]}, seed=0)
+    gen = torch.Generator().manual_seed(0)
+    z = torch.randn(3, 8, generator=gen) * 0.1
+    surf, nrm = torch.rand(3, 30, 3, generator=gen) - 0.5, torch.randn(3, 30, 3, generator=gen)
+    eik = torch.rand(3, 35, 3, generator=gen) * 2 - 1
+    w = LossWeights(normal=1.0, eikonal=0.1, latent=0.01)
+    total_a, terms_a = igr_loss(net, z, surf, nrm, eik, w, gradient_mode="autograd")
+    total_e, terms_e = igr_loss(net, z, surf, nrm, eik, w, gradient_mode="explicit")
+    assert terms_a.keys() == terms_e.keys()
+    for key in terms_a:
+        assert terms_e[key] == pytest.approx(terms_a[key], rel=1e-5, abs=1e-7)
+    with pytest.raises(ValueError, match="igr.completion.gradient"):
+        igr_loss(net, z, surf, nrm, eik, w, gradient_mode="numeric")

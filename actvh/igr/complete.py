@@ -45,6 +45,7 @@ COMPLETION_DEFAULTS: dict[str, Any] = {
     "init_std": None,
     "warm_start_std": 0.001,
     "precision": "fp32",
+    "gradient": "autograd",
     "optimise_offset": True,
     "offset_lr": 0.005,
     "offset_min": -0.1,
@@ -464,7 +465,8 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
                     fp, clearance = fp.to(device), run.free.clearance
                 loss, terms = igr_loss(net, z, surf.to(device), run.nrm_t[idx][None].expand(chains, -1, -1).to(device),
                                        eik.to(device), weights, run.precision, normal_weights=nw,
-                                       free_points=fp, free_clearance=clearance)
+                                       free_points=fp, free_clearance=clearance,
+                                       gradient_mode=str(cfg["gradient"]))
                 opt.zero_grad(set_to_none=True)
                 loss.backward()
                 opt.step()

@@ -68,6 +68,7 @@ def igr_loss(
     normal_weights: torch.Tensor | None = None,
     free_points: torch.Tensor | None = None,
     free_clearance: float = 0.0,
+    gradient_mode: str = "autograd",
 ) -> tuple[torch.Tensor, dict[str, float]]:
     """The IGR loss of a batch of shapes.
 
@@ -87,6 +88,9 @@ def igr_loss(
     free_points : (B, P, 3) tensor or None, points known to be at least ``free_clearance`` outside the
         surface (normalised); adds ``weights.free_space * mean relu(free_clearance - f(x))``.
     free_clearance : float, normalised units (the finger radius times the frame's scale).
+    gradient_mode : "autograd" (:func:`gradient` with ``create_graph``) or "explicit"
+        (:meth:`IGRNetwork.sdf_and_gradient`: the latent terms once per shape and an explicit reverse
+        pass; the same function, faster, last bits differ; ``igr.completion.gradient``).
 
     Returns
     -------
@@ -102,10 +106,17 @@ def igr_loss(
     if free_points is not None:
         parts.append(free_points.to(surface.dtype))
     points = torch.cat(parts, dim=1)
-    with autocast_context(precision, points.device):
-        f = network(latent[:, None, :], points)
-    f = f.float()
-    g = gradient(f, points).float()
+    if gradient_mode == "explicit":
+        with autocast_context(precision, points.device):
+            f, g = network.sdf_and_gradient(latent[:, None, :], points)
+        f, g = f.float(), g.float()
+    elif gradient_mode == "autograd":
+        with autocast_context(precision, points.device):
+            f = network(latent[:, None, :], points)
+        f = f.float()
+        g = gradient(f, points).float()
+    else:
+        raise ValueError(f"igr.completion.gradient must be 'autograd' or 'explicit', got {gradient_mode!r}")
     f_surf = f[:, :n]
     m = eikonal.shape[1]
     g_surf, g_eik = g[:, :n], g[:, n:n + m]

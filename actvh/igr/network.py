@@ -137,6 +137,58 @@ class IGRNetwork(nn.Module):
                 x = self.activation(x)
         return x[..., 0]
 
+    def sdf_and_gradient(self, latent: torch.Tensor, points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """SDF values (...,) and their gradients with respect to the points (..., 3), for a loss on both.
+
+        The same function as :meth:`forward` and :func:`gradient`, computed another way:
+
+        - each layer that reads the network input is split into its latent columns, applied to
+          ``latent`` as given (e.g. (B, 1, d) for B shapes), and its point columns, applied to every
+          point (``W [z, x] = W_z z + W_x x``): in a latent optimisation every point of a shape has the
+          same latent, and the (points x d) products of those layers, forward and backward, drop out;
+        - the gradient is an explicit reverse pass over the kept activation slopes
+          (``sigmoid(beta a)``), itself differentiable to first order, instead of autograd's
+          ``create_graph`` (whose second-order graph recomputes the slopes).
+
+        The floating-point sums run in another order than :meth:`forward`'s, so values differ in the last
+        bits (about 1e-7 relative); ``igr.completion.gradient: explicit`` selects it (docs/igr.md).
+        """
+        d = self.latent_size
+        beta, threshold = float(self.activation.beta), float(self.activation.threshold)
+        latent = latent.to(points.dtype)
+        last = len(self.layers) - 1
+        slopes, x = [], points
+        for i, lin in enumerate(self.layers):
+            w, b = lin.weight, lin.bias
+            if i == 0:
+                a = points @ w[:, d:].T + (latent @ w[:, :d].T + b) if d else lin(points)
+            elif i in self.skip_in:
+                k = w.shape[1] - self.d_in  # the hidden features' columns, then [latent, point]
+                a = (x @ w[:, :k].T + points @ w[:, k + d:].T + (latent @ w[:, k:k + d].T if d else 0.0)) \
+                    / math.sqrt(2.0) + b
+            else:
+                a = lin(x)
+            if i < last:
+                slopes.append(torch.sigmoid(beta * a))
+                x = torch.nn.functional.softplus(a, beta, threshold)
+        f = a[..., 0]
+        g = self.layers[last].weight[0]  # df / d(last hidden layer)
+        grad = None
+        for i in range(last - 1, -1, -1):
+            g = g * slopes[i]  # df / d(pre-activation of layer i)
+            w = self.layers[i].weight
+            if i == 0:
+                part = g @ w[:, d:]
+            elif i in self.skip_in:
+                k = w.shape[1] - self.d_in
+                part = (g @ w[:, k + d:]) / math.sqrt(2.0)
+                g = (g @ w[:, :k]) / math.sqrt(2.0)
+            else:
+                g = g @ w
+                continue
+            grad = part if grad is None else grad + part
+        return f, grad
+
 
 def gradient(outputs: torch.Tensor, inputs: torch.Tensor, create_graph: bool = True) -> torch.Tensor:
     """Gradient of ``outputs`` (any shape) with respect to ``inputs`` (..., 3), same shape as ``inputs``.

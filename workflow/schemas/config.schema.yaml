@@ -391,6 +391,11 @@ properties:
             type: string
             enum: [auto, fp32, bf16]
             default: fp32
+          gradient:
+            description: How the completion computes the SDF's gradient for the normal and Eikonal terms. autograd (default) differentiates the network with create_graph; explicit splits the layers that read the input into latent and point columns (the latent's share once per chain) and runs an explicit reverse pass (the same function, faster; sums in another order, so results differ in the last bits). docs/igr.md.
+            type: string
+            enum: [autograd, explicit]
+            default: autograd
           optimise_offset:
             description: For a one-view cloud (view direction given, no fixed frame), optimise a shift of the frame centre along the view axis jointly with the latent.
             type: boolean
