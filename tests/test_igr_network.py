@@ -172,5 +172,11 @@ def test_igr_loss_explicit_gradient_equals_autograd_and_rejects_another_mode():
     assert terms_a.keys() == terms_e.keys()
     for key in terms_a:
         assert terms_e[key] == pytest.approx(terms_a[key], rel=1e-5, abs=1e-7)
+    # under bf16 autocast both round differently, but to bf16's precision they agree
+    bf_a = igr_loss(net, z, surf, nrm, eik, w, "bf16", gradient_mode="autograd")[1]
+    bf_e = igr_loss(net, z, surf, nrm, eik, w, "bf16", gradient_mode="explicit")[1]
+    for key in ("surface", "normal", "eikonal", "total"):
+        assert bf_e[key] == pytest.approx(terms_a[key], rel=3e-2, abs=1e-3)
+        assert bf_a[key] == pytest.approx(terms_a[key], rel=3e-2, abs=1e-3)
     with pytest.raises(ValueError, match="igr.completion.gradient"):
         igr_loss(net, z, surf, nrm, eik, w, gradient_mode="numeric")
