@@ -64,84 +64,50 @@ def sphere_cloud(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return (0.5 * nrm).astype(np.float32), nrm.astype(np.float32)
 
 
-def plain_steps(net, points: np.ndarray, normals: np.ndarray, batch: int, steps: int, ftz: bool,
-                seed: int = 0) -> float:
-    """CPU seconds per step of the plain formulation (see the module docstring)."""
-    gen = torch.Generator().manual_seed(seed)
-    pts, nrm = torch.as_tensor(points), torch.as_tensor(normals)
-    z = (torch.randn(net.latent_size, generator=gen) / net.latent_size).requires_grad_(True)
-    opt = torch.optim.Adam([z], lr=0.005)
-    for p in net.parameters():
-        p.requires_grad_(False)
-    torch.set_flush_denormal(ftz)
-    try:
-        t0 = time.process_time()
-        for _ in range(steps):
-            idx = torch.randperm(len(pts), generator=gen)[:batch]
-            surf = pts[idx].clone().requires_grad_(True)
-            eik = eikonal_points(surf.detach()[None], 0.01, 1.8, 0.125, generator=gen)[0].requires_grad_(True)
-            f_s = net(z, surf)
-            g_s = gradient(f_s, surf)
-            f_e = net(z, eik)
-            g_e = gradient(f_e, eik)
-            loss = (f_s.abs().mean() + (g_s - nrm[idx]).norm(dim=-1).mean()
-                    + 0.1 * ((g_e.norm(dim=-1) - 1.0) ** 2).mean() + 0.01 * z.norm())
-            opt.zero_grad(set_to_none=True)
-            loss.backward()
-            opt.step()
-        return (time.process_time() - t0) / steps
-    finally:
-        torch.set_flush_denormal(False)
-        for p in net.parameters():
-            p.requires_grad_(True)
-
-
-def _forward_from_input(net, x_in: torch.Tensor) -> torch.Tensor:
-    """The network's SDF (n,) from its whole input ``x_in`` (n, d + 3) = [latent, point], layer by layer
-    as :class:`actvh.igr.network.IGRNetwork` computes it, so that autograd can differentiate with
-    respect to the concatenated input, as IGR's code does."""
-    x = x_in
-    last = len(net.layers) - 1
-    for i, lin in enumerate(net.layers):
-        if i in net.skip_in:
-            x = torch.cat([x, x_in], dim=-1) / np.sqrt(2.0)
-        x = lin(x)
-        if i < last:
-            x = net.activation(x)
-    return x[..., 0]
-
-
-def reference_steps(net, points: np.ndarray, normals: np.ndarray, batch: int, steps: int, seed: int = 0) -> float:
-    """CPU seconds per step of the step as IGR's published code computes it (see the module docstring)."""
+def formulation_steps(net, points: np.ndarray, normals: np.ndarray, batch: int, steps: int, *,
+                      reference: bool, ftz: bool = False, seed: int = 0) -> float:
+    """CPU seconds per step of the ``reference`` formulation (IGR's published code: weights left
+    trainable, gradients with respect to the whole input [latent, point], latent penalty ``mean |z|``)
+    or the ``plain`` one (weights frozen, gradients with respect to the points, ``|z|``); module
+    docstring. ``ftz``: denormals flushed to zero during the steps."""
     gen = torch.Generator().manual_seed(seed)
     pts, nrm = torch.as_tensor(points), torch.as_tensor(normals)
     d = net.latent_size
     z = (torch.randn(d, generator=gen) / d).requires_grad_(True)
     opt = torch.optim.Adam([z], lr=0.005)
     for p in net.parameters():
-        p.requires_grad_(True)
-    torch.set_flush_denormal(False)
+        p.requires_grad_(reference)
+    torch.set_flush_denormal(ftz)
+
+    def sdf_and_gradient(x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        if reference:  # as the reference: differentiate with respect to [latent, point], keep the point's part
+            x_in = torch.cat([z.expand(len(x), d), x], dim=1).requires_grad_()
+            f = net.forward_input(x_in)
+            return f, gradient(f, x_in)[:, -3:]
+        x = x.clone().requires_grad_(True)
+        f = net(z, x)
+        return f, gradient(f, x)
+
     try:
         t0 = time.process_time()
         for _ in range(steps):
             idx = torch.randperm(len(pts), generator=gen)[:batch]
             surf = pts[idx]
             eik = eikonal_points(surf[None], 0.01, 1.8, 0.125, generator=gen)[0]
-            x_s = torch.cat([z.expand(len(surf), d), surf], dim=1).requires_grad_()
-            x_e = torch.cat([z.expand(len(eik), d), eik], dim=1).requires_grad_()
-            f_s = _forward_from_input(net, x_s)
-            f_e = _forward_from_input(net, x_e)
-            g_s = gradient(f_s, x_s)[:, -3:]
-            g_e = gradient(f_e, x_e)[:, -3:]
-            loss = (f_s.abs().mean() + 0.01 * z.abs().mean() + (g_s - nrm[idx]).norm(dim=-1).mean()
+            f_s, g_s = sdf_and_gradient(surf)
+            _, g_e = sdf_and_gradient(eik)
+            penalty = 0.01 * (z.abs().mean() if reference else z.norm())
+            loss = (f_s.abs().mean() + penalty + (g_s - nrm[idx]).norm(dim=-1).mean()
                     + 0.1 * ((g_e.norm(dim=-1) - 1.0) ** 2).mean())
-            opt.zero_grad()  # the latent's only: the weights' gradients accumulate, as in the reference
+            opt.zero_grad()  # the latent's only: with reference, the weights' gradients accumulate, as there
             loss.backward()
             opt.step()
         return (time.process_time() - t0) / steps
     finally:
+        torch.set_flush_denormal(False)
         for p in net.parameters():
             p.grad = None
+            p.requires_grad_(True)
 
 
 def ours_steps(model: IGRModel, points: np.ndarray, normals: np.ndarray, batch: int, steps: int,
@@ -177,9 +143,10 @@ def main(argv=None) -> int:
     points, normals = sphere_cloud(max(4 * args.points, 4000))
     c = args.chains
     variants = {
-        "reference": lambda: c * reference_steps(net, points, normals, args.points, args.steps),
-        "plain": lambda: c * plain_steps(net, points, normals, args.points, args.steps, ftz=False),
-        "plain+ftz": lambda: c * plain_steps(net, points, normals, args.points, args.steps, ftz=True),
+        "reference": lambda: c * formulation_steps(net, points, normals, args.points, args.steps, reference=True),
+        "plain": lambda: c * formulation_steps(net, points, normals, args.points, args.steps, reference=False),
+        "plain+ftz": lambda: c * formulation_steps(net, points, normals, args.points, args.steps, reference=False,
+                                                   ftz=True),
         "ours fp32": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c),
         "ours bf16": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c),
         "ours fp32 expl": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c, "explicit"),

@@ -127,6 +127,11 @@ class IGRNetwork(nn.Module):
             x_in = torch.cat([latent, points], dim=-1)
         else:
             x_in = points
+        return self.forward_input(x_in)
+
+    def forward_input(self, x_in: torch.Tensor) -> torch.Tensor:
+        """SDF values (...,) of the whole network input ``x_in`` (..., d + 3), the latent and the point
+        concatenated (what :meth:`forward` builds), e.g. to differentiate with respect to both."""
         x = x_in
         last = len(self.layers) - 1
         for i, lin in enumerate(self.layers):
