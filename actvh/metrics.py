@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from actvh.sample import sample_surface
+from actvh.sample import sample_points
 
 #: Defaults of config ``metrics`` (protocol.md "Metrics").
 DEFAULTS = {
@@ -81,13 +81,13 @@ def chamfer_mm(rec: trimesh.Trimesh, gt: trimesh.Trimesh, n_samples: int = 10000
     """Chamfer distance in millimetres between two meshes in metres (protocol: 100,000 samples each).
 
     The two meshes are sampled with seeds ``seed`` and ``seed + 1``; pass ``gt_points`` (m, 3)
-    (e.g. ``actvh.sample.sample_surface(gt, n_samples, seed + 1)[0]``) to reuse the ground truth's samples.
+    (e.g. ``actvh.sample.sample_points(gt, n_samples, seed + 1)``) to reuse the ground truth's samples.
     """
     _check_mesh(rec, "reconstructed")
     if gt_points is None:
         _check_mesh(gt, "ground-truth")
-        gt_points = sample_surface(gt, n_samples, seed + 1)[0]
-    a = sample_surface(rec, n_samples, seed)[0]
+        gt_points = sample_points(gt, n_samples, seed + 1)
+    a = sample_points(rec, n_samples, seed)
     return 1000.0 * chamfer_points(a, gt_points)
 
 
@@ -209,7 +209,7 @@ def evaluate(rec: trimesh.Trimesh, gt: trimesh.Trimesh, params: dict | None = No
              gt_points: np.ndarray | None = None) -> dict:
     """``{"chamfer_mm": float, "jaccard": float}`` with config ``metrics`` settings ``params``.
 
-    gt_points : optional cached ``actvh.sample.sample_surface(gt, chamfer_samples, seed + 1)[0]``.
+    gt_points : optional cached ``actvh.sample.sample_points(gt, chamfer_samples, seed + 1)``.
     """
     p = metric_params(params)
     return {

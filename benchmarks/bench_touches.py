@@ -127,7 +127,7 @@ def run_one(task: dict) -> str:
     from actvh import episode_files as files
     from actvh import igr, metrics, sim
     from actvh.episode import run_episode
-    from actvh.sample import sample_surface
+    from actvh.sample import sample_points
     from actvh.touch_cloud import read_cloud
 
     logging.basicConfig(level=logging.WARNING)
@@ -155,7 +155,7 @@ def run_one(task: dict) -> str:
     seconds = time.perf_counter() - t0
     truth = trimesh.load(out / files.OBJECT_WORLD, force="mesh", process=False)
     mparams = dict(cfg["metrics"])
-    gt_points = sample_surface(truth, int(mparams["chamfer_samples"]), 1)[0]
+    gt_points = sample_points(truth, int(mparams["chamfer_samples"]), 1)
     rows = []
     free = info.get("free_space", {})
     for k in range(task["touches"] + 1):

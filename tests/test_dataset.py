@@ -6,7 +6,7 @@ import trimesh
 
 from actvh import dataset as ds
 from actvh.config_check import ConfigError, check_config
-from actvh.sample import sample_surface
+from actvh.sample import sample_points, sample_surface
 
 
 def _unmerged(mesh):
@@ -73,6 +73,8 @@ def test_surface_samples_lie_on_mesh_with_outward_normals(sphere_mesh):
     # an int seed draws as trimesh's own seed does (the metrics' samples), a Generator as itself
     np.testing.assert_array_equal(pts, trimesh.sample.sample_surface(sphere_mesh, 2000, seed=1)[0])
     np.testing.assert_array_equal(pts, sample_surface(sphere_mesh, 2000, np.random.default_rng(1))[0])
+    # the points alone (the Chamfer samples) are the same draws
+    np.testing.assert_array_equal(pts, sample_points(sphere_mesh, 2000, seed=1))
 
 
 def test_rotated_samples_stay_normalised_and_rotate(box_mesh):

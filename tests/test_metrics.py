@@ -7,7 +7,7 @@ import trimesh
 from scipy.spatial.distance import cdist
 
 from actvh import metrics as M
-from actvh.sample import sample_surface
+from actvh.sample import sample_points
 
 
 def sphere(r, centre=(0, 0, 0), sub=5):
@@ -44,8 +44,8 @@ def test_chamfer_mm_matches_pcu_on_mesh_samples():
     gt = box((-0.04, -0.05, -0.03), (0.05, 0.04, 0.06))
     n = 20000
     ours = M.chamfer_mm(rec, gt, n_samples=n, seed=3)
-    a = sample_surface(rec, n, 3)[0]
-    b = sample_surface(gt, n, 4)[0]
+    a = sample_points(rec, n, 3)
+    b = sample_points(gt, n, 4)
     assert ours == pytest.approx(1000 * pcu.chamfer_distance(a, b), rel=1e-9)
     # cached ground-truth samples give the same value
     assert M.chamfer_mm(rec, gt, n, 3, gt_points=b) == pytest.approx(ours, rel=1e-12)

@@ -46,7 +46,7 @@ import trimesh
 
 from actvh.grasping.gripper import PAD_CENTRE_DEPTH_M, angle_for_gap, gripper_spec, robotiq85_xml
 from actvh.grasping.planner import Grasp
-from actvh.sim import TABLE_FRICTION, ArmIK, add_table, load_arm, load_or_compute, resolve_sim_config
+from actvh.sim import ArmIK, add_table, load_arm, load_or_compute, resolve_sim_config
 
 log = logging.getLogger(__name__)
 
@@ -137,7 +137,7 @@ def _new_spec(s: ExecutionSettings, table: dict) -> mujoco.MjSpec:
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     spec.option.noslip_iterations = 3
-    add_table(spec, table, contype=1, friction=TABLE_FRICTION)
+    add_table(spec, table, contype=1)
     return spec
 
 

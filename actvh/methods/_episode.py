@@ -23,7 +23,7 @@ from actvh import episode_files as files
 from actvh import metrics as M
 from actvh.assets import sha256_file
 from actvh.methods._base import Method, MethodFailed, check_mesh
-from actvh.sample import sample_surface
+from actvh.sample import sample_points
 
 log = logging.getLogger(__name__)
 
@@ -87,7 +87,7 @@ class EpisodeInputs:
     def points(self) -> np.ndarray:
         """The true mesh's Chamfer samples, drawn on first use."""
         if self._points is None:
-            self._points = sample_surface(self.mesh, self._params["chamfer_samples"], self._params["seed"] + 1)[0]
+            self._points = sample_points(self.mesh, self._params["chamfer_samples"], self._params["seed"] + 1)
         return self._points
 
     def cloud(self, k: int) -> tuple[np.ndarray, np.ndarray]:

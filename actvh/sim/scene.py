@@ -42,7 +42,7 @@ TABLE_FRICTION: tuple[float, float, float] = (1.0, 0.005, 0.0001)
 TABLE_RGBA: tuple[float, float, float, float] = (0.72, 0.6, 0.45, 1.0)
 
 
-def add_table(spec: mujoco.MjSpec, table: dict, *, contype: int, friction=TABLE_FRICTION, rgba=None):
+def add_table(spec: mujoco.MjSpec, table: dict, *, contype: int, rgba=None):
     """Add the table to ``spec``'s world body: a box whose top is at z = 0.
 
     Both the touch scene (:func:`build_scene`) and the grasping scene
@@ -56,19 +56,18 @@ def add_table(spec: mujoco.MjSpec, table: dict, *, contype: int, friction=TABLE_
         contype: the table's collision type. The touch scene uses 0: its object is welded to the
             world, so only the arm and the finger (whose contype the table's affinity matches) must
             touch the table. The grasping scene uses 1: its object is a free body that rests on it.
-        friction: (3,) sliding, torsional and rolling friction. Both scenes use
-            :data:`TABLE_FRICTION` (the values are the same in both and kept as they were).
         rgba: (4,) colour, or None for MuJoCo's default grey (the grasping scene is never drawn).
 
     Returns:
-        The added geom (named :data:`TABLE`), with conaffinity
+        The added geom (named :data:`TABLE`), with friction :data:`TABLE_FRICTION` (the same in both
+        scenes, as it always was), conaffinity
         :data:`actvh.sim.robot.CONAFFINITY_ENV` and geom group 0.
     """
     geom = spec.worldbody.add_geom(
         name=TABLE, type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[table["size_xy_m"][0] / 2, table["size_xy_m"][1] / 2, table["thickness_m"] / 2],
         pos=[table["centre_xy_m"][0], table["centre_xy_m"][1], -table["thickness_m"] / 2],
-        friction=list(friction), contype=contype, conaffinity=CONAFFINITY_ENV, group=0)
+        friction=list(TABLE_FRICTION), contype=contype, conaffinity=CONAFFINITY_ENV, group=0)
     if rgba is not None:
         geom.rgba = list(rgba)
     return geom
