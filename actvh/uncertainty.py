@@ -124,6 +124,29 @@ def candidate_voxels(variance: np.ndarray, occupied: np.ndarray, rtol: float = 1
     return np.argwhere(mask), vmax
 
 
+def evidence_distance(occupied: np.ndarray, frame, bounds: float, points_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """How far the reconstruction's surface lies from what was observed (beyond the paper).
+
+    occupied : (R, R, R) bool, the reconstruction's occupancy (normalised frame); frame : ``centre_m``,
+    ``scale``; bounds : grid half-side (normalised); points_m : (n, 3) metres, the observed cloud
+    (camera points and touch discs).
+    Returns ``(distance (R, R, R) float64, surface (R, R, R) bool)``: for each surface voxel
+    (:func:`surface_voxels`) the distance in metres from its centre to the nearest observed point,
+    0 elsewhere. On the default test runs this distance ranks the surface by the reconstruction's
+    error far better than the shape samples' variance (docs/episodes.md).
+    """
+    occupied = np.asarray(occupied, dtype=bool)
+    surface = surface_voxels(occupied)
+    distance = np.zeros(occupied.shape, dtype=np.float64)
+    points_m = np.asarray(points_m, dtype=float).reshape(-1, 3)
+    idx = np.argwhere(surface)
+    if len(idx) and len(points_m):
+        centres_m = to_metres(voxel_centres(idx, occupied.shape[0], bounds), frame)
+        d, _ = cKDTree(points_m).query(centres_m, k=1)
+        distance[tuple(idx.T)] = d
+    return distance, surface
+
+
 def mean_shift(points: np.ndarray, bandwidth: float, max_iter: int = 300) -> tuple[np.ndarray, np.ndarray]:
     """Flat-kernel MeanShift with bin seeding (the algorithm of scikit-learn's ``MeanShift(bandwidth,
     bin_seeding=True, cluster_all=True)``, vectorised over the seeds with a KD-tree).
@@ -249,7 +272,8 @@ class MeshFaces:
 
 def rank_clusters(variance: np.ndarray, occupied: np.ndarray, frame, bounds: float, mesh_m,
                   view_direction: np.ndarray, params: dict | None = None,
-                  faces: MeshFaces | None = None, level: float | None = None) -> list[ClusterTouch]:
+                  faces: MeshFaces | None = None, level: float | None = None,
+                  weights: np.ndarray | None = None) -> list[ClusterTouch]:
     """Act-VH: cluster the maximum-variance occupied voxels and score the clusters, best first.
 
     variance : (R, R, R) float; occupied : (R, R, R) bool (the reconstruction), normalised frame.
@@ -258,6 +282,8 @@ def rank_clusters(variance: np.ndarray, occupied: np.ndarray, frame, bounds: flo
     view_direction : (3,) unit vector from the camera towards the object.
     params : overrides of :data:`DEFAULTS`.
     level : None (the maximum-variance voxels, the paper) or a lower variance level (:func:`candidate_voxels`).
+    weights : None (a cluster's size is its voxel count, the paper) or (R, R, R) float: the size is the
+        sum of its voxels' weights (the evidence candidates: distance to the observed cloud, in voxels).
     Returns a list of :class:`ClusterTouch` sorted by decreasing score (empty without candidates).
     """
     p = {**DEFAULTS, **(params or {})}
@@ -273,19 +299,22 @@ def rank_clusters(variance: np.ndarray, occupied: np.ndarray, frame, bounds: flo
     centres_m = to_metres(voxel_centres(idx, resolution, bounds), frame)
     clusters = []
     labs = np.unique(labels)
-    sizes = np.array([(labels == lab).sum() for lab in labs])
+    w = np.ones(len(idx)) if weights is None else np.asarray(weights, dtype=float)[tuple(idx.T)]
+    sizes = np.array([w[labels == lab].sum() for lab in labs])
+    counts = np.array([(labels == lab).sum() for lab in labs])
     cluster_centres = np.array([centres_m[labels == lab].mean(axis=0) for lab in labs])
     targets = faces.closest_point(cluster_centres)
-    for centre, size, target in zip(cluster_centres, sizes, targets):
+    for centre, size, count, target in zip(cluster_centres, sizes, counts, targets):
         approach, flat = faces.approach_and_flatness(target, p["n_faces"])
         far = bool(np.dot(centre - object_centre_m, view) > 0.0)
-        size = int(size)
+        size = int(size) if weights is None else float(size)
         score = (size + (p["far_side_bonus"] if far else 0.0)) / (flat + p["flatness_floor"])
         clusters.append(ClusterTouch(
-            target_m=target, approach=approach, centre_m=centre, size=size, far_side=far,
+            target_m=target, approach=approach, centre_m=centre, size=int(count), far_side=far,
             flatness=flat, score=float(score),
-            info={"cluster_size": size, "far_side": far, "flatness_rad": flat,
+            info={"cluster_size": int(count), "far_side": far, "flatness_rad": flat,
                   "max_variance": vmax, "n_candidates": int(len(idx)),
-                  "level": vmax if level is None else float(level)}))
+                  "level": vmax if level is None else float(level),
+                  **({} if weights is None else {"cluster_weight": size})}))
     clusters.sort(key=lambda c: -c.score)
     return clusters

@@ -21,6 +21,8 @@ Variants (``--variants``, comma-separated; each is a set of ``igr.completion`` o
     free       all + free space from the finger's path (issue 18): igr.completion.free_space and
                episodes.<policy>.exclude_free_space
     free_completion / free_policy   all + only the completion's / only the policies' free space
+    evidence   fresh + episodes.actvh.candidates evidence: Act-VH touches the surface farthest from the
+               observed cloud instead of the maximum-variance voxels (the random episodes equal fresh's)
 
 Episodes are written under ``--out`` (default ``results/bench_touches/<variant>/<policy>/<run>/<rep>``)
 and are skipped when their ``scores.csv`` exists, so an interrupted run resumes. ``--jobs`` episodes
@@ -60,8 +62,9 @@ VARIANTS["fresh150"] = {**VARIANTS["all"], "warm_start": False, "steps": 150, "s
 VARIANTS["free"] = {**VARIANTS["all"], "free_space": True, "exclude_free_space": True}
 VARIANTS["free_completion"] = {**VARIANTS["all"], "free_space": True}
 VARIANTS["free_policy"] = {**VARIANTS["all"], "exclude_free_space": True}
+VARIANTS["evidence"] = {**VARIANTS["fresh"], "candidates": "evidence"}
 #: settings of episodes.<policy> (not igr.completion) in a variant
-POLICY_KEYS = {"fallback": ("actvh",), "exclude_free_space": ("actvh", "random")}
+POLICY_KEYS = {"fallback": ("actvh",), "exclude_free_space": ("actvh", "random"), "candidates": ("actvh",)}
 
 
 def cpu_flags() -> str:

@@ -18,6 +18,13 @@ With ``exclude_free_space`` (beyond the paper; off by default) the voxels whose 
 finger radius of a free path of an earlier attempt (:mod:`actvh.free_space`) are no candidates, and a
 cluster whose target lies that close to a free path is skipped: the finger passed through there, so it
 is not the object.
+
+With ``candidates: evidence`` (beyond the paper; see docs/episodes.md) the candidates are not the
+maximum-variance voxels but the reconstruction's surface voxels farthest from the observed cloud
+(camera points and touch discs; :func:`actvh.uncertainty.evidence_distance`): those at or above the
+``evidence_quantiles[0]`` quantile of that distance over the surface, then (fallback) the lower quantiles
+and the whole surface. A cluster's size is the sum of its voxels' distances in voxels, so the score
+favours large regions far from any observation; far side, flatness and the rest are as above.
 """
 
 from __future__ import annotations
@@ -28,7 +35,20 @@ from actvh import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
-            "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": False}
+            "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": False,
+            "candidates": "variance", "evidence_quantiles": [0.9, 0.75, 0.5]}
+CANDIDATES = ("variance", "evidence")
+
+
+def _evidence_levels(distance: np.ndarray, surface: np.ndarray, quantiles, fallback: bool) -> list[float]:
+    """Distance thresholds (metres) of the evidence candidates, highest first: the ``quantiles`` of the
+    surface voxels' distances (only the first without ``fallback``), then 0 (the whole surface)."""
+    d = distance[surface]
+    if len(d) == 0:
+        return [0.0]
+    qs = [float(q) for q in quantiles][: None if fallback else 1]
+    levels = sorted({float(np.quantile(d, q)) for q in qs}, reverse=True)
+    return levels + ([0.0] if fallback and levels[-1] > 0.0 else [])
 
 
 class ActVHPolicy(PolicyBase):
@@ -38,11 +58,20 @@ class ActVHPolicy(PolicyBase):
 
     defaults = DEFAULTS
 
+    def __init__(self, **params):
+        super().__init__(**params)
+        if self.params["candidates"] not in CANDIDATES:
+            raise ValueError(f"episodes.actvh.candidates: {self.params['candidates']!r} is not one of {list(CANDIDATES)}")
+        qs = self.params["evidence_quantiles"]
+        if not isinstance(qs, (list, tuple)) or not qs or not all(0.0 <= float(q) <= 1.0 for q in qs):
+            raise ValueError(f"episodes.actvh.evidence_quantiles: {qs!r} must be a non-empty list of numbers in [0, 1]")
+
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
         """Candidates (<= max_candidates) from the ranked clusters; ``rng`` is not used (deterministic)."""
         p = self.params
         self.last_info = {}
-        if state.mesh_m is None or state.variance is None or state.occupied is None:
+        evidence = p["candidates"] == "evidence"
+        if state.mesh_m is None or state.occupied is None or (state.variance is None and not evidence):
             self.last_info = {"reason": "no reconstruction surface to choose a touch on"}
             return []
         occupied, excluded = state.occupied, 0
@@ -50,9 +79,15 @@ class ActVHPolicy(PolicyBase):
             passed = state.free_voxels(occupied)
             excluded = int(passed.sum())
             occupied = occupied & ~passed
-        levels: list = [None]
-        if p["fallback"]:
-            levels += uncertainty.variance_levels(state.variance, occupied)[1:] + [0.0]
+        grid, weights = state.variance, None
+        if evidence:  # distance to the observed cloud over the surface voxels, thresholds by quantile
+            grid, occupied = uncertainty.evidence_distance(occupied, state.frame, state.bounds, state.points_m)
+            levels = _evidence_levels(grid, occupied, p["evidence_quantiles"], p["fallback"])
+            weights = grid / (uncertainty.voxel_size(grid.shape[0], state.bounds) / float(state.frame.scale))
+        else:
+            levels = [None]
+            if p["fallback"]:
+                levels += uncertainty.variance_levels(state.variance, occupied)[1:] + [0.0]
         faces = uncertainty.MeshFaces(state.mesh_m)
         # the spacing from earlier touches: the protocol's 5 cm, then (fallback) halved while it stays
         # at least min_touch_distance_floor_m, so a small object does not run out of places to touch
@@ -67,9 +102,9 @@ class ActVHPolicy(PolicyBase):
             for level in levels:
                 if level not in ranked:
                     ranked[level] = uncertainty.rank_clusters(
-                        state.variance, occupied, state.frame, state.bounds, state.mesh_m,
+                        grid, occupied, state.frame, state.bounds, state.mesh_m,
                         state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS}, faces=faces,
-                        level=level)
+                        level=level, weights=weights)
                 clusters = ranked[level]
                 n_clusters += len(clusters)
                 for c in clusters:
@@ -96,7 +131,8 @@ class ActVHPolicy(PolicyBase):
         self.last_info = {"clusters": n_clusters, "skipped_near_touch": near,
                           "skipped_unreachable": unreachable, "skipped_low": low,
                           "levels_tried": levels.index(used_level) + 1 if out else len(levels),
-                          "fallback_level": used_level, "touch_spacing_m": used_spacing}
+                          "fallback_level": used_level, "touch_spacing_m": used_spacing,
+                          **({"candidates": "evidence"} if evidence else {})}
         if p["exclude_free_space"]:
             self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=on_path)
         if not out:

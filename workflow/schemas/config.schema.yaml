@@ -533,6 +533,8 @@ properties:
           fallback: {description: "When every maximum-variance cluster is dropped (near a touch, too low, unreachable), rank the occupied voxels of the next lower variance levels, then the surface, instead of leaving the step without a touch (false is the paper's rule).", type: boolean, default: true}
           min_touch_distance_floor_m: {description: "With fallback, when no cluster of any level is min_touch_distance_m from earlier touches, that spacing is halved while it stays at least this (metres; two finger widths).", type: number, exclusiveMinimum: 0, default: 0.0125}
           exclude_free_space: {description: "Drop candidate voxels whose centre lies within the finger radius of a free path of an earlier attempt (the finger passed through them: not surface; actvh.free_space). Beyond the paper; off by default.", type: boolean, default: false}
+          candidates: {description: "variance (the paper): the maximum-variance occupied voxels of the shape samples; evidence (beyond the paper): the reconstruction's surface voxels farthest from the observed cloud, a cluster's size weighted by that distance (actvh.uncertainty.evidence_distance; docs/episodes.md).", type: string, enum: [variance, evidence], default: variance}
+          evidence_quantiles: {description: "With candidates evidence: the surface voxels at or above the first quantile of the distance to the observed cloud are candidates; with fallback the next quantiles, then the whole surface.", type: array, items: {type: number, minimum: 0, maximum: 1}, minItems: 1, default: [0.9, 0.75, 0.5]}
       random:
         description: The random policy (actvh.policies.random_policy).
         type: object
