@@ -12,7 +12,11 @@ Kept free of torch and of snakemake: ``workflow/rules/common.smk`` imports it wh
 
 from __future__ import annotations
 
+from importlib import metadata
+from pathlib import Path
 from typing import Any
+
+from actvh.assets import sha256_file
 
 #: Job resource keys: config ``resources.<rule>`` (older configs had them in ``igr:`` and ``episodes:``,
 #: :data:`actvh.config_check.MOVED_KEYS`); kept out of params wherever they appear.
@@ -24,6 +28,20 @@ IGR_NETWORK_KEYS: tuple[str, ...] = ("latent_size", "width", "depth", "skip_in",
 IGR_COMPLETION_SAMPLING_KEYS: tuple[str, ...] = ("local_sigma", "global_extent", "uniform_fraction")
 #: ``igr:`` keys that change no trained weights: resources, checkpoint spacing, the shipped model.
 IGR_NOT_TRAINING: tuple[str, ...] = RESOURCE_KEYS + ("checkpoint_every", "pretrained", "completion")
+#: Settings added after studies had been run, with the value that reproduces the earlier behaviour: a
+#: key at that value is left out of the params, so adding an option reruns no finished job (a key
+#: path, then the neutral value).
+NEUTRAL_DEFAULTS: dict[tuple[str, ...], Any] = {
+    ("igr", "completion", "gradient"): "autograd",
+    ("episodes", "actvh", "candidates"): "variance",
+    ("episodes", "actvh", "evidence_quantiles"): [0.9, 0.75, 0.5],
+}
+#: The library files that a reconstruction method's results depend on besides its own module
+#: (``actvh/``-relative), and the libraries whose versions count (:func:`method_code`).
+EVALUATION_CODE: tuple[str, ...] = ("methods/_episode.py", "methods/_base.py", "metrics.py", "sample.py",
+                                    "episode_files.py")
+EVALUATION_LIBRARIES: tuple[str, ...] = ("numpy", "scipy", "trimesh", "open3d-cpu", "open3d", "scikit-image",
+                                         "torch")
 #: The per-policy sub-blocks of ``episodes:``: the built-in policies (equal to the registry's
 #: :data:`actvh.policies.BUILTIN_POLICIES`, tested; repeated here so that planning imports no numpy).
 POLICY_BLOCKS: tuple[str, ...] = ("actvh", "random", "gpis")
@@ -34,12 +52,20 @@ def igr_training_params(igr: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in igr.items() if k not in IGR_NOT_TRAINING}
 
 
+def without_neutral(block: dict[str, Any], path: tuple[str, ...]) -> dict[str, Any]:
+    """``block`` (the config at key ``path``) without the keys of :data:`NEUTRAL_DEFAULTS` that hold
+    their neutral value."""
+    return {k: v for k, v in block.items()
+            if not ((*path, k) in NEUTRAL_DEFAULTS and v == NEUTRAL_DEFAULTS[(*path, k)])}
+
+
 def igr_episode_params(igr: dict[str, Any]) -> dict[str, Any]:
     """The ``igr:`` settings an episode uses: the network keys (checked against the checkpoint),
     the Eikonal sampling keys the completion reads (:data:`IGR_COMPLETION_SAMPLING_KEYS`) and
-    ``completion``. Other training keys change the episodes only through the model file, their input."""
+    ``completion`` (without neutral defaults, :data:`NEUTRAL_DEFAULTS`). Other training keys change the
+    episodes only through the model file, their input."""
     out = {k: igr[k] for k in IGR_NETWORK_KEYS + IGR_COMPLETION_SAMPLING_KEYS if k in igr}
-    out["completion"] = igr.get("completion", {})
+    out["completion"] = without_neutral(igr.get("completion", {}), ("igr", "completion"))
     return out
 
 
@@ -58,7 +84,7 @@ def episode_params(episodes: dict[str, Any], policy: str, policy_params: dict[st
     out["uncertainty_policies"] = [p for p in episodes.get("uncertainty_policies", []) if p == policy]
     if policy in POLICY_BLOCKS:
         if policy in episodes:
-            out[policy] = episodes[policy]
+            out[policy] = without_neutral(episodes[policy], ("episodes", policy))
     else:
         out[policy] = dict((policy_params or {}).get(policy, {}) or {})
         out["policy_packages"] = list(policy_packages or [])
@@ -68,6 +94,50 @@ def episode_params(episodes: dict[str, Any], policy: str, policy_params: dict[st
 def method_params_of(method_params: dict[str, Any], methods: list[str]) -> dict[str, Any]:
     """``method_params`` of the listed methods only: the settings of a method no job runs rerun nothing."""
     return {m: method_params[m] for m in methods if m in method_params}
+
+
+def library_version(name: str) -> str:
+    """The installed version of distribution ``name``, '' when it is not installed."""
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return ""
+
+
+def method_module_file(method: str, method_params: dict[str, Any], method_packages: list[str]) -> Path | None:
+    """The source file of the module behind ``method`` (``method_params.<method>.module``, else its
+    name): ``actvh/methods/<module>.py`` for a built-in one, else found in ``method_packages``
+    (importing the package, not the module); None when there is none."""
+    import importlib.util
+
+    module = (method_params.get(method) or {}).get("module", method)
+    builtin = Path(__file__).parent / "methods" / f"{module}.py"
+    if builtin.is_file():
+        return builtin
+    for pkg in method_packages or []:
+        try:
+            spec = importlib.util.find_spec(f"{pkg}.{module}")
+        except (ImportError, ValueError):
+            continue
+        if spec is not None and spec.origin:
+            return Path(spec.origin)
+    return None
+
+
+def method_code(method: str, method_params: dict[str, Any], method_packages: list[str],
+                metrics: dict[str, Any]) -> dict[str, Any]:
+    """What one method's meshes depend on besides the episode's files: its module and parameters, the
+    sha256 of its source and of the evaluation code (:data:`EVALUATION_CODE`), the library versions
+    and the evaluation's seed. The grasping jobs take it as a param instead of rerunning whenever an
+    evaluation job reruns (adding a method reruns every evaluation job, each keeping the methods that
+    did not change): a change of any of it replans that method's grasping."""
+    src = method_module_file(method, method_params, method_packages)
+    root = Path(__file__).parent
+    return {"method": method, "params": dict(method_params.get(method) or {}),
+            "source": sha256_file(src) if src else "",
+            "code": {name: sha256_file(root / name) for name in EVALUATION_CODE},
+            "libraries": {name: library_version(name) for name in EVALUATION_LIBRARIES},
+            "seed": int((metrics or {}).get("seed", 0))}
 
 
 def custom_object_of(custom_objects: dict[str, str], name: str) -> dict[str, str]:

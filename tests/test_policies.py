@@ -504,3 +504,46 @@ def test_the_planning_modules_name_the_registry_s_built_in_policies():
     from actvh.provenance import POLICY_BLOCKS
 
     assert POLICY_BLOCKS == tuple(BUILTIN_POLICIES)
+
+
+def test_evidence_candidates_touch_the_surface_farthest_from_the_cloud():
+    """episodes.actvh.candidates evidence: the targets lie on the box where the camera saw nothing, far
+    from every observed point; a touch disc there moves the next choice elsewhere; no variance needed."""
+    pts, nrm = camera_cloud()
+    state = make_state(pts, nrm, reach=lambda t, a: True)
+    state.variance = None
+    dist, surface = U.evidence_distance(state.occupied, FRAME, B, pts)
+    assert surface.sum() == U.surface_voxels(state.occupied).sum() and not dist[~surface].any()
+    voxel_m = U.voxel_size(R, B) / FRAME.scale
+    seen = np.argwhere(surface & (dist > 0))
+    centres = U.to_metres(U.voxel_centres(np.argwhere(surface), R, B), FRAME)
+    near_cloud = np.linalg.norm(centres[:, None, :] - pts[None, ::10], axis=2).min(axis=1)
+    assert len(seen) and np.all(dist[surface] <= near_cloud + 1e-12)  # the nearest point, not a subsample's
+    assert dist[surface].min() < voxel_m  # the seen faces are covered by the cloud
+    policy = make_policy("actvh", {"candidates": "evidence"})
+    first = policy.propose(state, np.random.default_rng(0))
+    assert first and policy.last_info["candidates"] == "evidence"
+    from scipy.spatial import cKDTree
+
+    tree = cKDTree(pts)
+    d_first = tree.query(first[0].target_m)[0]
+    assert distance_to_box(first[0].target_m[None])[0] < 0.006
+    assert d_first > 0.03  # the camera saw the -x face and the top; the target is 3 cm or more from both
+    assert first[0].target_m[2] >= 0.01 and "cluster_weight" in first[0].info
+    # the paper's candidates on the same state need the variance
+    assert make_policy("actvh").propose(state, np.random.default_rng(0)) == []
+    # a touch disc at the first target: the next target is 5 cm from it and again far from the cloud
+    disc, disc_n = touch_disc(first[0].target_m, first[0].approach, 60, np.random.default_rng(1))
+    state.points_m = np.vstack([pts, disc])
+    state.normals_m = np.vstack([nrm, disc_n])
+    state.touches_m = first[0].target_m[None]
+    second = policy.propose(state, np.random.default_rng(0))
+    assert second and np.linalg.norm(second[0].target_m - first[0].target_m) >= 0.05
+    assert cKDTree(state.points_m).query(second[0].target_m)[0] > 0.02
+
+
+def test_evidence_settings_are_checked():
+    with pytest.raises(ValueError, match="episodes.actvh.candidates: 'nope'"):
+        make_policy("actvh", {"candidates": "nope"})
+    with pytest.raises(ValueError, match="episodes.actvh.evidence_quantiles"):
+        make_policy("actvh", {"candidates": "evidence", "evidence_quantiles": [1.5]})

@@ -76,6 +76,53 @@ def test_a_change_replans_exactly_the_affected_jobs(finished, change, expected):
     assert {"metrics_table", "all"} <= set(plan)
 
 
+SIX = ["igr", "bpa", "poisson", "hull", "alpha", "gpis"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("change, expected", [
+    # an option added later, at the value that reproduces the earlier runs, reruns nothing
+    ({"igr": {"completion": {"gradient": "autograd"}}, "episodes": {"actvh": {"candidates": "variance"}}}, {}),
+    ({"episodes": {"actvh": {"candidates": "evidence"}}}, {"episode": 2, "reconstruct_episode": 2,
+                                                           "grasp_episode": 2}),
+    # adding a method: every evaluation job (each keeps the other methods' files), no grasp job
+    ({"methods": SIX + ["alpha_3cm"], "method_params": {"alpha_3cm": {"module": "alpha", "alpha": 0.03}}},
+     {"reconstruct_episode": 6, "grasp_episode": 0}),
+    ({"method_params": {"bpa": {"radius_factor": 2.5}}}, {"reconstruct_episode": 6, "grasp_episode": 0}),
+    # what the grasped methods' meshes depend on: their evaluation's seed, the episode
+    ({"metrics": {"seed": 1}}, {"reconstruct_episode": 6, "grasp_episode": 2}),
+    ({"touches": 3}, {"episode": 6, "reconstruct_episode": 6, "grasp_episode": 2}),
+])
+def test_grasping_reruns_only_when_its_methods_meshes_change(finished, change, expected):
+    plan = _plan(finished, change)
+    got = {rule: plan.get(rule, 0) for rule in expected}
+    assert got == expected
+    if not expected:
+        assert plan == {}
+
+
+def test_neutral_defaults_are_the_schemas_defaults():
+    from actvh.config_check import load_config
+
+    cfg = load_config(None, workflow=False)
+    for path, value in provenance.NEUTRAL_DEFAULTS.items():
+        block = cfg
+        for key in path[:-1]:
+            block = block[key]
+        assert block[path[-1]] == value, path
+    assert provenance.without_neutral({"candidates": "variance", "n_faces": 3}, ("episodes", "actvh")) == {"n_faces": 3}
+    assert provenance.without_neutral({"candidates": "evidence"}, ("episodes", "actvh")) == {"candidates": "evidence"}
+
+
+def test_method_code_follows_the_module_and_its_settings():
+    a = provenance.method_code("alpha", {}, [], {})
+    assert a["source"] and a["source"] == provenance.method_code("alpha_3cm", {"alpha_3cm": {"module": "alpha"}},
+                                                                   [], {})["source"]
+    assert a != provenance.method_code("alpha", {"alpha": {"alpha": 0.03}}, [], {})
+    assert a["source"] != provenance.method_code("hull", {}, [], {})["source"]
+    assert provenance.method_code("nope", {}, [], {})["source"] == ""
+
+
 def test_episode_params_hold_the_science_and_no_resources():
     episodes = {"seed": 3, "threads": 2, "mem_mb": 10, "runtime_min": 5, "uncertainty_policies": ["actvh"],
                 "actvh": {"bandwidth_voxels": 2.0}, "random": {"n_faces": 5}, "gpis": {}}

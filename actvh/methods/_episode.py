@@ -21,6 +21,7 @@ import trimesh
 
 from actvh import episode_files as files
 from actvh import metrics as M
+from actvh import provenance
 from actvh.assets import sha256_file
 from actvh.methods._base import Method, MethodFailed, check_mesh
 from actvh.sample import sample_points
@@ -192,19 +193,6 @@ def _repeat_row(k_prev: int, row_prev: dict, k: int, out_dir: Path) -> dict:
     return row
 
 
-_EVALUATION_CODE = ("methods/_episode.py", "methods/_base.py", "metrics.py", "sample.py", "episode_files.py")
-_LIBRARIES = ("numpy", "scipy", "trimesh", "open3d-cpu", "open3d", "scikit-image", "torch")
-
-
-def _version(name: str) -> str:
-    from importlib import metadata
-
-    try:
-        return metadata.version(name)
-    except metadata.PackageNotFoundError:
-        return ""
-
-
 #: Files of an episode folder that hold only times (left out of the fingerprint), and the keys of
 #: ``episode.json`` that are times (dropped before it is hashed): a rerun that changes nothing else
 #: keeps every method's results.
@@ -246,10 +234,10 @@ def method_fingerprint(method: Method, episode: dict[str, str], metric_params: d
     import actvh
 
     root = Path(actvh.__file__).parent
-    code = {name: sha256_file(root / name) for name in _EVALUATION_CODE}
+    code = {name: sha256_file(root / name) for name in provenance.EVALUATION_CODE}
     src = getattr(method.module, "__file__", None)
     code["method"] = sha256_file(Path(src)) if src else method.module.__name__
-    code["libraries"] = {name: _version(name) for name in _LIBRARIES}
+    code["libraries"] = {name: provenance.library_version(name) for name in provenance.EVALUATION_LIBRARIES}
     blob = json.dumps({"method": method.name, "module": method.module.__name__, "params": method.params,
                        "metrics": metric_params, "ids": ids or {}, "seed": seed, "episode": episode, "code": code},
                       sort_keys=True, default=str)

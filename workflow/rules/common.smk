@@ -20,6 +20,7 @@ from actvh.provenance import (  # noqa: E402
     episode_params,
     igr_episode_params,
     igr_training_params,
+    method_code,
     method_params_of,
 )
 

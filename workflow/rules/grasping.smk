@@ -3,12 +3,40 @@
 # execute the best reachable one on the true object; one table and Fig. 9.
 # Needs common.smk (TEST_RUNS, split_run), episodes (episode.json, object_world.ply), evaluate.smk
 # (the reconstructions) and sim.smk (the cached convex decomposition).
+#
+# A grasp job reads its method's meshes, which the episode's evaluation job writes; that job reruns
+# whenever any method is added or changed (it keeps the unchanged methods' files, actvh.methods),
+# so its metrics.csv is an ancient() input here, and the grasp job reruns instead when what its
+# method's meshes depend on changes: the episode (episode.json) or the method's module, settings and
+# evaluation code, written to results/methods/<method>.json by the rule method_code when they change
+# (a param of the grasp job itself would not do: Snakemake does not look at the params of a job
+# downstream of one that reruns when their only link is an ancient() file).
+
+localrules:
+    method_code,
+
+
+rule method_code:
+    """results/methods/<method>.json: what the method's meshes depend on besides the episodes
+    (actvh.provenance.method_code); rewritten only when that changes."""
+    output:
+        "results/methods/{method}.json",
+    params:
+        code=lambda w: method_code(w.method, config["method_params"], config["method_packages"], config["metrics"]),
+    wildcard_constraints:
+        method="[A-Za-z0-9_]+",
+    run:
+        import json
+
+        Path(output[0]).write_text(json.dumps(params.code, indent=1, sort_keys=True) + "\n")
+
 
 
 rule grasp_episode:
     """Grasp trials of one method on one episode, one per touch count (planning + simulation)."""
     input:
-        reconstructions=METHOD_METRICS,
+        reconstructions=ancient(METHOD_METRICS),
+        method_code="results/methods/{method}.json",
         episode=EPISODE_RECORD,
         mesh=lambda w: f"results/dataset/{split_run(w.run)[0]}/mesh.ply",
         collision=lambda w: f"results/sim/{split_run(w.run)[0]}/collision.npz",
