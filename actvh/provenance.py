@@ -35,6 +35,7 @@ NEUTRAL_DEFAULTS: dict[tuple[str, ...], Any] = {
     ("igr", "completion", "gradient"): "autograd",
     ("episodes", "actvh", "candidates"): "variance",
     ("episodes", "actvh", "evidence_quantiles"): [0.9, 0.75, 0.5],
+    ("episodes", "actvh", "evidence_table"): True,
 }
 #: The library files that a reconstruction method's results depend on besides its own module
 #: (``actvh/``-relative), and the libraries whose versions count (:func:`method_code`).

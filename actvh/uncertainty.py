@@ -124,12 +124,14 @@ def candidate_voxels(variance: np.ndarray, occupied: np.ndarray, rtol: float = 1
     return np.argwhere(mask), vmax
 
 
-def evidence_distance(occupied: np.ndarray, frame, bounds: float, points_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def evidence_distance(occupied: np.ndarray, frame, bounds: float, points_m: np.ndarray,
+                      table_z_m: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """How far the reconstruction's surface lies from what was observed (beyond the paper).
 
     occupied : (R, R, R) bool, the reconstruction's occupancy (normalised frame); frame : ``centre_m``,
     ``scale``; bounds : grid half-side (normalised); points_m : (n, 3) metres, the observed cloud
-    (camera points and touch discs).
+    (camera points and touch discs); table_z_m : None, or the height of the table top (metres) the
+    object stands on, which counts as observed too: a voxel's distance is at most its height above it.
     Returns ``(distance (R, R, R) float64, surface (R, R, R) bool)``: for each surface voxel
     (:func:`surface_voxels`) the distance in metres from its centre to the nearest observed point,
     0 elsewhere. On the default test runs this distance ranks the surface by the reconstruction's
@@ -143,6 +145,8 @@ def evidence_distance(occupied: np.ndarray, frame, bounds: float, points_m: np.n
     if len(idx) and len(points_m):
         centres_m = to_metres(voxel_centres(idx, occupied.shape[0], bounds), frame)
         d, _ = cKDTree(points_m).query(centres_m, k=1)
+        if table_z_m is not None:
+            d = np.minimum(d, np.maximum(centres_m[:, 2] - float(table_z_m), 0.0))
         distance[tuple(idx.T)] = d
     return distance, surface
 

@@ -23,7 +23,8 @@ Variants (``--variants``, comma-separated; each is a set of ``igr.completion`` o
     free_completion / free_policy   all + only the completion's / only the policies' free space
     evidence   fresh + episodes.actvh.candidates evidence: Act-VH touches the surface farthest from the
                observed cloud instead of the maximum-variance voxels (the random episodes equal fresh's)
-    evidence_free  evidence + episodes.<policy>.exclude_free_space: no candidate where the finger has passed
+    evidence_free  evidence + the table top counts as observed (evidence_table) + episodes.<policy>.
+               exclude_free_space: no candidate where the finger has passed
 
 Episodes are written under ``--out`` (default ``results/bench_touches/<variant>/<policy>/<run>/<rep>``)
 and are skipped when their ``scores.csv`` exists, so an interrupted run resumes. ``--jobs`` episodes
@@ -63,10 +64,11 @@ VARIANTS["fresh150"] = {**VARIANTS["all"], "warm_start": False, "steps": 150, "s
 VARIANTS["free"] = {**VARIANTS["all"], "free_space": True, "exclude_free_space": True}
 VARIANTS["free_completion"] = {**VARIANTS["all"], "free_space": True}
 VARIANTS["free_policy"] = {**VARIANTS["all"], "exclude_free_space": True}
-VARIANTS["evidence"] = {**VARIANTS["fresh"], "candidates": "evidence"}
-VARIANTS["evidence_free"] = {**VARIANTS["evidence"], "exclude_free_space": True}
+VARIANTS["evidence"] = {**VARIANTS["fresh"], "candidates": "evidence", "evidence_table": False}
+VARIANTS["evidence_free"] = {**VARIANTS["evidence"], "evidence_table": True, "exclude_free_space": True}
 #: settings of episodes.<policy> (not igr.completion) in a variant
-POLICY_KEYS = {"fallback": ("actvh",), "exclude_free_space": ("actvh", "random"), "candidates": ("actvh",)}
+POLICY_KEYS = {"fallback": ("actvh",), "exclude_free_space": ("actvh", "random"), "candidates": ("actvh",),
+               "evidence_table": ("actvh",)}
 
 
 def cpu_flags() -> str:

@@ -65,6 +65,13 @@ def make_state(points, normals, mask=None, touches=np.zeros((0, 3)), reach=reach
         mesh_m=mesh, occupied=occ, variance=np.zeros(occ.shape), touches_m=touches, reachable=reach)
 
 
+def centres_z(r):
+    """(r, r, r) heights (metres) of the voxel centres."""
+    c = -B + (np.arange(r) + 0.5) * 2 * B / r
+    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME)
+    return x[:, 2].reshape(r, r, r)
+
+
 def check_on_box(cands, tol=0.006):
     assert cands, "no candidates"
     for c in cands:
@@ -520,6 +527,10 @@ def test_evidence_candidates_touch_the_surface_farthest_from_the_cloud():
     near_cloud = np.linalg.norm(centres[:, None, :] - pts[None, ::10], axis=2).min(axis=1)
     assert len(seen) and np.all(dist[surface] <= near_cloud + 1e-12)  # the nearest point, not a subsample's
     assert dist[surface].min() < voxel_m  # the seen faces are covered by the cloud
+    on_table, _ = U.evidence_distance(state.occupied, FRAME, B, pts, table_z_m=0.0)
+    assert np.all(on_table <= dist) and on_table[surface & (np.abs(dist - on_table) > 0)].max() < 0.04
+    bottom = surface & (centres_z(R) < 0.004)
+    assert bottom.any() and on_table[bottom].max() < 0.004 and dist[bottom].max() > 0.05
     policy = make_policy("actvh", {"candidates": "evidence"})
     first = policy.propose(state, np.random.default_rng(0))
     assert first and policy.last_info["candidates"] == "evidence"

@@ -23,8 +23,10 @@ With ``candidates: evidence`` (beyond the paper; see docs/episodes.md) the candi
 maximum-variance voxels but the reconstruction's surface voxels farthest from the observed cloud
 (camera points and touch discs; :func:`actvh.uncertainty.evidence_distance`): those at or above the
 ``evidence_quantiles[0]`` quantile of that distance over the surface, then (fallback) the lower quantiles
-and the whole surface. A cluster's size is the sum of its voxels' distances in voxels, so the score
-favours large regions far from any observation; far side, flatness and the rest are as above.
+and the whole surface. With ``evidence_table`` (default) the table top (z = 0) counts as observed: the
+object stands on it, so its bottom is known, and a touch there would end on the table. A cluster's size
+is the sum of its voxels' distances in voxels, so the score favours large regions far from any
+observation; far side, flatness and the rest are as above.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_fro
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
             "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": False,
-            "candidates": "variance", "evidence_quantiles": [0.9, 0.75, 0.5]}
+            "candidates": "variance", "evidence_quantiles": [0.9, 0.75, 0.5], "evidence_table": True}
 CANDIDATES = ("variance", "evidence")
 
 
@@ -81,7 +83,8 @@ class ActVHPolicy(PolicyBase):
             occupied = occupied & ~passed
         grid, weights = state.variance, None
         if evidence:  # distance to the observed cloud over the surface voxels, thresholds by quantile
-            grid, occupied = uncertainty.evidence_distance(occupied, state.frame, state.bounds, state.points_m)
+            grid, occupied = uncertainty.evidence_distance(occupied, state.frame, state.bounds, state.points_m,
+                                                           table_z_m=0.0 if p["evidence_table"] else None)
             levels = _evidence_levels(grid, occupied, p["evidence_quantiles"], p["fallback"])
             weights = grid / (uncertainty.voxel_size(grid.shape[0], state.bounds) / float(state.frame.scale))
         else:

@@ -535,6 +535,7 @@ properties:
           exclude_free_space: {description: "Drop candidate voxels whose centre lies within the finger radius of a free path of an earlier attempt (the finger passed through them: not surface; actvh.free_space). Beyond the paper; off by default.", type: boolean, default: false}
           candidates: {description: "variance (the paper): the maximum-variance occupied voxels of the shape samples; evidence (beyond the paper): the reconstruction's surface voxels farthest from the observed cloud, a cluster's size weighted by that distance (actvh.uncertainty.evidence_distance; docs/episodes.md).", type: string, enum: [variance, evidence], default: variance}
           evidence_quantiles: {description: "With candidates evidence: the surface voxels at or above the first quantile of the distance to the observed cloud are candidates; with fallback the next quantiles, then the whole surface.", type: array, items: {type: number, minimum: 0, maximum: 1}, minItems: 1, default: [0.9, 0.75, 0.5]}
+          evidence_table: {description: "With candidates evidence: the table top (z = 0) counts as observed, so a voxel's distance is at most its height above the table (the object stands on it; a touch near it ends on the table).", type: boolean, default: true}
       random:
         description: The random policy (actvh.policies.random_policy).
         type: object
