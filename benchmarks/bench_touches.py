@@ -25,6 +25,8 @@ Variants (``--variants``, comma-separated; each is a set of ``igr.completion`` o
                observed cloud instead of the maximum-variance voxels (the random episodes equal fresh's)
     evidence_free  evidence + the table top counts as observed (evidence_table) + episodes.<policy>.
                exclude_free_space: no candidate where the finger has passed
+    evidence_fast  evidence_free without the shape samples (episodes.uncertainty_policies []): one chain,
+               as the random policy's episodes
 
 Episodes are written under ``--out`` (default ``results/bench_touches/<variant>/<policy>/<run>/<rep>``)
 and are skipped when their ``scores.csv`` exists, so an interrupted run resumes. ``--jobs`` episodes
@@ -66,9 +68,12 @@ VARIANTS["free_completion"] = {**VARIANTS["all"], "free_space": True}
 VARIANTS["free_policy"] = {**VARIANTS["all"], "exclude_free_space": True}
 VARIANTS["evidence"] = {**VARIANTS["fresh"], "candidates": "evidence", "evidence_table": False}
 VARIANTS["evidence_free"] = {**VARIANTS["evidence"], "evidence_table": True, "exclude_free_space": True}
+VARIANTS["evidence_fast"] = {**VARIANTS["evidence_free"], "uncertainty_policies": []}
 #: settings of episodes.<policy> (not igr.completion) in a variant
 POLICY_KEYS = {"fallback": ("actvh",), "exclude_free_space": ("actvh", "random"), "candidates": ("actvh",),
                "evidence_table": ("actvh",)}
+#: settings of episodes: itself in a variant
+EPISODE_KEYS = ("uncertainty_policies",)
 
 
 def cpu_flags() -> str:
@@ -145,6 +150,7 @@ def run_one(task: dict) -> str:
     igr_cfg = dict(cfg["igr"])
     over = dict(task["overrides"])
     policy_over = {key: over.pop(key) for key in list(over) if key in POLICY_KEYS}
+    episode_over = {key: over.pop(key) for key in list(over) if key in EPISODE_KEYS}
     igr_cfg["completion"] = {**igr_cfg["completion"], **over}
     model = igr.load_model(task["model"], igr_cfg)
     obj = task["run"].split("@")[0]
@@ -152,6 +158,7 @@ def run_one(task: dict) -> str:
     scene = sim.build_scene(mesh, task["run"], cfg["sim"], cache_dir=REPO / "results/sim" / obj)
     episodes = dict(cfg["episodes"])
     episodes["actvh"] = {**episodes.get("actvh", {}), "fallback": True}
+    episodes.update(episode_over)
     for key, value in policy_over.items():
         for pol in POLICY_KEYS[key]:
             episodes[pol] = {**episodes.get(pol, {}), key: value}

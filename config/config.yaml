@@ -151,7 +151,15 @@ episodes:
   min_camera_points: 50
   table_margin_m: 0.008
   touch_disc: {radius_m: 0.006, rings: 25, fraction: 0.075, noise_m: 0.0005}
-  actvh: {bandwidth_voxels: 2.0, n_faces: 10, far_side_bonus: 10.0, flatness_floor: 1.0, min_touch_distance_m: 0.05}
+  # Act-VH touches the reconstruction's surface farthest from what was observed (the cloud and the
+  # table top), never where the finger has passed (beyond the paper; docs/episodes.md): on the 51 default
+  # test episodes, IGR after 5 touches 0.6 mm better than random touches (p = 0.05) where the paper's
+  # maximum-variance voxels of 3 shape samples gave 0.2 mm (p = 0.4), and 2.4x cheaper, since no policy
+  # then needs the shape samples (one chain per completion). The paper's choice: candidates: variance,
+  # exclude_free_space: false, uncertainty_policies: [actvh] (config/paper.yaml).
+  actvh: {bandwidth_voxels: 2.0, n_faces: 10, far_side_bonus: 10.0, flatness_floor: 1.0, min_touch_distance_m: 0.05,
+          candidates: evidence, exclude_free_space: true}
+  uncertainty_policies: []
   random: {n_faces: 10, max_checks: 200}
   gpis: {resolution: 40, padding: 0.6, gpis: {max_points: 350}}
 # The long exploration (paper Fig. 8): 50 touches of Act-VH on three objects x 1 repetition,

@@ -41,7 +41,10 @@ metrics:
 long_exploration:
   repetitions: 3
 episodes:
+  uncertainty_policies: [actvh]  # Act-VH ranks the shape samples' variance
   actvh:
     fallback: false              # the paper's rule: no usable maximum-variance cluster, no touch
+    candidates: variance         # the maximum-variance occupied voxels of the shape samples
+    exclude_free_space: false
 resources:
   train_igr: {threads: 4, mem_mb: 32000, runtime_min: 4320}
