@@ -226,11 +226,18 @@ def summary(df: pd.DataFrame, touches: int, baseline: str = "all") -> str:
               "(mean, bootstrap 95 % CI, Wilcoxon p, wins):", "",
               "| variant | method | metric | mean diff | 95 % CI | p | wins / pairs |", "|---|---|---|---|---|---|---|"]
     for variant, g in df.groupby("variant"):
+        name = variant
+        if "random" not in set(g["policy"]) and "actvh" in set(g["policy"]):
+            # a variant of the Act-VH policy only (its random episodes are the baseline's, e.g. evidence)
+            base = df[(df["variant"] == baseline) & (df["policy"] == "random")]
+            if base.empty:
+                continue
+            g, name = pd.concat([g, base]), f"{variant} (random: {baseline})"
         if not {"actvh", "random"} <= set(g["policy"]):
             continue
         t = paired_table(g, "actvh", "random", touches, ["igr", "hull"], k_col="k")
         for _, r in t.iterrows():
-            lines.append(f"| {variant} | {r['method']} | {r['metric']} | {r['mean_diff']:+.3f} | "
+            lines.append(f"| {name} | {r['method']} | {r['metric']} | {r['mean_diff']:+.3f} | "
                          f"[{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] | {r['p_wilcoxon']:.3g} | "
                          f"{r['wins']} / {r['n']} |")
     a = df[(df["policy"] == "actvh") & (df["method"] == "igr") & (df["k"] > 0)]
