@@ -63,7 +63,8 @@ class ActVHPolicy(PolicyBase):
     def __init__(self, **params):
         super().__init__(**params)
         if self.params["candidates"] not in CANDIDATES:
-            raise ValueError(f"episodes.actvh.candidates: {self.params['candidates']!r} is not one of {list(CANDIDATES)}")
+            raise ValueError(f"episodes.actvh.candidates: {self.params['candidates']!r} is not one of "
+                             f"{list(CANDIDATES)}")
         qs = self.params["evidence_quantiles"]
         if not isinstance(qs, (list, tuple)) or not qs or not all(0.0 <= float(q) <= 1.0 for q in qs):
             raise ValueError(f"episodes.actvh.evidence_quantiles: {qs!r} must be a non-empty list of numbers in [0, 1]")
