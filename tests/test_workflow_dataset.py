@@ -109,9 +109,10 @@ def test_slurm_profile_plans_every_job_with_resources(tmp_path, repo):
     rules = {re.match(r"(?:local)?rule (\w+):", b).group(1) for b in blocks}
     assert {"train_igr", "episode", "reconstruct_episode", "grasp_episode", "metrics_table"} <= rules
     for block in blocks:
-        # `all` has no action: Snakemake runs it in its own process, never submits it (under the profile,
-        # without default resources, the dry run prints it as `rule all:` with only tmpdir)
-        if block.startswith(("localrule", "rule all:")):
+        # `all` has no action and `method_code` is a local rule (it writes one small JSON): Snakemake runs
+        # them in its own process, never submits them (under the profile, without default resources, the
+        # dry run prints them as `rule all:` / `rule method_code:` with only tmpdir)
+        if block.startswith(("localrule", "rule all:", "rule method_code:")):
             continue
         resources = re.search(r"resources: (.*)", block).group(1)
         assert "mem_mb=" in resources and "runtime=" in resources, block[:300]
