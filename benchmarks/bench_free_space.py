@@ -175,6 +175,8 @@ def main(argv=None) -> int:
     ap.add_argument("--results", default=str(REPO / "results"), help="where results/dataset and results/sim are")
     ap.add_argument("--out", default=None)
     ap.add_argument("--markdown", default=None, help="also write the summary here")
+    ap.add_argument("--baseline", default="off", help="the variant the others are paired against (default off; "
+                    "policy on top of the default config, whose Act-VH already excludes free space)")
     args = ap.parse_args(argv)
     cfg = load_config(args.config)
     long = cfg["long_exploration"]
@@ -201,7 +203,7 @@ def main(argv=None) -> int:
     df = collect(out_root)
     ks = sorted({k for k in (1, 2, 3, 4, 5, 10, 25, touches) if 1 <= k <= touches} if args.long or touches > 5
                 else range(1, touches + 1))
-    text = summary(df, ks)
+    text = summary(df, ks, args.baseline)
     print(text)
     if args.markdown:
         Path(args.markdown).write_text(text + "\n")
