@@ -125,20 +125,29 @@ def method_module_file(method: str, method_params: dict[str, Any], method_packag
     return None
 
 
+def evaluation_code() -> dict[str, str]:
+    """sha256 of each file of :data:`EVALUATION_CODE`, by its ``actvh/``-relative name."""
+    root = Path(__file__).parent
+    return {name: sha256_file(root / name) for name in EVALUATION_CODE}
+
+
+def evaluation_libraries() -> dict[str, str]:
+    """The installed versions of :data:`EVALUATION_LIBRARIES` ('' for one that is not installed)."""
+    return {name: library_version(name) for name in EVALUATION_LIBRARIES}
+
+
 def method_code(method: str, method_params: dict[str, Any], method_packages: list[str],
                 metrics: dict[str, Any]) -> dict[str, Any]:
     """What one method's meshes depend on besides the episode's files: its module and parameters, the
-    sha256 of its source and of the evaluation code (:data:`EVALUATION_CODE`), the library versions
-    and the evaluation's seed. The grasping jobs take it as a param instead of rerunning whenever an
-    evaluation job reruns (adding a method reruns every evaluation job, each keeping the methods that
-    did not change): a change of any of it replans that method's grasping."""
+    sha256 of its source and of the evaluation code (:func:`evaluation_code`), the library versions
+    and the evaluation's seed. The rule ``method_code`` writes it to ``results/methods/<method>.json``
+    (rerun when it changes), an input of that method's grasp jobs: they then rerun when it changes,
+    not whenever an evaluation job reruns (adding a method reruns every evaluation job, each keeping
+    the methods that did not change)."""
     src = method_module_file(method, method_params, method_packages)
-    root = Path(__file__).parent
     return {"method": method, "params": dict(method_params.get(method) or {}),
-            "source": sha256_file(src) if src else "",
-            "code": {name: sha256_file(root / name) for name in EVALUATION_CODE},
-            "libraries": {name: library_version(name) for name in EVALUATION_LIBRARIES},
-            "seed": int((metrics or {}).get("seed", 0))}
+            "source": sha256_file(src) if src else "", "code": evaluation_code(),
+            "libraries": evaluation_libraries(), "seed": int((metrics or {}).get("seed", 0))}
 
 
 def custom_object_of(custom_objects: dict[str, str], name: str) -> dict[str, str]:

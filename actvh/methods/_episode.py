@@ -231,13 +231,10 @@ def method_fingerprint(method: Method, episode: dict[str, str], metric_params: d
     """A digest of everything one method's results on one episode depend on: the episode's files
     (:func:`episode_digest`), the method's module source and parameters, the metric settings, the
     seed, the row ids and the evaluation code (this module, ``actvh.methods``, ``actvh.metrics``)."""
-    import actvh
-
-    root = Path(actvh.__file__).parent
-    code = {name: sha256_file(root / name) for name in provenance.EVALUATION_CODE}
+    code = provenance.evaluation_code()
     src = getattr(method.module, "__file__", None)
     code["method"] = sha256_file(Path(src)) if src else method.module.__name__
-    code["libraries"] = {name: provenance.library_version(name) for name in provenance.EVALUATION_LIBRARIES}
+    code["libraries"] = provenance.evaluation_libraries()
     blob = json.dumps({"method": method.name, "module": method.module.__name__, "params": method.params,
                        "metrics": metric_params, "ids": ids or {}, "seed": seed, "episode": episode, "code": code},
                       sort_keys=True, default=str)
