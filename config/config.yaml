@@ -137,6 +137,8 @@ igr:
     refit_frame: true        # frame re-estimated from each step's cloud (paper's code too)
     shape_samples: chains    # independent chains (paper: trajectory, one chain's latents every 50 steps)
     chains: 3
+    free_space: true         # the finger's swept paths are empty: SDF >= finger radius there (beyond the
+                             # paper, off in paper.yaml; docs/episodes.md, "Free space from the finger's path")
 
 # Touch episodes (Algorithm 1; docs/episodes.md): N touches per episode, repetitions per run and
 # policy; every key in the schema's episodes block (protocol values).

@@ -31,6 +31,7 @@ igr:
     touch_normals: approach      # the paper's touch normals (minus the approach), weight 1
     refit_frame: false           # the first view's frame for the whole episode
     shape_samples: trajectory    # one chain, a latent every 50 steps
+    free_space: false            # touches tell only their contact points
 method_params:
   gpis:
     max_points: 350
