@@ -128,7 +128,7 @@ igr:
     init_std: null
     warm_start_std: 0.001
     precision: fp32
-    gradient: autograd       # explicit: the same function, faster, last bits differ (docs/igr.md)
+    gradient: explicit       # the same function as autograd, 1.3x faster, last bits differ (docs/igr.md)
     optimise_offset: true
     offset_lr: 0.005
     offset_min: -0.1

@@ -32,6 +32,7 @@ igr:
     refit_frame: false           # the first view's frame for the whole episode
     shape_samples: trajectory    # one chain, a latent every 50 steps
     free_space: false            # touches tell only their contact points
+    gradient: autograd           # IGR's own arithmetic (second-order autograd graph)
 method_params:
   gpis:
     max_points: 350
