@@ -392,7 +392,7 @@ properties:
             enum: [auto, fp32, bf16]
             default: fp32
           gradient:
-            description: How the completion computes the SDF's gradient for the normal and Eikonal terms. autograd (default) differentiates the network with create_graph; explicit splits the layers that read the input into latent and point columns (the latent's share once per chain) and runs an explicit reverse pass (the same function, faster; sums in another order, so results differ in the last bits). docs/igr.md.
+            description: How the completion computes the SDF's gradient for the normal and Eikonal terms. autograd (the schema default, IGR's own arithmetic) differentiates the network with create_graph; explicit splits the layers that read the input into latent and point columns (the latent's share once per chain) and runs an explicit reverse pass (the same function, faster; sums in another order, so results differ in the last bits; config/config.yaml uses it). docs/igr.md.
             type: string
             enum: [autograd, explicit]
             default: autograd
@@ -452,7 +452,7 @@ properties:
               the whole line start -> target + beyond), and the completion adds a hinge
               free_space_weight * mean relu(r - f(x)) on points sampled along those paths, r the finger
               radius (sim.robot.finger_radius_m) in normalised units. The paths are recorded
-              (free_space.npz) either way. Off by default (measured in docs/episodes.md, "Free space: measured").
+              (free_space.npz) either way. Schema default false (the paper's completion); config/config.yaml sets it true (measured in docs/episodes.md, "Free space from the finger's path").
             type: boolean
             default: false
           free_space_weight:
