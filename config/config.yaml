@@ -128,7 +128,7 @@ igr:
     init_std: null
     warm_start_std: 0.001
     precision: fp32
-    gradient: explicit       # the same function as autograd, 1.3x faster, last bits differ (docs/igr.md)
+    gradient: explicit       # the same function as autograd, faster, last bits differ (docs/igr.md)
     optimise_offset: true
     offset_lr: 0.005
     offset_min: -0.1
@@ -157,7 +157,8 @@ episodes:
   # table top), never where the finger has passed (beyond the paper; docs/episodes.md): on the 51 default
   # test episodes, IGR after 5 touches 0.6 mm better than random touches (p = 0.05) where the paper's
   # maximum-variance voxels of 3 shape samples gave 0.2 mm (p = 0.4), and 2.4x cheaper, since no policy
-  # then needs the shape samples (one chain per completion). The paper's choice: candidates: variance,
+  # then needs the shape samples (one chain per completion); with the completion's free space (above)
+  # 1.0 mm better (p = 0.0003; README, the default study at commit 7011ef4). The paper's choice: candidates: variance,
   # exclude_free_space: false, uncertainty_policies: [actvh] (config/paper.yaml).
   actvh: {bandwidth_voxels: 2.0, n_faces: 10, far_side_bonus: 10.0, flatness_floor: 1.0, min_touch_distance_m: 0.05,
           candidates: evidence, exclude_free_space: true}
