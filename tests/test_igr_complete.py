@@ -205,3 +205,25 @@ def test_zero_normal_weight_leaves_the_normals_unconstrained(trained):
     assert np.allclose(a.latent, b.latent) and not np.allclose(a.latent, c.latent)
     with pytest.raises(ValueError, match="normal_weights"):
         complete(model, pts, nrm, steps=2, normal_weights=np.ones(3))
+
+
+def test_completion_is_bit_identical_with_torch_optim_adam(trained, monkeypatch):
+    # actvh.igr.adam replaces torch.optim.Adam in the latent optimisation without changing a bit
+    import sys
+
+    complete_mod = sys.modules["actvh.igr.complete"]  # the module (actvh.igr.complete is the function)
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    kwargs = dict(steps=60, seed=3, chains=2, view_direction=np.array([0.0, 0.6, -0.8]))
+    ours = complete(model, pts, nrm, **kwargs)
+
+    class TorchAdam(torch.optim.Adam):
+        def zero_grad(self):
+            super().zero_grad(set_to_none=True)
+
+    monkeypatch.setattr(complete_mod, "Adam", TorchAdam)
+    ref = complete(model, pts, nrm, **kwargs)
+    assert np.array_equal(ours.chain_latents, ref.chain_latents)
+    assert np.array_equal(ours.chain_offsets_norm, ref.chain_offsets_norm)
+    assert np.array_equal(ours.losses, ref.losses)
+    assert ours.offset_norm != 0.0  # the frame shift was optimised too (the second parameter group)

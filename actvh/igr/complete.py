@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from .adam import Adam
 from .loss import LossWeights, eikonal_points, igr_loss
 from .network import IGRModel, denormals_flushed
 
@@ -430,7 +431,7 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
     params = [{"params": [z], "lr": float(cfg["lr"])}]
     if optimise_offset:
         params.append({"params": [offset], "lr": float(cfg["offset_lr"])})
-    opt = torch.optim.Adam(params)
+    opt = Adam(params)  # torch.optim.Adam's update, bit for bit, without importing torch._dynamo (actvh.igr.adam)
     weights = LossWeights(normal=float(cfg["normal_weight"]), eikonal=float(cfg["eikonal_weight"]),
                           latent=float(cfg["latent_weight"]),
                           free_space=float(cfg["free_space_weight"]) if run.free is not None else 0.0)
@@ -467,7 +468,7 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
                                        eik.to(device), weights, run.precision, normal_weights=nw,
                                        free_points=fp, free_clearance=clearance,
                                        gradient_mode=str(cfg["gradient"]))
-                opt.zero_grad(set_to_none=True)
+                opt.zero_grad()
                 loss.backward()
                 opt.step()
                 if optimise_offset:
