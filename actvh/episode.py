@@ -218,11 +218,22 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         "bounds": bounds, "settings": s, "policy_params": policy.params, "steps": steps,
         "free_space": free.summary(), "seconds": time.perf_counter() - t_start,
         "bf16": dict(zip(("fast", "why"), igr.precision.bf16_is_fast(str(model.device)))),
+        "completion": _completion_record(model),
     }
     (out_dir / files.EPISODE_JSON).write_text(json.dumps(_jsonable(info), indent=2))
     log.info("episode %s/%s/%s done: %d of %d touches made contact, %.1f s", policy_name, run, rep,
              n_contacts, touches, info["seconds"])
     return info
+
+
+def _completion_record(model) -> dict:
+    """``igr.completion`` with its defaults (steps, gradient, free_space, ...) and ``precision_used``, what
+    its ``precision`` (e.g. ``auto``) resolved to on this CPU."""
+    from actvh import igr
+
+    cfg = igr.completion_config(model)
+    used, _ = igr.precision.resolve_precision(str(cfg["precision"]), str(model.device), "igr.completion.precision")
+    return {**cfg, "precision_used": used}
 
 
 def _first_view(scene, s: dict, seed: int, where: str, run: str):

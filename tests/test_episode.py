@@ -90,6 +90,11 @@ def test_episode_writes_every_output(episode):
     assert on_disk["seed"] == episode_seed(0, "tiny_box", "actvh", 0) == info["seed"]
     assert on_disk["touches"] == n and len(on_disk["steps"]) == n + 1
     assert on_disk["status"] in ("ok", "partial", "no_contact")
+    # the completion's settings as the episode used them (the model's igr.completion with defaults)
+    completion = on_disk["completion"]
+    assert completion["steps"] == 40 and completion["steps_after_touch"] == 20
+    assert completion["gradient"] in ("autograd", "explicit")
+    assert completion["precision_used"] in ("fp32", "bf16")
 
     # the clouds grow by one disc per contact, and the masks mark exactly those points
     sizes = []
