@@ -96,3 +96,22 @@ def test_cuda_device_without_cuda_is_a_clear_error(tmp_path, data):
         pytest.skip("this machine has CUDA")
     with pytest.raises(RuntimeError, match="igr.device"):
         train([], {**TINY, "epochs": 1, "device": "cuda"}, tmp_path / "model.pt", data=data)
+
+
+def test_training_steps_run_with_denormals_flushed_and_nothing_after(tmp_path, data, monkeypatch):
+    # fp32 training from a trained state was 15x slower with denormal floats kept (docs/igr.md); the
+    # flush is on during the steps only (scipy's KD-trees can crash under it)
+    import sys
+
+    train_mod = sys.modules["actvh.igr.train"]
+    seen = []
+    denormal = torch.tensor([1e-39])  # below float32's smallest normal, 1.18e-38
+
+    def recording_loss(*args, **kwargs):
+        seen.append(float((denormal * 1.0)[0]) == 0.0)  # flushed (DAZ/FTZ) -> 0
+        return igr_loss(*args, **kwargs)
+
+    monkeypatch.setattr(train_mod, "igr_loss", recording_loss)
+    train([], {**TINY, "epochs": 2}, tmp_path / "model.pt", data=data)
+    assert seen and all(seen)
+    assert float((denormal * 1.0)[0]) > 0.0  # kept again after training

@@ -37,9 +37,11 @@ def denormals_flushed():
     the surface; without flushing, the first 300-step completion of an episode took 26.8 s instead
     of 6.4 s on one core here (benchmarks/bench_episode.py, 2026-12-15). Values below 1.2e-38
     become 0, far below any SDF we resolve. Used around network evaluations only (completion,
-    :meth:`IGRModel.sdf`, :meth:`IGRModel.sign_sdf`): scipy's ``cKDTree.query_pairs`` crashes
-    under flush-to-zero (seen in trimesh's ``sample_surface_even``). Training (bf16) gained
-    nothing and does not use it. Nested blocks are fine.
+    :meth:`IGRModel.sdf`, :meth:`IGRModel.sign_sdf`, the training steps): scipy's
+    ``cKDTree.query_pairs`` crashes under flush-to-zero (seen in trimesh's ``sample_surface_even``).
+    Training steps from a trained network's state (one thread, 2026-12-17): fp32 12.6 s per step
+    without, 0.81 s with; bf16 1.4 s and 0.47 s, with the same parameters to the bit (docs/igr.md).
+    Nested blocks are fine.
     """
     depth = getattr(_FLUSH, "depth", 0)
     if depth == 0:

@@ -27,7 +27,7 @@ import numpy as np
 import torch
 
 from .loss import LossWeights, eikonal_points, igr_loss
-from .network import NETWORK_KEYS, IGRNetwork, build_network, network_config
+from .network import NETWORK_KEYS, IGRNetwork, build_network, denormals_flushed, network_config
 from .precision import resolve_precision
 
 log = logging.getLogger(__name__)
@@ -278,11 +278,13 @@ def _train_epoch(
     sums: dict[str, float] = {}
     steps = 0
     state.network.train()
-    for a in range(0, n_shapes, b):
-        terms = _train_step(state, points_t, normals_t, order[a:a + b].to(device), gen, cfg, weights, epoch, device)
-        for k, v in terms.items():
-            sums[k] = sums.get(k, 0.0) + v
-        steps += 1
+    with denormals_flushed():  # the network's work only (actvh.igr.network.denormals_flushed)
+        for a in range(0, n_shapes, b):
+            terms = _train_step(state, points_t, normals_t, order[a:a + b].to(device), gen, cfg, weights, epoch,
+                                device)
+            for k, v in terms.items():
+                sums[k] = sums.get(k, 0.0) + v
+            steps += 1
     elapsed = state.elapsed_s()
     row = {"epoch": epoch + 1, **{k: v / steps for k, v in sums.items()},
            "lr_network": float(cfg["lr_network"]) * factor, "lr_latent": float(cfg["lr_latent"]) * factor,
