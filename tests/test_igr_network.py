@@ -180,3 +180,32 @@ def test_igr_loss_explicit_gradient_equals_autograd_and_rejects_another_mode():
         assert bf_a[key] == pytest.approx(terms_a[key], rel=3e-2, abs=1e-3)
     with pytest.raises(ValueError, match="igr.completion.gradient"):
         igr_loss(net, z, surf, nrm, eik, w, gradient_mode="numeric")
+
+
+def test_the_first_flushed_block_starts_torch_worker_threads_flushing():
+    # torch.set_flush_denormal sets the calling thread only; workers inherit it when the pool starts.
+    # A fresh process with 2 threads: inside the first block every thread flushes, after it the
+    # calling thread keeps denormals again (scipy's KD-trees run there) and the workers still flush.
+    code = (
+        "import torch\n"
+        "torch.set_num_threads(2)\n"
+        "from actvh.igr.network import denormals_flushed, pool_flushes_denormals\n"
+        "den = lambda n: torch.full((n,), 0x000AAAAA, dtype=torch.int32).view(torch.float32)\n"
+        "with denormals_flushed():\n"
+        "    inside = pool_flushes_denormals()\n"
+        "after = float(((den(1 << 20) * 1.0) == 0).float().mean())\n"
+        "main = float(((den(8) * 1.0) == 0).float().mean())\n"
+        "print(inside, after, main)\n"
+    )
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[1]
+    out = subprocess.run([sys.executable, "-c", code], cwd=repo, capture_output=True, text=True,
+                         env={"PYTHONPATH": str(repo), "PATH": "/usr/bin:/bin", "OMP_NUM_THREADS": "2"}, timeout=300)
+    assert out.returncode == 0, out.stderr
+    inside, after, main = out.stdout.split()
+    assert inside == "True"
+    assert float(main) == 0.0  # the calling thread keeps denormals after the block
+    assert 0.0 < float(after) < 1.0  # the worker's share flushed, the calling thread's not

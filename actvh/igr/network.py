@@ -27,25 +27,55 @@ NETWORK_DEFAULTS = {"latent_size": 128, "width": 192, "depth": 6, "skip_in": [3]
 
 
 _FLUSH = threading.local()
+_POOL = {"checked": False, "flushes": None}  # torch's worker threads: checked once per process
+
+
+def pool_flushes_denormals() -> bool:
+    """Whether every thread of torch's intra-op pool (``torch.get_num_threads()``) flushes denormal
+    floats to zero now: one multiplication of 2^16 denormals per thread, split across the pool."""
+    n = max(1, torch.get_num_threads()) * 65536
+    # a denormal float32 from its bits (a float conversion under the flush would already give 0)
+    x = torch.full((n,), 0x000AAAAA, dtype=torch.int32).view(torch.float32)
+    return bool(((x * 1.0) == 0).all())
+
+
+def _flush_pool_once() -> None:
+    """``torch.set_flush_denormal`` sets the calling thread only. Worker threads inherit it when the
+    pool starts, so the first flushed block of a process with more than one torch thread starts the
+    pool under the flush (when it has not started yet) and checks it; a pool started earlier keeps
+    denormals, which is logged once (the network's work there is then slower, not different)."""
+    if _POOL["checked"] or torch.get_num_threads() <= 1:
+        return
+    _POOL["checked"] = True
+    _POOL["flushes"] = pool_flushes_denormals()
+    if not _POOL["flushes"]:
+        import logging
+
+        logging.getLogger(__name__).warning(
+            "torch's %d worker threads keep denormal floats (their pool started before the first "
+            "flushed block of this process): the network's work on them is slower", torch.get_num_threads())
 
 
 @contextmanager
 def denormals_flushed():
-    """While the block runs, the CPU flushes denormal floats to zero in this thread.
+    """While the block runs, the CPU flushes denormal floats to zero in this thread; torch's worker
+    threads flush from the first block on (started under it, :func:`_flush_pool_once`).
 
     Softplus with beta 100 drives activations and their gradients into the denormal range far from
     the surface; without flushing, the first 300-step completion of an episode took 26.8 s instead
     of 6.4 s on one core here (benchmarks/bench_episode.py, 2026-12-15). Values below 1.2e-38
     become 0, far below any SDF we resolve. Used around network evaluations only (completion,
     :meth:`IGRModel.sdf`, :meth:`IGRModel.sign_sdf`, the training steps): scipy's
-    ``cKDTree.query_pairs`` crashes under flush-to-zero (seen in trimesh's ``sample_surface_even``).
-    Training steps from a trained network's state (one thread, 2026-12-17): fp32 12.6 s per step
-    without, 0.81 s with; bf16 1.4 s and 0.47 s, with the same parameters to the bit (docs/igr.md).
-    Nested blocks are fine.
+    ``cKDTree.query_pairs`` crashes under flush-to-zero (seen in trimesh's ``sample_surface_even``);
+    it runs on the calling thread (or threads started from it), whose setting is restored after the
+    block, never on torch's pool. Training steps from a trained network's state (one thread,
+    2026-12-17): fp32 12.6 s per step without, 0.81 s with; bf16 1.4 s and 0.47 s, with the same
+    parameters to the bit (docs/igr.md). Nested blocks are fine.
     """
     depth = getattr(_FLUSH, "depth", 0)
     if depth == 0:
         torch.set_flush_denormal(True)
+        _flush_pool_once()
     _FLUSH.depth = depth + 1
     try:
         yield

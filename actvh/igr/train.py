@@ -354,6 +354,8 @@ def train(
 
     Returns the final checkpoint dict.
     """
+    with denormals_flushed():  # before any parallel work: torch's worker threads start flushing too
+        pass
     cfg, full_cfg, device = _resolved_config(igr_config)
     model_path = Path(model_path)
     model_path.parent.mkdir(parents=True, exist_ok=True)
