@@ -99,6 +99,34 @@ def test_plan_is_a_straight_line_with_the_finger_along_the_approach(box_scene):
         assert np.dot(R[:, 2], approach) > np.cos(0.03)
 
 
+def test_a_start_inside_the_table_is_unreachable_without_ik(box_scene, monkeypatch):
+    """The shortcut answers what the full plan answers (unreachable) for starts inside the table
+    box, and stays out of the way for a start just above the table top."""
+    import actvh.sim.touch as touch
+
+    lo, hi = box_scene.object_mesh_world.bounds
+    centre = box_scene.object_mesh_world.bounds.mean(axis=0)
+    # targets low on the box, approached upwards: start = target - 5 cm * approach lies in the table
+    cases = [([lo[0], 0.0, 0.01], [1.0, 0.0, 1.0]), ([lo[0], 0.03, 0.02], [0.3, 0.2, 1.0]),
+             ([hi[0], 0.0, 0.01], [-1.0, 0.0, 1.0]), ([centre[0], lo[1], 0.015], [0.0, 1.0, 0.8]),
+             ([centre[0], hi[1], 0.01], [0.2, -1.0, 1.0]), ([centre[0], 0.0, 0.01], [0.0, 0.0, 1.0])]
+    quick = [plan_touch(box_scene, t, a) for t, a in cases]
+    assert all(not p.ok and "inside the table" in p.reason for p in quick), [p.reason for p in quick]
+    calls = []
+    monkeypatch.setattr(touch, "_depth_inside_table", lambda scene, point: calls.append(point) and None)
+    full = [plan_touch(box_scene, t, a) for t, a in cases]
+    assert len(calls) == len(cases)
+    assert not any(p.ok for p in full), [p.reason for p in full]  # the IK path says unreachable too
+    monkeypatch.undo()
+    # a start 1 mm above the top, or only the IK tolerance deep, is left to the plan
+    assert touch._depth_inside_table(box_scene, np.array([0.5, 0.0, 0.001])) is None
+    assert touch._depth_inside_table(box_scene, np.array([0.5, 0.0, -0.0015])) is None
+    assert touch._depth_inside_table(box_scene, np.array([0.5, 0.0, -0.01])) == pytest.approx(0.01)
+    assert touch._depth_inside_table(box_scene, np.array([3.0, 0.0, -0.01])) is None  # beside the table
+    # a reachable touch is planned as before
+    assert plan_touch(box_scene, [lo[0], 0.0, 0.1], [1.0, 0.0, 0.0]).ok
+
+
 def test_cusum_protocol_numbers():
     det = Cusum(2, threshold=1.25, drift=0.25)
     fired = [det.update(np.array([0.5, 0.0])) for _ in range(8)]

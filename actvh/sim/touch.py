@@ -8,7 +8,8 @@ waypoint is solved with :class:`actvh.sim.robot.ArmIK`, warm-started from the pr
 The touch is *unreachable* when the start or any waypoint up to the target has no IK
 solution, the joint path jumps (a branch switch), or an arm link (anything but the finger)
 would collide with the table or object on the way to the target. Waypoints past the target
-that have no solution shorten the overshoot instead (at least 1 cm must remain).
+that have no solution shorten the overshoot instead (at least 1 cm must remain). A start inside
+the table is found unreachable before any IK (the same outcome, without the solver's restarts).
 
 Execution (:func:`execute_touch`): the arm is put at the start pose (the move there is not
 simulated) and follows the joint path, a cubic spline over the waypoints under a smooth
@@ -168,6 +169,9 @@ def plan_touch(scene, target_m, approach, seed: int = 0) -> TouchPlan:
     rng = np.random.default_rng(seed)
     start = target - tc["start_offset_m"] * direction
     ik = scene.ik
+    depth = _depth_inside_table(scene, start)
+    if depth is not None:  # no IK solution, or one whose finger starts in the table: unreachable either way
+        return TouchPlan(False, f"the start pose is {depth * 1000:.0f} mm inside the table")
     lo = np.where(np.isfinite(ik._lower), ik._lower, -np.pi)
     hi = np.where(np.isfinite(ik._upper), ik._upper, np.pi)
     reasons = []
@@ -184,6 +188,33 @@ def plan_touch(scene, target_m, approach, seed: int = 0) -> TouchPlan:
     # report the most informative reason: a collision beats a missing IK solution
     hits = [r for r in reasons if "collide" in r or "contact" in r or "jump" in r or "target" in r]
     return TouchPlan(False, hits[0] if hits else reasons[0])
+
+
+def _depth_inside_table(scene, point_m: np.ndarray) -> float | None:
+    """How deep ``point_m`` (3,) lies inside the table box, metres, when the finger tip placed there
+    would certainly touch the table; else None.
+
+    A shortcut of :func:`plan_touch` that changes no outcome: an IK solution puts the tip site within
+    the solver's position tolerance of the start, and the finger's rod ends at that site, so with the
+    start more than the tolerance (plus 1 mm) inside the box the rod overlaps the table and the start
+    pose is in contact; without a solution the touch is unreachable too. Saves the IK restarts that
+    such a start costs (about 0.1 s each time; most targets under a small object's equator). Only for
+    the finger tool, whose rod holds the tip site.
+    """
+    if scene.arm.tool != "finger":
+        return None
+    from .scene import TABLE
+
+    def box():
+        g = scene.model.geom(TABLE)
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, g.quat)
+        return np.array(g.pos, dtype=float), rot.reshape(3, 3), np.array(g.size, dtype=float)
+
+    centre, rot, half = scene.cached("table_box", box)
+    local = rot.T @ (np.asarray(point_m, dtype=float) - centre)
+    depth = float(np.min(half - np.abs(local)))  # > 0 inside: the distance to the nearest face
+    return depth if depth > scene.ik.position_tolerance_m + 1e-3 else None
 
 
 def _plan_from(scene, q_start, start, direction) -> TouchPlan:
