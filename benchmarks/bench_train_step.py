@@ -1,10 +1,11 @@
 """Seconds per IGR training step, fp32 and bf16, with denormal floats kept and flushed.
 
-Steps of the configured network (``igr:`` of the config) on 32 shapes x 256 points of real training
-samples (``results/dataset/*/samples.npz``), starting from a checkpoint's network and latents (a
-trained state: there Softplus with beta 100 fills activations and gradients with denormals), one
-torch thread (``torch.set_flush_denormal`` sets the calling thread only). The variants alternate,
-``--rounds`` times ``--steps`` steps each; prints the median per variant and the CPU's bf16 capability.
+Steps of the configured network (``igr:`` of the config) on one batch of its training settings
+(``shapes_per_batch`` x ``points_per_shape``) of real samples (``results/dataset/*/samples.npz``),
+starting from a checkpoint's network and latents (a trained state: there Softplus with beta 100
+fills activations and gradients with denormals), one torch thread (``torch.set_flush_denormal``
+sets the calling thread only). The variants alternate, ``--rounds`` times ``--steps`` steps each;
+prints the median per variant and the CPU's bf16 capability.
 
     python benchmarks/bench_train_step.py --model results/igr/model.pt
 """
@@ -36,33 +37,36 @@ def main(argv=None) -> int:
 
     from actvh.igr import build_network, igr_loss, precision
     from actvh.igr.loss import LossWeights, eikonal_points
-    from actvh.igr.train import load_training_samples
+    from actvh.igr.train import load_training_samples, training_config
 
     torch.set_num_threads(1)
-    cfg = yaml.safe_load(Path(args.config).read_text())["igr"]
+    igr_cfg = yaml.safe_load(Path(args.config).read_text())["igr"]
+    cfg = training_config(igr_cfg)  # the training keys with their defaults, as train() reads them
+    b, n = int(cfg["shapes_per_batch"]), int(cfg["points_per_shape"])
     paths = sorted(Path(args.results, "dataset").glob("*/samples.npz"))[: args.shapes]
     if not paths:
         raise SystemExit(f"no samples.npz under {args.results}/dataset (run the dataset stage first)")
     pts, nrm, _ = load_training_samples(paths, 4096, 0, None)
     points, normals = torch.from_numpy(pts), torch.from_numpy(nrm)
     ckpt = torch.load(args.model, map_location="cpu", weights_only=False)
-    weights = LossWeights(normal=float(cfg.get("normal_weight", 1.0)), eikonal=float(cfg.get("eikonal_weight", 0.1)),
-                          latent=float(cfg.get("latent_weight", 0.001)))
+    weights = LossWeights(normal=float(cfg["normal_weight"]), eikonal=float(cfg["eikonal_weight"]),
+                          latent=float(cfg["latent_weight"]))
     gen = torch.Generator().manual_seed(0)
 
     def seconds_per_step(prec: str, flush: bool) -> float:
-        net = build_network(cfg, seed=0)
+        net = build_network(igr_cfg, seed=0)
         net.load_state_dict(ckpt["network"])
-        lat = ckpt["latents"][:32].clone().requires_grad_(True)
+        lat = ckpt["latents"][:b].clone().requires_grad_(True)
         opt = torch.optim.Adam(list(net.parameters()) + [lat], lr=1e-5)
         torch.set_flush_denormal(flush)
         try:
             t0 = time.perf_counter()
             for _ in range(args.steps):
-                idx = torch.randint(len(points), (32,), generator=gen)
-                pidx = torch.randint(points.shape[1], (32, 256), generator=gen)
+                idx = torch.randint(len(points), (b,), generator=gen)
+                pidx = torch.randint(points.shape[1], (b, n), generator=gen)
                 surf, nr = points[idx[:, None], pidx], normals[idx[:, None], pidx]
-                eik = eikonal_points(surf, 0.01, 1.8, 0.125, generator=gen)
+                eik = eikonal_points(surf, float(cfg["local_sigma"]), float(cfg["global_extent"]),
+                                     float(cfg["uniform_fraction"]), generator=gen)
                 loss, _ = igr_loss(net, lat, surf, nr, eik, weights, prec)
                 opt.zero_grad()
                 loss.backward()
