@@ -99,32 +99,102 @@ def test_plan_is_a_straight_line_with_the_finger_along_the_approach(box_scene):
         assert np.dot(R[:, 2], approach) > np.cos(0.03)
 
 
-def test_a_start_inside_the_table_is_unreachable_without_ik(box_scene, monkeypatch):
-    """The shortcut answers what the full plan answers (unreachable) for starts inside the table
-    box, and stays out of the way for a start just above the table top."""
+def _shortcut_and_full_plan(scene, cases, monkeypatch):
+    """plan_touch of each (target, approach) with the IK-free shortcut, then with it switched off."""
+    import actvh.sim.touch as touch
+
+    quick = [plan_touch(scene, t, a) for t, a in cases]
+    calls = []
+    monkeypatch.setattr(touch, "_start_unreachable", lambda scene, start, direction: calls.append(start) and None)
+    full = [plan_touch(scene, t, a) for t, a in cases]
+    monkeypatch.undo()
+    assert len(calls) == len(cases)
+    return quick, full
+
+
+def test_a_finger_in_the_table_is_unreachable_without_ik(box_scene, monkeypatch):
+    """The shortcut answers what the full plan answers (unreachable) for starts inside the table box
+    and for starts above it whose finger, pointing up, would reach into it; it stays out of the way
+    for a start just above the table top."""
     import actvh.sim.touch as touch
 
     lo, hi = box_scene.object_mesh_world.bounds
     centre = box_scene.object_mesh_world.bounds.mean(axis=0)
     # targets low on the box, approached upwards: start = target - 5 cm * approach lies in the table
-    cases = [([lo[0], 0.0, 0.01], [1.0, 0.0, 1.0]), ([lo[0], 0.03, 0.02], [0.3, 0.2, 1.0]),
-             ([hi[0], 0.0, 0.01], [-1.0, 0.0, 1.0]), ([centre[0], lo[1], 0.015], [0.0, 1.0, 0.8]),
-             ([centre[0], hi[1], 0.01], [0.2, -1.0, 1.0]), ([centre[0], 0.0, 0.01], [0.0, 0.0, 1.0])]
-    quick = [plan_touch(box_scene, t, a) for t, a in cases]
-    assert all(not p.ok and "inside the table" in p.reason for p in quick), [p.reason for p in quick]
-    calls = []
-    monkeypatch.setattr(touch, "_depth_inside_table", lambda scene, point: calls.append(point) and None)
-    full = [plan_touch(box_scene, t, a) for t, a in cases]
-    assert len(calls) == len(cases)
+    inside = [([lo[0], 0.0, 0.01], [1.0, 0.0, 1.0]), ([lo[0], 0.03, 0.02], [0.3, 0.2, 1.0]),
+              ([hi[0], 0.0, 0.01], [-1.0, 0.0, 1.0]), ([centre[0], lo[1], 0.015], [0.0, 1.0, 0.8]),
+              ([centre[0], hi[1], 0.01], [0.2, -1.0, 1.0]), ([centre[0], 0.0, 0.01], [0.0, 0.0, 1.0])]
+    # starts 1-3 cm above the table, the finger steeply up: its rod behind the tip lies in the table
+    rod = [([lo[0], 0.0, 0.06], [0.3, 0.0, 1.0]), ([hi[0], 0.02, 0.07], [-0.5, 0.0, 1.0]),
+           ([centre[0], lo[1], 0.05], [0.0, 1.0, 0.6])]
+    quick, full = _shortcut_and_full_plan(box_scene, inside + rod, monkeypatch)
+    assert all(not p.ok and "start pose is" in p.reason and "inside the table" in p.reason
+               for p in quick[:len(inside)]), [p.reason for p in quick]
+    assert all(not p.ok and "behind the tip" in p.reason for p in quick[len(inside):]), [p.reason for p in quick]
     assert not any(p.ok for p in full), [p.reason for p in full]  # the IK path says unreachable too
-    monkeypatch.undo()
+    tol, ang = box_scene.ik.position_tolerance_m, box_scene.ik.angle_tolerance_rad
+    down, side = np.array([0.0, 0.0, -1.0]), np.array([1.0, 0.0, 0.0])
     # a start 1 mm above the top, or only the IK tolerance deep, is left to the plan
-    assert touch._depth_inside_table(box_scene, np.array([0.5, 0.0, 0.001])) is None
-    assert touch._depth_inside_table(box_scene, np.array([0.5, 0.0, -0.0015])) is None
-    assert touch._depth_inside_table(box_scene, np.array([0.5, 0.0, -0.01])) == pytest.approx(0.01)
-    assert touch._depth_inside_table(box_scene, np.array([3.0, 0.0, -0.01])) is None  # beside the table
+    assert touch._finger_in_table(box_scene, np.array([0.5, 0.0, 0.001]), side, tol, ang) is None
+    assert touch._finger_in_table(box_scene, np.array([0.5, 0.0, -0.0015]), side, tol, ang) is None
+    depth, behind = touch._finger_in_table(box_scene, np.array([0.5, 0.0, -0.01]), side, tol, ang)
+    assert depth == pytest.approx(0.01) and behind == 0.0
+    assert touch._finger_in_table(box_scene, np.array([3.0, 0.0, -0.01]), side, tol, ang) is None  # beside it
+    assert touch._finger_in_table(box_scene, np.array([0.5, 0.0, 0.02]), down, tol, ang) is None  # rod above
+    # 2 cm above the top, 45 degrees up: the rod is in the table from 31 mm behind the tip on
+    depth, behind = touch._finger_in_table(box_scene, np.array([0.5, 0.0, 0.02]), np.array([1.0, 0.0, 1.0]) /
+                                           np.sqrt(2.0), tol, ang)
+    assert 0.03 < behind < 0.05 and depth > tol + behind * ang + 1e-3
     # a reachable touch is planned as before
     assert plan_touch(box_scene, [lo[0], 0.0, 0.1], [1.0, 0.0, 0.0]).ok
+
+
+def test_a_wrist_beyond_reach_is_unreachable_without_ik(box_scene, monkeypatch):
+    """Starts on the far side of the object, the finger pointing back at the robot (or far out and
+    high), put the wrist beyond what the arm reaches: the shortcut and the full plan agree."""
+    lo, hi = box_scene.object_mesh_world.bounds
+    far = [([hi[0], 0.0, 0.1], [-1.0, 0.0, 0.0]), ([hi[0], hi[1], 0.15], [-1.0, -1.0, 0.0]),
+           ([1.0, 0.0, 0.3], [0.0, 0.0, -1.0]), ([hi[0], lo[1], 0.05], [-1.0, 0.3, -0.2])]
+    quick, full = _shortcut_and_full_plan(box_scene, far, monkeypatch)
+    assert all(not p.ok and "beyond its reach" in p.reason for p in quick), [p.reason for p in quick]
+    assert not any(p.ok for p in full), [p.reason for p in full]
+    assert all("no IK solution" in p.reason for p in full), [p.reason for p in full]
+    # a reachable start is left to the plan and planned
+    from actvh.sim.robot import wrist_reach
+
+    reach = wrist_reach(box_scene.model, box_scene.arm, box_scene.ik)
+    start = np.array([lo[0] - 0.05, 0.0, 0.1])
+    assert reach.excess_m(start, np.array([1.0, 0.0, 0.0]), 1e-3, 0.02) < 0
+    assert plan_touch(box_scene, [lo[0], 0.0, 0.1], [1.0, 0.0, 0.0]).ok
+
+
+def test_the_wrist_reach_bounds_every_posture(box_scene):
+    """WristReach holds at random joint configurations: the wrist centre (joint 6's anchor) within
+    radius_m of centre_m, and behind_tip_m behind the tip on the tool axis (within offset_m); the
+    bound is tight to a few millimetres (the arm stretched out)."""
+    import mujoco
+
+    from actvh.sim.robot import wrist_reach
+
+    reach = wrist_reach(box_scene.model, box_scene.arm, box_scene.ik)
+    assert reach is not None and 0.7 < reach.radius_m < 0.8 and 0.3 < reach.behind_tip_m < 0.4
+    m = box_scene.model
+    data = mujoco.MjData(m)
+    j6, site = m.joint(box_scene.arm.joints[5]).id, m.site(box_scene.arm.tip_site).id
+    lo = np.where(m.jnt_limited, m.jnt_range[:, 0], -np.pi)
+    hi = np.where(m.jnt_limited, m.jnt_range[:, 1], np.pi)
+    rng = np.random.default_rng(0)
+    gap, off = [], []
+    for _ in range(3000):
+        data.qpos[:] = rng.uniform(lo, hi)
+        mujoco.mj_kinematics(m, data)
+        wrist, tip = data.xanchor[j6], data.site_xpos[site]
+        axis = data.site_xmat[site].reshape(3, 3) @ box_scene.ik.axis
+        gap.append(reach.radius_m - np.linalg.norm(wrist - reach.centre_m))
+        off.append(np.linalg.norm(wrist - (tip - reach.behind_tip_m * axis)))
+        assert reach.excess_m(tip, axis, 0.0, 0.0) <= 0.0  # a pose the arm takes is never "beyond reach"
+    assert min(gap) >= 0 and min(gap) < 0.02
+    assert max(off) <= reach.offset_m + 1e-9
 
 
 def test_cusum_protocol_numbers():

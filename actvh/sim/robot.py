@@ -156,6 +156,77 @@ def load_arm(
     )
 
 
+@dataclass(frozen=True)
+class WristReach:
+    """Where the wrist centre can be, for an exact "no IK solution" answer without IK.
+
+    The wrist centre ``W`` is the joint-6 anchor. For every joint configuration
+    ``|W - centre_m| <= radius_m``, and ``W = tip - behind_tip_m * axis + e`` with ``|e| <= offset_m``,
+    ``tip`` and ``axis`` the IK site's position and tool axis (:func:`wrist_reach` derives all four
+    from the model).
+    """
+
+    centre_m: np.ndarray
+    radius_m: float
+    behind_tip_m: float
+    offset_m: float
+
+    def excess_m(self, tip_m: np.ndarray, axis: np.ndarray, position_tol_m: float, angle_tol_rad: float) -> float:
+        """How far (metres) the wrist would lie beyond its reach for a site at ``tip_m`` (3,) with its
+        tool axis along the unit ``axis`` (3,), however the IK's errors (within ``position_tol_m`` and
+        ``angle_tol_rad``) fall; <= 0 when the pose may be reachable."""
+        nominal = np.asarray(tip_m, dtype=float) - self.behind_tip_m * np.asarray(axis, dtype=float)
+        slack = position_tol_m + self.behind_tip_m * angle_tol_rad + self.offset_m
+        return float(np.linalg.norm(nominal - self.centre_m) - self.radius_m - slack)
+
+
+def wrist_reach(model: mujoco.MjModel, arm: ArmInfo, ik: "ArmIK") -> WristReach | None:
+    """The :class:`WristReach` of ``arm`` in ``model`` (site and tool axis of ``ik``), or None when the
+    arm is not built as the bound needs.
+
+    The bound needs what the Kinova Gen3 has: hinge joints at their bodies' origins, each body the
+    child of the previous joint's body, the site rigid on the last joint's body, and the tool axis
+    along the last joint's axis. Then the joint-2 anchor circles the joint-1 axis (radius ``r0``), each
+    later anchor is a fixed distance from the one before (the body offsets), so ``|W - c| <= r0 +`` the
+    offsets from joint 2 to joint 6 (triangle inequality) for ``c`` the foot of joint 2 on the joint-1
+    axis; and ``W`` seen from the last body is a fixed point on (or ``offset_m`` beside) the tool axis
+    however joint 7 turns.
+    """
+    joints = [model.joint(n).id for n in arm.joints]
+    bodies = [int(model.jnt_bodyid[j]) for j in joints]
+    if len(joints) != 7 or any(model.jnt_type[j] != mujoco.mjtJoint.mjJNT_HINGE for j in joints):
+        return None
+    if np.abs(model.jnt_pos[joints]).max() > 1e-12 or any(model.body_parentid[bodies[k]] != bodies[k - 1]
+                                                          for k in range(1, 7)):
+        return None
+    site = model.site(ik.site).id
+    b = int(model.site_bodyid[site])
+    while b != bodies[6]:  # the site must be rigid on the last joint's body
+        if model.body_jntnum[b] or b == 0:
+            return None
+        b = int(model.body_parentid[b])
+    data = mujoco.MjData(model)
+    data.qpos[:] = ik.home_qpos
+    mujoco.mj_kinematics(model, data)
+    a1, u1 = data.xanchor[joints[0]], data.xaxis[joints[0]]
+    j2 = data.xanchor[joints[1]]
+    centre = a1 + float((j2 - a1) @ u1) * u1
+    radius = float(np.linalg.norm(j2 - centre)) + sum(float(np.linalg.norm(model.body_pos[bodies[k]]))
+                                                      for k in range(2, 6))
+    rot = data.xmat[bodies[6]].reshape(3, 3)  # the last body's frame
+    tip_b = rot.T @ (data.site_xpos[site] - data.xpos[bodies[6]])
+    axis_b = rot.T @ (data.site_xmat[site].reshape(3, 3) @ ik.axis)
+    u7 = model.jnt_axis[joints[6]] / np.linalg.norm(model.jnt_axis[joints[6]])
+    if np.linalg.norm(np.cross(axis_b, u7)) > 1e-9:
+        return None
+    q7 = np.zeros(9)
+    mujoco.mju_quat2Mat(q7, model.body_quat[bodies[6]])
+    v = q7.reshape(3, 3).T @ model.body_pos[bodies[6]]  # joint 6's anchor is at -R(q7) v in the last body
+    behind = float(v @ axis_b + tip_b @ axis_b)
+    offset = float(np.linalg.norm(v - (v @ u7) * u7) + np.linalg.norm(tip_b - (tip_b @ axis_b) * axis_b))
+    return WristReach(centre_m=centre.copy(), radius_m=radius, behind_tip_m=behind, offset_m=offset)
+
+
 @dataclass
 class IKSolution:
     """Result of :meth:`ArmIK.solve`.

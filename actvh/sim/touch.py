@@ -8,8 +8,9 @@ waypoint is solved with :class:`actvh.sim.robot.ArmIK`, warm-started from the pr
 The touch is *unreachable* when the start or any waypoint up to the target has no IK
 solution, the joint path jumps (a branch switch), or an arm link (anything but the finger)
 would collide with the table or object on the way to the target. Waypoints past the target
-that have no solution shorten the overshoot instead (at least 1 cm must remain). A start inside
-the table is found unreachable before any IK (the same outcome, without the solver's restarts).
+that have no solution shorten the overshoot instead (at least 1 cm must remain). A start whose
+finger would lie in the table, or whose wrist would be beyond the arm's reach, is found unreachable
+before any IK (the same outcome, without the solver's restarts: :func:`_start_unreachable`).
 
 Execution (:func:`execute_touch`): the arm is put at the start pose (the move there is not
 simulated) and follows the joint path, a cubic spline over the waypoints under a smooth
@@ -169,9 +170,9 @@ def plan_touch(scene, target_m, approach, seed: int = 0) -> TouchPlan:
     rng = np.random.default_rng(seed)
     start = target - tc["start_offset_m"] * direction
     ik = scene.ik
-    depth = _depth_inside_table(scene, start)
-    if depth is not None:  # no IK solution, or one whose finger starts in the table: unreachable either way
-        return TouchPlan(False, f"the start pose is {depth * 1000:.0f} mm inside the table")
+    why = _start_unreachable(scene, start, direction)
+    if why is not None:  # no IK solution, or one whose finger starts in the table: unreachable either way
+        return TouchPlan(False, why)
     lo = np.where(np.isfinite(ik._lower), ik._lower, -np.pi)
     hi = np.where(np.isfinite(ik._upper), ik._upper, np.pi)
     reasons = []
@@ -190,19 +191,45 @@ def plan_touch(scene, target_m, approach, seed: int = 0) -> TouchPlan:
     return TouchPlan(False, hits[0] if hits else reasons[0])
 
 
-def _depth_inside_table(scene, point_m: np.ndarray) -> float | None:
-    """How deep ``point_m`` (3,) lies inside the table box, metres, when the finger tip placed there
-    would certainly touch the table; else None.
+def _start_unreachable(scene, start_m: np.ndarray, direction: np.ndarray) -> str | None:
+    """Why no start pose with the finger tip at ``start_m`` (3,) and its axis along the unit
+    ``direction`` (3,) can begin a touch, found without IK; None when only the IK can tell.
 
-    A shortcut of :func:`plan_touch` that changes no outcome: an IK solution puts the tip site within
-    the solver's position tolerance of the start, and the finger's rod ends at that site, so with the
-    start more than the tolerance (plus 1 mm) inside the box the rod overlaps the table and the start
-    pose is in contact; without a solution the touch is unreachable too. Saves the IK restarts that
-    such a start costs (about 0.1 s each time; most targets under a small object's equator). Only for
-    the finger tool, whose rod holds the tip site.
+    Shortcuts of :func:`plan_touch` that change no outcome. An IK solution puts the tip site within
+    the solver's position tolerance of the start and the tool axis within its angle tolerance of
+    the direction, so a point ``s`` behind the tip on the finger's axis lies within ``tol + s *
+    angle_tol`` of where the nominal pose puts it. (1) When such a point of the finger is more than
+    that (plus 1 mm) inside the table box, every solution starts in contact (:func:`_finger_in_table`).
+    (2) When the wrist centre would lie beyond what the arm's links can reach, there is no solution
+    (:class:`actvh.sim.robot.WristReach`). Both save the IK restarts such a start costs (5 solves,
+    about 0.1 s each); on a small object most of the Act-VH policy's candidates end here.
     """
     if scene.arm.tool != "finger":
         return None
+    ik = scene.ik
+    tol, ang = float(ik.position_tolerance_m), float(ik.angle_tolerance_rad)
+    table = _finger_in_table(scene, start_m, direction, tol, ang)
+    if table is not None:
+        depth, behind = table
+        if behind == 0.0:
+            return f"the start pose is {depth * 1000:.0f} mm inside the table"
+        return f"the finger would start {depth * 1000:.0f} mm inside the table, {behind * 1000:.0f} mm behind the tip"
+    from .robot import wrist_reach
+
+    reach = scene.cached("wrist_reach", lambda: wrist_reach(scene.model, scene.arm, ik))
+    if reach is not None:
+        excess = reach.excess_m(start_m, direction, tol, ang)
+        if excess > 1e-3:
+            return f"no IK solution at the start pose (the wrist would be {excess * 1000:.0f} mm beyond its reach)"
+    return None
+
+
+def _finger_in_table(scene, start_m, direction, tol: float, ang: float) -> tuple[float, float] | None:
+    """(depth, s): a point ``s`` metres behind the tip on the finger's axis, nominally ``depth`` metres
+    inside the table box, deeper than ``tol + s * ang + 1 mm``; None when no such point exists.
+
+    The points: every 5 mm along the part of the axis that the finger's rod (a capsule ending at
+    the tip site) covers."""
     from .scene import TABLE
 
     def box():
@@ -212,9 +239,33 @@ def _depth_inside_table(scene, point_m: np.ndarray) -> float | None:
         return np.array(g.pos, dtype=float), rot.reshape(3, 3), np.array(g.size, dtype=float)
 
     centre, rot, half = scene.cached("table_box", box)
-    local = rot.T @ (np.asarray(point_m, dtype=float) - centre)
-    depth = float(np.min(half - np.abs(local)))  # > 0 inside: the distance to the nearest face
-    return depth if depth > scene.ik.position_tolerance_m + 1e-3 else None
+    behind = scene.cached("finger_axis", lambda: _finger_axis_samples(scene))
+    points = np.asarray(start_m, dtype=float)[None] - behind[:, None] * np.asarray(direction, dtype=float)[None]
+    local = (points - centre) @ rot
+    depth = np.min(half - np.abs(local), axis=1)  # > 0 inside: the distance to the nearest face
+    deep = np.flatnonzero(depth > tol + behind * ang + 1e-3)
+    return None if not len(deep) else (float(depth[deep[0]]), float(behind[deep[0]]))
+
+
+def _finger_axis_samples(scene) -> np.ndarray:
+    """Distances (m) behind the tip site, every 5 mm, along the stretch of the tool axis inside the
+    finger's rod: from the tip (0) to the rod capsule's far end (its radius past its segment)."""
+    m = scene.model
+    rod = m.geom(scene.arm.prefix + "finger_rod")
+    site = m.site(scene.arm.tip_site)
+    if m.geom_bodyid[rod.id] != m.site_bodyid[site.id] or rod.type[0] != mujoco.mjtGeom.mjGEOM_CAPSULE:
+        return np.zeros(1)
+    srot, grot = np.zeros(9), np.zeros(9)
+    mujoco.mju_quat2Mat(srot, site.quat)
+    mujoco.mju_quat2Mat(grot, rod.quat)
+    axis = srot.reshape(3, 3) @ scene.ik.axis  # the tool axis in the finger's body frame
+    ends = rod.pos[None] + np.array([[-1.0], [1.0]]) * rod.size[1] * grot.reshape(3, 3)[:, 2][None]
+    rel = ends - site.pos[None]
+    s = -(rel @ axis)  # behind the tip
+    if np.linalg.norm(rel + s[:, None] * axis[None], axis=1).max() > 1e-9:
+        return np.zeros(1)  # the rod is not on the tool axis: only the tip itself
+    far = float(s.max() + rod.size[0])
+    return np.append(np.arange(0.0, far, 0.005), far)
 
 
 def _plan_from(scene, q_start, start, direction) -> TouchPlan:
