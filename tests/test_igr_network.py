@@ -104,6 +104,27 @@ def test_shipped_checkpoint_matches_the_default_config():
     assert sdf[1] > 0  # far corner of the box is outside every training shape
 
 
+def test_the_sdf_chunk_changes_no_value_beyond_rounding():
+    """IGRModel.sdf evaluates its points in chunks (SDF_CHUNK) for speed. Each row is its own dot
+    products, so the values are the one-pass values; a BLAS may pick another kernel for another
+    number of rows and round differently (on the AVX2 machine of 2026-12-17, chunks of 8192 gave the
+    one-pass values to the bit and chunks of 1000 did not), hence the 1e-6 tolerance. The signs (the
+    occupancy) agree."""
+    from actvh.igr import grid_points
+    from actvh.igr.network import SDF_CHUNK
+
+    net = build_network({"latent_size": 128, "width": 192, "depth": 6, "skip_in": [3], "softplus_beta": 100}, seed=1)
+    model = IGRModel(network=net, latents=torch.zeros(1, 128))
+    z = np.random.default_rng(0).normal(0, 0.1, 128).astype(np.float32)
+    pts = grid_points(40, 1.2)
+    assert len(pts) > SDF_CHUNK
+    whole = model.sdf(z, pts, chunk=len(pts))
+    assert (whole < 0).any() and (whole > 0).any()
+    for got, want in ((model.sdf(z, pts), whole), (model.sdf(z, pts[:12345], chunk=1000), whole[:12345])):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-6)
+        assert np.array_equal(got < 0, want < 0)
+
+
 def test_network_evaluations_flush_denormals_and_restore():
     """Denormals flushed inside network evaluations (4x faster completion here), not after them
     (scipy's cKDTree.query_pairs segfaults under flush-to-zero)."""

@@ -26,6 +26,13 @@ NETWORK_DEFAULTS = {"latent_size": 128, "width": 192, "depth": 6, "skip_in": [3]
                     "geometric_init": True, "radius_init": 1.0}
 
 
+#: Points per network evaluation in :meth:`IGRModel.sdf` and :meth:`IGRModel.sign_sdf`. Rows are
+#: evaluated independently, so the chunk changes no value (``tests/test_igr_network.py`` checks it),
+#: only the memory the activations take: a 40^3 grid (64,000 points, 192 wide) in one chunk streams
+#: about 50 MB per layer and took 1.1-1.3 s on one AVX2 core, in chunks of 8192 0.64-0.82 s
+#: (2026-12-17, docs/figures/touch_step_avx2.txt).
+SDF_CHUNK = 8192
+
 _FLUSH = threading.local()
 _POOL = {"checked": False, "flushes": None}  # torch's worker threads: checked once per process
 
@@ -291,7 +298,7 @@ class IGRModel:
     def latent_size(self) -> int:
         return self.network.latent_size
 
-    def sdf(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray, chunk: int = 65536) -> np.ndarray:
+    def sdf(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray, chunk: int = SDF_CHUNK) -> np.ndarray:
         """SDF (n,) float32 of one latent (d,) at points (n, 3), normalised frame, no gradients."""
         z = torch.as_tensor(np.asarray(latent, dtype=np.float32), device=self.device)
         pts = np.asarray(points_norm, dtype=np.float32)
@@ -304,7 +311,7 @@ class IGRModel:
         return out
 
     def sign_sdf(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray, band: float = 0.05,
-                 chunk: int = 65536) -> np.ndarray:
+                 chunk: int = SDF_CHUNK) -> np.ndarray:
         """SDF (n,) float32 whose sign equals :meth:`sdf`'s, faster on a CPU (one 40^3 grid
         0.55-0.6 s instead of 0.8 s here, 2026-12-13).
 
