@@ -7,6 +7,7 @@ network of the configured size (the time per step depends on the network's size,
 
     python benchmarks/bench_episode.py                        # config/config.yaml, episodes.threads
     python benchmarks/bench_episode.py --object 004_sugar_box --threads 1 --touches 3
+    python benchmarks/bench_episode.py --object 057_racquetball --config config/config.yaml config/fast.yaml
 
 Prints one line per step and a summary; ``--json`` writes the numbers to a file.
 """
@@ -26,18 +27,23 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 
-def _config(path: Path) -> dict:
+def _config(paths: list[Path]) -> dict:
+    """The config files merged in order (a later file's keys update the earlier ones', nested blocks key
+    by key, as ``snakemake --configfile A B`` does), validated with the schema's defaults filled in."""
     import yaml
-    from snakemake.utils import validate
+    from snakemake.utils import update_config, validate
 
-    cfg = yaml.safe_load(path.read_text()) or {}
+    cfg: dict = {}
+    for path in paths:
+        update_config(cfg, yaml.safe_load(Path(path).read_text()) or {})
     validate(cfg, str(REPO / "workflow/schemas/config.schema.yaml"), set_default=True)
     return cfg
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--config", default=str(REPO / "config/config.yaml"))
+    ap.add_argument("--config", nargs="+", default=[str(REPO / "config/config.yaml")],
+                    help="config files, merged in order (e.g. config/config.yaml config/fast.yaml)")
     ap.add_argument("--object", default="004_sugar_box", help="object of results/dataset (else a 6x8x10 cm box)")
     ap.add_argument("--model", default=str(REPO / "results/igr/model.pt"))
     ap.add_argument("--policy", default="actvh")
@@ -49,7 +55,7 @@ def main(argv=None) -> int:
     import torch
     import trimesh
 
-    cfg = _config(Path(args.config))
+    cfg = _config(args.config)
     if args.threads is None:
         args.threads = int(cfg["episodes"]["threads"])
     torch.set_num_threads(args.threads)
@@ -83,7 +89,8 @@ def main(argv=None) -> int:
     print(f"# {args.policy} steps on {name}: {os.cpu_count()} cores visible, torch threads {args.threads}, "
           f"model: {model_src} (width {cfg['igr']['width']}, depth {cfg['igr']['depth']}, latent "
           f"{cfg['igr']['latent_size']}), completion {c['steps']}/{c['steps_after_touch']} steps x "
-          f"{c['points_per_step']} points, grids {episodes['resolution']}^3; scene built in {t_scene:.1f} s")
+          f"{c['points_per_step']} points ({c['free_space_points_per_step']} free-space points once "
+          f"the finger has moved), grids {episodes['resolution']}^3; scene built in {t_scene:.1f} s")
     print("wall seconds (CPU seconds of this process in brackets: on a loaded machine the wall time is")
     print("inflated; with one thread, CPU seconds ~ the wall time on an idle core)")
     phases = ("completion", "uncertainty", "policy", "touch")

@@ -97,6 +97,32 @@ def test_lists_that_cannot_work_are_named(repo, change, message):
     assert message in str(err.value)
 
 
+def test_the_overlays_on_the_default_config_are_valid(repo):
+    """config/paper.yaml and config/fast.yaml are used on top of config/config.yaml (snakemake
+    --configfile config/config.yaml config/X.yaml, nested blocks merged key by key): each merge passes
+    the schema and the start-up checks, and fast.yaml changes only the completion's work."""
+    from snakemake.utils import update_config, validate
+
+    schema = str(repo / "workflow" / "schemas" / "config.schema.yaml")
+    merged = {}
+    for name in ("paper.yaml", "fast.yaml"):
+        cfg = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+        update_config(cfg, yaml.safe_load((repo / "config" / name).read_text()))
+        validate(cfg, schema, set_default=True)
+        assert check_lists(cfg) == []
+        merged[name] = cfg
+    default = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    validate(default, schema, set_default=True)
+    fast = merged["fast.yaml"]
+    dc, fc = default["igr"]["completion"], fast["igr"]["completion"]
+    changed = {k for k in dc if dc[k] != fc[k]}
+    assert changed == {"steps", "points_per_step", "free_space_points_per_step"}
+    assert {k: v for k, v in fast.items() if k != "igr"} == {k: v for k, v in default.items() if k != "igr"}
+    # half the points per step (cloud, Eikonal and free space) and, at k = 0, half the steps too
+    assert fc["points_per_step"] * 2 == dc["points_per_step"] and fc["steps"] * 2 == dc["steps"]
+    assert fc["free_space_points_per_step"] * 2 == dc["free_space_points_per_step"]
+
+
 def test_the_shipped_configs_pass(repo):
     for name in ("config.yaml", "quick.yaml"):
         assert check_lists(yaml.safe_load((repo / "config" / name).read_text())) == []

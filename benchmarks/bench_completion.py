@@ -1,0 +1,187 @@
+"""Another completion setting on the same clouds: finished episodes' IGR meshes against a recompletion (by hand).
+
+    python benchmarks/bench_completion.py --episodes results/episodes --config config/config.yaml config/fast.yaml
+        [--policies actvh,random] [--runs R1,R2] [--rep 0] [--ks 0,1,3,5] [--jobs 2] [--csv out.csv]
+
+An episode's touches depend on its completions, so two completion settings run as whole episodes
+differ in where the finger went as well as in how well each cloud is completed. This separates the
+second part. For every episode and k, the cloud the episode had before its k-th touch
+(``cloud_k{k}.ply``, its touch mask and the finger's free paths of the earlier touches) is completed
+again as the episode's step k did it (:func:`actvh.step.run_step`'s settings: the seed of step k, one
+chain, the frame refitted, the free space), with the completion settings of ``--config`` (files
+merged in order, as ``snakemake --configfile`` merges them), and meshed on the episode's grid. Both
+that mesh and the episode's own ``igr_k{k}.ply`` are scored against the true mesh with the config's
+``metrics`` settings. Printed: new minus episode per k (Chamfer mm, Jaccard; bootstrap 95 % interval,
+Wilcoxon p, how many improved) and the completion's CPU seconds.
+
+``--check`` first recompletes one episode's clouds with the episode's own settings (its
+``episode.json`` ``completion`` block) and prints how far those meshes lie from the episode's
+(0 when the harness reproduces the episode). One torch thread per job.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "benchmarks"))
+
+
+def _settings(config: list[str]) -> dict:
+    from bench_episode import _config  # the same merge and validation
+
+    return _config([Path(c) for c in config])
+
+
+def recomplete(model, ep: Path, k: int, info: dict, settings: dict):
+    """The mesh (metres) of step k's completion of ``ep``'s cloud with ``model``'s completion settings,
+    and the completion's CPU seconds; the mesh is None when the completion has no surface."""
+    from actvh import episode_files as files
+    from actvh import igr
+    from actvh.seeds import sub_seed
+    from actvh.step import completion_normals
+    from actvh.touch_cloud import read_cloud
+
+    cfg = igr.completion_config(model)
+    pts, nrm = read_cloud(ep / files.cloud(k))
+    normals, weights = completion_normals(pts, nrm, np.load(ep / files.touch_mask(k)), cfg["touch_normals"])
+    kwargs = dict(steps=int(cfg["steps"] if k == 0 else cfg["steps_after_touch"]), sample_every=cfg["sample_every"],
+                  seed=sub_seed(int(info["seed"]), "complete", k), normal_weights=weights,
+                  camera_position_m=np.asarray(info["camera_position_m"]),
+                  view_direction=np.asarray(info["view_direction"]), chains=1)
+    if bool(cfg["warm_start"]) or not bool(cfg["refit_frame"]):
+        raise SystemExit("bench_completion reproduces fresh completions with a refitted frame only "
+                         "(igr.completion.warm_start: false, refit_frame: true)")
+    free = ep / files.FREE_SPACE_NPZ
+    if free.is_file():
+        f = np.load(free)
+        earlier = np.asarray(f["k"]) < k
+        if earlier.any():
+            kwargs.update(free_segments_m=np.asarray(f["segments_m"])[earlier], free_radius_m=float(f["radius_m"]))
+    c0 = time.process_time()
+    completion = igr.complete(model, pts, normals, **kwargs)
+    vol = igr.sdf_grid(model, completion.latent, int(settings["resolution"]), float(settings["bounds"]))
+    seconds = time.process_time() - c0
+    try:
+        return igr.mesh_from_sdf(vol, completion.frame, float(settings["bounds"])), seconds
+    except igr.NoSurfaceError:
+        return None, seconds
+
+
+def _one(task: dict) -> list[dict]:
+    """Every k of one episode: the episode's IGR mesh and the recompletion, scored."""
+    import torch
+    import trimesh
+
+    from actvh import episode_files as files
+    from actvh import igr
+    from actvh import metrics as M
+    from actvh.sample import sample_points
+
+    torch.set_num_threads(1)
+    cfg = _settings(task["config"])
+    ep = Path(task["episode"])
+    info = json.loads((ep / files.EPISODE_JSON).read_text())
+    igr_cfg = dict(cfg["igr"])
+    if task.get("episode_settings"):
+        igr_cfg["completion"] = {**igr_cfg["completion"], **info["completion"]}
+    model = igr.load_model(task["model"], igr_cfg)
+    truth = trimesh.load(ep / files.OBJECT_WORLD, force="mesh")
+    params = M.metric_params(cfg.get("metrics"))
+    gt_points = sample_points(truth, params["chamfer_samples"], params["seed"] + 1)
+    rows = []
+    for k in task["ks"]:
+        if not (ep / files.cloud(k)).is_file():
+            continue
+        mesh, seconds = recomplete(model, ep, k, info, {"resolution": info["resolution"], "bounds": info["bounds"]})
+        row = {"policy": ep.parts[-3], "run": ep.parts[-2], "rep": int(ep.parts[-1]), "k": k, "cpu_s": seconds}
+        old_path = ep / files.igr_mesh(k)
+        old = trimesh.load(old_path, force="mesh", process=False) if old_path.is_file() else None
+        for name, m in (("new", mesh), ("episode", old)):
+            if m is None:
+                row[f"chamfer_{name}"] = row[f"jaccard_{name}"] = np.nan
+                continue
+            m = trimesh.Trimesh(m.vertices, m.faces, process=True)
+            scores = M.evaluate(m, truth, cfg.get("metrics"), gt_points)
+            row[f"chamfer_{name}"], row[f"jaccard_{name}"] = scores["chamfer_mm"], scores["jaccard"]
+        if task.get("episode_settings") and mesh is not None and old is not None:
+            same = mesh.vertices.shape == old.vertices.shape
+            row["max_vertex_offset_mm"] = (float(np.abs(mesh.vertices - old.vertices).max() * 1000) if same
+                                           else float("inf"))
+        rows.append(row)
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--episodes", default=str(REPO / "results/episodes"), help="the episodes folder (policy/run/rep)")
+    ap.add_argument("--model", default=str(REPO / "results/igr/model.pt"))
+    ap.add_argument("--config", nargs="+", default=[str(REPO / "config/config.yaml")],
+                    help="config files, merged in order: the completion settings to try")
+    ap.add_argument("--policies", default="actvh,random")
+    ap.add_argument("--runs", default=None, help="comma-separated runs (default: every run found)")
+    ap.add_argument("--rep", default="0")
+    ap.add_argument("--ks", default="0,1,3,5")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--check", action="store_true", help="first reproduce one episode with its own settings")
+    ap.add_argument("--csv", default=None, help="write the per-(episode, k) rows here")
+    args = ap.parse_args(argv)
+
+    import pandas as pd
+
+    import torch
+
+    from actvh.igr.precision import cpu_flags
+    from actvh.stats import paired_comparison
+
+    ks = [int(k) for k in args.ks.split(",")]
+    root = Path(args.episodes)
+    eps = []
+    for policy in args.policies.split(","):
+        runs = args.runs.split(",") if args.runs else sorted(p.name for p in (root / policy).iterdir() if p.is_dir())
+        folders = [root / policy / r / args.rep for r in runs]
+        eps += [e for e in folders if (e / files.EPISODE_JSON).is_file()]
+    if not eps:
+        raise SystemExit(f"no finished episodes under {root} for policies {args.policies}, rep {args.rep}")
+    cfg = _settings(args.config)
+    c = cfg["igr"]["completion"]
+    flags = sorted(set(cpu_flags()) & {"amx_bf16", "avx512_bf16"}) or ["no amx_bf16/avx512_bf16"]
+    print(f"# CPU: {', '.join(flags)}, torch capability {torch.backends.cpu.get_cpu_capability()}; one torch thread "
+          f"per job, {args.jobs} jobs; {len(eps)} episodes x k in {ks}")
+    print(f"# new: {' + '.join(args.config)}: {c['steps']}/{c['steps_after_touch']} steps x {c['points_per_step']} "
+          f"points, {c['free_space_points_per_step']} free-space points; episode: each episode's own igr_k meshes")
+    base = {"model": args.model, "config": args.config, "ks": ks}
+    if args.check:
+        rows = _one({**base, "episode": str(eps[0]), "episode_settings": True})
+        offs = [r.get("max_vertex_offset_mm", float("nan")) for r in rows]
+        print(f"# check on {eps[0]}: the episode's own settings give meshes within {max(offs):.4f} mm of its igr_k "
+              f"meshes (k = {ks})", flush=True)
+    with ProcessPoolExecutor(args.jobs) as pool:
+        rows = [r for rs in pool.map(_one, [{**base, "episode": str(e)} for e in eps]) for r in rs]
+    df = pd.DataFrame(rows)
+    if args.csv:
+        df.to_csv(args.csv, index=False)
+    head = f"{'k':>2} {'metric':>10} {'episode':>8} {'new':>8} {'new - episode [95 % CI]':>28} {'p':>8}"
+    print(head + "  improved  CPU s new")
+    for k in ks:
+        d = df[df["k"] == k]
+        for metric, lower in (("chamfer", True), ("jaccard", False)):
+            a, b = d[f"{metric}_new"].to_numpy(), d[f"{metric}_episode"].to_numpy()
+            ok = np.isfinite(a) & np.isfinite(b)
+            r = paired_comparison(a[ok], b[ok], lower_is_better=lower)
+            print(f"{k:>2} {metric:>10} {b[ok].mean():8.3f} {a[ok].mean():8.3f} {r['mean_diff']:+8.3f} "
+                  f"[{r['ci_low']:+.3f}, {r['ci_high']:+.3f}] {r['p_wilcoxon']:8.3g}  {r['wins']:>3} / {r['n']:<3} "
+                  f"{d['cpu_s'].median():6.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
