@@ -5,11 +5,10 @@
 
 An episode's touches depend on its completions, so two completion settings run as whole episodes
 differ in where the finger went as well as in how well each cloud is completed. This separates the
-second part. For every episode and k, the cloud the episode had before its k-th touch
-(``cloud_k{k}.ply``, its touch mask and the finger's free paths of the earlier touches) is completed
-again as the episode's step k did it (:func:`actvh.step.run_step`'s settings: the seed of step k, one
-chain, the frame refitted, the free space), with the completion settings of ``--config`` (files
-merged in order, as ``snakemake --configfile`` merges them), and meshed on the episode's grid. Both
+second part. The episode's steps are run again on the clouds it had (``cloud_k{k}.ply``, its touch
+mask and the finger's free paths of the earlier touches) with :func:`actvh.step.run_step` as the
+episode ran them (its seed, settings and grid, each step handed the previous one's state), with the
+completion settings of ``--config`` (files merged in order, as ``snakemake --configfile`` merges them). Both
 that mesh and the episode's own ``igr_k{k}.ply`` are scored against the true mesh with the config's
 ``metrics`` settings. Printed: new minus episode per k (Chamfer mm, Jaccard; bootstrap 95 % interval,
 Wilcoxon p, how many improved) and the completion's CPU seconds.
@@ -24,7 +23,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -41,50 +39,42 @@ def _settings(config: list[str]) -> dict:
     return _config([Path(c) for c in config])
 
 
-def recomplete(model, ep: Path, k: int, info: dict, settings: dict):
-    """The mesh (metres) of step k's completion of ``ep``'s cloud with ``model``'s completion settings,
-    and the completion's CPU seconds; the mesh is None when the completion has no surface."""
+def recompletions(model, ep: Path, ks: list[int], info: dict) -> dict[int, tuple]:
+    """{k: (mesh or None, CPU seconds)}: the episode's steps 0..max(ks) run again on its recorded clouds
+    with ``model``'s completion settings (:func:`actvh.step.run_step` without a policy, each step handed
+    the previous one's state, as :func:`actvh.episode.run_episode` does); the mesh is None when the
+    completion has no surface. CPU seconds: the completion and its grid."""
     from actvh import episode_files as files
-    from actvh import igr
-    from actvh.seeds import sub_seed
-    from actvh.step import completion_normals
+    from actvh.free_space import FreePaths
+    from actvh.step import Camera, Cloud, run_step
     from actvh.touch_cloud import read_cloud
 
-    cfg = igr.completion_config(model)
-    pts, nrm = read_cloud(ep / files.cloud(k))
-    normals, weights = completion_normals(pts, nrm, np.load(ep / files.touch_mask(k)), cfg["touch_normals"])
-    kwargs = dict(steps=int(cfg["steps"] if k == 0 else cfg["steps_after_touch"]), sample_every=cfg["sample_every"],
-                  seed=sub_seed(int(info["seed"]), "complete", k), normal_weights=weights,
-                  camera_position_m=np.asarray(info["camera_position_m"]),
-                  view_direction=np.asarray(info["view_direction"]), chains=1)
-    if bool(cfg["warm_start"]) or not bool(cfg["refit_frame"]):
-        raise SystemExit("bench_completion reproduces fresh completions with a refitted frame only "
-                         "(igr.completion.warm_start: false, refit_frame: true)")
-    free = ep / files.FREE_SPACE_NPZ
-    if free.is_file():
-        f = np.load(free)
-        earlier = np.asarray(f["k"]) < k
-        if earlier.any():
-            kwargs.update(free_segments_m=np.asarray(f["segments_m"])[earlier], free_radius_m=float(f["radius_m"]))
-    c0 = time.process_time()
-    completion = igr.complete(model, pts, normals, **kwargs)
-    vol = igr.sdf_grid(model, completion.latent, int(settings["resolution"]), float(settings["bounds"]))
-    seconds = time.process_time() - c0
-    try:
-        return igr.mesh_from_sdf(vol, completion.frame, float(settings["bounds"])), seconds
-    except igr.NoSurfaceError:
-        return None, seconds
+    camera = Camera(info["camera_position_m"], info["view_direction"])
+    free = FreePaths.load(ep / files.FREE_SPACE_NPZ) if (ep / files.FREE_SPACE_NPZ).is_file() else None
+    with_variance = info["policy"] in info["settings"].get("uncertainty_policies", [])
+    out, previous = {}, None
+    for k in range(max(ks) + 1):
+        if not (ep / files.cloud(k)).is_file():
+            break
+        pts, nrm = read_cloud(ep / files.cloud(k))
+        cloud = Cloud(pts, nrm, np.load(ep / files.touch_mask(k)))
+        step = run_step(model, cloud, camera, k=k, seed=int(info["seed"]), settings=info["settings"],
+                        previous=previous, with_variance=with_variance,
+                        free_paths=None if free is None else free.before(k))
+        previous = step.state()
+        if k in ks:
+            out[k] = (step.mesh, step.cpu_seconds_completion)
+    return out
 
 
 def _one(task: dict) -> list[dict]:
     """Every k of one episode: the episode's IGR mesh and the recompletion, scored."""
     import torch
-    import trimesh
 
     from actvh import episode_files as files
     from actvh import igr
     from actvh import metrics as M
-    from actvh.sample import sample_points
+    from actvh.methods._episode import EpisodeInputs, load_mesh
 
     torch.set_num_threads(1)
     cfg = _settings(task["config"])
@@ -94,23 +84,16 @@ def _one(task: dict) -> list[dict]:
     if task.get("episode_settings"):
         igr_cfg["completion"] = {**igr_cfg["completion"], **info["completion"]}
     model = igr.load_model(task["model"], igr_cfg)
-    truth = trimesh.load(ep / files.OBJECT_WORLD, force="mesh")
-    params = M.metric_params(cfg.get("metrics"))
-    gt_points = sample_points(truth, params["chamfer_samples"], params["seed"] + 1)
+    truth = EpisodeInputs(ep, cfg.get("metrics"))  # the true mesh and its Chamfer samples, as the evaluation
     rows = []
-    for k in task["ks"]:
-        if not (ep / files.cloud(k)).is_file():
-            continue
-        mesh, seconds = recomplete(model, ep, k, info, {"resolution": info["resolution"], "bounds": info["bounds"]})
+    for k, (mesh, seconds) in recompletions(model, ep, task["ks"], info).items():
         row = {"policy": ep.parts[-3], "run": ep.parts[-2], "rep": int(ep.parts[-1]), "k": k, "cpu_s": seconds}
-        old_path = ep / files.igr_mesh(k)
-        old = trimesh.load(old_path, force="mesh", process=False) if old_path.is_file() else None
+        old = load_mesh(ep / files.igr_mesh(k)) if (ep / files.igr_mesh(k)).is_file() else None
         for name, m in (("new", mesh), ("episode", old)):
             if m is None:
                 row[f"chamfer_{name}"] = row[f"jaccard_{name}"] = np.nan
                 continue
-            m = trimesh.Trimesh(m.vertices, m.faces, process=True)
-            scores = M.evaluate(m, truth, cfg.get("metrics"), gt_points)
+            scores = M.evaluate(m, truth.mesh, cfg.get("metrics"), truth.points)
             row[f"chamfer_{name}"], row[f"jaccard_{name}"] = scores["chamfer_mm"], scores["jaccard"]
         if task.get("episode_settings") and mesh is not None and old is not None:
             same = mesh.vertices.shape == old.vertices.shape
@@ -136,9 +119,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import pandas as pd
-
     import torch
 
+    from actvh import episode_files as files
     from actvh.igr.precision import cpu_flags
     from actvh.stats import paired_comparison
 

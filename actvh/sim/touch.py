@@ -171,7 +171,7 @@ def plan_touch(scene, target_m, approach, seed: int = 0) -> TouchPlan:
     start = target - tc["start_offset_m"] * direction
     ik = scene.ik
     why = _start_unreachable(scene, start, direction)
-    if why is not None:  # no IK solution, or one whose finger starts in the table: unreachable either way
+    if why is not None:  # no IK solution, or only ones whose finger starts in the table
         return TouchPlan(False, why)
     lo = np.where(np.isfinite(ik._lower), ik._lower, -np.pi)
     hi = np.where(np.isfinite(ik._upper), ik._upper, np.pi)
