@@ -118,7 +118,7 @@ igr:
   rotations: null
   pretrained: null
   completion:
-    steps: 300
+    steps: 150               # the first completion (paper 300; docs/igr.md, "The 5-second step")
     steps_after_touch: 150   # paper 150
     warm_start: false        # each step after a touch from fresh latents (paper: warm start; docs/igr.md)
     sample_every: 50
@@ -128,7 +128,7 @@ igr:
     init_std: null
     warm_start_std: 0.001
     precision: fp32
-    gradient: explicit       # the same function as autograd, faster, last bits differ (docs/igr.md)
+    gradient: manual         # the same function as autograd, every derivative by hand; last bits differ (docs/igr.md)
     optimise_offset: true
     offset_lr: 0.005
     offset_min: -0.1

@@ -203,6 +203,79 @@ def test_igr_loss_explicit_gradient_equals_autograd_and_rejects_another_mode():
         igr_loss(net, z, surf, nrm, eik, w, gradient_mode="numeric")
 
 
+@pytest.mark.parametrize("size", [
+    {"latent_size": 8, "width": 32, "depth": 6, "skip_in": [3], "softplus_beta": 100},
+    {"latent_size": 8, "width": 32, "depth": 5, "skip_in": [1, 3], "softplus_beta": 10},
+    {"latent_size": 0, "width": 32, "depth": 3, "skip_in": [], "softplus_beta": 100},
+])
+def test_manual_loss_derivatives_are_autograds(size):
+    """igr.completion.gradient: manual (igr_loss_manual) gives the loss and its derivatives with respect
+    to the latents, the surface points and the free-space points that autograd gives through
+    sdf_and_gradient, in float64 to rounding (softplus's linear branch beyond beta * a > threshold
+    switched off: there autograd's slope is 1 and the kept sigmoid's 1 - 2e-9)."""
+    from actvh.igr.loss import LossWeights, igr_loss_manual
+
+    net = build_network(size, seed=1).double()
+    net.activation.threshold = 1e9
+    for p in net.parameters():
+        p.requires_grad_(False)
+    gen = torch.Generator().manual_seed(3)
+    d, b, n, m, q = size["latent_size"], 3, 20, 25, 7
+    z = (torch.randn(b, d, generator=gen, dtype=torch.float64) * 0.3).requires_grad_(True)
+    surf = (torch.randn(b, n, 3, generator=gen, dtype=torch.float64) * 0.5).requires_grad_(True)
+    nrm = torch.nn.functional.normalize(torch.randn(b, n, 3, generator=gen, dtype=torch.float64), dim=-1)
+    eik = torch.randn(b, m, 3, generator=gen, dtype=torch.float64)
+    free = (torch.randn(b, q, 3, generator=gen, dtype=torch.float64) * 0.5).requires_grad_(True)
+    nw = torch.rand(n, generator=gen, dtype=torch.float64)
+    nw[0] = 0.0
+    w = LossWeights(normal=1.0, eikonal=0.1, latent=0.01, free_space=2.0)
+    pts = torch.cat([surf, eik, free], dim=1)
+    f, g = net.sdf_and_gradient(z[:, None, :], pts)
+    total = (f[:, :n].abs().mean() + ((g[:, :n] - nrm).norm(dim=-1) * nw).mean()
+             + 0.1 * ((g[:, n:n + m].norm(dim=-1) - 1) ** 2).mean() + 2.0 * torch.relu(0.3 - f[:, n + m:]).mean())
+    if d:
+        total = total + 0.01 * z.norm(dim=-1).mean()
+    inputs = [z, surf, free] if d else [surf, free]
+    want = torch.autograd.grad(total, inputs)
+    terms, z_bar, surf_bar, free_bar = igr_loss_manual(net, z, surf, nrm, eik, w, normal_weights=nw,
+                                                       free_points=free, free_clearance=0.3)
+    assert 0 < terms["free_space"] and terms["total"] == pytest.approx(float(total.detach()), rel=1e-13)
+    got = [z_bar, surf_bar, free_bar] if d else [surf_bar, free_bar]
+    for a, b_ in zip(want, got):
+        assert a.shape == b_.shape
+        assert torch.allclose(a, b_, rtol=1e-10, atol=1e-13)
+    # with softplus's threshold (the network as built), within its 2e-9
+    net.activation.threshold = 20.0
+    got = igr_loss_manual(net, z, surf, nrm, eik, w, normal_weights=nw, free_points=free, free_clearance=0.3)
+    assert torch.allclose(got[2], surf_bar, rtol=1e-7, atol=1e-9)
+
+
+def test_manual_completion_follows_the_explicit_one():
+    """complete(gradient="manual") runs the explicit mode's optimisation (frame shift and free space
+    included): fp32 sums in another order, so the latents agree to a few 1e-6, the losses to 1e-5."""
+    from actvh.igr.complete import complete
+
+    net = build_network({"latent_size": 8, "width": 48, "depth": 4, "skip_in": [2]}, seed=0)
+    model = IGRModel(network=net, latents=torch.zeros((1, 8)), shape_names=["a"], config={})
+    rng = np.random.default_rng(0)
+    p = rng.normal(size=(400, 3))
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    pts, nrm = p[p[:, 0] < 0.3] * 0.05, p[p[:, 0] < 0.3]
+    free = np.array([[[0.2, 0.0, 0.0], [0.06, 0.0, 0.0]]])
+    out = {}
+    for mode in ("explicit", "manual"):
+        out[mode] = complete(model, pts, nrm, steps=40, seed=1, view_direction=np.array([1.0, 0.0, 0.0]),
+                             chains=2, points_per_step=64, free_space=True, free_space_points_per_step=16,
+                             free_segments_m=free, free_radius_m=0.01, gradient=mode)
+    e, m = out["explicit"], out["manual"]
+    assert e.info["free_points_per_step"] == 16 and e.info["offset_optimised"]
+    assert np.abs(m.chain_latents - e.chain_latents).max() < 1e-4 * max(1.0, np.abs(e.chain_latents).max())
+    assert m.offset_norm == pytest.approx(e.offset_norm, abs=1e-5) and e.offset_norm != 0
+    assert np.allclose(m.losses, e.losses, rtol=1e-4, atol=1e-6)
+    with pytest.raises(ValueError, match="igr.completion.gradient"):
+        complete(model, pts, nrm, steps=2, gradient="numeric")
+
+
 def test_the_first_flushed_block_starts_torch_worker_threads_flushing():
     # torch.set_flush_denormal sets the calling thread only; workers inherit it when the pool starts.
     # A fresh process with 2 threads: inside the first block every thread flushes, after it the

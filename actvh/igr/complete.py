@@ -29,7 +29,7 @@ import numpy as np
 import torch
 
 from .adam import Adam
-from .loss import LossWeights, eikonal_points, igr_loss
+from .loss import LossWeights, eikonal_points, igr_loss, igr_loss_manual
 from .network import IGRModel, denormals_flushed
 
 #: schema defaults of ``igr.completion``.
@@ -59,6 +59,12 @@ COMPLETION_DEFAULTS: dict[str, Any] = {
     "free_space_weight": 1.0,
     "free_space_points_per_step": 128,
 }
+
+
+#: values of ``igr.completion.gradient`` (docs/igr.md): autograd with ``create_graph`` (IGR's own
+#: arithmetic), ``explicit`` (:meth:`IGRNetwork.sdf_and_gradient`, then autograd for the loss's
+#: derivatives), ``manual`` (:func:`actvh.igr.loss.igr_loss_manual`: every derivative by hand, no graph).
+GRADIENT_MODES = ("autograd", "explicit", "manual")
 
 
 class NoSurfaceError(RuntimeError):
@@ -449,27 +455,41 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
     n = len(run.pts_n)
     shifted = optimise_offset or shifted0
     v_t = run.v_t
+    mode = str(cfg["gradient"])
+    if mode not in GRADIENT_MODES:
+        raise ValueError(f"igr.completion.gradient must be one of {', '.join(GRADIENT_MODES)}, got {mode!r}")
+    manual = mode == "manual"
     try:
         with denormals_flushed():  # 4x faster here (actvh.igr.network.denormals_flushed)
             for step in range(steps):
                 idx = torch.randperm(n, generator=gen)[:run.batch]
                 surf = run.pts_n[idx][None].expand(chains, -1, -1)
                 if shifted:
-                    surf = surf - offset[:, None, None] * v_t
+                    surf = surf - (offset.detach() if manual else offset)[:, None, None] * v_t
                 eik = eikonal_points(surf.detach(), sigma, extent, fraction, generator=gen)
                 nw = None if run.w_t is None else run.w_t[idx][None].expand(chains, -1)
                 fp, clearance = None, 0.0
                 if run.free is not None:  # points along the free paths, in each chain's frame
                     fp = run.free.sample(gen)[None].expand(chains, -1, -1)
                     if shifted:
-                        fp = fp - offset[:, None, None] * v_t
+                        fp = fp - (offset.detach() if manual else offset)[:, None, None] * v_t
                     fp, clearance = fp.to(device), run.free.clearance
-                loss, terms = igr_loss(net, z, surf.to(device), run.nrm_t[idx][None].expand(chains, -1, -1).to(device),
-                                       eik.to(device), weights, run.precision, normal_weights=nw,
-                                       free_points=fp, free_clearance=clearance,
-                                       gradient_mode=str(cfg["gradient"]))
+                nrm = run.nrm_t[idx][None].expand(chains, -1, -1).to(device)
                 opt.zero_grad()
-                loss.backward()
+                if manual:  # the loss's derivatives by hand (actvh.igr.loss.igr_loss_manual), no graph
+                    terms, z.grad, surf_grad, free_grad = igr_loss_manual(
+                        net, z, surf.to(device), nrm, eik.to(device), weights, run.precision, normal_weights=nw,
+                        free_points=fp, free_clearance=clearance)
+                    if optimise_offset:  # the surface (and free-space) points move by -offset * v
+                        o_grad = -(surf_grad @ v_t.to(surf_grad)).sum(dim=-1)
+                        if free_grad is not None:
+                            o_grad -= (free_grad @ v_t.to(free_grad)).sum(dim=-1)
+                        offset.grad = o_grad.to(offset.dtype)
+                else:
+                    loss, terms = igr_loss(net, z, surf.to(device), nrm, eik.to(device), weights, run.precision,
+                                           normal_weights=nw, free_points=fp, free_clearance=clearance,
+                                           gradient_mode=mode)
+                    loss.backward()
                 opt.step()
                 if optimise_offset:
                     with torch.no_grad():

@@ -142,3 +142,77 @@ def igr_loss(
     if free_term is not None:
         terms["free_space"] = float(free_term.detach())
     return total, terms
+
+
+def igr_loss_manual(
+    network: IGRNetwork,
+    latent: torch.Tensor,
+    surface: torch.Tensor,
+    normals: torch.Tensor,
+    eikonal: torch.Tensor,
+    weights: LossWeights,
+    precision: str = "fp32",
+    normal_weights: torch.Tensor | None = None,
+    free_points: torch.Tensor | None = None,
+    free_clearance: float = 0.0,
+) -> tuple[dict[str, float], torch.Tensor, torch.Tensor, torch.Tensor | None]:
+    """:func:`igr_loss` and its derivatives without autograd (``igr.completion.gradient: manual``).
+
+    The same terms (arguments as there; ``latent`` (B, d)), computed with
+    :meth:`IGRNetwork.sdf_gradient_tape`: the SDF of every row, its point gradient for the surface and
+    Eikonal rows only (the free-space term reads the SDF alone), and the loss's derivatives taken by
+    hand (each term's, then :meth:`GradientTape.backward`). Returns ``(terms, latent_grad (B, d),
+    surface_grad (B, N, 3), free_grad (B, P, 3) or None)``: the derivatives of ``terms["total"]`` with
+    respect to the latents, the surface points and the free-space points (a frame shift moves both);
+    the Eikonal points are samples, not parameters. The same function as :func:`igr_loss` with either
+    gradient mode, summed in another order (last bits).
+    """
+    b, n = surface.shape[0], surface.shape[1]
+    m = eikonal.shape[1]
+    parts = [surface.detach(), eikonal.detach()]
+    if free_points is not None:
+        parts.append(free_points.detach().to(surface.dtype))
+    points = torch.cat(parts, dim=1)
+    with torch.no_grad():
+        with autocast_context(precision, points.device):
+            f, g, tape = network.sdf_gradient_tape(latent.detach()[:, None, :], points, grad_rows=n + m)
+        f, g = f.to(points.dtype), g.to(points.dtype)  # from bf16 under autocast
+        f_surf, g_surf, g_eik = f[:, :n], g[:, :n], g[:, n:]
+        surface_term = f_surf.abs().mean()
+        diff = g_surf - normals
+        normal_err = diff.norm(dim=-1)
+        w_n = None if normal_weights is None else normal_weights.to(normal_err.dtype).expand(b, n)
+        normal_term = (normal_err if w_n is None else normal_err * w_n).mean()
+        g_norm = g_eik.norm(dim=-1)
+        eikonal_term = ((g_norm - 1.0) ** 2).mean()
+        z = latent.detach()
+        z_norm = z.norm(dim=-1)
+        latent_term = z_norm.mean() if z.shape[-1] else torch.zeros((), device=z.device)
+        total = surface_term + weights.normal * normal_term + weights.eikonal * eikonal_term \
+            + weights.latent * latent_term
+        # d total / d f and d total / d grad f, row by row (norms of 0 have derivative 0, as in autograd)
+        f_bar = torch.zeros_like(f)
+        f_bar[:, :n] = torch.sign(f_surf) / (b * n)
+        coef = weights.normal / (b * n) / torch.where(normal_err > 0, normal_err, torch.ones_like(normal_err))
+        coef = torch.where(normal_err > 0, coef, torch.zeros_like(coef))
+        if w_n is not None:
+            coef = coef * w_n
+        g_bar = torch.empty_like(g)
+        g_bar[:, :n] = diff * coef[..., None]
+        ecoef = (2.0 * weights.eikonal / (b * m)) * (g_norm - 1.0) \
+            / torch.where(g_norm > 0, g_norm, torch.ones_like(g_norm))
+        g_bar[:, n:] = g_eik * torch.where(g_norm > 0, ecoef, torch.zeros_like(ecoef))[..., None]
+        free_term = None
+        if free_points is not None:
+            gap = float(free_clearance) - f[:, n + m:]
+            free_term = torch.relu(gap).mean()
+            total = total + weights.free_space * free_term
+            f_bar[:, n + m:] = (gap > 0).to(f.dtype) * (-weights.free_space / gap.numel())
+        z_bar, p_bar = tape.backward(f_bar, g_bar)
+        if z.shape[-1]:
+            z_bar = z_bar + (weights.latent / b) * z / torch.where(z_norm > 0, z_norm, torch.ones_like(z_norm))[:, None]
+    terms = {"surface": float(surface_term), "normal": float(normal_term), "eikonal": float(eikonal_term),
+             "latent": float(latent_term), "total": float(total)}
+    if free_term is not None:
+        terms["free_space"] = float(free_term)
+    return terms, z_bar, p_bar[:, :n], (p_bar[:, n + m:] if free_points is not None else None)

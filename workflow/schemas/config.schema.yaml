@@ -392,9 +392,9 @@ properties:
             enum: [auto, fp32, bf16]
             default: fp32
           gradient:
-            description: How the completion computes the SDF's gradient for the normal and Eikonal terms. autograd (the schema default, IGR's own arithmetic) differentiates the network with create_graph; explicit splits the layers that read the input into latent and point columns (the latent's share once per chain) and runs an explicit reverse pass (the same function, faster; sums in another order, so results differ in the last bits; config/config.yaml uses it). docs/igr.md.
+            description: How the completion computes the SDF's gradient for the normal and Eikonal terms. autograd (the schema default, IGR's own arithmetic) differentiates the network with create_graph; explicit splits the layers that read the input into latent and point columns (the latent's share once per chain) and runs an explicit reverse pass (the same function, faster; sums in another order, so results differ in the last bits); manual computes the same pass and then every derivative of the loss by hand, without autograd's graph and without the gradient of the free-space points, which only their SDF enters (the same function again, faster still; config/config.yaml uses it). docs/igr.md.
             type: string
-            enum: [autograd, explicit]
+            enum: [autograd, explicit, manual]
             default: autograd
           optimise_offset:
             description: For a one-view cloud (view direction given, no fixed frame), optimise a shift of the frame centre along the view axis jointly with the latent.
