@@ -22,7 +22,9 @@ N(0, 0.01^2) noise and 1/8 as many uniform in [-1.8, 1.8]^3), with Adam, on one 
   ``precision`` forced. ``ours auto`` is what ``igr.completion.precision: auto`` picks here.
   ``... expl``: the same with ``igr.completion.gradient: explicit``
   (:meth:`actvh.igr.network.IGRNetwork.sdf_and_gradient`: the latent's share of the first and skip layers
-  once per chain, the gradient by an explicit reverse pass instead of ``create_graph``).
+  once per chain, the gradient by an explicit reverse pass instead of ``create_graph``); ``... man``
+  with ``gradient: manual`` (:func:`actvh.igr.loss.igr_loss_manual`: that pass and then the loss's
+  derivatives with respect to the latent by hand, :class:`actvh.igr.network.GradientTape`, no graph).
 * ``--chains C``: ours optimises C chains batched (``shape_samples: chains``), against C plain
   steps one after the other.
 
@@ -151,6 +153,8 @@ def main(argv=None) -> int:
         "ours bf16": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c),
         "ours fp32 expl": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c, "explicit"),
         "ours bf16 expl": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c, "explicit"),
+        "ours fp32 man": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c, "manual"),
+        "ours bf16 man": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c, "manual"),
     }
     times: dict[str, list[float]] = {k: [] for k in variants}
     for r in range(args.rounds + 1):  # round 0 warms up and is dropped

@@ -250,6 +250,30 @@ def test_manual_loss_derivatives_are_autograds(size):
     assert torch.allclose(got[2], surf_bar, rtol=1e-7, atol=1e-9)
 
 
+def test_manual_loss_in_fp32_and_under_bf16_autocast():
+    """In fp32 the manual loss and latent derivatives are the explicit mode's to rounding; under bf16
+    autocast (igr.completion.precision: bf16; the forward pass in bf16, the derivatives' products in
+    fp32) to bf16's precision."""
+    from actvh.igr.loss import LossWeights, igr_loss, igr_loss_manual
+
+    net = build_network({"latent_size": 8, "width": 48, "depth": 4, "skip_in": [2]}, seed=0)
+    for p in net.parameters():
+        p.requires_grad_(False)
+    gen = torch.Generator().manual_seed(0)
+    z = (torch.randn(3, 8, generator=gen) * 0.1).requires_grad_(True)
+    surf, nrm = torch.rand(3, 30, 3, generator=gen) - 0.5, torch.randn(3, 30, 3, generator=gen)
+    eik = torch.rand(3, 35, 3, generator=gen) * 2 - 1
+    w = LossWeights(normal=1.0, eikonal=0.1, latent=0.01)
+    total, want = igr_loss(net, z, surf, nrm, eik, w, gradient_mode="explicit")
+    want_z = torch.autograd.grad(total, z)[0]
+    for precision, rel in (("fp32", 1e-5), ("bf16", 3e-2)):
+        terms, z_bar, surf_bar, free_bar = igr_loss_manual(net, z, surf, nrm, eik, w, precision)
+        assert free_bar is None and "free_space" not in terms and z_bar.dtype == surf_bar.dtype == torch.float32
+        for key in want:
+            assert terms[key] == pytest.approx(want[key], rel=rel, abs=1e-6)
+        assert float((z_bar - want_z).abs().max()) <= 2 * rel * float(want_z.abs().max())
+
+
 def test_manual_completion_follows_the_explicit_one():
     """complete(gradient="manual") runs the explicit mode's optimisation (frame shift and free space
     included): fp32 sums in another order, so the latents agree to a few 1e-6, the losses to 1e-5."""

@@ -279,13 +279,12 @@ class IGRNetwork(nn.Module):
                         torch.nn.functional.softplus(a, beta, threshold)
             f = a[..., 0]
             # the reverse pass over the first grad_rows rows: e_i = df / dh_i, u_i = e_i * s_i = df / da_i
-            outs, us = [], [None] * last
+            outs = []
             e = self.layers[last].weight[0]
             grad = None
             for i in range(last - 1, -1, -1):
                 u = e * slopes[i][..., :grad_rows, :]
                 outs.append(e)
-                us[i] = u
                 w = self.layers[i].weight
                 if i == 0:
                     part = u @ w[:, d:]
@@ -318,6 +317,8 @@ def gradient(outputs: torch.Tensor, inputs: torch.Tensor, create_graph: bool = T
     return g
 
 
+#: Whether :meth:`IGRNetwork.sdf_gradient_tape` computes the activations from the slopes it keeps
+#: (:func:`_softplus_from_slope`) rather than with torch's softplus (False; benchmarks compare the two).
 SOFTPLUS_FROM_SLOPE = True
 
 
