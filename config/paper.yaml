@@ -23,7 +23,6 @@ igr:
   precision: fp32
   device: cuda
   completion:
-    steps: 300                   # the paper's first completion (the default config: 150)
     points_per_step: 1000
     lr: 0.005
     latent_weight: 0.01

@@ -116,10 +116,10 @@ def test_the_overlays_on_the_default_config_are_valid(repo):
     fast = merged["fast.yaml"]
     dc, fc = default["igr"]["completion"], fast["igr"]["completion"]
     changed = {k for k in dc if dc[k] != fc[k]}
-    assert changed == {"points_per_step", "free_space_points_per_step"}
+    assert changed == {"steps", "points_per_step", "free_space_points_per_step"}
     assert {k: v for k, v in fast.items() if k != "igr"} == {k: v for k, v in default.items() if k != "igr"}
-    # half the points per step (cloud, Eikonal and free space)
-    assert fc["points_per_step"] * 2 == dc["points_per_step"]
+    # half the points per step (cloud, Eikonal and free space) and, at k = 0, half the steps too
+    assert fc["points_per_step"] * 2 == dc["points_per_step"] and fc["steps"] * 2 == dc["steps"]
     assert fc["free_space_points_per_step"] * 2 == dc["free_space_points_per_step"]
 
 
