@@ -1,6 +1,7 @@
 """One completion step at the paper's network size: the plain IGR formulation against ours, one run.
 
     python benchmarks/bench_step.py [--size paper|default] [--points 1000] [--rounds 7] [--steps 6] [--chains 3]
+        [--variants "plain,ours fp32 expl,ours fp32 man"]
 
 Both sides optimise one shape latent of a randomly initialised network (geometric init; the speed does
 not depend on the weights) on the same synthetic cloud (a sphere of radius 0.5, normalised frame,
@@ -132,6 +133,9 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--steps", type=int, default=6, help="steps per timing")
     ap.add_argument("--chains", type=int, default=1)
+    ap.add_argument("--variants", default=None,
+                    help="comma-separated variants to time (default all; reference is always timed), e.g. without the "
+                         "bf16 ones on a CPU where bf16 is slow")
     args = ap.parse_args(argv)
     torch.set_num_threads(1)
     flags = cpu_flags()
@@ -156,6 +160,12 @@ def main(argv=None) -> int:
         "ours fp32 man": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c, "manual"),
         "ours bf16 man": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c, "manual"),
     }
+    if args.variants:
+        keep = {"reference", *(v.strip() for v in args.variants.split(","))}
+        unknown = keep - set(variants)
+        if unknown:
+            ap.error(f"unknown variants {sorted(unknown)}; choose from {sorted(variants)}")
+        variants = {k: v for k, v in variants.items() if k in keep}
     times: dict[str, list[float]] = {k: [] for k in variants}
     for r in range(args.rounds + 1):  # round 0 warms up and is dropped
         for name, fn in variants.items():
@@ -170,6 +180,8 @@ def main(argv=None) -> int:
         med = float(np.median(ts))
         print(f"{name:<15} {1000 * med:>17.0f} {1000 * min(ts):>7.0f} {1000 * max(ts):>7.0f} {base / med:>16.2f}x")
     ours_auto = "ours bf16" if auto == "bf16" else "ours fp32"
+    if ours_auto not in times or "plain" not in times:
+        return 0
     auto_s = float(np.median(times[ours_auto]))
     print(f"ours auto = {ours_auto}: {base / auto_s:.2f}x faster than the reference's step, "
           f"{float(np.median(times['plain'])) / auto_s:.2f}x faster than plain")
