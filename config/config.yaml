@@ -118,7 +118,7 @@ igr:
   rotations: null
   pretrained: null
   completion:
-    steps: 300               # the first completion; 150 measured: docs/igr.md, "The 5-second step"
+    steps: 300               # the first completion (150 measured, not taken: docs/igr.md, "The manual gradient")
     steps_after_touch: 150   # paper 150
     warm_start: false        # each step after a touch from fresh latents (paper: warm start; docs/igr.md)
     sample_every: 50
