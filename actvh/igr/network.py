@@ -249,7 +249,7 @@ class IGRNetwork(nn.Module):
         the sums run in another order, so values differ in the last bits.
         """
         d = self.latent_size
-        beta, threshold = float(self.activation.beta), float(self.activation.threshold)
+        beta = float(self.activation.beta)
         rows = points.shape[-2]
         grad_rows = rows if grad_rows is None else int(grad_rows)
         if not 0 <= grad_rows <= rows:
@@ -275,8 +275,7 @@ class IGRNetwork(nn.Module):
                 if i < last:
                     slope = torch.sigmoid(a * beta)
                     slopes.append(slope)
-                    x = _softplus_from_slope(a, slope, beta) if SOFTPLUS_FROM_SLOPE else \
-                        torch.nn.functional.softplus(a, beta, threshold)
+                    x = _softplus_from_slope(a, slope, beta)
             f = a[..., 0]
             # the reverse pass over the first grad_rows rows: e_i = df / dh_i, u_i = e_i * s_i = df / da_i
             outs = []
@@ -315,11 +314,6 @@ def gradient(outputs: torch.Tensor, inputs: torch.Tensor, create_graph: bool = T
         only_inputs=True,
     )
     return g
-
-
-#: Whether :meth:`IGRNetwork.sdf_gradient_tape` computes the activations from the slopes it keeps
-#: (:func:`_softplus_from_slope`) rather than with torch's softplus (False; benchmarks compare the two).
-SOFTPLUS_FROM_SLOPE = True
 
 
 def _softplus_from_slope(a: torch.Tensor, slope: torch.Tensor, beta: float) -> torch.Tensor:
