@@ -25,7 +25,9 @@ TINY = {
     "latent_size": 8, "width": 32, "depth": 3, "skip_in": [2], "epochs": 8, "shapes_per_batch": 3,
     "points_per_shape": 256, "points_pool": 1024, "lr_step_epochs": 50, "precision": "fp32",
     "checkpoint_every": 100, "seed": 0,
-    "completion": {"steps": 40, "steps_after_touch": 20, "sample_every": 10, "points_per_step": 128},
+    # the default config's gradient and free space, so that one end-to-end path runs them
+    "completion": {"steps": 40, "steps_after_touch": 20, "sample_every": 10, "points_per_step": 128,
+                   "gradient": "manual", "free_space": True},
 }
 BOX = (0.06, 0.08, 0.10)
 SIM = {"camera": {"width": 320, "height": 240}}
