@@ -12,7 +12,10 @@ dataset:
   min_component_faces: 20
   seed: 0
 
-# A small IGR that trains in about 2 minutes on 1 core (shapes are few); completion as the default.
+# A small IGR that trains in about 2 minutes on 1 core (shapes are few). Only this file is read (the run's log:
+# "Config file(s): [.../config/quick.yaml]"), so what it does not set takes the schema's defaults, not
+# config/config.yaml's: the completion and the policies run with e.g. gradient: autograd, free space off and
+# Act-VH candidates: variance. A smoke test of the DAG, not of the default config's settings.
 igr:
   latent_size: 64
   width: 128
