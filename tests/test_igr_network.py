@@ -244,10 +244,13 @@ def test_manual_loss_derivatives_are_autograds(size):
     for a, b_ in zip(want, got):
         assert a.shape == b_.shape
         assert torch.allclose(a, b_, rtol=1e-10, atol=1e-13)
-    # with softplus's threshold (the network as built), within its 2e-9
+    # with softplus's threshold (the network as built): autograd's slope is 1 beyond it, within 2e-9 of ours
     net.activation.threshold = 20.0
-    got = igr_loss_manual(net, z, surf, nrm, eik, w, normal_weights=nw, free_points=free, free_clearance=0.3)
-    assert torch.allclose(got[2], surf_bar, rtol=1e-7, atol=1e-9)
+    f, g = net.sdf_and_gradient(z[:, None, :], pts)
+    total = (f[:, :n].abs().mean() + ((g[:, :n] - nrm).norm(dim=-1) * nw).mean()
+             + 0.1 * ((g[:, n:n + m].norm(dim=-1) - 1) ** 2).mean() + 2.0 * torch.relu(0.3 - f[:, n + m:]).mean())
+    want_surf = torch.autograd.grad(total, surf)[0]
+    assert torch.allclose(surf_bar, want_surf, rtol=1e-7, atol=1e-9)
 
 
 def test_manual_loss_in_fp32_and_under_bf16_autocast():

@@ -31,6 +31,58 @@ class LossWeights:
     free_space: float = 0.0
 
 
+@dataclass
+class _Terms:
+    """The loss terms of :func:`igr_loss` (tensors) and the values their derivatives are made of
+    (:func:`igr_loss_manual`)."""
+
+    surface: torch.Tensor
+    normal: torch.Tensor
+    eikonal: torch.Tensor
+    latent: torch.Tensor
+    total: torch.Tensor
+    free_space: torch.Tensor | None
+    normal_diff: torch.Tensor  # (B, N, 3) grad f - n at the surface points
+    normal_err: torch.Tensor  # (B, N) its norm, unweighted
+    eikonal_norm: torch.Tensor  # (B, M) ||grad f|| at the Eikonal points
+    latent_norm: torch.Tensor  # (B,) ||z||
+    free_gap: torch.Tensor | None  # (B, P) clearance - f at the free-space points
+
+    def floats(self) -> dict[str, float]:
+        """``surface, normal, eikonal, latent, total`` and ``free_space`` when there is one, as floats."""
+        out = {k: float(getattr(self, k).detach()) for k in ("surface", "normal", "eikonal", "latent", "total")}
+        if self.free_space is not None:
+            out["free_space"] = float(self.free_space.detach())
+        return out
+
+
+def _loss_terms(f: torch.Tensor, g: torch.Tensor, n: int, m: int, normals: torch.Tensor,
+                normal_weights: torch.Tensor | None, latent: torch.Tensor, weights: LossWeights,
+                free_clearance: float | None) -> _Terms:
+    """The terms of the loss from the SDF ``f`` (B, R) of the rows [surface (n), Eikonal (m), free
+    space (the rest)] and its point gradient ``g`` (B, >= n + m, 3); ``free_clearance`` None: no free
+    space rows."""
+    f_surf = f[:, :n]
+    g_surf, g_eik = g[:, :n], g[:, n:n + m]
+    surface_term = f_surf.abs().mean()
+    diff = g_surf - normals
+    normal_err = diff.norm(dim=-1)
+    weighted = normal_err if normal_weights is None else normal_err * normal_weights.to(normal_err.dtype)
+    normal_term = weighted.mean()
+    g_norm = g_eik.norm(dim=-1)
+    eikonal_term = ((g_norm - 1.0) ** 2).mean()
+    z_norm = latent.norm(dim=-1)
+    latent_term = z_norm.mean() if latent.shape[-1] else torch.zeros((), device=latent.device)
+    total = surface_term + weights.normal * normal_term + weights.eikonal * eikonal_term + weights.latent * latent_term
+    gap = free_term = None
+    if free_clearance is not None:
+        gap = float(free_clearance) - f[:, n + m:]
+        free_term = torch.relu(gap).mean()
+        total = total + weights.free_space * free_term
+    return _Terms(surface_term, normal_term, eikonal_term, latent_term, total, free_term, diff, normal_err, g_norm,
+                  z_norm, gap)
+
+
 def eikonal_points(
     surface: torch.Tensor, local_sigma: float, global_extent: float, uniform_fraction: float,
     generator: torch.Generator | None = None,
@@ -117,31 +169,9 @@ def igr_loss(
         g = gradient(f, points).float()
     else:
         raise ValueError(f"igr.completion.gradient must be 'autograd' or 'explicit', got {gradient_mode!r}")
-    f_surf = f[:, :n]
-    m = eikonal.shape[1]
-    g_surf, g_eik = g[:, :n], g[:, n:n + m]
-    surface_term = f_surf.abs().mean()
-    normal_err = (g_surf - normals).norm(dim=-1)
-    if normal_weights is not None:
-        normal_err = normal_err * normal_weights.to(normal_err.dtype)
-    normal_term = normal_err.mean()
-    eikonal_term = ((g_eik.norm(dim=-1) - 1.0) ** 2).mean()
-    latent_term = latent.norm(dim=-1).mean() if latent.shape[-1] else torch.zeros((), device=latent.device)
-    total = surface_term + weights.normal * normal_term + weights.eikonal * eikonal_term + weights.latent * latent_term
-    free_term = None
-    if free_points is not None:
-        free_term = torch.relu(float(free_clearance) - f[:, n + m:]).mean()
-        total = total + weights.free_space * free_term
-    terms = {
-        "surface": float(surface_term.detach()),
-        "normal": float(normal_term.detach()),
-        "eikonal": float(eikonal_term.detach()),
-        "latent": float(latent_term.detach()),
-        "total": float(total.detach()),
-    }
-    if free_term is not None:
-        terms["free_space"] = float(free_term.detach())
-    return total, terms
+    t = _loss_terms(f, g, n, eikonal.shape[1], normals, normal_weights, latent, weights,
+                    free_clearance if free_points is not None else None)
+    return t.total, t.floats()
 
 
 def igr_loss_manual(
@@ -177,42 +207,25 @@ def igr_loss_manual(
         with autocast_context(precision, points.device):
             f, g, tape = network.sdf_gradient_tape(latent.detach()[:, None, :], points, grad_rows=n + m)
         f, g = f.to(points.dtype), g.to(points.dtype)  # from bf16 under autocast
-        f_surf, g_surf, g_eik = f[:, :n], g[:, :n], g[:, n:]
-        surface_term = f_surf.abs().mean()
-        diff = g_surf - normals
-        normal_err = diff.norm(dim=-1)
-        w_n = None if normal_weights is None else normal_weights.to(normal_err.dtype).expand(b, n)
-        normal_term = (normal_err if w_n is None else normal_err * w_n).mean()
-        g_norm = g_eik.norm(dim=-1)
-        eikonal_term = ((g_norm - 1.0) ** 2).mean()
         z = latent.detach()
-        z_norm = z.norm(dim=-1)
-        latent_term = z_norm.mean() if z.shape[-1] else torch.zeros((), device=z.device)
-        total = surface_term + weights.normal * normal_term + weights.eikonal * eikonal_term \
-            + weights.latent * latent_term
+        t = _loss_terms(f, g, n, m, normals, normal_weights, z, weights,
+                        free_clearance if free_points is not None else None)
         # d total / d f and d total / d grad f, row by row (norms of 0 have derivative 0, as in autograd)
+        err, g_norm, z_norm = t.normal_err, t.eikonal_norm, t.latent_norm
         f_bar = torch.zeros_like(f)
-        f_bar[:, :n] = torch.sign(f_surf) / (b * n)
-        coef = weights.normal / (b * n) / torch.where(normal_err > 0, normal_err, torch.ones_like(normal_err))
-        coef = torch.where(normal_err > 0, coef, torch.zeros_like(coef))
-        if w_n is not None:
-            coef = coef * w_n
+        f_bar[:, :n] = torch.sign(f[:, :n]) / (b * n)
+        coef = weights.normal / (b * n) / torch.where(err > 0, err, torch.ones_like(err))
+        coef = torch.where(err > 0, coef, torch.zeros_like(coef))
+        if normal_weights is not None:
+            coef = coef * normal_weights.to(err.dtype).expand(b, n)
         g_bar = torch.empty_like(g)
-        g_bar[:, :n] = diff * coef[..., None]
+        g_bar[:, :n] = t.normal_diff * coef[..., None]
         ecoef = (2.0 * weights.eikonal / (b * m)) * (g_norm - 1.0) \
             / torch.where(g_norm > 0, g_norm, torch.ones_like(g_norm))
-        g_bar[:, n:] = g_eik * torch.where(g_norm > 0, ecoef, torch.zeros_like(ecoef))[..., None]
-        free_term = None
-        if free_points is not None:
-            gap = float(free_clearance) - f[:, n + m:]
-            free_term = torch.relu(gap).mean()
-            total = total + weights.free_space * free_term
-            f_bar[:, n + m:] = (gap > 0).to(f.dtype) * (-weights.free_space / gap.numel())
+        g_bar[:, n:] = g[:, n:] * torch.where(g_norm > 0, ecoef, torch.zeros_like(ecoef))[..., None]
+        if t.free_gap is not None:
+            f_bar[:, n + m:] = (t.free_gap > 0).to(f.dtype) * (-weights.free_space / t.free_gap.numel())
         z_bar, p_bar = tape.backward(f_bar, g_bar)
         if z.shape[-1]:
             z_bar = z_bar + (weights.latent / b) * z / torch.where(z_norm > 0, z_norm, torch.ones_like(z_norm))[:, None]
-    terms = {"surface": float(surface_term), "normal": float(normal_term), "eikonal": float(eikonal_term),
-             "latent": float(latent_term), "total": float(total)}
-    if free_term is not None:
-        terms["free_space"] = float(free_term)
-    return terms, z_bar, p_bar[:, :n], (p_bar[:, n + m:] if free_points is not None else None)
+    return t.floats(), z_bar, p_bar[:, :n], (p_bar[:, n + m:] if free_points is not None else None)
