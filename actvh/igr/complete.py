@@ -459,20 +459,21 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
     if mode not in GRADIENT_MODES:
         raise ValueError(f"igr.completion.gradient must be one of {', '.join(GRADIENT_MODES)}, got {mode!r}")
     manual = mode == "manual"
+    shift = offset.detach() if manual else offset  # manual: the shift's derivative is taken by hand below
     try:
         with denormals_flushed():  # 4x faster here (actvh.igr.network.denormals_flushed)
             for step in range(steps):
                 idx = torch.randperm(n, generator=gen)[:run.batch]
                 surf = run.pts_n[idx][None].expand(chains, -1, -1)
                 if shifted:
-                    surf = surf - (offset.detach() if manual else offset)[:, None, None] * v_t
+                    surf = surf - shift[:, None, None] * v_t
                 eik = eikonal_points(surf.detach(), sigma, extent, fraction, generator=gen)
                 nw = None if run.w_t is None else run.w_t[idx][None].expand(chains, -1)
                 fp, clearance = None, 0.0
                 if run.free is not None:  # points along the free paths, in each chain's frame
                     fp = run.free.sample(gen)[None].expand(chains, -1, -1)
                     if shifted:
-                        fp = fp - (offset.detach() if manual else offset)[:, None, None] * v_t
+                        fp = fp - shift[:, None, None] * v_t
                     fp, clearance = fp.to(device), run.free.clearance
                 nrm = run.nrm_t[idx][None].expand(chains, -1, -1).to(device)
                 opt.zero_grad()
