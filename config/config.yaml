@@ -112,6 +112,8 @@ igr:
   uniform_fraction: 0.125
   latent_init_std: null
   precision: auto       # bf16 where the CPU has AMX (or bf16 measures faster), else fp32
+  blas: auto            # numpy's OpenBLAS on AMD CPUs, torch's MKL elsewhere (fp32 products without autograd)
+  grid: band            # the SDF grid near its zero level set only: the same signs and mesh (docs/igr.md)
   device: cpu
   seed: 0
   checkpoint_every: 5

@@ -61,8 +61,11 @@ def test_igr_network_training_and_completion(schema):
     assert_same({k: signature[k].default for k in igr_network.NETWORK_KEYS}, net, "IGRNetwork.__init__")
     train = {k: v for k, v in igr.items() if k in igr_train.TRAIN_DEFAULTS}
     assert_same(igr_train.TRAIN_DEFAULTS, train, "igr (training)")
-    jobs = {"completion", "pretrained"}  # not training settings
+    jobs = {"completion", "pretrained", "blas", "grid"}  # not training settings
     assert set(igr) - set(igr_train.TRAIN_DEFAULTS) - set(igr_network.NETWORK_DEFAULTS) == jobs
+    from actvh.igr import blas
+
+    assert igr["blas"] == blas.DEFAULT and igr["grid"] == igr_complete.GRID_DEFAULT
     assert_same(igr_complete.COMPLETION_DEFAULTS, igr["completion"], "igr.completion")
 
 

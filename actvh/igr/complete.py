@@ -22,6 +22,7 @@ radius in normalised units, to the loss: the finger swept those points, so the s
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,6 +30,7 @@ import numpy as np
 import torch
 
 from .adam import Adam
+from .blas import Products
 from .loss import LossWeights, eikonal_points, igr_loss, igr_loss_manual
 from .network import IGRModel, denormals_flushed
 
@@ -367,6 +369,7 @@ def complete(
         chain_centres_m=base.centre_m[None] + (offsets[:, None] * axis[None]) / base.scale,
         info={"points": len(pts_m), "points_per_step": batch, "offset_optimised": optimise_offset, "chains": chains,
               "shape_samples": mode, "precision": precision,
+              **({"blas": model.blas} if str(cfg["gradient"]) == "manual" else {}),
               **({} if free is None else {"free_paths": free.paths, "free_points_per_step": free.points,
                                           "free_clearance_norm": free.clearance,
                                           "free_space_final": float(free_final)})},
@@ -460,8 +463,9 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
         raise ValueError(f"igr.completion.gradient must be one of {', '.join(GRADIENT_MODES)}, got {mode!r}")
     manual = mode == "manual"
     shift = offset.detach() if manual else offset  # manual: the shift's derivative is taken by hand below
+    blas = run.model.blas if manual else "torch"  # igr.blas: the manual gradient's products (actvh.igr.blas)
     try:
-        with denormals_flushed():  # 4x faster here (actvh.igr.network.denormals_flushed)
+        with denormals_flushed(), Products(blas).threads():  # flushed: 4x faster here (denormals_flushed)
             for step in range(steps):
                 idx = torch.randperm(n, generator=gen)[:run.batch]
                 surf = run.pts_n[idx][None].expand(chains, -1, -1)
@@ -480,7 +484,7 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
                 if manual:  # the loss's derivatives by hand (actvh.igr.loss.igr_loss_manual), no graph
                     terms, z.grad, surf_grad, free_grad = igr_loss_manual(
                         net, z, surf.to(device), nrm, eik.to(device), weights, run.precision, normal_weights=nw,
-                        free_points=fp, free_clearance=clearance)
+                        free_points=fp, free_clearance=clearance, blas=blas)
                     if optimise_offset:  # the surface (and free-space) points move by -offset * v
                         o_grad = -(surf_grad @ v_t.to(surf_grad)).sum(dim=-1)
                         if free_grad is not None:
@@ -515,9 +519,74 @@ def grid_points(resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
     return np.stack([gx, gy, gz], axis=-1).reshape(-1, 3).astype(np.float32)
 
 
+#: ``igr.grid``: ``dense`` evaluates every voxel centre with :meth:`IGRModel.sdf`; ``band`` evaluates a
+#: coarse grid and the voxels near its zero level set with :meth:`IGRModel.sdf_split` (:func:`sdf_grid`).
+GRID_METHODS = ("dense", "band")
+GRID_DEFAULT = "dense"  # igr.grid's schema default
+#: ``igr.grid: band``'s bound on the SDF's slope (normalised units per normalised unit). An SDF has slope
+#: 1 and IGR's Eikonal term holds the network near it; on the 40^3 grids of the default model's latents
+#: the steepest step between neighbouring voxel centres was 1.2 (docs/igr.md, tests/test_igr_grid.py).
+GRID_LIPSCHITZ = 2.0
+
+
 def sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
-    """SDF (R, R, R) float32 of a latent (d,) at the voxel centres of :func:`grid_points`."""
+    """SDF (R, R, R) float32 of a latent (d,) at the voxel centres of :func:`grid_points`, by ``igr.grid``
+    (model.config; default ``dense``, see :func:`band_sdf_grid` for ``band``)."""
+    method = str(model.config.get("grid", GRID_DEFAULT))
+    if method not in GRID_METHODS:
+        raise ValueError(f"igr.grid must be one of {', '.join(GRID_METHODS)}, got {method!r}")
+    if method == "band":
+        return band_sdf_grid(model, latent, resolution, bounds)
     return model.sdf(latent, grid_points(resolution, bounds)).reshape(resolution, resolution, resolution)
+
+
+def _coarse_index(resolution: int) -> np.ndarray:
+    """Every second voxel index along an axis, and the last one: the corners of the coarse cells."""
+    idx = list(range(0, resolution, 2))
+    if idx[-1] != resolution - 1:
+        idx.append(resolution - 1)
+    return np.asarray(idx)
+
+
+def band_sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bounds: float = 1.2,
+                  lipschitz: float = GRID_LIPSCHITZ) -> np.ndarray:
+    """SDF (R, R, R) float32 like :func:`sdf_grid`'s, computed where the zero level set can be.
+
+    The SDF is evaluated at every second voxel centre along each axis (and the last): the corners of
+    cells two voxels wide. A cell is active when its corners' signs differ or one lies within
+    ``lipschitz * sqrt(3) * h`` of zero (h the voxel size; every point of the cell is within sqrt(3) h of
+    a corner), and every voxel centre in an active cell is evaluated. Where the SDF's slope stays below
+    ``lipschitz`` no inactive cell holds a zero, so the signs (the occupancy) are the dense grid's, and
+    every voxel of a cell that marching cubes cuts carries its own value: the same mesh. A voxel left out
+    takes the value of the nearest corner (its sign, farther than the band from the surface). On the
+    default model's reconstructions about a third of the voxels are evaluated (docs/igr.md). Values
+    come from :meth:`IGRModel.sdf_split` (the same function as :meth:`IGRModel.sdf`, last bits aside).
+    """
+    r = int(resolution)
+    pts = grid_points(r, bounds).reshape(r, r, r, 3)
+    ci = _coarse_index(r)
+    if len(ci) < 3:  # too small a grid to coarsen
+        return model.sdf_split(latent, pts.reshape(-1, 3)).reshape(r, r, r)
+    n = len(ci)
+    coarse = model.sdf_split(latent, pts[np.ix_(ci, ci, ci)].reshape(-1, 3)).reshape(n, n, n)
+    corners = np.stack([coarse[a:n - 1 + a, b:n - 1 + b, c:n - 1 + c]
+                        for a in (0, 1) for b in (0, 1) for c in (0, 1)])
+    margin = float(lipschitz) * math.sqrt(3.0) * (2.0 * bounds / r)
+    active = (np.abs(corners).min(axis=0) <= margin) | ((corners.min(axis=0) < 0) & (corners.max(axis=0) >= 0))
+    i = np.arange(r)
+    inside = ((ci[None, :-1] <= i[:, None]) & (i[:, None] <= ci[None, 1:])).astype(np.float32)  # voxel i, cell a
+    need = np.einsum("ia,jb,kc,abc->ijk", inside, inside, inside, active.astype(np.float32), optimize=True) > 0
+    nearest = np.searchsorted(ci, i)  # the corner at or above each index, or the one below where nearer
+    below = np.clip(nearest - 1, 0, n - 1)
+    nearest = np.where(np.abs(ci[below] - i) < np.abs(ci[np.clip(nearest, 0, n - 1)] - i), below,
+                       np.clip(nearest, 0, n - 1))
+    vol = coarse[np.ix_(nearest, nearest, nearest)].astype(np.float32)
+    is_corner = np.zeros(r, dtype=bool)
+    is_corner[ci] = True
+    todo = need & ~(is_corner[:, None, None] & is_corner[None, :, None] & is_corner[None, None, :])
+    if todo.any():
+        vol[todo] = model.sdf_split(latent, pts[todo])
+    return vol
 
 
 def reconstruct_mesh(model: IGRModel, latent: np.ndarray, frame: NormFrame, resolution: int = 40,

@@ -185,6 +185,7 @@ def igr_loss_manual(
     normal_weights: torch.Tensor | None = None,
     free_points: torch.Tensor | None = None,
     free_clearance: float = 0.0,
+    blas: str = "torch",
 ) -> tuple[dict[str, float], torch.Tensor, torch.Tensor, torch.Tensor | None]:
     """:func:`igr_loss` and its derivatives without autograd (``igr.completion.gradient: manual``).
 
@@ -195,7 +196,8 @@ def igr_loss_manual(
     surface_grad (B, N, 3), free_grad (B, P, 3) or None)``: the derivatives of ``terms["total"]`` with
     respect to the latents, the surface points and the free-space points (a frame shift moves both);
     the Eikonal points are samples, not parameters. The same function as :func:`igr_loss` with either
-    gradient mode, summed in another order (last bits).
+    gradient mode, summed in another order (last bits). ``blas``: the library of the hidden layers'
+    products in fp32 (:mod:`actvh.igr.blas`; bf16 keeps torch's).
     """
     b, n = surface.shape[0], surface.shape[1]
     m = eikonal.shape[1]
@@ -205,7 +207,8 @@ def igr_loss_manual(
     points = torch.cat(parts, dim=1)
     with torch.no_grad():
         with autocast_context(precision, points.device):
-            f, g, tape = network.sdf_gradient_tape(latent.detach()[:, None, :], points, grad_rows=n + m)
+            f, g, tape = network.sdf_gradient_tape(latent.detach()[:, None, :], points, grad_rows=n + m,
+                                                        blas=blas if precision == "fp32" else "torch")
         f, g = f.to(points.dtype), g.to(points.dtype)  # from bf16 under autocast
         z = latent.detach()
         t = _loss_terms(f, g, n, m, normals, normal_weights, z, weights,

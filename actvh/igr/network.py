@@ -234,8 +234,37 @@ class IGRNetwork(nn.Module):
             grad = part if grad is None else grad + part
         return f, grad
 
-    def sdf_gradient_tape(self, latent: torch.Tensor, points: torch.Tensor,
-                          grad_rows: int | None = None) -> tuple[torch.Tensor, torch.Tensor, "GradientTape"]:
+    def sdf_split(self, latent: torch.Tensor, points: torch.Tensor, blas: str = "torch") -> torch.Tensor:
+        """SDF values (n,) of one latent (d,) at points (n, 3), without autograd: :meth:`forward`'s function with
+        the layers that read the input split into latent and point columns (the latent's share once, as
+        in :meth:`sdf_and_gradient`) and the hidden products in ``blas`` (:mod:`actvh.igr.blas`). Sums run
+        in another order than :meth:`forward`'s: values differ in the last bits (about 1e-7 relative)."""
+        from .blas import Products
+
+        prod, d, r2 = Products(blas), self.latent_size, math.sqrt(2.0)
+        beta, threshold = float(self.activation.beta), float(self.activation.threshold)
+        last = len(self.layers) - 1
+        with torch.no_grad():
+            z = latent.reshape(-1).to(points.dtype)
+            x = points
+            for i, lin in enumerate(self.layers):
+                w, b = lin.weight, lin.bias
+                if i == 0:
+                    a = torch.addmm(b + z @ w[:, :d].T if d else b, points, w[:, d:].T)
+                elif i in self.skip_in:
+                    k = w.shape[1] - self.d_in  # the hidden features' columns, then [latent, point]
+                    a = prod.mm(x, w[:, :k].T).add_(points @ w[:, k + d:].T)
+                    if d:
+                        a = a.add_(z @ w[:, k:k + d].T)
+                    a = a.div_(r2).add_(b)
+                else:
+                    a = prod.addmm(b, x, w.T)
+                if i < last:
+                    x = torch.nn.functional.softplus(a, beta, threshold)
+        return a[:, 0]
+
+    def sdf_gradient_tape(self, latent: torch.Tensor, points: torch.Tensor, grad_rows: int | None = None,
+                          blas: str = "torch") -> tuple[torch.Tensor, torch.Tensor, "GradientTape"]:
         """:meth:`sdf_and_gradient` without autograd, for a loss whose derivatives are taken by hand.
 
         latent : (B, 1, d) (or broadcastable to it); points : (B, R, 3); grad_rows : the point gradient
@@ -246,8 +275,12 @@ class IGRNetwork(nn.Module):
         pass's own derivative and the forward pass's, with the activation slopes kept here (no graph,
         no second computation of a slope). The network's weights get no gradient (a latent
         optimisation keeps them fixed). The same function as :meth:`sdf_and_gradient` and autograd;
-        the sums run in another order, so values differ in the last bits.
+        the sums run in another order, so values differ in the last bits. ``blas``: which library does
+        the products of the hidden layers here and in the tape's backward (:mod:`actvh.igr.blas`).
         """
+        from .blas import Products
+
+        prod = Products(blas)
         d = self.latent_size
         beta = float(self.activation.beta)
         rows = points.shape[-2]
@@ -266,12 +299,12 @@ class IGRNetwork(nn.Module):
                         a = a + latent @ w[:, :d].T
                 elif i in self.skip_in:
                     k = w.shape[1] - self.d_in  # the hidden features' columns, then [latent, point]
-                    a = x @ w[:, :k].T + points @ w[:, k + d:].T
+                    a = prod.mm(x, w[:, :k].T) + points @ w[:, k + d:].T
                     if d:
                         a = a + latent @ w[:, k:k + d].T
                     a = a.div_(math.sqrt(2.0)).add_(b)
                 else:
-                    a = torch.addmm(b, x.reshape(-1, x.shape[-1]), w.T).view(*x.shape[:-1], -1)
+                    a = prod.addmm(b, x, w.T)
                 if i < last:
                     slope = torch.sigmoid(a * beta)
                     slopes.append(slope)
@@ -290,13 +323,13 @@ class IGRNetwork(nn.Module):
                 elif i in self.skip_in:
                     k = w.shape[1] - self.d_in
                     part = (u @ w[:, k + d:]).div_(math.sqrt(2.0))
-                    e = (u @ w[:, :k]).div_(math.sqrt(2.0))
+                    e = prod.mm(u, w[:, :k]).div_(math.sqrt(2.0))
                 else:
-                    e = u @ w
+                    e = prod.mm(u, w)
                     continue
                 grad = part if grad is None else grad.add_(part)
         es = outs[::-1]  # es[i] = df / dh_i on the gradient rows (es[last - 1] is the last layer's row)
-        return f, grad, GradientTape(self, slopes, es, grad_rows, beta, latent.shape[:-2])
+        return f, grad, GradientTape(self, slopes, es, grad_rows, beta, latent.shape[:-2], prod)
 
 
 def gradient(outputs: torch.Tensor, inputs: torch.Tensor, create_graph: bool = True) -> torch.Tensor:
@@ -332,9 +365,12 @@ class GradientTape:
     gradient rows."""
 
     def __init__(self, network: "IGRNetwork", slopes: list, es: list, grad_rows: int, beta: float,
-                 batch_shape: torch.Size):
+                 batch_shape: torch.Size, products=None):
+        from .blas import Products
+
         self.network, self.slopes, self.es = network, slopes, es
         self.grad_rows, self.beta, self.batch_shape = grad_rows, beta, batch_shape
+        self.products = products if products is not None else Products("torch")
 
     @torch.no_grad()
     def backward(self, f_bar: torch.Tensor, g_bar: torch.Tensor | None) -> tuple[torch.Tensor, torch.Tensor]:
@@ -348,7 +384,7 @@ class GradientTape:
         plus ``beta s (1 - s) s_bar`` on the gradient rows (the slope's own)."""
         net = self.network
         d, layers, r2 = net.latent_size, net.layers, math.sqrt(2.0)
-        last, g = len(layers) - 1, self.grad_rows
+        last, g, prod = len(layers) - 1, self.grad_rows, self.products
         s_bars = [None] * last
         if g_bar is not None and g:
             u_bar = g_bar @ layers[0].weight[:, d:].T  # grad = u_0 W_0,p + ...: d grad / d u_0
@@ -361,9 +397,9 @@ class GradientTape:
                 w = layers[i + 1].weight
                 if (i + 1) in net.skip_in:
                     k = w.shape[1] - net.d_in
-                    u_bar = (e_bar @ w[:, :k].T).add_(g_bar @ w[:, k + d:].T).div_(r2)
+                    u_bar = prod.mm(e_bar, w[:, :k].T).add_(g_bar @ w[:, k + d:].T).div_(r2)
                 else:
-                    u_bar = e_bar @ w.T
+                    u_bar = prod.mm(e_bar, w.T)
         h_bar = f_bar[..., None] * layers[last].weight[0]
         p_bar = None
         z_bar = torch.zeros(*self.batch_shape, d, dtype=f_bar.dtype, device=f_bar.device)
@@ -384,9 +420,9 @@ class GradientTape:
                 part = a_bar @ w[:, k + d:]
                 if d:
                     z_bar += a_bar.sum(dim=-2) @ w[:, k:k + d]
-                h_bar = a_bar @ w[:, :k]
+                h_bar = prod.mm(a_bar, w[:, :k])
             else:
-                h_bar = a_bar @ w
+                h_bar = prod.mm(a_bar, w)
                 continue
             p_bar = part if p_bar is None else p_bar.add_(part)
         return z_bar, p_bar
@@ -439,6 +475,13 @@ class IGRModel:
     def latent_size(self) -> int:
         return self.network.latent_size
 
+    @property
+    def blas(self) -> str:
+        """``torch`` or ``numpy``: what ``igr.blas`` (default torch) resolves to here (:mod:`actvh.igr.blas`)."""
+        from .blas import DEFAULT, resolve_blas
+
+        return resolve_blas(str(self.config.get("blas", DEFAULT)), str(self.device))[0]
+
     def sdf(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray, chunk: int = SDF_CHUNK) -> np.ndarray:
         """SDF (n,) float32 of one latent (d,) at points (n, 3), normalised frame, no gradients."""
         z = torch.as_tensor(np.asarray(latent, dtype=np.float32), device=self.device)
@@ -449,6 +492,22 @@ class IGRModel:
             for a in range(0, len(pts), chunk):
                 p = torch.as_tensor(pts[a:a + chunk], device=self.device)
                 out[a:a + chunk] = self.network(z, p).float().cpu().numpy()
+        return out
+
+    def sdf_split(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray,
+                  chunk: int = SDF_CHUNK) -> np.ndarray:
+        """:meth:`sdf` by :meth:`IGRNetwork.sdf_split` (latent columns once, products in ``igr.blas``'s library):
+        the same function, about 1.3x faster on one AVX2 core; values differ in the last bits."""
+        z = torch.as_tensor(np.asarray(latent, dtype=np.float32), device=self.device)
+        pts = np.asarray(points_norm, dtype=np.float32)
+        out = np.empty(len(pts), dtype=np.float32)
+        blas = self.blas
+        from .blas import Products
+
+        with denormals_flushed(), Products(blas).threads():
+            for a in range(0, len(pts), chunk):
+                p = torch.as_tensor(pts[a:a + chunk], device=self.device)
+                out[a:a + chunk] = self.network.sdf_split(z, p, blas).float().cpu().numpy()
         return out
 
     def sign_sdf(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray, band: float = 0.05,

@@ -297,6 +297,27 @@ properties:
         type: string
         enum: [auto, fp32, bf16]
         default: auto
+      blas:
+        description: >-
+          Which library does the network's fp32 matrix products where no autograd graph is needed (the
+          completion's manual gradient, the SDF grids). torch (default) - torch's BLAS (MKL in the pip
+          wheels); numpy - numpy's (OpenBLAS), 1.26-1.64x faster on AMD EPYC CPUs; auto - numpy on an
+          AMD CPU whose numpy uses OpenBLAS, else torch (actvh.igr.blas; read from the machine, not
+          timed, and recorded in episode.json). Values differ in the last bits, as between two CPUs.
+        type: string
+        enum: [auto, torch, numpy]
+        default: torch
+      grid:
+        description: >-
+          How the reconstruction's SDF grid (episodes.resolution^3, the mesh and its occupancy) is
+          evaluated. dense (default) - every voxel centre; band - every second voxel centre first, then
+          the voxels of the cells where the zero level set can lie (corners' signs differ or one is
+          within 2 sqrt(3) voxels of zero: a slope bound of 2 where the Eikonal-trained SDF's is about
+          1), the rest taking the nearest corner's value; the same signs and mesh, 2.4x faster
+          (actvh.igr.complete.band_sdf_grid, docs/igr.md).
+        type: string
+        enum: [dense, band]
+        default: dense
       device:
         description: Torch device of the training, cpu or cuda (cuda adds a gpu resource to the rule).
         type: string
