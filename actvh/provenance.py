@@ -27,12 +27,16 @@ IGR_NETWORK_KEYS: tuple[str, ...] = ("latent_size", "width", "depth", "skip_in",
 #: Training keys that the completion reads too (its Eikonal samples; actvh.igr.complete).
 IGR_COMPLETION_SAMPLING_KEYS: tuple[str, ...] = ("local_sigma", "global_extent", "uniform_fraction")
 #: ``igr:`` keys that change no trained weights: resources, checkpoint spacing, the shipped model.
-IGR_NOT_TRAINING: tuple[str, ...] = RESOURCE_KEYS + ("checkpoint_every", "pretrained", "completion")
+IGR_NOT_TRAINING: tuple[str, ...] = RESOURCE_KEYS + ("checkpoint_every", "pretrained", "completion", "blas", "grid")
+#: ``igr:`` keys of how the episodes evaluate the network (not training): the products' library, the SDF grid.
+IGR_EVALUATION_KEYS: tuple[str, ...] = ("blas", "grid")
 #: Settings added after studies had been run, with the value that reproduces the earlier behaviour: a
 #: key at that value is left out of the params, so adding an option reruns no finished job (a key
 #: path, then the neutral value).
 NEUTRAL_DEFAULTS: dict[tuple[str, ...], Any] = {
     ("igr", "completion", "gradient"): "autograd",
+    ("igr", "blas"): "torch",
+    ("igr", "grid"): "dense",
     ("episodes", "actvh", "candidates"): "variance",
     ("episodes", "actvh", "evidence_quantiles"): [0.9, 0.75, 0.5],
     ("episodes", "actvh", "evidence_table"): True,
@@ -62,10 +66,11 @@ def without_neutral(block: dict[str, Any], path: tuple[str, ...]) -> dict[str, A
 
 def igr_episode_params(igr: dict[str, Any]) -> dict[str, Any]:
     """The ``igr:`` settings an episode uses: the network keys (checked against the checkpoint),
-    the Eikonal sampling keys the completion reads (:data:`IGR_COMPLETION_SAMPLING_KEYS`) and
-    ``completion`` (without neutral defaults, :data:`NEUTRAL_DEFAULTS`). Other training keys change the
-    episodes only through the model file, their input."""
+    the Eikonal sampling keys the completion reads (:data:`IGR_COMPLETION_SAMPLING_KEYS`), ``blas`` and
+    ``grid`` (:data:`IGR_EVALUATION_KEYS`) and ``completion`` (both without neutral defaults,
+    :data:`NEUTRAL_DEFAULTS`). Other training keys change the episodes only through the model file, their input."""
     out = {k: igr[k] for k in IGR_NETWORK_KEYS + IGR_COMPLETION_SAMPLING_KEYS if k in igr}
+    out.update(without_neutral({k: igr[k] for k in IGR_EVALUATION_KEYS if k in igr}, ("igr",)))
     out["completion"] = without_neutral(igr.get("completion", {}), ("igr", "completion"))
     return out
 

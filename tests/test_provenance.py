@@ -134,6 +134,13 @@ def test_episode_params_hold_the_science_and_no_resources():
            "pretrained": None, "local_sigma": 0.02, "completion": {"steps": 7}}
     assert provenance.igr_episode_params(igr) == {"width": 8, "local_sigma": 0.02, "completion": {"steps": 7}}
     assert provenance.igr_training_params(igr) == {"width": 8, "epochs": 3, "local_sigma": 0.02}
+    # how the episodes evaluate the network: their params (at a value other than the neutral one), never training's
+    fast = {**igr, "blas": "auto", "grid": "band"}
+    assert provenance.igr_episode_params(fast) == {"width": 8, "local_sigma": 0.02, "blas": "auto", "grid": "band",
+                                                   "completion": {"steps": 7}}
+    assert provenance.igr_episode_params({**igr, "blas": "torch", "grid": "dense"}) == \
+        provenance.igr_episode_params(igr)
+    assert provenance.igr_training_params(fast) == provenance.igr_training_params(igr)
 
 
 def test_the_network_keys_agree_with_the_network():
