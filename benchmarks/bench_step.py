@@ -25,7 +25,8 @@ N(0, 0.01^2) noise and 1/8 as many uniform in [-1.8, 1.8]^3), with Adam, on one 
   (:meth:`actvh.igr.network.IGRNetwork.sdf_and_gradient`: the latent's share of the first and skip layers
   once per chain, the gradient by an explicit reverse pass instead of ``create_graph``); ``... man``
   with ``gradient: manual`` (:func:`actvh.igr.loss.igr_loss_manual`: that pass and then the loss's
-  derivatives with respect to the latent by hand, :class:`actvh.igr.network.GradientTape`, no graph).
+  derivatives with respect to the latent by hand, :class:`actvh.igr.network.GradientTape`, no graph);
+  ``... man np`` the same with the hidden layers' products in numpy's BLAS (``igr.blas: numpy``).
 * ``--chains C``: ours optimises C chains batched (``shape_samples: chains``), against C plain
   steps one after the other.
 
@@ -146,6 +147,7 @@ def main(argv=None) -> int:
     net = build_network(size, seed=0)
     net.eval()
     model = IGRModel(network=net, latents=torch.zeros(1, size["latent_size"]), config={"completion": {}})
+    model_np = IGRModel(network=net, latents=model.latents, config={"completion": {}, "blas": "numpy"})
     points, normals = sphere_cloud(max(4 * args.points, 4000))
     c = args.chains
     variants = {
@@ -158,6 +160,7 @@ def main(argv=None) -> int:
         "ours fp32 expl": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c, "explicit"),
         "ours bf16 expl": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c, "explicit"),
         "ours fp32 man": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c, "manual"),
+        "ours fp32 man np": lambda: ours_steps(model_np, points, normals, args.points, args.steps, "fp32", c, "manual"),
         "ours bf16 man": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c, "manual"),
     }
     if args.variants:
