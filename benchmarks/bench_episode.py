@@ -86,6 +86,9 @@ def main(argv=None) -> int:
     c = cfg["igr"]["completion"]
     fast, why = igr.precision.bf16_is_fast("cpu")
     print(f"# CPU: {why}; bf16 {'fast' if fast else 'slow'} here")
+    rec = info["completion"]
+    print(f"# gradient {rec['gradient']}, products {rec['blas_used']} (igr.blas: {cfg['igr']['blas']}), "
+          f"SDF grid {rec['grid']}")
     print(f"# {args.policy} steps on {name}: {os.cpu_count()} cores visible, torch threads {args.threads}, "
           f"model: {model_src} (width {cfg['igr']['width']}, depth {cfg['igr']['depth']}, latent "
           f"{cfg['igr']['latent_size']}), completion {c['steps']}/{c['steps_after_touch']} steps x "
