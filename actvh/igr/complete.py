@@ -574,8 +574,15 @@ def band_sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bou
     margin = float(lipschitz) * math.sqrt(3.0) * (2.0 * bounds / r)
     active = (np.abs(corners).min(axis=0) <= margin) | ((corners.min(axis=0) < 0) & (corners.max(axis=0) >= 0))
     i = np.arange(r)
-    inside = ((ci[None, :-1] <= i[:, None]) & (i[:, None] <= ci[None, 1:])).astype(np.float32)  # voxel i, cell a
-    need = np.einsum("ia,jb,kc,abc->ijk", inside, inside, inside, active.astype(np.float32), optimize=True) > 0
+    # the cells holding voxel index i along an axis: the one starting at or below it, and the one before
+    # where i is a corner between two (indexing only: no BLAS call outside the network's threads)
+    cell = np.clip(np.searchsorted(ci, i, side="right") - 1, 0, n - 2)
+    other = np.where((ci[cell] == i) & (cell > 0), cell - 1, cell)
+    need = np.zeros((r, r, r), dtype=bool)
+    for a in (cell, other):
+        for b in (cell, other):
+            for c in (cell, other):
+                need |= active[np.ix_(a, b, c)]
     nearest = np.searchsorted(ci, i)  # the corner at or above each index, or the one below where nearer
     below = np.clip(nearest - 1, 0, n - 1)
     nearest = np.where(np.abs(ci[below] - i) < np.abs(ci[np.clip(nearest, 0, n - 1)] - i), below,
