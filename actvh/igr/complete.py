@@ -559,7 +559,7 @@ def band_sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bou
     ``lipschitz`` no inactive cell holds a zero, so the signs (the occupancy) are the dense grid's, and
     every voxel of a cell that marching cubes cuts carries its own value: the same mesh. A voxel left out
     takes the value of the nearest corner (its sign, farther than the band from the surface). On the
-    default model's reconstructions about a third of the voxels are evaluated (docs/igr.md). Values
+    default checkpoint's training shapes about half the voxels are evaluated (docs/igr.md). Values
     come from :meth:`IGRModel.sdf_split` (the same function as :meth:`IGRModel.sdf`, last bits aside).
     """
     r = int(resolution)
