@@ -1,4 +1,4 @@
-"""Shared fixtures: small meshes in metres and the repository root."""
+"""Shared fixtures: small meshes in metres, the repository root, a small trained IGR model."""
 
 from pathlib import Path
 
@@ -33,3 +33,24 @@ def sphere_mesh() -> trimesh.Trimesh:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(0)
+
+
+#: The small IGR model of the completion and grid tests (trained once per session on the synthetic shapes).
+TINY_IGR = {"latent_size": 8, "width": 64, "depth": 4, "skip_in": [2], "epochs": 50, "shapes_per_batch": 4,
+            "points_per_shape": 256, "points_pool": 2048, "lr_step_epochs": 1000, "precision": "fp32",
+            "checkpoint_every": 50, "seed": 0, "completion": {"points_per_step": 128}}
+
+
+@pytest.fixture(scope="session")
+def tiny_igr(tmp_path_factory):
+    """(checkpoint path, synthetic dataset) of :data:`TINY_IGR`, trained on one thread."""
+    import torch
+
+    from actvh.igr import train
+    from actvh.igr.synthetic import synthetic_dataset
+
+    out = tmp_path_factory.mktemp("tiny_igr")
+    data = synthetic_dataset(2048, seed=0)
+    torch.set_num_threads(1)
+    train([], TINY_IGR, out / "model.pt", data=data)
+    return out / "model.pt", data

@@ -5,22 +5,17 @@ import pytest
 import torch
 
 from actvh.igr import (IGRModel, IGRNetwork, NoSurfaceError, NormFrame, complete, estimate_normals, grid_points,
-                       load_model, occupancy_grids, reconstruct_mesh, sdf_grid, train)
-from actvh.igr.synthetic import sphere_samples, synthetic_dataset
+                       load_model, occupancy_grids, reconstruct_mesh, sdf_grid)
+from actvh.igr.synthetic import sphere_samples
 
-CFG = {"latent_size": 8, "width": 64, "depth": 4, "skip_in": [2], "epochs": 50, "shapes_per_batch": 4,
-       "points_per_shape": 256, "points_pool": 2048, "lr_step_epochs": 1000, "precision": "fp32",
-       "checkpoint_every": 50, "seed": 0, "completion": {"points_per_step": 128}}
+from conftest import TINY_IGR as CFG  # noqa: E402
 SIZE_M = 0.05  # the synthetic shapes are scaled to metres by this factor (longest side about 0.1 m)
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
-    out = tmp_path_factory.mktemp("igr")
-    data = synthetic_dataset(2048, seed=0)
-    torch.set_num_threads(1)
-    train([], CFG, out / "model.pt", data=data)
-    return load_model(out / "model.pt", CFG), data
+def trained(tiny_igr):
+    path, data = tiny_igr
+    return load_model(path, CFG), data
 
 
 def cube_cloud_m(data, offset=(0.3, -0.2, 0.1)):

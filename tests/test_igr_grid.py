@@ -5,25 +5,16 @@ import numpy as np
 import pytest
 import torch
 
-from actvh.igr import IGRModel, NormFrame, build_network, complete, grid_points, mesh_from_sdf, sdf_grid, train
+from actvh.igr import IGRModel, NormFrame, build_network, complete, grid_points, mesh_from_sdf, sdf_grid
 from actvh.igr.blas import Products, cpu_vendor, resolve_blas
 from actvh.igr.complete import band_sdf_grid
-from actvh.igr.synthetic import synthetic_dataset
 
-CFG = {"latent_size": 8, "width": 64, "depth": 4, "skip_in": [2], "epochs": 50, "shapes_per_batch": 4,
-       "points_per_shape": 256, "points_pool": 2048, "lr_step_epochs": 1000, "precision": "fp32",
-       "checkpoint_every": 50, "seed": 0, "completion": {"points_per_step": 128}}
+from conftest import TINY_IGR as CFG  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
-    from actvh.igr import load_model
-
-    out = tmp_path_factory.mktemp("igr_grid")
-    data = synthetic_dataset(2048, seed=0)
-    torch.set_num_threads(1)
-    train([], CFG, out / "model.pt", data=data)
-    return out / "model.pt", data
+def trained(tiny_igr):
+    return tiny_igr
 
 
 def _model(path, **igr):
