@@ -65,7 +65,7 @@ def resolve_blas(setting: str, device: str = "cpu", key: str = "igr.blas",
     if torch.device(device).type != "cpu":
         return "torch", f"{key}: {setting} -> torch (device {device})"
     if setting != "auto":
-        return setting, f"{key}: {setting} (set explicitly)"
+        return setting, f"{key}: {setting}"
     vendor, lib = (_vendor_here() if cpuinfo is None else cpu_vendor(cpuinfo)), numpy_blas()
     use = "numpy" if vendor == "AuthenticAMD" and lib == "openblas" else "torch"
     return use, f"{key}: auto -> {use} (CPU vendor {vendor or 'unknown'}, numpy's BLAS {lib or 'unknown'})"
