@@ -141,3 +141,19 @@ def test_manual_completion_with_numpy_products_follows_torchs(trained):
     assert n.info["blas"] == "numpy" and t.info["blas"] == "torch"
     assert np.abs(n.chain_latents - t.chain_latents).max() < 1e-4 * max(1.0, np.abs(t.chain_latents).max())
     assert np.allclose(n.losses, t.losses, rtol=1e-4, atol=1e-6)
+
+
+def test_occupancy_grids_of_shape_samples_are_the_same_with_the_band(trained):
+    """The shape samples' occupancy (the variance policies' grids), each in its own frame: with
+    igr.grid: band (band_sdf_grid where bf16 is not fast, sign_sdf elsewhere) the dense grids' signs."""
+    from actvh.igr import occupancy_grids
+
+    path, _ = trained
+    dense, band = _model(path, grid="dense"), _model(path, grid="band", blas="numpy")
+    latents = dense.latents.numpy()
+    offsets = np.array([[0.0, 0.0, 0.0], [0.05, -0.1, 0.0], [0.0, 0.0, 0.13]])[: len(latents)]
+    occ_d = occupancy_grids(dense, latents[: len(offsets)], 40, 1.2, offsets_norm=offsets)
+    occ_b = occupancy_grids(band, latents[: len(offsets)], 40, 1.2, offsets_norm=offsets)
+    assert occ_d.shape == occ_b.shape == (len(offsets), 40, 40, 40) and occ_d.any()
+    assert np.array_equal(occ_d, occ_b)
+    assert not np.array_equal(occ_b[0], occupancy_grids(band, latents[:1], 40, 1.2, offsets_norm=offsets[1:2])[0])

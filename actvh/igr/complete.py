@@ -549,7 +549,7 @@ def _coarse_index(resolution: int) -> np.ndarray:
 
 
 def band_sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bounds: float = 1.2,
-                  lipschitz: float = GRID_LIPSCHITZ) -> np.ndarray:
+                  lipschitz: float = GRID_LIPSCHITZ, offset_norm: np.ndarray | None = None) -> np.ndarray:
     """SDF (R, R, R) float32 like :func:`sdf_grid`'s, computed where the zero level set can be.
 
     The SDF is evaluated at every second voxel centre along each axis (and the last): the corners of
@@ -561,9 +561,12 @@ def band_sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bou
     takes the value of the nearest corner (its sign, farther than the band from the surface). On the
     default checkpoint's training shapes about half the voxels are evaluated (docs/igr.md). Values
     come from :meth:`IGRModel.sdf_split` (the same function as :meth:`IGRModel.sdf`, last bits aside).
+    ``offset_norm`` (3,): the latent's frame centre relative to the grid's (:func:`occupancy_grids`).
     """
     r = int(resolution)
     pts = grid_points(r, bounds).reshape(r, r, r, 3)
+    if offset_norm is not None:
+        pts = (pts - np.asarray(offset_norm, dtype=np.float64).reshape(3)).astype(np.float32)
     ci = _coarse_index(r)
     if len(ci) < 3:  # too small a grid to coarsen
         return model.sdf_split(latent, pts.reshape(-1, 3)).reshape(r, r, r)
@@ -640,7 +643,9 @@ def occupancy_grids(model: IGRModel, latents: np.ndarray, resolution: int = 40, 
     centres of :func:`grid_points` (voxel (i, j, k) centred at ``-bounds + (i + 0.5) * 2 * bounds / R``, ...).
 
     offsets_norm : (S, 3) or None, the frame centre of each latent relative to the grid's frame
-    (:attr:`Completion.sample_offsets_norm`): latent s is evaluated at ``centre - offsets_norm[s]``."""
+    (:attr:`Completion.sample_offsets_norm`): latent s is evaluated at ``centre - offsets_norm[s]``.
+    With ``igr.grid: band`` on a CPU without fast bf16, each grid is :func:`band_sdf_grid`'s (the same signs);
+    elsewhere :meth:`IGRModel.sign_sdf` at every voxel."""
     lat = np.asarray(latents, dtype=np.float32)
     if lat.ndim == 1:
         lat = lat[None]
@@ -648,5 +653,9 @@ def occupancy_grids(model: IGRModel, latents: np.ndarray, resolution: int = 40, 
     offs = np.zeros((len(lat), 3)) if offsets_norm is None else np.asarray(offsets_norm, dtype=float).reshape(-1, 3)
     if len(offs) != len(lat):
         raise ValueError(f"occupancy_grids: {len(offs)} offsets for {len(lat)} latents")
+    from .precision import bf16_is_fast
+
+    if str(model.config.get("grid", GRID_DEFAULT)) == "band" and not bf16_is_fast(str(model.device))[0]:
+        return np.stack([band_sdf_grid(model, z, resolution, bounds, offset_norm=o) < 0 for z, o in zip(lat, offs)])
     return np.stack([model.sign_sdf(z, (pts - o).astype(np.float32)).reshape(resolution, resolution, resolution) < 0
                      for z, o in zip(lat, offs)])
