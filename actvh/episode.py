@@ -171,11 +171,11 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     n_disc = disc_size(n_cam, disc["fraction"], disc["rings"] + 1)
     log.info("episode %s/%s/%s: seed %d, %d camera points, %d points per touch, %d touches",
              policy_name, run, rep, seed, n_cam, n_disc, touches)
-    from actvh.igr.blas import resolve_blas
+    from actvh.igr.blas import DEFAULT, resolve_blas
+    from actvh.igr.complete import grid_method
 
     log.info("network without autograd: %s; SDF grid: igr.grid: %s",
-             resolve_blas(str(model.config.get("blas", "torch")), str(model.device))[1],
-             model.config.get("grid", "dense"))
+             resolve_blas(str(model.config.get("blas", DEFAULT)), str(model.device))[1], grid_method(model))
 
     with_variance = policy_name in s["uncertainty_policies"]
     free = FreePaths(_finger_radius_m(scene))
@@ -236,11 +236,11 @@ def _completion_record(model) -> dict:
     its ``precision`` (e.g. ``auto``) resolved to on this CPU, ``blas_used``, what ``igr.blas`` resolved to
     (the manual gradient's and the grid's products), and ``grid`` (``igr.grid``)."""
     from actvh import igr
-    from actvh.igr.complete import GRID_DEFAULT
+    from actvh.igr.complete import grid_method
 
     cfg = igr.completion_config(model)
     used, _ = igr.precision.resolve_precision(str(cfg["precision"]), str(model.device), "igr.completion.precision")
-    return {**cfg, "precision_used": used, "blas_used": model.blas, "grid": str(model.config.get("grid", GRID_DEFAULT))}
+    return {**cfg, "precision_used": used, "blas_used": model.blas, "grid": grid_method(model)}
 
 
 def _first_view(scene, s: dict, seed: int, where: str, run: str):

@@ -26,10 +26,12 @@ IGR_NETWORK_KEYS: tuple[str, ...] = ("latent_size", "width", "depth", "skip_in",
                                      "geometric_init", "radius_init")
 #: Training keys that the completion reads too (its Eikonal samples; actvh.igr.complete).
 IGR_COMPLETION_SAMPLING_KEYS: tuple[str, ...] = ("local_sigma", "global_extent", "uniform_fraction")
-#: ``igr:`` keys that change no trained weights: resources, checkpoint spacing, the shipped model.
-IGR_NOT_TRAINING: tuple[str, ...] = RESOURCE_KEYS + ("checkpoint_every", "pretrained", "completion", "blas", "grid")
 #: ``igr:`` keys of how the episodes evaluate the network (not training): the products' library, the SDF grid.
 IGR_EVALUATION_KEYS: tuple[str, ...] = ("blas", "grid")
+#: ``igr:`` keys that change no trained weights: resources, checkpoint spacing, the shipped model, the completion
+#: and how the episodes evaluate the network.
+IGR_NOT_TRAINING: tuple[str, ...] = (RESOURCE_KEYS + ("checkpoint_every", "pretrained", "completion")
+                                     + IGR_EVALUATION_KEYS)
 #: Settings added after studies had been run, with the value that reproduces the earlier behaviour: a
 #: key at that value is left out of the params, so adding an option reruns no finished job (a key
 #: path, then the neutral value).

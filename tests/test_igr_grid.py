@@ -67,10 +67,10 @@ def test_split_forward_is_the_network_in_either_library(size):
         assert got.shape == want.shape and torch.allclose(got, want, rtol=1e-5, atol=2e-6)
 
 
-def test_band_grid_has_the_dense_grids_signs_values_and_mesh(trained):
+def test_band_grid_has_the_dense_grids_signs_values_and_mesh(trained, monkeypatch):
     """On the trained test model's shapes and on completions of a cloud: every voxel's sign is the dense
-    grid's, every voxel of a cell with a sign change carries its own value (to rounding), and the mesh
-    is the dense grid's; fewer voxels are evaluated than the grid has."""
+    grid's, both ends of every edge where the sign changes (what marching cubes interpolates) carry their
+    own values (to rounding), and the mesh is the dense grid's; fewer voxels are evaluated than the grid has."""
     path, data = trained
     dense, band = _model(path, grid="dense"), _model(path, grid="band", blas="numpy")
     latents = list(dense.latents.numpy())
@@ -83,32 +83,29 @@ def test_band_grid_has_the_dense_grids_signs_values_and_mesh(trained):
         calls.append(len(pts))
         return orig(self, latent, pts, chunk)
 
-    type(band).sdf_split = counting
-    try:
-        for res in (40, 17):
-            for z in latents:
-                calls.clear()
-                vd, vb = sdf_grid(dense, z, res, 1.2), sdf_grid(band, z, res, 1.2)
-                assert vb.shape == vd.shape == (res, res, res) and vb.dtype == np.float32
-                assert np.array_equal(vd < 0, vb < 0)
-                s = vd < 0  # every voxel of a cell that holds a sign change
-                cut = np.zeros_like(s)
-                for ax in range(3):
-                    edge = np.diff(s, axis=ax)
-                    lo = [slice(None)] * 3
-                    hi = [slice(None)] * 3
-                    lo[ax], hi[ax] = slice(0, -1), slice(1, None)
-                    cut[tuple(lo)] |= edge
-                    cut[tuple(hi)] |= edge
-                assert cut.any() and np.allclose(vb[cut], vd[cut], rtol=1e-5, atol=1e-6)
-                assert res < 40 or sum(calls) < 0.75 * res ** 3  # at 17^3 the band is the whole grid
-                frame = NormFrame(np.zeros(3), 10.0)
-                md, mb = mesh_from_sdf(vd, frame, 1.2), mesh_from_sdf(vb, frame, 1.2)
-                assert len(md.faces) == len(mb.faces), (len(md.faces), len(mb.faces))
-                err = np.abs(md.vertices - mb.vertices).max()
-                assert err < 1e-3 * 2.4 / res / 10.0, err  # metres: a thousandth of a voxel (rounding)
-    finally:
-        type(band).sdf_split = orig
+    monkeypatch.setattr(type(band), "sdf_split", counting)
+    for res in (40, 17):
+        for z in latents:
+            calls.clear()
+            vd, vb = sdf_grid(dense, z, res, 1.2), sdf_grid(band, z, res, 1.2)
+            assert vb.shape == vd.shape == (res, res, res) and vb.dtype == np.float32
+            assert np.array_equal(vd < 0, vb < 0)
+            s = vd < 0
+            cut = np.zeros_like(s)  # both ends of every edge where the sign changes
+            for ax in range(3):
+                edge = np.diff(s, axis=ax)
+                lo = [slice(None)] * 3
+                hi = [slice(None)] * 3
+                lo[ax], hi[ax] = slice(0, -1), slice(1, None)
+                cut[tuple(lo)] |= edge
+                cut[tuple(hi)] |= edge
+            assert cut.any() and np.allclose(vb[cut], vd[cut], rtol=1e-5, atol=1e-6)
+            assert res < 40 or sum(calls) < 0.75 * res ** 3  # at 17^3 the band is the whole grid
+            frame = NormFrame(np.zeros(3), 10.0)
+            md, mb = mesh_from_sdf(vd, frame, 1.2), mesh_from_sdf(vb, frame, 1.2)
+            assert len(md.faces) == len(mb.faces), (len(md.faces), len(mb.faces))
+            err = np.abs(md.vertices - mb.vertices).max()
+            assert err < 1e-3 * 2.4 / res / 10.0, err  # metres: a thousandth of a voxel (rounding)
 
 
 def test_band_grid_finds_a_surface_between_coarse_samples():

@@ -524,18 +524,23 @@ def grid_points(resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
 GRID_METHODS = ("dense", "band")
 GRID_DEFAULT = "dense"  # igr.grid's schema default
 #: ``igr.grid: band``'s bound on the SDF's slope (normalised units per normalised unit). An SDF has slope
-#: 1 and IGR's Eikonal term holds the network near it; on the 40^3 grids of the default model's latents
-#: the steepest step between neighbouring voxel centres was 1.2 (docs/igr.md, tests/test_igr_grid.py).
+#: 1 and IGR's Eikonal term holds the network near it; on the 40^3 grids of 131 training latents of the
+#: default checkpoint the steepest step between neighbouring voxel centres was 1.52 (benchmarks/bench_grid.py).
 GRID_LIPSCHITZ = 2.0
+
+
+def grid_method(model: IGRModel) -> str:
+    """``igr.grid`` of the model's config (default :data:`GRID_DEFAULT`), checked against :data:`GRID_METHODS`."""
+    method = str(model.config.get("grid", GRID_DEFAULT))
+    if method not in GRID_METHODS:
+        raise ValueError(f"igr.grid must be one of {', '.join(GRID_METHODS)}, got {method!r}")
+    return method
 
 
 def sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
     """SDF (R, R, R) float32 of a latent (d,) at the voxel centres of :func:`grid_points`, by ``igr.grid``
     (model.config; default ``dense``, see :func:`band_sdf_grid` for ``band``)."""
-    method = str(model.config.get("grid", GRID_DEFAULT))
-    if method not in GRID_METHODS:
-        raise ValueError(f"igr.grid must be one of {', '.join(GRID_METHODS)}, got {method!r}")
-    if method == "band":
+    if grid_method(model) == "band":
         return band_sdf_grid(model, latent, resolution, bounds)
     return model.sdf(latent, grid_points(resolution, bounds)).reshape(resolution, resolution, resolution)
 
@@ -558,7 +563,7 @@ def band_sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bou
     a corner), and every voxel centre in an active cell is evaluated. Where the SDF's slope stays below
     ``lipschitz`` no inactive cell holds a zero, so the signs (the occupancy) are the dense grid's, and
     every voxel of a cell that marching cubes cuts carries its own value: the same mesh. A voxel left out
-    takes the value of the nearest corner (its sign, farther than the band from the surface). On the
+    takes the value of a corner of its cell (the voxel's sign, farther than the band from the surface). On the
     default checkpoint's training shapes about half the voxels are evaluated (docs/igr.md). Values
     come from :meth:`IGRModel.sdf_split` (the same function as :meth:`IGRModel.sdf`, last bits aside).
     ``offset_norm`` (3,): the latent's frame centre relative to the grid's (:func:`occupancy_grids`).
@@ -586,11 +591,9 @@ def band_sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bou
         for b in (cell, other):
             for c in (cell, other):
                 need |= active[np.ix_(a, b, c)]
-    nearest = np.searchsorted(ci, i)  # the corner at or above each index, or the one below where nearer
-    below = np.clip(nearest - 1, 0, n - 1)
-    nearest = np.where(np.abs(ci[below] - i) < np.abs(ci[np.clip(nearest, 0, n - 1)] - i), below,
-                       np.clip(nearest, 0, n - 1))
-    vol = coarse[np.ix_(nearest, nearest, nearest)].astype(np.float32)
+    # each voxel's own coarse sample where it is one, else its cell's first corner (its sign, when inactive)
+    corner = np.where(i == ci[-1], n - 1, cell)
+    vol = coarse[np.ix_(corner, corner, corner)].astype(np.float32)
     is_corner = np.zeros(r, dtype=bool)
     is_corner[ci] = True
     todo = need & ~(is_corner[:, None, None] & is_corner[None, :, None] & is_corner[None, None, :])
@@ -655,7 +658,7 @@ def occupancy_grids(model: IGRModel, latents: np.ndarray, resolution: int = 40, 
         raise ValueError(f"occupancy_grids: {len(offs)} offsets for {len(lat)} latents")
     from .precision import bf16_is_fast
 
-    if str(model.config.get("grid", GRID_DEFAULT)) == "band" and not bf16_is_fast(str(model.device))[0]:
+    if grid_method(model) == "band" and not bf16_is_fast(str(model.device))[0]:
         return np.stack([band_sdf_grid(model, z, resolution, bounds, offset_norm=o) < 0 for z, o in zip(lat, offs)])
     return np.stack([model.sign_sdf(z, (pts - o).astype(np.float32)).reshape(resolution, resolution, resolution) < 0
                      for z, o in zip(lat, offs)])

@@ -313,7 +313,7 @@ properties:
           evaluated. dense (default) - every voxel centre; band - every second voxel centre first, then
           the voxels of the cells where the zero level set can lie (corners' signs differ or one is
           within 2 sqrt(3) voxels of zero: a slope bound of 2 where the Eikonal-trained SDF's is about
-          1), the rest taking the nearest corner's value; the same signs and mesh, 2.4x faster
+          1), the rest taking a corner's value (their sign); the same signs and mesh, 2.4x faster
           (actvh.igr.complete.band_sdf_grid, docs/igr.md). The shape samples' occupancy grids use it
           too where bf16 is not fast.
         type: string
