@@ -14,6 +14,12 @@
         work begins), its median over ``--repeats`` tries, times the number of such jobs, and its
         share of the jobs' summed wall time.
 
+    python benchmarks/bench_run.py steps [--results results] [--limit-s 5]
+        the touch steps of the finished episodes (episode.json, not the long explorations): per
+        policy, the first step (k = 0) and the steps after a touch, wall and CPU seconds of a step
+        (completion + uncertainty + choice + simulated touch) and of each phase, the median and max,
+        and how many steps took longer than ``--limit-s`` (the issue "Fast on every CPU": 5 s).
+
 Benchmark files live under ``results/benchmarks/`` (see the ``benchmark:`` line of each rule).
 """
 
@@ -123,6 +129,52 @@ def job_overheads(results: Path, long_folder: str = "actvh_long") -> pd.DataFram
     return out
 
 
+#: the phases of a touch step as ``episode.json`` records them (``seconds_<phase>``, ``cpu_seconds_<phase>``)
+STEP_PHASES = ("completion", "uncertainty", "policy", "touch")
+
+
+def step_times(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
+    """One row per touch step of every finished episode (``results/episodes/<policy>/<run>/<rep>/episode.json``,
+    the long explorations left out): policy, run, rep, k, ``first`` (k == 0), wall and CPU seconds of each
+    phase (:data:`STEP_PHASES`) and of the step. The last record of an episode (its completion after the
+    last touch, no choice and no touch) is not a touch step and is left out."""
+    import json
+
+    rows = []
+    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
+        policy, run, rep = ep.parts[-4:-1]
+        if policy == long_folder:
+            continue
+        info = json.loads(ep.read_text())
+        for rec in info["steps"]:
+            if "seconds_touch" not in rec:  # the completion after the last touch
+                continue
+            row = {"policy": policy, "run": run, "rep": int(rep), "k": int(rec["k"]), "first": int(rec["k"]) == 0}
+            for phase in STEP_PHASES:
+                row[f"{phase}_s"] = float(rec.get(f"seconds_{phase}", 0.0))
+                row[f"{phase}_cpu_s"] = float(rec.get(f"cpu_seconds_{phase}", 0.0))
+            row["step_s"] = sum(row[f"{p}_s"] for p in STEP_PHASES)
+            row["step_cpu_s"] = sum(row[f"{p}_cpu_s"] for p in STEP_PHASES)
+            rows.append(row)
+    if not rows:
+        raise SystemExit(f"no finished episodes under {results / 'episodes'}")
+    return pd.DataFrame(rows)
+
+
+def steps_summary(steps: pd.DataFrame, limit_s: float = 5.0) -> pd.DataFrame:
+    """Per policy and step kind (first, after a touch): steps, median and max of the step's wall and CPU
+    seconds, how many took longer than ``limit_s`` (wall), and each phase's median wall seconds."""
+    out = []
+    for (policy, first), g in steps.groupby(["policy", "first"], sort=True):
+        row = {"policy": policy, "step": "first" if first else "after a touch", "steps": len(g),
+               "median_s": g.step_s.median(), "max_s": g.step_s.max(),
+               "median_cpu_s": g.step_cpu_s.median(), "max_cpu_s": g.step_cpu_s.max(),
+               f"over_{limit_s:g}s": int((g.step_s > limit_s).sum())}
+        row.update({f"{p}_s": g[f"{p}_s"].median() for p in STEP_PHASES})
+        out.append(row)
+    return pd.DataFrame(out).set_index(["policy", "step"])
+
+
 def startup_seconds(code: str, repeats: int = 3) -> float:
     """Median wall seconds of a fresh ``python -c code``."""
     times = []
@@ -136,14 +188,22 @@ def startup_seconds(code: str, repeats: int = 3) -> float:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="what", required=True)
-    for name in ("summary", "startup", "overhead"):
+    for name in ("summary", "startup", "overhead", "steps"):
         s = sub.add_parser(name)
         s.add_argument("--results", default="results")
         s.add_argument("--long-folder", default="actvh_long")
     sub.choices["summary"].add_argument("--wall-s", type=float, help="the run's wall time, seconds")
     sub.choices["summary"].add_argument("--cores", type=int, default=2)
     sub.choices["startup"].add_argument("--repeats", type=int, default=3)
+    sub.choices["steps"].add_argument("--limit-s", type=float, default=5.0)
     args = ap.parse_args(argv)
+    pd.set_option("display.width", 160)
+    if args.what == "steps":
+        steps = step_times(Path(args.results), args.long_folder)
+        print(steps_summary(steps, args.limit_s).round(2).to_string())
+        print(f"\n{len(steps)} touch steps of {steps.groupby(['policy', 'run', 'rep']).ngroups} episodes; "
+              "seconds are wall (CPU where named); phases: medians of the wall seconds")
+        return
     if args.what == "overhead":
         jobs = job_overheads(Path(args.results), args.long_folder)
         g = jobs.groupby("rule")
@@ -156,7 +216,6 @@ def main(argv=None) -> None:
         return
     table = read_benchmarks(Path(args.results), args.long_folder)
     per_rule = summary(table)
-    pd.set_option("display.width", 160)
     if args.what == "summary":
         print(per_rule.round(1).to_string())
         total = table.s.sum()
