@@ -10,6 +10,11 @@
 # executor checks the account with sacctmgr and stops before submitting when it does not exist.
 # train_igr asks for a GPU (sbatch --gpus=1) when igr.device is cuda (config/paper.yaml); send it to a
 # GPU partition with --set-resources train_igr:slurm_partition=gpu.
+#
+# The workflow profile (profiles/default) applies too and wins key by key: its scheduler-subsample: 8
+# lets each job selection submit up to 8 jobs (more with every job that ends). To fill 200 slots at
+# once, pass --scheduler-subsample 200 on the command line (Snakemake's own process then reads every
+# ready job's input sizes at each selection: seconds per selection with a hundred ready jobs).
 executor: slurm
 jobs: 200
 latency-wait: 60
