@@ -1,14 +1,14 @@
 """Which precision the network runs in: bf16 where the CPU does it well, fp32 where it does not.
 
-bf16 autocast is 3-4x faster than fp32 on CPUs with AMX (Intel Sapphire Rapids and later) and about
-4x *slower* on CPUs without bf16 units (measured on the same kind of machine: 46-50 GFLOP/s fp32 and
-11-12 GFLOP/s bf16 for a 1024 x 1024 matmul on one thread). ``auto`` picks bf16 when
-``/proc/cpuinfo`` lists ``amx_bf16``; elsewhere (no AMX, or no cpuinfo) it times a small matmul once
-per process in both precisions and picks bf16 only when it is clearly (1.3x) faster. On an AMD EPYC
-with AVX-512 and ``avx512_bf16`` but no AMX (2026-12-20) that timing finds bf16 4x faster (0.27 against
-1.0-1.1 ms), so ``auto`` trains in bf16 there, and the default training gives the AMX machine's
-checkpoint bit for bit (``models/igr_default``; docs/igr.md). On a CUDA device ``auto`` is bf16 where
-the GPU supports it.
+bf16 autocast is 3-4x faster than fp32 on CPUs with AMX (Intel Sapphire Rapids and later) and about 4x
+*slower* on CPUs without bf16 units (measured on the same kind of machine: 46-50 GFLOP/s fp32 and 11-12
+GFLOP/s bf16 for a 1024 x 1024 matmul on one thread). ``auto`` picks bf16 when ``/proc/cpuinfo`` lists
+``amx_bf16``; elsewhere (no AMX, or no cpuinfo) it times a small matmul once per process in both
+precisions and picks bf16 only when it is clearly (1.3x) faster. On an AMD EPYC with AVX-512 and
+``avx512_bf16`` but no AMX (2026-12-20) that timing finds bf16 4x faster (0.27 against 1.0-1.1 ms), so
+``auto`` trains in bf16 there, and the default training gives the shipped checkpoint
+(``models/igr_default``, bf16 on the AMX machine the project then used) bit for bit (docs/igr.md). On a
+CUDA device ``auto`` is bf16 where the GPU supports it.
 
 What the choice changes (docs/igr.md): training follows another rounding path, so an ``auto``
 checkpoint trained in bf16 and one trained in fp32 differ (both are recorded in ``model.json``);

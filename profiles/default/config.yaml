@@ -12,7 +12,8 @@ scheduler: greedy
 # free cores, and it runs again whenever a job ends: in the default study's evaluation phase (about
 # 140 ready evaluation jobs of ~24 inputs each) that kept Snakemake's own process at 60 % of one of
 # the two cores (36 CPU-s a minute, 2026-12-20). With 8 ready jobs considered per selection, drawn at
-# random, 7 % (8 CPU-s in 2 minutes). On a machine with many more cores, raise it on the command line
+# random, 7 % (8 CPU-s in 2 minutes). The draw ignores rule priorities (the long explorations, priority
+# 10, may start later than the first free core). On a machine with many more cores, raise it on the command line
 # (e.g. --scheduler-subsample 64) so that each selection can fill them.
 scheduler-subsample: 8
 # A failed job's log is printed on the console (besides the one-line reason its script prints),
