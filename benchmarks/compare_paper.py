@@ -2,20 +2,36 @@
 
     python benchmarks/compare_paper.py [--results results] [--touches 5] [--long-folder actvh_long]
 
-Reads ``results/metrics.csv`` (and ``results/grasping.csv`` when present) and prints, for the IGR
-reconstructions and the baselines after ``--touches`` touches, the quantities the paper states in
-its text (``../shared/paper/protocol.md``, "Headline results"): Act-VH against random touches,
-the second-best method, BPA / Poisson Jaccard with touches, where the long exploration levels
-off, and grasp success after 0 and the most touches. Means are over runs and repetitions of the
-rows with status ok; ``n`` counts them.
+Reads ``results/metrics.csv`` (and ``results/grasping.csv`` when present) and prints first the
+object-level comparison of the policies (IGR and the hull): per-object means (over an object's runs,
+rotated variants and repetitions), then the mean over objects, after 0 and ``--touches`` touches;
+the difference to the stronger random baseline (random or random_free, whichever has the lower IGR
+Chamfer) with a 95 % interval resampling objects and the Wilcoxon p over objects, the per-pair
+numbers beside it, and each policy's share of the random-to-oracle gap (when an oracle ran).
+Then, for the IGR reconstructions and the baselines after ``--touches`` touches, the quantities the
+paper states in its text (``../shared/paper/protocol.md``, "Headline results"): Act-VH against
+the stronger random baseline, the second-best method, BPA / Poisson Jaccard with touches, where the
+long exploration levels off, and grasp success after 0 and the most touches. Those means are over
+runs and repetitions of the rows with status ok; ``n`` counts them.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from actvh.stats import (clustered_table, gap_share, object_means, paired_table,  # noqa: E402
+                         paired_values, per_run_table, stronger_random)
+
+POLICIES = ["actvh", "actvh_paper", "random", "random_free", "gpis", "oracle"]
+"""The policies of the object-level table, in its order."""
+RANDOMS = ("random", "random_free")
+ORACLE = "oracle"
 
 PAPER = {
     "actvh_vs_random": ("Act-VH: about 10-20 % higher Jaccard than random touches and over 5 mm lower Chamfer "
@@ -49,27 +65,74 @@ def long_levelling(metrics: pd.DataFrame, folder: str, method: str = "igr", tol_
     return curve, level
 
 
-def paired(metrics: pd.DataFrame, k: int) -> None:
-    """Act-VH minus random per (run, repetition) after ``k`` touches for IGR and the hull: mean with a
-    95 % bootstrap interval, Wilcoxon signed-rank p, wins; then the per-run table for IGR."""
-    from actvh.stats import paired_table, per_run_table
+def _fmt(x: float, spec: str = ".2f") -> str:
+    return "–" if not np.isfinite(x) else format(x, spec)
 
-    if not {"actvh", "random"} <= set(metrics.policy):
+
+def object_level(metrics: pd.DataFrame, k: int, ref: str | None, methods=("igr", "hull")) -> None:
+    """The object-level table per method: one row per policy of :data:`POLICIES` present, object means
+    of Chamfer and Jaccard after 0 and ``k`` touches, the difference to ``ref`` after ``k`` per object
+    (95 % CI resampling objects, Wilcoxon p over objects, objects better) and per pair (mean, p), and
+    the share of the ``ref``-to-oracle Chamfer gap closed (95 % CI over objects)."""
+    present = [p for p in POLICIES if p in set(metrics.policy)]
+    absent = [p for p in POLICIES if p not in present]
+    if absent:
+        print(f"No rows of {', '.join(absent)} in metrics.csv: "
+              + ("no share of the random-to-oracle gap; " if ORACLE in absent else "")
+              + (f"the stronger random baseline is {ref}." if ref else "no random baseline to compare with."))
+    for method in methods:
+        rows = []
+        for policy in present:
+            row = {"policy": policy + (" (reads the true mesh)" if policy == ORACLE else "")}
+            for metric, label, spec in (("chamfer_mm", "Chamfer", ".2f"), ("jaccard", "Jaccard", ".3f")):
+                for kk in (0, k):
+                    v = paired_values(metrics, kk, method, metric, [policy])
+                    row[f"{label} k{kk}"] = _fmt(object_means(v, [policy]).iloc[0] if len(v) else np.nan, spec)
+            if ref and policy != ref:
+                t = clustered_table(metrics, policy, ref, k, [method]).set_index("metric")
+                for metric, label, spec in (("chamfer_mm", "dChamfer", "+.2f"), ("jaccard", "dJaccard", "+.3f")):
+                    r = t.loc[metric]
+                    row[f"{label} [95 % CI]"] = (f"{_fmt(r.mean_diff, spec)} [{_fmt(r.ci_low, spec)}, "
+                                                 f"{_fmt(r.ci_high, spec)}]")
+                    row[f"{label} p obj"] = _fmt(r.p_wilcoxon, ".2g")
+                    row[f"{label} better"] = f"{r.objects_better}/{r.n_objects}"
+                    row[f"{label} pair (p)"] = f"{_fmt(r.pair_mean_diff, spec)} ({_fmt(r.pair_p_wilcoxon, '.2g')})"
+            if ref and ORACLE in present:
+                g = gap_share(metrics, policy, ref, ORACLE, k, method=method)
+                row["gap closed [95 % CI]"] = (f"{_fmt(100 * g['share'], '.0f')} % [{_fmt(100 * g['ci_low'], '.0f')}, "
+                                               f"{_fmt(100 * g['ci_high'], '.0f')}]")
+            rows.append(row)
+        table = pd.DataFrame(rows).set_index("policy").fillna("–")
+        n = len(paired_values(metrics, k, method, "chamfer_mm", present[:1]).object.unique()) if present else 0
+        print(f"\n{method}, per object ({n} objects; an object's runs, rotations and repetitions averaged first), "
+              f"after 0 and {k} touches" + (f"; differences (d) to {ref} after {k} per object with a 95 % "
+                                            f"interval resampling objects, Wilcoxon p over objects, objects better, "
+                                            f"and per (run, repetition) pair: mean (p)" if ref else "")
+              + (f"; share of the {ref}-to-oracle Chamfer gap closed, 95 % interval over objects "
+                 f"(– where the gap's own interval reaches 0)" if ref and ORACLE in present else "") + ":")
+        print(table.to_string())
+
+
+def paired(metrics: pd.DataFrame, k: int, ref: str = "random") -> None:
+    """Act-VH minus ``ref`` per (run, repetition) after ``k`` touches for IGR and the hull: mean with a
+    95 % bootstrap interval, Wilcoxon signed-rank p, wins; then the per-run table for IGR."""
+    if not {"actvh", ref} <= set(metrics.policy):
         return
-    t = paired_table(metrics, "actvh", "random", k, ["igr", "hull"], k_col="touches")
-    print(f"\nPaired Act-VH minus random after {k} touches, per (run, repetition):")
+    t = paired_table(metrics, "actvh", ref, k, ["igr", "hull"], k_col="touches")
+    print(f"\nPaired Act-VH minus {ref} after {k} touches, per (run, repetition) (pairs are not independent: "
+          f"see the object-level table first):")
     for _, r in t.iterrows():
         better = "lower" if r.metric == "chamfer_mm" else "higher"
-        print(f"  {r.method:5s} {r.metric:10s} Act-VH {r.mean_a:.3f} vs random {r.mean_b:.3f}: mean difference "
+        print(f"  {r.method:5s} {r.metric:10s} Act-VH {r.mean_a:.3f} vs {ref} {r.mean_b:.3f}: mean difference "
               f"{r.mean_diff:+.3f} (95 % CI [{r.ci_low:+.3f}, {r.ci_high:+.3f}]), median {r.median_diff:+.3f}, "
               f"Wilcoxon p = {r.p_wilcoxon:.3g}, Act-VH {better} in {r.wins} of {r.n} pairs")
     for method in ("igr", "hull"):
-        per = per_run_table(metrics, "actvh", "random", k, method, k_col="touches")
-        print(f"\nPer run, {method} after {k} touches (Act-VH a, random b; mean over repetitions):")
+        per = per_run_table(metrics, "actvh", ref, k, method, k_col="touches")
+        print(f"\nPer run, {method} after {k} touches (Act-VH a, {ref} b; mean over repetitions):")
         print(per.round(3).to_string())
     drop = (metrics[(metrics.status == "ok") & (metrics.method == "igr")]
             .groupby(["policy", "touches"]).chamfer_mm.mean())
-    for policy in ("actvh", "random", "gpis"):
+    for policy in [p for p in POLICIES if p in set(metrics.policy)]:
         if (policy, 0) in drop.index and (policy, k) in drop.index:
             print(f"IGR Chamfer with {policy} touches: {drop[(policy, 0)]:.2f} mm at 0 -> {drop[(policy, k)]:.2f} mm "
                   f"at {k} ({drop[(policy, 0)] - drop[(policy, k)]:.2f} mm less)")
@@ -87,18 +150,28 @@ def main(argv=None) -> None:
     print(f"{n_rows} metric rows, {n_bad} not ok ({metrics[metrics.status != 'ok'].status.value_counts().to_dict()})")
     main_rows = metrics[metrics.policy != args.long_folder]
     k = args.touches
+    pd.set_option("display.width", 250)
+    ref = stronger_random(main_rows, k, RANDOMS)
+    present = [r for r in RANDOMS if r in set(main_rows.policy)]
+    if len(present) > 1:
+        print(f"Stronger random baseline after {k} touches (lower IGR Chamfer, mean over objects): {ref}")
+    object_level(main_rows, k, ref)
     t0, tk = mean_table(main_rows, 0), mean_table(main_rows, k)
     both = t0.add_suffix("_k0").join(tk.add_suffix(f"_k{k}"))
-    pd.set_option("display.width", 160)
     print(f"\nMean over runs and repetitions, after 0 and {k} touches:\n{both.round(3).to_string()}")
 
     print(f"\nPaper: {PAPER['actvh_vs_random']}")
     for method in ("igr", "hull"):
-        if ("actvh", method) in tk.index and ("random", method) in tk.index:
-            a, r = tk.loc[("actvh", method)], tk.loc[("random", method)]
-            print(f"  here, {method}: Jaccard {a.jaccard:.3f} (Act-VH) vs {r.jaccard:.3f} (random), "
-                  f"{100 * (a.jaccard / r.jaccard - 1):+.1f} %; Chamfer {a.chamfer_mm:.1f} vs {r.chamfer_mm:.1f} mm, "
-                  f"{a.chamfer_mm - r.chamfer_mm:+.1f} mm")
+        if ref and ("actvh", method) in tk.index and (ref, method) in tk.index:
+            a, r = tk.loc[("actvh", method)], tk.loc[(ref, method)]
+            print(f"  here, {method}, over runs and repetitions: Jaccard {a.jaccard:.3f} (Act-VH) vs {r.jaccard:.3f} "
+                  f"({ref}), {100 * (a.jaccard / r.jaccard - 1):+.1f} %; Chamfer {a.chamfer_mm:.1f} vs "
+                  f"{r.chamfer_mm:.1f} mm, {a.chamfer_mm - r.chamfer_mm:+.1f} mm")
+            o = clustered_table(main_rows, "actvh", ref, k, [method]).set_index("metric")
+            j, c = o.loc["jaccard"], o.loc["chamfer_mm"]
+            print(f"  here, {method}, over objects: Jaccard {j.mean_a:.3f} vs {j.mean_b:.3f}, "
+                  f"{100 * (j.mean_a / j.mean_b - 1):+.1f} %; Chamfer {c.mean_a:.1f} vs {c.mean_b:.1f} mm, "
+                  f"{c.mean_diff:+.1f} mm (95 % CI [{c.ci_low:+.1f}, {c.ci_high:+.1f}], {c.n_objects} objects)")
     print(f"Paper: {PAPER['second']}")
     if "actvh" in tk.index.get_level_values(0):
         ranked = tk.loc["actvh"].sort_values("chamfer_mm")
@@ -115,7 +188,8 @@ def main(argv=None) -> None:
         marks = [t for t in (0, 5, 10, 20, 30, 40, 50) if t in curve.index]
         print("  here, mean IGR Chamfer at " + ", ".join(f"k={t}: {curve[t]:.1f} mm" for t in marks)
               + f"; within 0.5 mm of its final level from k = {level} on")
-    paired(metrics[metrics.policy != args.long_folder], k)
+    if ref:
+        paired(main_rows, k, ref)
     grasp_path = res / "grasping.csv"
     print(f"Paper: {PAPER['grasp']}")
     if grasp_path.exists():
