@@ -51,7 +51,7 @@ EVALUATION_LIBRARIES: tuple[str, ...] = ("numpy", "scipy", "trimesh", "open3d-cp
                                          "torch")
 #: The per-policy sub-blocks of ``episodes:``: the built-in policies (equal to the registry's
 #: :data:`actvh.policies.BUILTIN_POLICIES`, tested; repeated here so that planning imports no numpy).
-POLICY_BLOCKS: tuple[str, ...] = ("actvh", "random", "gpis")
+POLICY_BLOCKS: tuple[str, ...] = ("actvh", "random", "gpis", "random_free", "actvh_paper", "oracle")
 
 
 def igr_training_params(igr: dict[str, Any]) -> dict[str, Any]:

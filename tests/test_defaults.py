@@ -10,7 +10,7 @@ import yaml
 from actvh import episode, gpis, metrics, touch_cloud, uncertainty
 from actvh.methods import available_methods, get_method
 from actvh.policies import actvh as actvh_policy
-from actvh.policies import gpis_policy, random_policy
+from actvh.policies import gpis_policy, oracle, random_policy
 
 # (actvh.igr exports functions called complete and train, so import the modules by name)
 igr_complete = importlib.import_module("actvh.igr.complete")
@@ -71,10 +71,15 @@ def test_igr_network_training_and_completion(schema):
 
 def test_episodes_and_policies(schema):
     ep = schema_defaults(schema["episodes"])
-    policies = {"actvh": actvh_policy, "random": random_policy, "gpis": gpis_policy}
+    policies = {"actvh": actvh_policy.DEFAULTS, "random": random_policy.DEFAULTS, "gpis": gpis_policy.DEFAULTS,
+                "random_free": random_policy.FREE_DEFAULTS, "actvh_paper": actvh_policy.PAPER_DEFAULTS,
+                "oracle": oracle.DEFAULTS}
     assert_same(episode.DEFAULTS, {k: v for k, v in ep.items() if k not in set(policies)}, "episodes")
-    for name, module in policies.items():
-        assert_same(module.DEFAULTS, ep[name], f"episodes.{name}")
+    for name, defaults in policies.items():
+        assert_same(defaults, ep[name], f"episodes.{name}")
+    from actvh.policies import BUILTIN_POLICIES
+
+    assert {n: c.defaults for n, c in BUILTIN_POLICIES.items()} == policies  # every built-in, its own defaults
     assert set(uncertainty.DEFAULTS) <= set(actvh_policy.DEFAULTS)
 
 

@@ -193,7 +193,7 @@ def test_policies_without_a_surface_return_nothing_and_say_why():
 
 
 def test_registry_and_settings():
-    assert set(POLICIES) == {"actvh", "random", "gpis"}
+    assert set(POLICIES) == {"actvh", "random", "gpis", "random_free", "actvh_paper", "oracle"}
     with pytest.raises(ValueError, match="unknown policy 'nope'"):
         make_policy("nope")
     with pytest.raises(ValueError, match="episodes.random: unknown setting"):
@@ -399,6 +399,8 @@ def _user_package(tmp_path, name="userpols"):
             return [TouchCandidate(p, [0, 0, -1], 1.0)]
     """))
     (pkg / "broken.py").write_text("def propose(state, rng, params):\n    return [(0, 0, 0)]\n")
+    (pkg / "peeker.py").write_text("NEEDS_VARIANCE = True\nUSES_GROUND_TRUTH = True\n"
+                                   "def propose(state, rng):\n    return []\n")
     (pkg / "nopropose.py").write_text("X = 1\n")
     return name
 
@@ -415,6 +417,9 @@ def test_a_user_policy_is_found_built_and_checked(tmp_path, monkeypatch):
     near = make_policy("nearest", None, [pkg])
     (c,) = near.propose(st, np.random.default_rng(0))
     assert np.isclose(c.target_m[2], st.points_m[:, 2].min()) and near.last_info == {"candidates": 1}
+    assert not near.needs_variance and not near.uses_ground_truth  # module flags, False when absent
+    peeker = make_policy("peeker", None, [pkg])
+    assert peeker.needs_variance and peeker.uses_ground_truth
     top = make_policy("top_first", {"max_candidates": 3}, ["mypolicies"])
     cands = top.propose(st, np.random.default_rng(0))
     assert len(cands) == 3 and cands[0].target_m[2] >= cands[-1].target_m[2]
@@ -558,3 +563,123 @@ def test_evidence_settings_are_checked():
         make_policy("actvh", {"candidates": "nope"})
     with pytest.raises(ValueError, match="episodes.actvh.evidence_quantiles"):
         make_policy("actvh", {"candidates": "evidence", "evidence_quantiles": [1.5]})
+
+
+# ------------------------------------------------------------------ a fair comparison: random_free, actvh_paper, oracle
+def _free_paths_through_the_front():
+    """A free path through the -x face's centre, 3 cm in radius (it covers most of that face)."""
+    from actvh.free_space import FreePaths
+
+    seg = np.array([[CENTRE + [-0.12, 0, 0], CENTRE + [-0.03, 0, 0]]])
+    return FreePaths(0.03, seg, k=[0], attempt=[0], contact=[False])
+
+
+def test_random_free_skips_swept_space_and_random_does_not():
+    pts, nrm = camera_cloud()
+    state = make_state(pts, nrm, reach=lambda t, a: True)
+    state.free_paths = _free_paths_through_the_front()
+    assert state.free_voxels(U.surface_voxels(state.occupied)).any()
+    settings = {"max_candidates": 60, "max_checks": 4000}
+    free = make_policy("random_free", settings)  # exclude_free_space by default
+    assert free.params["exclude_free_space"] and not make_policy("random").params["exclude_free_space"]
+    got = free.propose(state, np.random.default_rng(5))
+    assert len(got) == 60 and not any(state.on_free_path(c.target_m) for c in got)
+    assert free.last_info["excluded_free_voxels"] > 0
+    plain = make_policy("random", settings).propose(state, np.random.default_rng(5))
+    assert any(state.on_free_path(c.target_m) for c in plain)  # the paper's random touches there
+    # random_free without the exclusion is the random policy, touch for touch
+    same = make_policy("random_free", {**settings, "exclude_free_space": False}).propose(
+        state, np.random.default_rng(5))
+    assert all(np.allclose(a.target_m, b.target_m) for a, b in zip(plain, same)) and len(plain) == len(same)
+
+
+def test_actvh_paper_needs_the_variance_and_touches_the_maximum_variance_cluster():
+    from actvh.policies import BUILTIN_POLICIES
+
+    needs = {n for n in BUILTIN_POLICIES if make_policy(n).needs_variance}
+    assert needs == {"actvh", "actvh_paper"}  # actvh at the library default, candidates: variance
+    assert not make_policy("actvh", {"candidates": "evidence"}).needs_variance
+    paper = make_policy("actvh_paper")
+    assert paper.params["candidates"] == "variance" and not paper.params["exclude_free_space"]
+    assert paper.params["fallback"]
+    with pytest.raises(ValueError, match="episodes.actvh_paper: unknown setting"):
+        make_policy("actvh_paper", {"candidates": "evidence"})
+    pts, nrm = camera_cloud()
+    state = make_state(pts, nrm, reach=lambda t, a: True)
+    occ = state.occupied
+    c = -B + (np.arange(R) + 0.5) * 2 * B / R
+    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME).reshape(R, R, R, 3)
+    top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
+    front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
+    state.variance = np.where(top, 0.25, np.where(front, 2 / 9, 0.0))
+    state.free_paths = _free_paths_through_the_front()  # ignored: the paper does not exclude free space
+    cands = paper.propose(state, np.random.default_rng(0))
+    top_c = CENTRE + [0, 0, EXTENTS[2] / 2]
+    assert cands and all(np.linalg.norm(t.target_m - top_c) < 0.015 for t in cands)
+    assert cands[0].info["max_variance"] == pytest.approx(0.25) and "excluded_free_voxels" not in paper.last_info
+    state.variance = None  # without the variance it has nothing to choose from
+    assert paper.propose(state, np.random.default_rng(0)) == []
+
+
+def _oracle_state(mesh_m, reach=lambda t, a: True):
+    pts, nrm = camera_cloud()
+    state = make_state(pts, nrm, reach=reach)
+    state.mesh_m = mesh_m
+    state.ground_truth_mesh_m = box_mesh()
+    return state
+
+
+def test_oracle_touches_where_the_reconstruction_is_wrong():
+    # the reconstruction misses the back 3 cm of the box (x > centre + 0.02)
+    cut = trimesh.creation.box(extents=EXTENTS - [0.03, 0, 0])
+    cut.apply_translation(CENTRE - [0.015, 0, 0])
+    state = _oracle_state(cut.subdivide_to_size(0.005))
+    policy = make_policy("oracle", {"max_candidates": 3})
+    cands = policy.propose(state, np.random.default_rng(0))
+    assert len(cands) == 3
+    back_x = CENTRE[0] + EXTENTS[0] / 2
+    best = cands[0]
+    assert abs(best.target_m[0] - back_x) < 1e-6 and distance_to_box(best.target_m[None])[0] < 1e-6
+    assert best.info["error_mm"] == pytest.approx(30.0, abs=0.5)
+    assert best.approach == pytest.approx([-1.0, 0.0, 0.0], abs=1e-6)  # into the back face
+    assert all(c.target_m[0] > CENTRE[0] + 0.02 for c in cands)  # every candidate is in the missing part
+    scores = [c.score for c in cands]
+    assert scores == sorted(scores, reverse=True)
+    # a touch there: the next target is 5 cm from it, still where the reconstruction is wrong
+    state.touches_m = best.target_m[None]
+    nxt = policy.propose(state, np.random.default_rng(1))
+    assert nxt and np.linalg.norm(nxt[0].target_m - best.target_m) >= 0.05 and nxt[0].info["error_mm"] > 5
+    # a robot that reaches only the front half gets only reachable targets (of small error)
+    state = _oracle_state(cut.subdivide_to_size(0.005), reach=reachable)
+    got = policy.propose(state, np.random.default_rng(0))
+    assert got and all(reachable(c.target_m, c.approach) for c in got)
+    # on a correct reconstruction the errors are tiny
+    state = _oracle_state(box_mesh())
+    assert policy.propose(state, np.random.default_rng(0))
+    assert policy.last_info["error_max_mm"] < 1e-3
+    # no reconstruction: every true point is maximally wrong, candidates still come
+    state = _oracle_state(None)
+    got = policy.propose(state, np.random.default_rng(0))
+    assert got and all(distance_to_box(c.target_m[None])[0] < 1e-6 for c in got)
+
+
+def test_oracle_refuses_without_the_truth_and_is_the_only_policy_reading_it():
+    from actvh.policies import BUILTIN_POLICIES
+    from actvh.policies.oracle import distance_to_mesh
+
+    pts, nrm = camera_cloud(200)
+    state = make_state(pts, nrm)
+    assert state.ground_truth_mesh_m is None
+    with pytest.raises(ValueError, match="policy oracle reads the true mesh; only a simulated episode gives it"):
+        make_policy("oracle").propose(state, np.random.default_rng(0))
+    assert {n for n in BUILTIN_POLICIES if make_policy(n).uses_ground_truth} == {"oracle"}
+    assert {n for n, cls in BUILTIN_POLICIES.items() if cls.uses_ground_truth} == {"oracle"}
+    with pytest.raises(ValueError, match="episodes.oracle.error_quantile"):
+        make_policy("oracle", {"error_quantile": 2})
+    # the error is the exact distance to the mesh (points on and off a sphere)
+    sphere = trimesh.creation.icosphere(subdivisions=3, radius=0.05)
+    rng = np.random.default_rng(2)
+    p = rng.normal(size=(500, 3))
+    p = p / np.linalg.norm(p, axis=1, keepdims=True) * rng.uniform(0.02, 0.08, (500, 1))
+    _, exact, _ = trimesh.proximity.closest_point(sphere, p)
+    assert distance_to_mesh(p, sphere, rng) == pytest.approx(exact, abs=1e-6)  # (trimesh: within 0.2 um)

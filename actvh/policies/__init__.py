@@ -1,8 +1,11 @@
 """Touch policies behind one interface (:class:`actvh.policies.base.Policy`), registered by name.
 
 Built in: ``"actvh"`` (:mod:`.actvh`, uncertainty of the IGR shape samples), ``"random"``
-(:mod:`.random_policy`), ``"gpis"`` (:mod:`.gpis_policy`); their settings are the config's
-``episodes.<name>`` blocks.
+(:mod:`.random_policy`), ``"gpis"`` (:mod:`.gpis_policy`); the fair-comparison ones: ``"random_free"``
+(random, skipping swept space as Act-VH does), ``"actvh_paper"`` (the paper's maximum-variance rule) and
+``"oracle"`` (:mod:`.oracle`, an analysis ceiling that reads the true mesh: never a robot's policy).
+Their settings are the config's ``episodes.<name>`` blocks. A policy's ``needs_variance`` says whether
+it reads the shape samples' variance, ``uses_ground_truth`` whether it reads the true mesh.
 
 A policy of your own is one module in a package named in config ``policy_packages`` (imported
 from the working directory, as ``method_packages`` are) and one name in ``policies``::
@@ -16,7 +19,9 @@ from the working directory, as ``method_packages`` are) and one name in ``polici
 ``state`` is a :class:`PolicyState` (the cloud, the reconstruction's mesh and occupancy, the
 shape samples' variance when the policy is in ``episodes.uncertainty_policies``, earlier touches,
 ``state.is_reachable``); ``rng`` a ``numpy.random.Generator`` seeded from the episode, the
-policy and the step. ``make_policy(name, params, packages)`` builds either kind.
+policy and the step. ``make_policy(name, params, packages)`` builds either kind. A module may set
+``NEEDS_VARIANCE = True`` (it reads ``state.variance``) and ``USES_GROUND_TRUTH = True`` (it reads
+``state.ground_truth_mesh_m``: an analysis policy); both are False when absent.
 """
 
 from __future__ import annotations
@@ -28,13 +33,16 @@ from types import ModuleType
 
 import numpy as np
 
-from actvh.policies.actvh import ActVHPolicy
+from actvh.policies.actvh import ActVHPaperPolicy, ActVHPolicy
 from actvh.policies.base import Policy, PolicyState, TouchCandidate, check_params
 from actvh.policies.gpis_policy import GPISPolicy
-from actvh.policies.random_policy import RandomPolicy
+from actvh.policies.oracle import OraclePolicy
+from actvh.policies.random_policy import RandomFreePolicy, RandomPolicy
 
 #: the built-in policies; their settings live in the config's ``episodes.<name>`` blocks
-BUILTIN_POLICIES: dict[str, type] = {"actvh": ActVHPolicy, "random": RandomPolicy, "gpis": GPISPolicy}
+BUILTIN_POLICIES: dict[str, type] = {"actvh": ActVHPolicy, "random": RandomPolicy, "gpis": GPISPolicy,
+                                     "random_free": RandomFreePolicy, "actvh_paper": ActVHPaperPolicy,
+                                     "oracle": OraclePolicy}
 POLICIES = BUILTIN_POLICIES  # the earlier name
 
 
@@ -59,6 +67,8 @@ class ModulePolicy:
                               f"{module.__name__} knows {sorted(defaults)}")
         self.params = {**defaults, **(params or {})}
         self.last_info: dict = {}
+        self.needs_variance = bool(getattr(module, "NEEDS_VARIANCE", False))
+        self.uses_ground_truth = bool(getattr(module, "USES_GROUND_TRUTH", False))
         self._takes_params = len(inspect.signature(module.propose).parameters) >= 3
 
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
@@ -150,4 +160,5 @@ def check_policy_config(policies: list[str], episodes: dict, policy_params: dict
 
 __all__ = ["BUILTIN_POLICIES", "POLICIES", "Policy", "PolicyState", "TouchCandidate", "PolicyError",
            "ModulePolicy", "available_policies", "make_policy", "policy_settings", "check_policy_config",
-           "check_params", "ActVHPolicy", "RandomPolicy", "GPISPolicy"]
+           "check_params", "ActVHPolicy", "ActVHPaperPolicy", "RandomPolicy", "RandomFreePolicy", "GPISPolicy",
+           "OraclePolicy"]

@@ -27,6 +27,13 @@ and the whole surface. With ``evidence_table`` (default) the table top (z = 0) c
 object stands on it, so its bottom is known, and a touch there would end on the table. A cluster's size
 is the sum of its voxels' distances in voxels, so the score favours large regions far from any
 observation; far side, flatness and the rest are as above.
+
+``actvh_paper`` (:class:`ActVHPaperPolicy`) is the paper's rule on today's completion, pinned: always the
+maximum-variance candidates (no ``candidates`` or ``evidence_*`` settings), ``exclude_free_space`` off,
+the protocol's clustering and score (the defaults above). It keeps ``fallback: true`` by default, so a
+step touches when every maximum-variance cluster is unusable; ``fallback: false`` is the strict paper
+rule. A policy reads the shape samples' variance when :attr:`ActVHPolicy.needs_variance` is True
+(``candidates: variance``; always for ``actvh_paper``): its episode must compute the variance.
 """
 
 from __future__ import annotations
@@ -40,6 +47,9 @@ DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidate
             "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": False,
             "candidates": "variance", "evidence_quantiles": [0.9, 0.75, 0.5], "evidence_table": True}
 CANDIDATES = ("variance", "evidence")
+#: the settings of ``actvh_paper``: Act-VH's without the candidate choice (always the maximum variance)
+EVIDENCE_KEYS = ("candidates", "evidence_quantiles", "evidence_table")
+PAPER_DEFAULTS = {k: v for k, v in DEFAULTS.items() if k not in EVIDENCE_KEYS}
 
 
 def _evidence_levels(distance: np.ndarray, surface: np.ndarray, quantiles, fallback: bool) -> list[float]:
@@ -63,11 +73,17 @@ class ActVHPolicy(PolicyBase):
     def __init__(self, **params):
         super().__init__(**params)
         if self.params["candidates"] not in CANDIDATES:
-            raise ValueError(f"episodes.actvh.candidates: {self.params['candidates']!r} is not one of "
+            raise ValueError(f"episodes.{self.name}.candidates: {self.params['candidates']!r} is not one of "
                              f"{list(CANDIDATES)}")
         qs = self.params["evidence_quantiles"]
         if not isinstance(qs, (list, tuple)) or not qs or not all(0.0 <= float(q) <= 1.0 for q in qs):
-            raise ValueError(f"episodes.actvh.evidence_quantiles: {qs!r} must be a non-empty list of numbers in [0, 1]")
+            raise ValueError(f"episodes.{self.name}.evidence_quantiles: {qs!r} must be a non-empty list of "
+                             f"numbers in [0, 1]")
+
+    @property
+    def needs_variance(self) -> bool:
+        """True with ``candidates: variance`` (the paper's candidates read ``state.variance``)."""
+        return self.params["candidates"] == "variance"
 
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
         """Candidates (<= max_candidates) from the ranked clusters; ``rng`` is not used (deterministic)."""
@@ -146,3 +162,22 @@ class ActVHPolicy(PolicyBase):
                 f"{low} below {p['min_height_m']} m, {unreachable} unreachable"
                 + (f", {on_path} on free paths" if p["exclude_free_space"] else ""))
         return out
+
+
+class ActVHPaperPolicy(ActVHPolicy):
+    """The paper's Act-VH rule: maximum-variance clusters, no free-space exclusion, the protocol's score.
+
+    Settings: :data:`PAPER_DEFAULTS` (config ``episodes.actvh_paper``); the candidates are always the
+    maximum-variance voxels of the shape samples. ``fallback: true`` (default) goes down the variance
+    levels when every top cluster is unusable; ``fallback: false`` is the strict paper rule (such a
+    step makes no touch).
+    """
+
+    name = "actvh_paper"
+
+    defaults = PAPER_DEFAULTS
+    needs_variance = True
+
+    def __init__(self, **params):
+        PolicyBase.__init__(self, **params)
+        self.params = {**self.params, "candidates": "variance"}  # recorded with the episode's settings

@@ -63,6 +63,9 @@ class PolicyState:
     reachable : callable ``(target_m, approach) -> bool`` or None (None: everything is reachable).
     free_paths : :class:`actvh.free_space.FreePaths` or None -- the finger's free paths of earlier
         attempts (metres; a voxel within ``free_paths.radius_m`` of one was passed through).
+    ground_truth_mesh_m : trimesh.Trimesh or None -- the true object mesh, metres, world frame: set by
+        the simulated episode only for policies with ``uses_ground_truth = True``; for scoring/analysis
+        only (a robot has no such mesh).
     """
 
     k: int
@@ -79,6 +82,7 @@ class PolicyState:
     touches_m: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     reachable: Callable[[np.ndarray, np.ndarray], bool] | None = None
     free_paths: Any = None
+    ground_truth_mesh_m: Any = None
 
     def free_voxels(self, mask: np.ndarray) -> np.ndarray:
         """(R, R, R) bool: the voxels of ``mask`` the finger passed through (within its radius of a free
@@ -108,10 +112,19 @@ class Policy(Protocol):
     Implementations return at most their ``max_candidates`` setting, already filtered for
     reachability (``state.is_reachable``) where the policy's definition asks for it; an empty
     list means the policy found nothing to touch (the reason goes in ``last_info``).
+
+    needs_variance : bool -- the policy reads ``state.variance`` (the shape samples' occupancy
+        variance), so its episode must compute it even when the policy is not listed in
+        ``episodes.uncertainty_policies``; False for policies that never look at it.
+    uses_ground_truth : bool -- the policy reads ``state.ground_truth_mesh_m`` (the true mesh): an
+        analysis policy (the ceiling, :mod:`.oracle`), never a robot's; only a simulated episode can
+        run it. False for every other policy.
     """
 
     name: str
     last_info: dict
+    needs_variance: bool
+    uses_ground_truth: bool
 
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
         ...
@@ -122,6 +135,10 @@ class PolicyBase:
 
     name = ""
     defaults: dict = {}
+    #: the policy reads ``state.variance`` (see :class:`Policy`)
+    needs_variance = False
+    #: the policy reads ``state.ground_truth_mesh_m``, the true mesh (see :class:`Policy`)
+    uses_ground_truth = False
 
     def __init__(self, **params):
         self.params = check_params(self.name, params, self.defaults)

@@ -10,6 +10,10 @@ touch misses. Targets lower than ``min_height_m`` above the table top are skippe
 ``exclude_free_space`` (beyond the paper; off by default) surface voxels within the finger radius of a
 free path of an earlier attempt (:mod:`actvh.free_space`) are left out, and so are targets that close to
 one: the finger passed through there.
+
+``random_free`` (:class:`RandomFreePolicy`) is the same policy with ``exclude_free_space`` on by default:
+the random baseline that skips swept space exactly as Act-VH does in the default config, so the two
+differ only in where they choose to touch. ``random`` stays the paper's.
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate
 
 DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.01,
             "exclude_free_space": False}
+#: the settings of ``random_free``: the random policy's, with the free space excluded
+FREE_DEFAULTS = {**DEFAULTS, "exclude_free_space": True}
 
 
 class RandomPolicy(PolicyBase):
@@ -74,3 +80,11 @@ class RandomPolicy(PolicyBase):
         if not out:
             self.last_info["reason"] = f"none of {checked} sampled surface voxels is reachable"
         return out
+
+
+class RandomFreePolicy(RandomPolicy):
+    """Random reachable surface points off the finger's free paths (``exclude_free_space: true``)."""
+
+    name = "random_free"
+
+    defaults = FREE_DEFAULTS

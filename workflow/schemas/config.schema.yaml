@@ -500,7 +500,10 @@ properties:
   policies:
     description: >
       Touch policies of the main experiment, one episode folder each; at least one. Built in: actvh,
-      random, gpis (actvh.policies); or a module of a package in policy_packages.
+      random, gpis (actvh.policies); random_free (random skipping swept space as Act-VH does),
+      actvh_paper (the paper's maximum-variance rule; its episodes compute the variance), oracle (an
+      analysis ceiling that reads the true mesh, simulated episodes only; never a robot's policy); or a
+      module of a package in policy_packages.
     type: array
     items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
     minItems: 1
@@ -582,6 +585,50 @@ properties:
           max_checks: {description: "Candidates checked for reachability per step at most.", type: integer, minimum: 1, default: 200}
           min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
           gpis: {description: "Settings passed to actvh.gpis.fit_gpis (max_points, offset, noise, length_scale, signal_std, optimise, subsample).", type: object, default: {}}
+      random_free:
+        description: The random policy skipping swept space as Act-VH does (actvh.policies.random_policy.RandomFreePolicy; exclude_free_space on by default).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          n_faces: {description: "Nearest reconstruction faces giving the approach (as Act-VH).", type: integer, minimum: 1, default: 10}
+          max_candidates: {description: "Reachable candidates returned per step.", type: integer, minimum: 1, default: 10}
+          max_checks: {description: "Surface voxels checked for reachability per step at most.", type: integer, minimum: 1, default: 200}
+          min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
+          exclude_free_space: {description: "Drop surface voxels whose centre lies within the finger radius of a free path of an earlier attempt, and targets that close to one (as episodes.actvh.exclude_free_space). On by default: that is this policy.", type: boolean, default: true}
+      actvh_paper:
+        description: The paper's Act-VH rule (actvh.policies.actvh.ActVHPaperPolicy) -- always the maximum-variance voxels of the shape samples (no candidates setting), so its episodes compute the variance without being listed in uncertainty_policies.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          bandwidth_voxels: {description: "MeanShift bandwidth of the candidate clusters, voxels (protocol 2).", type: number, exclusiveMinimum: 0, default: 2.0}
+          n_faces: {description: "Nearest reconstruction faces giving a cluster's flatness and approach (protocol 10).", type: integer, minimum: 1, default: 10}
+          far_side_bonus: {description: "Added to the size (voxels) of a cluster beyond the object's centre as seen from the camera.", type: number, minimum: 0, default: 10.0}
+          flatness_floor: {description: "Added to the flatness (radians) in the score's denominator, so a perfectly flat cluster does not divide by zero.", type: number, exclusiveMinimum: 0, default: 1.0}
+          variance_rtol: {description: "Voxels within this relative tolerance of the maximum variance are candidates.", type: number, minimum: 0, default: 1.0e-6}
+          min_touch_distance_m: {description: "Clusters closer than this to an earlier touch are skipped (protocol 5 cm).", type: number, minimum: 0, default: 0.05}
+          max_candidates: {description: "Ranked candidates returned per step.", type: integer, minimum: 1, default: 10}
+          min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
+          fallback: {description: "When every maximum-variance cluster is dropped, rank the next lower variance levels, then the surface, and halve the touch spacing (as episodes.actvh.fallback); false is the strict paper rule (such a step makes no touch).", type: boolean, default: true}
+          min_touch_distance_floor_m: {description: "With fallback, the touch spacing is halved while it stays at least this (metres; two finger widths).", type: number, exclusiveMinimum: 0, default: 0.0125}
+          exclude_free_space: {description: "Drop candidate voxels within the finger radius of a free path of an earlier attempt (beyond the paper; off: the paper's rule).", type: boolean, default: false}
+      oracle:
+        description: The oracle (actvh.policies.oracle) -- READS THE TRUE MESH, an analysis ceiling and never a robot's policy; simulated episodes only. Touches where the current reconstruction is farthest from the true surface.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          n_samples: {description: "Points sampled on the true surface per step (their distance to the reconstruction is the error).", type: integer, minimum: 1, default: 5000}
+          reconstruction_samples: {description: "Dense samples of the reconstruction whose nearest faces give each true point's exact distance.", type: integer, minimum: 1, default: 20000}
+          error_quantile: {description: "True points at or above this quantile of the error are clustered (with fallback, then every point).", type: number, minimum: 0, maximum: 1, default: 0.9}
+          bandwidth_m: {description: "MeanShift bandwidth of the most-wrong points, metres.", type: number, exclusiveMinimum: 0, default: 0.01}
+          normal_radius_m: {description: "The approach is minus the area-weighted mean true face normal within this radius of the target, metres.", type: number, exclusiveMinimum: 0, default: 0.01}
+          min_touch_distance_m: {description: "Targets closer than this to an earlier touch are skipped (as Act-VH, 5 cm).", type: number, minimum: 0, default: 0.05}
+          min_touch_distance_floor_m: {description: "With fallback, the touch spacing is halved while it stays at least this (metres).", type: number, exclusiveMinimum: 0, default: 0.0125}
+          fallback: {description: "When every cluster is dropped, cluster every true point, then halve the touch spacing (as Act-VH).", type: boolean, default: true}
+          max_candidates: {description: "Ranked candidates returned per step.", type: integer, minimum: 1, default: 10}
+          min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
   long_exploration:
     description: The long exploration (paper Fig. 8), written to results/episodes/<folder>/<run>/<rep>/.
     type: object
