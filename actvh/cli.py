@@ -37,12 +37,16 @@ def _add_next_touch(sub) -> None:
     p.add_argument("--policy", default="actvh",
                    help="touch policy: actvh (default), random, gpis, or a module of the config's policy_packages")
     seed = p.add_mutually_exclusive_group(required=True)
-    seed.add_argument("--run", help="a name for the object: the seed is episode_seed(episodes.seed, run, policy, rep)")
+    seed.add_argument("--run", help="a name for the object: the seed is episode_seed(episodes.seed, run, rep)")
     seed.add_argument("--seed", type=int, help="the episode seed itself")
     p.add_argument("--rep", type=int, default=0, help="repetition, with --run (default 0)")
     p.add_argument("--state", help="state.npz of the previous call (leave out on the first call: k = 0)")
     p.add_argument("--workspace", nargs=6, type=float, metavar=("XMIN", "YMIN", "ZMIN", "XMAX", "YMAX", "ZMAX"),
                    help="reachable box, m: targets and start poses outside it are skipped (default: all reachable)")
+    p.add_argument("--robot", choices=["none", "kinova_gen3"], default="none",
+                   help="kinova_gen3: keep only touches the simulator's Kinova Gen3 with its finger (the config's "
+                        "sim.robot and sim.table) can plan against the cloud and the reconstruction, as the "
+                        "simulated episodes do (default none: every target reachable, or --workspace)")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
 
@@ -61,7 +65,7 @@ def _next_touch(args) -> int:
             args.cloud, args.checkpoint, args.out, config_path=args.config, camera_path=args.camera,
             camera_position_m=args.camera_position, view_direction=args.view_direction, look_at_m=args.look_at,
             touches_path=args.touches, state_path=args.state, policy=args.policy, run=args.run, rep=args.rep,
-            seed=args.seed, workspace_m=ws)
+            seed=args.seed, workspace_m=ws, robot=args.robot)
     except (InputError, ConfigError, PolicyError, FileNotFoundError) as exc:
         print(f"actvh next-touch: error: {exc}", file=sys.stderr)
         return 2

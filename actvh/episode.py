@@ -36,9 +36,11 @@ for k = 0..N, ``touches.csv``, ``timings.csv``, ``free_space.npz``, ``object_wor
 ``episode.json``. The touches table holds no timings (they are in ``timings.csv`` and in
 ``episode.json``'s steps), so that rerunning an episode rewrites it byte for byte.
 
-Seeds: :func:`episode_seed` mixes the base seed, the run, the policy and the repetition with
-SHA-256 (not Python's salted ``hash``), and every random draw of the episode derives from it
-(:func:`sub_seed`), so rerunning one episode gives the same touches.
+Seeds: :func:`episode_seed` mixes the base seed, the run and the repetition with SHA-256 (not
+Python's salted ``hash``), and every random draw of the episode derives from it (:func:`sub_seed`), so
+rerunning one episode gives the same touches. The policy is not in the seed: the episodes of one (run,
+repetition) share the camera cloud and the first completion exactly (a pair starts from the same
+reconstruction) and draw the same random numbers after it.
 """
 
 from __future__ import annotations
@@ -157,7 +159,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     clear_outputs(out_dir)
-    seed = episode_seed(s["seed"], run, policy_name, rep)
+    seed = episode_seed(s["seed"], run, rep)
     policy = make_policy(policy_name, policy_params, policy_packages)
     bounds = float(s["bounds"])
     disc = s["touch_disc"]
@@ -166,7 +168,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     scene.object_mesh_world.export(out_dir / files.OBJECT_WORLD)
     camera = _first_view(scene, s, seed, where, run)
     n_cam = len(camera.points_m)
-    view = Camera(camera.camera_position_m, camera.view_direction)
+    view = Camera.towards_cloud(camera.points_m, camera.camera_position_m)  # what it sees, not the true centre
     cloud = Cloud.from_camera(camera.points_m, camera.camera_position_m)
     n_disc = disc_size(n_cam, disc["fraction"], disc["rings"] + 1)
     log.info("episode %s/%s/%s: seed %d, %d camera points, %d points per touch, %d touches",
@@ -177,7 +179,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     log.info("network without autograd: %s; SDF grid: igr.grid: %s",
              resolve_blas(str(model.config.get("blas", DEFAULT)), str(model.device))[1], grid_method(model))
 
-    with_variance = policy_name in s["uncertainty_policies"]
+    with_variance = policy_name in s["uncertainty_policies"] or bool(getattr(policy, "needs_variance", False))
+    truth = scene.object_mesh_world if getattr(policy, "uses_ground_truth", False) else None
     free = FreePaths(_finger_radius_m(scene))
     rows: list[dict] = []
     steps: list[dict] = []
@@ -189,7 +192,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
             step = run_step(model, cloud, view, k=k, seed=seed, settings=s, previous=previous,
                             with_variance=with_variance, policy=None if last else policy,
                             contacts_m=np.asarray(contacts).reshape(-1, 3), free_paths=free,
-                            reachable=scene.reachable)
+                            planner=scene.planner, ground_truth_mesh_m=truth)
         except ValueError as exc:  # e.g. a cloud smaller than a completion mini-batch
             raise ValueError(f"episode {where}, step k = {k}: {exc}") from exc
         previous = step.state()
@@ -218,7 +221,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     info = {
         "policy": policy_name, "run": run, "rep": int(rep), "seed": seed, "touches": int(touches),
         "contacts": n_contacts, "status": status, "camera_points": n_cam, "points_per_touch": n_disc,
-        "camera_position_m": camera.camera_position_m, "view_direction": camera.view_direction,
+        "camera_position_m": view.camera_position_m, "view_direction": view.view_direction,
+        "uses_ground_truth": bool(getattr(policy, "uses_ground_truth", False)),
         "frame": {"centre_m": frame.centre_m, "scale": frame.scale}, "resolution": int(s["resolution"]),
         "bounds": bounds, "settings": s, "policy_params": policy.params, "steps": steps,
         "free_space": free.summary(), "seconds": time.perf_counter() - t_start,
@@ -289,7 +293,7 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
     seconds_touch = cpu_touch = 0.0
     for attempt, cand in enumerate(cands[: int(s["max_attempts"])]):
         t0, c0 = time.perf_counter(), time.process_time()
-        res = scene.touch(cand.target_m, cand.approach, seed=sub_seed(seed, "touch", k, attempt))
+        res = scene.touch(cand.target_m, cand.approach, seed=sub_seed(seed, "touch", k, attempt), picture=step.picture)
         seconds_touch += time.perf_counter() - t0
         cpu_touch += time.process_time() - c0
         ok, reason = _usable_contact(res, float(s["table_margin_m"]))

@@ -29,8 +29,10 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from actvh import episode_files as files  # noqa: E402
 
-POLICY_STYLES = {"actvh": "-", "random": ":", "gpis": "--"}
-POLICY_LABELS = {"actvh": "Act-VH", "random": "random", "gpis": "GPIS"}
+POLICY_STYLES = {"actvh": "-", "random": ":", "gpis": "--", "actvh_paper": "-.", "random_free": (0, (1, 1)),
+                 "oracle": (0, (5, 1))}
+POLICY_LABELS = {"actvh": "Act-VH", "random": "random", "gpis": "GPIS", "actvh_paper": "Act-VH (paper's rule)",
+                 "random_free": "random, swept space skipped", "oracle": "oracle (reads the true mesh)"}
 METHOD_LABELS = {"igr": "IGR", "bpa": "BPA", "poisson": "Poisson", "hull": "Hull", "alpha": "Alpha",
                  "gpis": "GPIS"}
 METRICS = [("jaccard", "Jaccard similarity [-]"), ("chamfer_mm", "Chamfer distance [mm]")]

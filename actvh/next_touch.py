@@ -38,8 +38,12 @@ A row with a free path adds it to :class:`actvh.free_space.FreePaths` (the tip s
 ``sim.robot.finger_radius_m``): the completion uses them with ``igr.completion.free_space``, the
 policies with ``episodes.<policy>.exclude_free_space``.
 
-Reachability: the simulator asks its inverse kinematics; here there is none. ``workspace_m`` (a box,
-metres) keeps targets and start poses inside it; None takes every target as reachable.
+Reachability: ``robot="kinova_gen3"`` (``--robot kinova_gen3``) plans every candidate with the simulated
+episodes' own planner (:class:`actvh.sim.planning.TouchPlanner`: the Kinova Gen3 with its finger and the
+table of the config's ``sim`` block) against the robot's picture of the object (the cloud and the
+reconstruction's occupied voxels), exactly as a simulated episode does, so a replayed episode proposes the
+same touches. ``workspace_m`` (a box, metres) keeps targets and start poses inside it; with neither, every
+target counts as reachable. A policy that reads the true mesh (``oracle``) is refused: a robot has none.
 """
 
 from __future__ import annotations
@@ -279,7 +283,7 @@ def build_cloud(points_m: np.ndarray, camera: Camera, touches: list[TouchRow], *
 
 def next_touch(model, points_m: np.ndarray, camera: Camera, touches: list[TouchRow] | None, *, seed: int,
                settings: dict, policy, previous: CompletionState | None = None, finger_radius_m: float = 0.006,
-               reachable=None) -> NextTouch:
+               reachable=None, planner=None) -> NextTouch:
     """One step of Algorithm 1 on a given cloud: the ranked next touches.
 
     model : :class:`actvh.igr.IGRModel` (its ``config["completion"]``: ``igr.completion``).
@@ -289,7 +293,11 @@ def next_touch(model, points_m: np.ndarray, camera: Camera, touches: list[TouchR
     block (:func:`actvh.episode.episode_settings`). policy : an :class:`actvh.policies.Policy`.
     previous : the state of the step before (None: this is step 0). finger_radius_m : the finger tip's
     radius (``sim.robot.finger_radius_m``). reachable : ``(target_m, approach) -> bool`` or None.
+    planner : the robot's touch planner (:class:`actvh.sim.planning.TouchPlanner`) or None.
     """
+    if getattr(policy, "uses_ground_truth", False):
+        raise InputError(f"policy {policy.name} reads the true object's mesh (an analysis policy of the "
+                         "simulated study); a robot has no true mesh: choose another policy")
     t0 = time.perf_counter()
     pts = np.asarray(points_m, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < int(settings["min_camera_points"]):
@@ -307,10 +315,10 @@ def next_touch(model, points_m: np.ndarray, camera: Camera, touches: list[TouchR
     k = 0 if previous is None else int(previous.k) + 1
     cloud, contacts, free, table_hits = build_cloud(pts, camera, list(touches or []), seed=seed, k=k,
                                                     settings=settings, finger_radius_m=finger_radius_m)
-    with_variance = policy.name in settings["uncertainty_policies"]
+    with_variance = policy.name in settings["uncertainty_policies"] or bool(getattr(policy, "needs_variance", False))
     step = run_step(model, cloud, camera, k=k, seed=seed, settings=settings, previous=previous,
                     with_variance=with_variance, policy=policy, contacts_m=contacts, free_paths=free,
-                    reachable=reachable)
+                    reachable=reachable, planner=planner)
     return NextTouch(k=k, seed=int(seed), cloud=cloud, step=step, contacts_m=contacts, free_paths=free,
                      table_hits=table_hits, state=step.state(meta), seconds=time.perf_counter() - t0, meta=meta)
 
@@ -372,7 +380,7 @@ def write_outputs(result: NextTouch, out_dir: str | Path, *, start_offset_m: flo
 def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=None, camera_path=None,
                           camera_position_m=None, view_direction=None, look_at_m=None, touches_path=None,
                           state_path=None, policy: str = "actvh", run: str | None = None, rep: int = 0,
-                          seed: int | None = None, workspace_m=None) -> dict:
+                          seed: int | None = None, workspace_m=None, robot: str = "none") -> dict:
     """:func:`next_touch` from files, writing :func:`write_outputs` into ``out_dir``; returns the JSON record.
 
     cloud_path : PLY, metres. checkpoint_path : an IGR ``model.pt``. config_path : a config YAML
@@ -380,7 +388,8 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     or ``camera_position_m`` (plus ``view_direction`` or ``look_at_m``; default: towards the cloud's
     centroid). touches_path : the touches CSV (None: no touches yet). state_path : the previous call's
     ``state.npz`` (None: the first call, k = 0). The seed: ``seed``, else ``episode_seed(episodes.seed,
-    run, policy, rep)``. workspace_m : ``(lo (3,), hi (3,))`` metres or None (everything reachable).
+    run, rep)`` (the same for every policy). workspace_m : ``(lo (3,), hi (3,))`` metres or None (everything reachable).
+    robot : ``"none"`` or ``"kinova_gen3"``: plan each candidate with the simulator's robot (module docstring).
     """
     from actvh import igr
     from actvh.config_check import load_config
@@ -405,8 +414,8 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     camera = camera_from(points, **cam_args)
     if seed is None:
         if run is None:
-            raise InputError("a seed or a run name is needed (the episode seed derives from the run, policy and rep)")
-        seed = episode_seed(cfg["episodes"]["seed"], run, policy, rep)
+            raise InputError("a seed or a run name is needed (the episode seed derives from the run and rep)")
+        seed = episode_seed(cfg["episodes"]["seed"], run, rep)
     episodes = dict(cfg["episodes"])
     settings = episode_settings({k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES})
     pol = make_policy(policy, policy_settings(policy, episodes, cfg.get("policy_params")),
@@ -418,13 +427,21 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     reachable = None
     if workspace_m is not None:
         reachable = workspace_reachable(workspace_m[0], workspace_m[1], touch_cfg["start_offset_m"])
+    planner = None
+    if robot == "kinova_gen3":
+        from actvh.sim.planning import TouchPlanner
+
+        planner = TouchPlanner(cfg["sim"])
+    elif robot != "none":
+        raise InputError(f"robot {robot!r}: 'none' or 'kinova_gen3'")
     result = next_touch(model, points, camera, touches, seed=int(seed), settings=settings, policy=pol,
                         previous=previous, finger_radius_m=float(cfg["sim"]["robot"]["finger_radius_m"]),
-                        reachable=reachable)
+                        reachable=reachable, planner=planner)
     inputs = {"cloud": str(cloud_path), "checkpoint": str(checkpoint_path), "config": str(config_path),
               "touches": None if touches_path is None else str(touches_path),
               "state": None if state_path is None else str(state_path), "run": run, "rep": rep,
               "camera_position_m": camera.camera_position_m, "view_direction": camera.view_direction,
-              "workspace_m": None if workspace_m is None else [list(map(float, w)) for w in workspace_m]}
+              "workspace_m": None if workspace_m is None else [list(map(float, w)) for w in workspace_m],
+              "robot": robot}
     return write_outputs(result, out_dir, start_offset_m=float(touch_cfg["start_offset_m"]),
                          beyond_m=float(touch_cfg["beyond_m"]), inputs=inputs)

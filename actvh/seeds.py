@@ -1,8 +1,11 @@
 """Seeds of an episode: SHA-256 mixes, stable across processes (unlike Python's salted ``hash``).
 
-:func:`episode_seed` mixes the config's base seed, the run, the policy and the repetition; every random
-draw of the episode (the capture, each completion, each policy call, each touch, each disc) gets its
-own seed from it with :func:`sub_seed`, e.g. ``sub_seed(seed, "complete", k)``. The simulated episodes
+:func:`episode_seed` mixes the config's base seed, the run and the repetition -- not the policy: the
+episodes of one (run, repetition) under different policies are a pair (or a set), and share every draw
+up to the first policy call (the capture, the first completion), and after it the same random numbers
+for the same labels (common random numbers), so their difference is the policies' and not the seeds'.
+Every random draw of the episode (the capture, each completion, each policy call, each touch, each disc)
+gets its own seed from it with :func:`sub_seed`, e.g. ``sub_seed(seed, "complete", k)``. The simulated episodes
 (:mod:`actvh.episode`) and ``python -m actvh next-touch`` (:mod:`actvh.next_touch`) use the same labels,
 so a replayed episode draws the same numbers.
 
@@ -24,9 +27,10 @@ def stable_hash(*parts: Any) -> int:
     return int.from_bytes(hashlib.sha256(text.encode()).digest()[:8], "little") >> 1
 
 
-def episode_seed(base_seed: int, run: str, policy: str, rep: int) -> int:
-    """The seed of one episode, from the config's base seed, the run, the policy and the repetition."""
-    return stable_hash("episode", int(base_seed), run, policy, int(rep))
+def episode_seed(base_seed: int, run: str, rep: int) -> int:
+    """The seed of the episodes of one (run, repetition), from the config's base seed, the run and the
+    repetition; the same for every policy (the module docstring says why)."""
+    return stable_hash("pair", int(base_seed), run, int(rep))
 
 
 def sub_seed(seed: int, *label: Any) -> int:

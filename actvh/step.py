@@ -100,6 +100,18 @@ class Camera:
             raise ValueError(f"camera: position {self.camera_position_m} and view direction {self.view_direction} "
                              "must be finite, the direction non-zero")
 
+    @classmethod
+    def towards_cloud(cls, points_m: np.ndarray, camera_position_m: np.ndarray) -> "Camera":
+        """The camera at ``camera_position_m`` (3,) looking at the centroid of what it sees, ``points_m``
+        (n, 3) metres: the view axis a robot knows (the simulated episodes and ``next-touch`` alike), not
+        the true object's centre."""
+        pos = np.asarray(camera_position_m, dtype=float).reshape(3)
+        v = np.asarray(points_m, dtype=float).reshape(-1, 3).mean(axis=0) - pos
+        n = np.linalg.norm(v)
+        if not np.isfinite(n) or n < 1e-9:
+            raise ValueError(f"camera: the camera position {pos.tolist()} coincides with its cloud's centroid")
+        return cls(pos, v / n)
+
 
 @dataclass
 class Cloud:
@@ -212,6 +224,7 @@ class StepResult:
     policy_info: dict = field(default_factory=dict)
     seconds_policy: float = 0.0
     cpu_seconds_policy: float = 0.0
+    picture: Any = None
 
     @property
     def frame(self):
@@ -237,10 +250,53 @@ class StepResult:
                             bounds=bounds, n_samples=self.n_samples)
 
 
+def _complete(model, cloud: Cloud, normals_c, weights, kwargs: dict, cfg: dict, previous, warm: bool,
+              with_variance: bool, seed: int, k: int):
+    """The step's completion: the reconstruction's chain alone, then (``with_variance`` and ``shape_samples:
+    chains`` with C > 1) the other C - 1 chains in a completion of their own, seeded
+    ``sub_seed(seed, "samples", k)``, merged into one :class:`actvh.igr.Completion` (chain 0 the
+    reconstruction). So the reconstruction is the same whether or not the policy asks for shape samples:
+    the episodes of one (run, repetition) start from the same first completion, whatever their policy."""
+    from actvh import igr
+
+    n_chains = max(1, int(cfg["chains"])) if cfg["shape_samples"] == "chains" else 1
+    split = with_variance and n_chains > 1
+
+    def run(rows: slice, chains: int, chain_seed: int):
+        kw = dict(kwargs, chains=chains, seed=chain_seed)
+        if previous is not None and warm:
+            kw["init_latent"] = np.asarray(previous.chain_latents)[rows]
+            if "init_centres_m" in kw:
+                kw["init_centres_m"] = np.asarray(previous.chain_centres_m)[rows]
+        if "init_offsets" in kw and kw["init_offsets"] is not None:
+            kw["init_offsets"] = np.asarray(kw["init_offsets"])[rows]
+        return igr.complete(model, cloud.points_m, normals_c, normal_weights=weights, **kw)
+
+    if not split:
+        return run(slice(None), n_chains if with_variance else 1, sub_seed(seed, "complete", k))
+    main = run(slice(0, 1), 1, sub_seed(seed, "complete", k))
+    extra = run(slice(1, None), n_chains - 1, sub_seed(seed, "samples", k))
+    frame = main.frame
+    axis = np.zeros(3) if kwargs.get("view_direction") is None else \
+        np.asarray(kwargs["view_direction"], float) / np.linalg.norm(kwargs["view_direction"])
+    # each extra chain's frame centre relative to the reconstruction's, normalised (as complete() gives them)
+    rel = (np.asarray(extra.chain_centres_m) - frame.centre_m[None]) * float(frame.scale)
+    latents = np.vstack([main.chain_latents, extra.chain_latents]).astype(np.float32)
+    main.shape_samples = latents.copy()
+    main.sample_steps = np.concatenate([main.sample_steps[-1:], extra.sample_steps]).astype(int)
+    main.sample_offsets_norm = np.vstack([np.zeros((1, 3)), rel])
+    main.chain_latents = latents
+    main.chain_offsets_norm = np.concatenate([[0.0], rel @ axis])
+    main.chain_centres_m = np.vstack([main.chain_centres_m, extra.chain_centres_m])
+    main.info = {**main.info, "chains": n_chains, "sample_chains_seed": "samples"}
+    return main
+
+
 def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings: dict,
              previous: CompletionState | None = None, with_variance: bool = True, policy=None,
              contacts_m: np.ndarray | None = None, free_paths=None,
-             reachable: Callable[[np.ndarray, np.ndarray], bool] | None = None) -> StepResult:
+             reachable: Callable[[np.ndarray, np.ndarray], bool] | None = None, planner=None,
+             ground_truth_mesh_m=None) -> StepResult:
     """One step of Algorithm 1 (see the module docstring).
 
     Parameters
@@ -252,7 +308,8 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         with ``steps_after_touch``, from new random latents (``warm_start: false``) or warm-started
         from ``previous``.
     seed : the episode's seed (:func:`actvh.seeds.episode_seed`); the completion draws with
-        ``sub_seed(seed, "complete", k)``, the policy with ``sub_seed(seed, "policy", k)``.
+        ``sub_seed(seed, "complete", k)`` (its extra shape-sample chains with ``sub_seed(seed, "samples",
+        k)``), the policy with ``sub_seed(seed, "policy", k)``.
     settings : the resolved ``episodes:`` block (:func:`actvh.episode.episode_settings`): resolution, bounds.
     previous : the previous step's :class:`CompletionState` (None at k = 0).
     with_variance : run the extra chains and their grids (the policy looks at the variance).
@@ -260,7 +317,13 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     contacts_m : (t, 3) metres, the contacts added to the cloud so far (the policy keeps away from them).
     free_paths : :class:`actvh.free_space.FreePaths` of earlier attempts, or None: the completion uses them
         with ``igr.completion.free_space``, the policies with their ``exclude_free_space``.
-    reachable : ``(target_m, approach) -> bool`` or None (everything reachable).
+    reachable : ``(target_m, approach) -> bool`` or None (everything reachable), e.g. a workspace box.
+    planner : the robot's own touch planner (:class:`actvh.sim.planning.TouchPlanner`: its kinematics and
+        the table) or None: a touch is reachable when it plans against this step's
+        :class:`actvh.sim.planning.RobotPicture` (the cloud and the reconstruction's occupied voxels), never
+        the true object. The picture is kept in ``StepResult.picture`` for the touch's execution.
+    ground_truth_mesh_m : the true object (trimesh, world metres), handed only to a policy with
+        ``uses_ground_truth`` (the analysis policy ``oracle``); never to any other.
     """
     from actvh import igr
     from actvh.policies import PolicyState
@@ -273,12 +336,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     warm = k > 0 and bool(cfg["warm_start"])  # false: each step after a touch starts from fresh latents
     steps = cfg["steps"] if k == 0 else cfg["steps_after_touch"]
     normals_c, weights = completion_normals(cloud.points_m, cloud.normals_m, cloud.touch_mask, cfg["touch_normals"])
-    kwargs = dict(steps=int(steps), sample_every=cfg["sample_every"], seed=sub_seed(seed, "complete", k),
-                  normal_weights=weights, camera_position_m=camera.camera_position_m)
-    if not with_variance:  # a policy that does not look at the variance: the reconstruction's chain only
-        kwargs["chains"] = 1
-    if previous is not None and warm:
-        kwargs["init_latent"] = previous.chain_latents
+    kwargs = dict(steps=int(steps), sample_every=cfg["sample_every"], camera_position_m=camera.camera_position_m)
     if k == 0 or bool(cfg["refit_frame"]):
         kwargs["view_direction"] = camera.view_direction
         if previous is not None and warm:
@@ -288,7 +346,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
                       view_direction=camera.view_direction)
     if free_paths is not None and len(free_paths):
         kwargs.update(free_segments_m=free_paths.segments_m, free_radius_m=free_paths.radius_m)
-    completion = igr.complete(model, cloud.points_m, normals_c, **kwargs)
+    completion = _complete(model, cloud, normals_c, weights, kwargs, cfg, previous, warm, with_variance, seed, k)
     frame = completion.frame
     mesh, failure = None, None
     vol = igr.sdf_grid(model, completion.latent, res, bounds)  # fp32: the mesh and its occupancy
@@ -325,14 +383,37 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
 
     t0, c0 = time.perf_counter(), time.process_time()
     contacts = np.zeros((0, 3)) if contacts_m is None else np.asarray(contacts_m, dtype=float).reshape(-1, 3)
+    check = reachable
+    if planner is not None:
+        from actvh.sim.planning import RobotPicture
+
+        out.picture = RobotPicture.from_grid(cloud.points_m, occupied, frame, bounds)
+        check = _and_reachable(reachable, planner, out.picture)
+    truth = None
+    if getattr(policy, "uses_ground_truth", False):
+        if ground_truth_mesh_m is None:
+            raise ValueError(f"policy {policy.name} reads the true mesh (an analysis policy); only a simulated "
+                             "episode can give it")
+        truth = ground_truth_mesh_m
     state = PolicyState(
         k=len(contacts), points_m=cloud.points_m, normals_m=cloud.normals_m, touch_mask=cloud.touch_mask,
         camera_position_m=np.asarray(camera.camera_position_m, float),
         view_direction=np.asarray(camera.view_direction, float), frame=frame, bounds=bounds,
         mesh_m=mesh, occupied=occupied, variance=variance if with_variance else None,
-        touches_m=contacts, reachable=reachable, free_paths=free_paths)
+        touches_m=contacts, reachable=check, free_paths=free_paths, ground_truth_mesh_m=truth)
     out.candidates = policy.propose(state, np.random.default_rng(sub_seed(seed, "policy", k)))
     out.policy_info = dict(policy.last_info)
     out.seconds_policy = time.perf_counter() - t0
     out.cpu_seconds_policy = time.process_time() - c0
     return out
+
+
+def _and_reachable(reachable, planner, picture):
+    """``(target_m, approach) -> bool``: ``reachable`` (None: true) and the planner's check against ``picture``."""
+
+    def check(target_m, approach) -> bool:
+        if reachable is not None and not reachable(target_m, approach):
+            return False
+        return bool(planner.reachable(target_m, approach, picture))
+
+    return check

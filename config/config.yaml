@@ -146,7 +146,10 @@ igr:
 # policy; every key in the schema's episodes block (protocol values).
 touches: 5
 repetitions: 3
-policies: [actvh, random, gpis]
+# The policies compared on the same episodes (docs/episodes.md, "The policies"): ours (actvh), the
+# paper's rule on today's completion (actvh_paper), the paper's random and a random that skips swept
+# space as Act-VH does (random_free), GPIS, and the ceiling (oracle: reads the true mesh, analysis only).
+policies: [actvh, actvh_paper, random, random_free, gpis, oracle]
 episodes:
   seed: 0
   max_attempts: 5
@@ -166,6 +169,7 @@ episodes:
           candidates: evidence, exclude_free_space: true}
   uncertainty_policies: []
   random: {n_faces: 10, max_checks: 200}
+  random_free: {n_faces: 10, max_checks: 200}
   gpis: {resolution: 40, padding: 0.6, gpis: {max_points: 350}}
 # The long exploration (paper Fig. 8): 50 touches of Act-VH on three objects x 1 repetition,
 # in results/episodes/actvh_long/ (build with: snakemake --cores 2 episodes).

@@ -87,7 +87,7 @@ def test_episode_writes_every_output(episode):
     assert (out / "timings.csv").is_file()
     on_disk = json.loads((out / "episode.json").read_text())
     assert on_disk["policy"] == "actvh" and on_disk["run"] == "tiny_box" and on_disk["rep"] == 0
-    assert on_disk["seed"] == episode_seed(0, "tiny_box", "actvh", 0) == info["seed"]
+    assert on_disk["seed"] == episode_seed(0, "tiny_box", 0) == info["seed"]
     assert on_disk["touches"] == n and len(on_disk["steps"]) == n + 1
     assert on_disk["status"] in ("ok", "partial", "no_contact")
     # the completion's settings as the episode used them (the model's igr.completion with defaults)
@@ -146,7 +146,7 @@ def test_rerunning_gives_the_same_files(tiny_model, box_scene, episode, tmp_path
     are byte-identical (timings live in timings.csv and episode.json only)."""
     out, _ = episode
     again = run_episode(box_scene, tiny_model, "actvh", tmp_path / "again", run="tiny_box", rep=0, touches=2)
-    assert again["seed"] == episode_seed(0, "tiny_box", "actvh", 0)
+    assert again["seed"] == episode_seed(0, "tiny_box", 0)
     names = ["touches.csv"] + [f"{stem}_k{k}.{ext}" for k in range(3)
                                for stem, ext in (("cloud", "ply"), ("touch_points", "npy"))]
     for name in names:
@@ -162,7 +162,7 @@ class _MissEverything:
     def __getattr__(self, name):
         return getattr(self._scene, name)
 
-    def touch(self, target_m, approach, seed=0):
+    def touch(self, target_m, approach, seed=0, picture=None):
         from actvh.sim import TouchResult
 
         return TouchResult("no_contact", None, None, float("nan"), 0.01, reason="path cleared the object")
@@ -192,16 +192,16 @@ def test_an_object_the_camera_does_not_see_fails_naming_it(tiny_model, tmp_path)
         run_episode(scene, tiny_model, "actvh", tmp_path / "ep", run="hidden_box", rep=0, touches=1)
 
 
-def test_seeds_are_stable_across_processes_and_differ_per_episode():
-    seeds = {episode_seed(0, r, p, k) for r in ("a", "a@y90") for p in ("actvh", "random") for k in (0, 1)}
-    assert len(seeds) == 8
-    code = "from actvh.episode import episode_seed; print(episode_seed(0, '021_bleach_cleanser@y90', 'gpis', 2))"
+def test_seeds_are_stable_across_processes_and_differ_per_run_and_repetition_not_per_policy():
+    seeds = {episode_seed(0, r, k) for r in ("a", "a@y90") for k in (0, 1)}
+    assert len(seeds) == 4
+    code = "from actvh.episode import episode_seed; print(episode_seed(0, '021_bleach_cleanser@y90', 2))"
     outs = set()
     for hs in ("1", "2"):
         env = {**os.environ, "PYTHONHASHSEED": hs}
         outs.add(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                                 check=True).stdout.strip())
-    assert outs == {str(episode_seed(0, "021_bleach_cleanser@y90", "gpis", 2))}
+    assert outs == {str(episode_seed(0, "021_bleach_cleanser@y90", 2))}
     assert 0 <= sub_seed(123, "touch", 0, 1) < 2**31 - 1
 
 
@@ -320,6 +320,24 @@ def test_variance_only_for_the_policies_that_use_it(tiny_model, box_scene, tmp_p
     else:
         assert int(u["n_samples"]) == 0 and np.isnan(u["variance"]).all()
         assert info["steps"][0]["max_variance"] is None
+
+
+def test_a_pair_starts_from_the_same_first_view_and_first_completion(tiny_model, box_scene, episode, tmp_path):
+    """The episodes of one (run, repetition) share everything before the first policy call: the camera
+    cloud and the k = 0 reconstruction are identical byte for byte, though Act-VH (shape samples from
+    three chains) and random (one chain) complete differently otherwise; after it the touches differ."""
+    out_a, _ = episode
+    out_r = tmp_path / "random" / "tiny_box" / "0"
+    run_episode(box_scene, tiny_model, "random", out_r, run="tiny_box", rep=0, touches=1)
+    assert (out_a / "cloud_k0.ply").read_bytes() == (out_r / "cloud_k0.ply").read_bytes()
+    assert (out_a / "igr_k0.ply").read_bytes() == (out_r / "igr_k0.ply").read_bytes()
+    ua, ur = np.load(out_a / "uncertainty_k0.npz"), np.load(out_r / "uncertainty_k0.npz")
+    assert np.array_equal(ua["occupied"], ur["occupied"])
+    assert int(ua["n_samples"]) == 3 and int(ur["n_samples"]) == 0  # the samples were made apart from it
+    # another repetition is another draw: a different first completion
+    out_1 = tmp_path / "random" / "tiny_box" / "1"
+    run_episode(box_scene, tiny_model, "random", out_1, run="tiny_box", rep=1, touches=0)
+    assert (out_1 / "igr_k0.ply").read_bytes() != (out_r / "igr_k0.ply").read_bytes()
 
 
 def test_actvh_runs_independent_chains_and_other_policies_one(episode):

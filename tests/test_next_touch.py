@@ -63,20 +63,6 @@ def box_scene(tmp_path_factory):
     return build_scene(trimesh.creation.box(extents=BOX), "tiny_box", SIM, cache_dir=tmp_path_factory.mktemp("sim"))
 
 
-class _NoIK:
-    """The box scene with reachability always true (next-touch has no inverse kinematics); the touches
-    themselves are simulated as usual, so an attempt can still be unreachable or miss."""
-
-    def __init__(self, scene):
-        self._scene = scene
-
-    def __getattr__(self, name):
-        return getattr(self._scene, name)
-
-    def reachable(self, target_m, approach):
-        return True
-
-
 def _touch_rows_before(rows, k):
     """The episode's attempts of steps before k that moved the finger, as a next-touch touches CSV."""
     out = []
@@ -105,13 +91,14 @@ def _write_csv(path, rows):
 @pytest.mark.parametrize("free", [False, True], ids=["defaults", "free_space"])
 def test_a_replayed_episode_gives_the_same_touches_and_meshes(free, tiny_model_path, box_scene, tmp_path):
     """Run a short Act-VH episode in the simulator, then feed its camera cloud and its contacts (and free
-    paths) step by step to next-touch: every step's ranked touches, cloud and reconstruction are the
-    episode's, bit for bit."""
+    paths) step by step to next-touch with the robot's planner (``--robot kinova_gen3``): every step's
+    ranked touches, cloud and reconstruction are the episode's, bit for bit. No reachability is overridden:
+    both plan against the robot's own picture (the cloud and the reconstruction), never the true box."""
     igr_cfg = {**TINY, "completion": {**TINY["completion"], "free_space": free}}
     episodes = {"resolution": 24, "actvh": {"exclude_free_space": free}}
     model = igr.load_model(tiny_model_path, igr_cfg)
     ep = tmp_path / "episode"
-    info = run_episode(_NoIK(box_scene), model, "actvh", ep, run="tiny_box", rep=0, touches=TOUCHES,
+    info = run_episode(box_scene, model, "actvh", ep, run="tiny_box", rep=0, touches=TOUCHES,
                        settings={"resolution": 24}, policy_params=episodes["actvh"])
     assert info["contacts"] >= 1, info["steps"]  # the replay adds touch discs
     with open(ep / "touches.csv") as f:
@@ -127,7 +114,7 @@ def test_a_replayed_episode_gives_the_same_touches_and_meshes(free, tiny_model_p
         out = tmp_path / f"k{k}"
         args = ["next-touch", "--cloud", str(ep / "cloud_k0.ply"), "--camera", str(tmp_path / "camera.json"),
                 "--checkpoint", str(tiny_model_path), "--config", str(tmp_path / "config.yaml"), "--run", "tiny_box",
-                "--out", str(out)]
+                "--robot", "kinova_gen3", "--out", str(out)]
         if k > 0:
             _write_csv(tmp_path / f"touches_{k}.csv", _touch_rows_before(rows, k))
             args += ["--touches", str(tmp_path / f"touches_{k}.csv"), "--state", str(state)]

@@ -1,10 +1,11 @@
-"""Touches: contact at a face, no contact beside, unreachable out of reach, timeout; CUSUM."""
+"""Touches: contact at a face, no contact beside, unreachable out of reach, timeout; the simulated
+transfer (no false alarms, a contact or a block on the way); CUSUM. The planner: test_sim_planning.py."""
 
 import numpy as np
 import pytest
 import trimesh
 
-from actvh.sim import OUTCOMES, build_scene
+from actvh.sim import OUTCOMES, RobotPicture, build_scene
 from actvh.sim.touch import Cusum, plan_touch
 
 BOX_EXTENTS = (0.08, 0.16, 0.20)
@@ -89,114 +90,6 @@ def test_bad_input_is_a_clear_error(box_scene):
         box_scene.touch([np.nan, 0, 0.1], [1, 0, 0])
 
 
-def test_plan_is_a_straight_line_with_the_finger_along_the_approach(box_scene):
-    target, approach = np.array([0.55, 0.0, 0.15]), np.array([1.0, 0.0, 0.0])
-    plan = plan_touch(box_scene, target, approach)
-    assert plan.ok
-    for s, q in zip(plan.s_m, plan.q):
-        pos, R = box_scene.ik.site_pose(q)
-        np.testing.assert_allclose(pos, target + (s - 0.05) * approach, atol=2e-3)
-        assert np.dot(R[:, 2], approach) > np.cos(0.03)
-
-
-def _shortcut_and_full_plan(scene, cases, monkeypatch):
-    """plan_touch of each (target, approach) with the IK-free shortcut, then with it switched off."""
-    import actvh.sim.touch as touch
-
-    quick = [plan_touch(scene, t, a) for t, a in cases]
-    calls = []
-    monkeypatch.setattr(touch, "_start_unreachable", lambda scene, start, direction: calls.append(start) and None)
-    full = [plan_touch(scene, t, a) for t, a in cases]
-    monkeypatch.undo()
-    assert len(calls) == len(cases)
-    return quick, full
-
-
-def test_a_finger_in_the_table_is_unreachable_without_ik(box_scene, monkeypatch):
-    """The shortcut answers what the full plan answers (unreachable) for starts inside the table box
-    and for starts above it whose finger, pointing up, would reach into it; it stays out of the way
-    for a start just above the table top."""
-    import actvh.sim.touch as touch
-
-    lo, hi = box_scene.object_mesh_world.bounds
-    centre = box_scene.object_mesh_world.bounds.mean(axis=0)
-    # targets low on the box, approached upwards: start = target - 5 cm * approach lies in the table
-    inside = [([lo[0], 0.0, 0.01], [1.0, 0.0, 1.0]), ([lo[0], 0.03, 0.02], [0.3, 0.2, 1.0]),
-              ([hi[0], 0.0, 0.01], [-1.0, 0.0, 1.0]), ([centre[0], lo[1], 0.015], [0.0, 1.0, 0.8]),
-              ([centre[0], hi[1], 0.01], [0.2, -1.0, 1.0]), ([centre[0], 0.0, 0.01], [0.0, 0.0, 1.0])]
-    # starts 1-3 cm above the table, the finger steeply up: its rod behind the tip lies in the table
-    rod = [([lo[0], 0.0, 0.06], [0.3, 0.0, 1.0]), ([hi[0], 0.02, 0.07], [-0.5, 0.0, 1.0]),
-           ([centre[0], lo[1], 0.05], [0.0, 1.0, 0.6])]
-    quick, full = _shortcut_and_full_plan(box_scene, inside + rod, monkeypatch)
-    assert all(not p.ok and "start pose is" in p.reason and "inside the table" in p.reason
-               for p in quick[:len(inside)]), [p.reason for p in quick]
-    assert all(not p.ok and "behind the tip" in p.reason for p in quick[len(inside):]), [p.reason for p in quick]
-    assert not any(p.ok for p in full), [p.reason for p in full]  # the IK path says unreachable too
-    tol, ang = box_scene.ik.position_tolerance_m, box_scene.ik.angle_tolerance_rad
-    down, side = np.array([0.0, 0.0, -1.0]), np.array([1.0, 0.0, 0.0])
-    # a start 1 mm above the top, or only the IK tolerance deep, is left to the plan
-    assert touch._finger_in_table(box_scene, np.array([0.5, 0.0, 0.001]), side, tol, ang) is None
-    assert touch._finger_in_table(box_scene, np.array([0.5, 0.0, -0.0015]), side, tol, ang) is None
-    depth, behind = touch._finger_in_table(box_scene, np.array([0.5, 0.0, -0.01]), side, tol, ang)
-    assert depth == pytest.approx(0.01) and behind == 0.0
-    assert touch._finger_in_table(box_scene, np.array([3.0, 0.0, -0.01]), side, tol, ang) is None  # beside it
-    assert touch._finger_in_table(box_scene, np.array([0.5, 0.0, 0.02]), down, tol, ang) is None  # rod above
-    # 2 cm above the top, 45 degrees up: the rod is in the table from 31 mm behind the tip on
-    depth, behind = touch._finger_in_table(box_scene, np.array([0.5, 0.0, 0.02]), np.array([1.0, 0.0, 1.0]) /
-                                           np.sqrt(2.0), tol, ang)
-    assert 0.03 < behind < 0.05 and depth > tol + behind * ang + 1e-3
-    # a reachable touch is planned as before
-    assert plan_touch(box_scene, [lo[0], 0.0, 0.1], [1.0, 0.0, 0.0]).ok
-
-
-def test_a_wrist_beyond_reach_is_unreachable_without_ik(box_scene, monkeypatch):
-    """Starts on the far side of the object, the finger pointing back at the robot (or far out and
-    high), put the wrist beyond what the arm reaches: the shortcut and the full plan agree."""
-    lo, hi = box_scene.object_mesh_world.bounds
-    far = [([hi[0], 0.0, 0.1], [-1.0, 0.0, 0.0]), ([hi[0], hi[1], 0.15], [-1.0, -1.0, 0.0]),
-           ([1.0, 0.0, 0.3], [0.0, 0.0, -1.0]), ([hi[0], lo[1], 0.05], [-1.0, 0.3, -0.2])]
-    quick, full = _shortcut_and_full_plan(box_scene, far, monkeypatch)
-    assert all(not p.ok and "beyond its reach" in p.reason for p in quick), [p.reason for p in quick]
-    assert not any(p.ok for p in full), [p.reason for p in full]
-    assert all("no IK solution" in p.reason for p in full), [p.reason for p in full]
-    # a reachable start is left to the plan and planned
-    from actvh.sim.robot import wrist_reach
-
-    reach = wrist_reach(box_scene.model, box_scene.arm, box_scene.ik)
-    start = np.array([lo[0] - 0.05, 0.0, 0.1])
-    assert reach.excess_m(start, np.array([1.0, 0.0, 0.0]), 1e-3, 0.02) < 0
-    assert plan_touch(box_scene, [lo[0], 0.0, 0.1], [1.0, 0.0, 0.0]).ok
-
-
-def test_the_wrist_reach_bounds_every_posture(box_scene):
-    """WristReach holds at random joint configurations: the wrist centre (joint 6's anchor) within
-    radius_m of centre_m, and behind_tip_m behind the tip on the tool axis (within offset_m); the
-    bound is tight to a few millimetres (the arm stretched out)."""
-    import mujoco
-
-    from actvh.sim.robot import wrist_reach
-
-    reach = wrist_reach(box_scene.model, box_scene.arm, box_scene.ik)
-    assert reach is not None and 0.7 < reach.radius_m < 0.8 and 0.3 < reach.behind_tip_m < 0.4
-    m = box_scene.model
-    data = mujoco.MjData(m)
-    j6, site = m.joint(box_scene.arm.joints[5]).id, m.site(box_scene.arm.tip_site).id
-    lo = np.where(m.jnt_limited, m.jnt_range[:, 0], -np.pi)
-    hi = np.where(m.jnt_limited, m.jnt_range[:, 1], np.pi)
-    rng = np.random.default_rng(0)
-    gap, off = [], []
-    for _ in range(3000):
-        data.qpos[:] = rng.uniform(lo, hi)
-        mujoco.mj_kinematics(m, data)
-        wrist, tip = data.xanchor[j6], data.site_xpos[site]
-        axis = data.site_xmat[site].reshape(3, 3) @ box_scene.ik.axis
-        gap.append(reach.radius_m - np.linalg.norm(wrist - reach.centre_m))
-        off.append(np.linalg.norm(wrist - (tip - reach.behind_tip_m * axis)))
-        assert reach.excess_m(tip, axis, 0.0, 0.0) <= 0.0  # a pose the arm takes is never "beyond reach"
-    assert min(gap) >= 0 and min(gap) < 0.02
-    assert max(off) <= reach.offset_m + 1e-9
-
-
 def test_cusum_protocol_numbers():
     det = Cusum(2, threshold=1.25, drift=0.25)
     fired = [det.update(np.array([0.5, 0.0])) for _ in range(8)]
@@ -214,3 +107,58 @@ def test_scene_cached_makes_a_helper_once(box_scene):
     first = box_scene.cached("test_helper", lambda: calls.append(1) or object())
     assert box_scene.cached("test_helper", lambda: calls.append(1) or object()) is first
     assert calls == [1]
+
+
+def test_plan_touch_is_the_scene_planners_plan(box_scene):
+    target, approach = [0.55, 0.0, 0.15], [1.0, 0.0, 0.0]
+    a, b = plan_touch(box_scene, target, approach), box_scene.planner.plan(target, approach)
+    assert a.ok and b.ok
+    np.testing.assert_array_equal(a.q, b.q)
+
+
+def test_free_transfers_raise_no_alarm(tmp_path):
+    """A 3 cm cube far to the side: transfers to several start poses and their lines through empty
+    space end as no_contact, the residual under the CUSUM's drift all the way."""
+    cube = trimesh.creation.box(extents=(0.03, 0.03, 0.03))
+    scene = build_scene(cube, "far_cube", {"object": {"xy_m": [0.9, 0.5]}, "collision": {"method": "hull"}})
+    cases = [([0.55, 0.0, 0.15], [1.0, 0.0, 0.0]), ([0.6, 0.0, 0.3], [0.0, 0.0, -1.0]),
+             ([0.55, 0.1, 0.12], [1.0, -0.3, 0.0]), ([0.5, -0.15, 0.25], [1.0, 0.0, -0.6]),
+             ([0.62, 0.15, 0.28], [0.2, 0.0, -1.0])]
+    drift = scene.config["contact"]["drift"]
+    for i, (target, approach) in enumerate(cases):
+        res = scene.touch(target, approach, seed=i)
+        assert res.outcome == "no_contact", (target, res.reason)
+        assert res.extras["phase"] == "line" and res.extras["transfer_s"] > 1.0
+        assert res.extras["max_deviation_nm"] < drift, (target, res.extras)
+        assert res.start_m is not None and res.path_end_m is not None
+
+
+def test_an_arm_link_that_hits_the_object_on_the_transfer_is_blocked(box_scene):
+    """Planned blind (no picture), the bracelet meets the box on the way to a start beside it: the
+    outcome is blocked, nothing perceived; the robot's picture of the box would have avoided it."""
+    target, approach = [0.456, -0.209, 0.091], [-0.474, -0.877, -0.078]
+    res = box_scene.touch(target, approach, seed=0)
+    assert res.outcome == "blocked" and res.outcome in OUTCOMES, res.reason
+    assert "Bracelet_Link" in res.reason and "transfer" in res.reason
+    assert res.extras["phase"] == "transfer" and res.extras["link"].endswith("Bracelet_Link")
+    assert res.extras["geom"].endswith("b_collision")
+    assert res.perceived_m is None and res.start_m is None and res.path_end_m is None
+    assert res.touched == "object" and res.true_m is not None
+    np.testing.assert_allclose(box_scene.data.qpos, box_scene.arm.home_qpos)
+    picture = RobotPicture(box_scene.capture().points_m)
+    assert not box_scene.reachable(target, approach, picture)
+    assert box_scene.touch(target, approach, picture=picture).outcome == "unreachable"
+
+
+def test_the_finger_meeting_the_object_on_the_transfer_is_a_contact(box_scene):
+    """Planned blind, the start lies inside the box: the finger meets the box's top on the way there;
+    a contact on the transfer, the disc's approach the tip's motion, no free line."""
+    lo, hi = box_scene.object_mesh_world.bounds
+    res = box_scene.touch([hi[0] + 0.02, 0.0, 0.1], [1.0, 0.0, 0.0], seed=0)
+    assert res.outcome == "contact" and res.touched == "object", res.reason
+    assert res.extras["phase"] == "transfer" and res.extras["link"].endswith("finger")
+    assert res.start_m is None and res.path_end_m is None
+    assert abs(res.true_m[2] - hi[2]) < 0.002  # on the top
+    assert res.error_mm < 15.0  # the rod's side may meet the top's edge a little behind the tip
+    assert res.approach[2] < -0.9  # moving down onto the top, not along the requested +x
+    assert np.linalg.norm(res.approach) == pytest.approx(1.0)

@@ -42,6 +42,9 @@ DEFAULT_SIM_CONFIG: dict = {
         "torque_noise_nm": 0.02,
         "ik_restarts": 4,
         "timeout_s": 10.0,
+        "transfer_speed_rad_s": 1.0,
+        "finger_margin_m": 0.002,
+        "link_clearance_m": 0.005,
     },
     "contact": {"threshold": 1.25, "drift": 0.25, "torque_unit_nm": 1.0, "rate_hz": 100.0},
     "collision": dict(DEFAULT_COLLISION),
@@ -66,11 +69,12 @@ def resolve_sim_config(sim_config: dict | None) -> dict:
     merge(out, sim_config or {}, "sim")
     if out["camera"]["render"] not in ("raycast", "egl"):
         raise ValueError(f"sim.camera.render must be 'raycast' or 'egl', got {out['camera']['render']!r}")
-    for key in ("speed_m_s", "return_speed_m_s", "waypoint_m", "timestep_s", "gain_rad_s"):
+    for key in ("speed_m_s", "return_speed_m_s", "waypoint_m", "timestep_s", "gain_rad_s", "transfer_speed_rad_s"):
         if not out["touch"][key] > 0:
             raise ValueError(f"sim.touch.{key} must be positive, got {out['touch'][key]}")
-    if out["touch"]["start_offset_m"] < 0 or out["touch"]["beyond_m"] < 0:
-        raise ValueError("sim.touch.start_offset_m and sim.touch.beyond_m must be >= 0")
+    for key in ("start_offset_m", "beyond_m", "finger_margin_m", "link_clearance_m"):
+        if not out["touch"][key] >= 0:
+            raise ValueError(f"sim.touch.{key} must be >= 0, got {out['touch'][key]}")
     if not (out["contact"]["threshold"] > 0 and out["contact"]["drift"] >= 0 and out["contact"]["torque_unit_nm"] > 0):
         raise ValueError(f"sim.contact: threshold and torque_unit_nm must be > 0, drift >= 0; got {out['contact']}")
     return out

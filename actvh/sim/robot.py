@@ -36,6 +36,11 @@ HOME_QPOS: tuple[float, ...] = (0.0, -0.35, 0.0, -2.3, 0.0, -0.9, 1.5708)
 #: Ready posture (rad, robosuite's initial pose): the tool pointing down in front of the base.
 #: Inverse kinematics starts from it and its posture task pulls towards it.
 READY_QPOS: tuple[float, ...] = (0.0, 0.65, 0.0, 1.89, 0.0, 0.6, -1.5708)
+#: Transfer posture (rad): the elbow high, the finger level and pointing forward above the front of
+#: the base (tip about (0.26, 0, 0.45) m from the base). Every move from home to a touch's start pose
+#: goes through it (:mod:`actvh.sim.planning`): home -> here sweeps over the base, clear of the
+#: workspace in front; here -> start is short, joint 7 (the finger's roll) does not turn.
+TRANSFER_QPOS: tuple[float, ...] = (0.0, -1.2, 0.0, 2.6, 0.0, 0.3, 1.5708)
 #: Geom groups. Collision geometry is kept out of groups 0-2 so that neither the rendered
 #: pictures nor the ray-cast camera see it.
 GROUP_VISUAL = 1

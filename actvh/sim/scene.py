@@ -191,22 +191,31 @@ class Scene:
                                view_direction=view / np.linalg.norm(view), raw_points=raw,
                                seconds=time.perf_counter() - t0)
 
-    def touch(self, target_m, approach, seed: int = 0):
+    @property
+    def planner(self):
+        """The robot's own :class:`actvh.sim.planning.TouchPlanner` for this scene's ``config``: the
+        arm and the table only, never this scene's object (shared by scenes of the same config)."""
+        from .planning import TouchPlanner  # planning builds on this module
+
+        return self.cached("planner", lambda: TouchPlanner.for_config(self.config))
+
+    def touch(self, target_m, approach, seed: int = 0, picture=None):
         """Touch ``target_m`` (3,) world metres moving along the unit ``approach`` (3,).
 
-        See :func:`actvh.sim.touch.execute_touch`; never raises for a touch that cannot be made
-        (the outcome says why), only for malformed input.
+        See :func:`actvh.sim.touch.execute_touch`: planned by :attr:`planner` against ``picture``
+        (a :class:`actvh.sim.planning.RobotPicture`, what the robot knows of the object, or None),
+        then simulated from the home pose in this true scene. Never raises for a touch that cannot
+        be made (the outcome says why), only for malformed input.
         """
         from .touch import execute_touch
 
-        return execute_touch(self, target_m, approach, seed=seed)
+        return execute_touch(self, target_m, approach, seed=seed, picture=picture)
 
-    def reachable(self, target_m, approach) -> bool:
-        """Whether a touch at ``target_m`` along ``approach`` has an inverse-kinematics path
-        from its start pose to the target with no arm link colliding (no dynamics; cheap)."""
-        from .touch import plan_touch
-
-        return plan_touch(self, target_m, approach, seed=0).ok
+    def reachable(self, target_m, approach, picture=None) -> bool:
+        """Whether :attr:`planner` finds a touch at ``target_m`` (3,) m along ``approach`` (3,): the
+        transfer from home and the line to the target clear of the table and of ``picture`` (a
+        :class:`actvh.sim.planning.RobotPicture` or None); no dynamics, never the true object."""
+        return self.planner.reachable(target_m, approach, picture)
 
 
 def _check_object_mesh(mesh_m, obj_name: str) -> None:
@@ -233,6 +242,19 @@ def _new_spec(obj_name: str, cfg: dict) -> mujoco.MjSpec:
                 rgba=[0.55, 0.57, 0.6, 1], contype=0, conaffinity=0)
     add_table(spec, cfg["table"], contype=0, rgba=TABLE_RGBA)
     return spec
+
+
+def add_arm(spec: mujoco.MjSpec, cfg: dict) -> ArmInfo:
+    """Attach the arm with the finger to ``spec`` as the ``sim.robot`` block of the resolved ``sim``
+    config ``cfg`` says (base on the table top at ``base_xy_m``, finger length and radius, metres).
+
+    The one place the touch robot is built: :func:`build_scene` (the true scene) and
+    :class:`actvh.sim.planning.TouchPlanner` (the robot's own model: the arm and the table of
+    :func:`_new_spec`, nothing else) both call it.
+    """
+    rb = cfg["robot"]
+    return load_arm(spec, tool="finger", base_pos_m=(rb["base_xy_m"][0], rb["base_xy_m"][1], 0.0),
+                    finger_length_m=rb["finger_length_m"], finger_radius_m=rb["finger_radius_m"])
 
 
 def _add_object(spec: mujoco.MjSpec, world_mesh: trimesh.Trimesh, parts: list[trimesh.Trimesh], T: np.ndarray) -> None:
@@ -290,9 +312,7 @@ def build_scene(mesh_m: trimesh.Trimesh, name: str, sim_config: dict | None = No
 
     spec = _new_spec(obj_name, cfg)
     _add_object(spec, world_mesh, parts, T)
-    rb = cfg["robot"]
-    arm = load_arm(spec, tool="finger", base_pos_m=(rb["base_xy_m"][0], rb["base_xy_m"][1], 0.0),
-                   finger_length_m=rb["finger_length_m"], finger_radius_m=rb["finger_radius_m"])
+    arm = add_arm(spec, cfg)
     intr, cam_pos, look_at, cam_rot = _add_camera(spec, cfg["camera"], world_mesh)
     try:
         model = spec.compile()

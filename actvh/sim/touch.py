@@ -1,33 +1,34 @@
-"""A touch: inverse kinematics to a start pose, a straight Cartesian line, contact detection
-from joint torques, and the return.
+"""A touch: the robot's plan, the simulated transfer from home to the start pose, a straight
+Cartesian line, contact detection from joint torques, and the return.
 
-Plan (:func:`plan_touch`): the finger tip's path is the segment from ``start = target -
-start_offset * approach`` (5 cm) to ``target + beyond * approach`` (10 cm past it), in
-waypoints every ``waypoint_m``; the finger axis points along ``approach`` (roll free). Each
-waypoint is solved with :class:`actvh.sim.robot.ArmIK`, warm-started from the previous one.
-The touch is *unreachable* when the start or any waypoint up to the target has no IK
-solution, the joint path jumps (a branch switch), or an arm link (anything but the finger)
-would collide with the table or object on the way to the target. Waypoints past the target
-that have no solution shorten the overshoot instead (at least 1 cm must remain). A start whose
-finger would lie in the table, or whose wrist would be beyond the arm's reach, is found unreachable
-before any IK (the same outcome, without the solver's restarts: :func:`_start_unreachable`).
+Plan (:class:`actvh.sim.planning.TouchPlanner`, the scene's ``planner``): only what the robot
+knows decides. The planner owns a model of the arm and the table alone and checks a touch against
+a :class:`actvh.sim.planning.RobotPicture` (the observed points and the current reconstruction),
+never against the true object. The finger tip's path is the segment from ``start = target -
+start_offset * approach`` (5 cm) to ``target + beyond * approach`` (10 cm past it), in waypoints
+every ``waypoint_m``, the finger axis along ``approach`` (roll free), and before it the transfer
+from the home posture, a straight line in joint space. An unplannable touch is ``unreachable``.
 
-Execution (:func:`execute_touch`): the arm is put at the start pose (the move there is not
-simulated) and follows the joint path, a cubic spline over the waypoints under a smooth
-speed profile (``speed_m_s``), with computed-torque control
+Execution (:func:`execute_touch`), in the true scene: the arm starts at home and follows
+(1) the transfer, a minimum-jerk (quintic) joint profile whose fastest joint peaks at
+``touch.transfer_speed_rad_s``, then (2) the line, a cubic spline over the waypoints under a
+smooth speed profile (``speed_m_s``), both with computed-torque control
 ``tau = ID(q, qd, qdd_ref + Kp e + Kd de)`` (``Kp = w^2``, ``Kd = 2w``, ``w = gain_rad_s``),
 the inverse dynamics from a contact-free copy of the model. The joint-torque "sensor" reads
 the commanded torque plus Gaussian noise (``torque_noise_nm``). The free-motion model is the
 torque the same controller needs on the planned path, ``ID(q, qd, qdd_ref)``, so the deviation
 ``tau_meas - ID(q, qd, qdd_ref) = M(q)(Kp e + Kd de) + noise`` stays near zero in free motion
-and grows as soon as something stops the finger.
+and grows as soon as something stops the arm.
 
-Contact detection: a one-sided CUSUM per joint on the deviation's magnitude in units of
-``torque_unit_nm`` (protocol: threshold 1.25, drift 0.25), sampled at ``rate_hz``:
-``S_j <- max(0, S_j + |r_j| / unit - drift)``, contact when any ``S_j > threshold``. At the
-alarm the perceived contact is the finger tip from forward kinematics of the measured joints;
-the true contact is where MuJoCo's first finger contact was. The arm then moves back along
-the path to the start at ``return_speed_m_s`` (simulated) and is reset home.
+Contact detection: one one-sided CUSUM per joint over both phases on the deviation's magnitude
+in units of ``torque_unit_nm`` (protocol: threshold 1.25, drift 0.25), sampled at ``rate_hz``:
+``S_j <- max(0, S_j + |r_j| / unit - drift)``, an alarm when any ``S_j > threshold``. At the
+alarm, what the simulator's first contact involved decides: the finger (tip, rod or adapter) met
+the object or the table -> ``contact`` (perceived: the finger tip from forward kinematics of the
+measured joints; true: where MuJoCo's first finger contact was); an arm link met something first
+-> ``blocked`` (nothing perceived). ``extras["phase"]`` says where (``"transfer"`` or ``"line"``).
+After a line alarm the arm moves back along the path to the start at ``return_speed_m_s``
+(simulated); after any outcome it is reset home.
 """
 
 from __future__ import annotations
@@ -40,7 +41,11 @@ import mujoco
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-OUTCOMES = ("contact", "no_contact", "unreachable", "timeout")
+from .planning import RobotPicture, TouchPlan, validate_request
+
+OUTCOMES = ("contact", "no_contact", "blocked", "unreachable", "timeout")
+#: Seconds of each cosine ramp (speeding up, slowing down) of a transfer leg.
+TRANSFER_RAMP_S = 0.5
 
 
 @dataclass
@@ -48,25 +53,33 @@ class TouchResult:
     """Outcome of one touch.
 
     Attributes:
-        outcome: ``contact`` | ``no_contact`` (the path cleared the object) | ``unreachable``
-            (no IK path, or an arm link would collide first) | ``timeout``.
+        outcome: ``contact`` (the alarm fired and the finger met the object or the table first, on
+            the transfer or the line) | ``no_contact`` (the line cleared the object) | ``blocked``
+            (the alarm fired and an arm link other than the finger met something first; nothing is
+            perceived, never add it to a cloud) | ``unreachable`` (the robot's planner found no path,
+            :class:`actvh.sim.planning.TouchPlanner`) | ``timeout``.
         perceived_m: (3,) finger tip at detection, world metres, or None.
-        true_m: (3,) first simulator contact of the finger, world metres, or None.
+        true_m: (3,) first simulator contact (of the finger; of the link when ``blocked``), world
+            metres, or None.
         error_mm: distance between them, mm (nan when either is missing).
         seconds: wall time of the touch.
-        reason: a short human-readable explanation.
-        touched: ``"object"`` or ``"table"`` (what the finger hit first), or None.
+        reason: a short human-readable explanation (a ``blocked`` one names the link and the phase).
+        touched: ``"object"`` or ``"table"`` (what the finger, or the blocking link, hit first), or None.
         detection_delay_s: simulated time from the first true contact to the alarm (nan if none).
         contact_force_n: normal force of the finger contact at the alarm, N (nan if none).
         q_contact: (7,) joints at the alarm (for pictures), or None.
-        target_m, approach: the request (``approach`` normalised: the direction moved along).
+        target_m, approach: the request (``approach`` normalised: the direction moved along); after
+            an alarm on the transfer ``approach`` is the tip's direction of motion at the alarm.
         start_m: (3,) the finger tip at the start pose, world metres (``target_m - start_offset_m *
-            approach``), or None when the finger did not move (unreachable) or the run timed out.
+            approach``), or None when the line was not run (unreachable, an alarm on the transfer,
+            ``blocked``) or the run timed out.
         path_end_m: (3,) where the tip's free motion ended, world metres: the perceived contact, or
             the end of the planned line (``target + beyond_m * approach``, shorter where its end had
             no IK solution) when nothing was met; None with ``start_m``. The segment
             ``start_m -> path_end_m`` is the path the tip swept through empty space
             (:mod:`actvh.free_space`).
+        extras: ``phase`` (``"transfer"`` | ``"line"``), ``transfer_s``, ``transfer_wall_s``,
+            ``link``/``geom`` of the first contact, ... (:func:`execute_touch`).
     """
 
     outcome: str
@@ -103,204 +116,6 @@ class Cusum:
         """Feed one sample (channels,); True when the alarm fires."""
         self.sums = np.maximum(0.0, self.sums + np.abs(residual) / self.unit - self.drift)
         return bool(np.any(self.sums > self.threshold))
-
-
-@dataclass
-class TouchPlan:
-    """Joint path of a touch. ``ok`` False means unreachable (``reason`` says why)."""
-
-    ok: bool
-    reason: str
-    s_m: np.ndarray | None = None  # (w,) arc length of the waypoints from the start, m
-    q: np.ndarray | None = None  # (w, 7) joints of the waypoints, rad
-    s_target_m: float = 0.0
-    start_m: np.ndarray | None = None
-    direction: np.ndarray | None = None
-
-
-def _validate(target_m, approach) -> tuple[np.ndarray, np.ndarray]:
-    target = np.asarray(target_m, dtype=float).reshape(-1)
-    direction = np.asarray(approach, dtype=float).reshape(-1)
-    if target.shape != (3,) or not np.all(np.isfinite(target)):
-        raise ValueError(f"touch: target_m must be 3 finite numbers (metres), got {target_m!r}")
-    norm = np.linalg.norm(direction)
-    if direction.shape != (3,) or not np.isfinite(norm) or norm < 1e-9:
-        raise ValueError(f"touch: approach must be a non-zero 3-vector, got {approach!r}")
-    return target, direction / norm
-
-
-def _arm_collides(scene, q, scratch: mujoco.MjData) -> str | None:
-    """Name of an arm-link geom touching the environment at joints q, else None."""
-    m = scene.model
-    scratch.qpos[:] = q
-    mujoco.mj_kinematics(m, scratch)
-    mujoco.mj_collision(m, scratch)
-    tool = _tool_geom_ids(scene)
-    arm_bodies = _arm_body_ids(scene)
-    for i in range(scratch.ncon):
-        c = scratch.contact[i]
-        for g in (c.geom1, c.geom2):
-            if m.geom_bodyid[g] in arm_bodies and g not in tool:
-                return m.geom(g).name
-    return None
-
-
-def _arm_body_ids(scene) -> set[int]:
-    """Ids of the arm's bodies (the finger's included), cached on the scene."""
-    m = scene.model
-    prefix = scene.arm.prefix
-    return scene.cached("arm_bodies", lambda: {b for b in range(m.nbody) if m.body(b).name.startswith(prefix)})
-
-
-def _tool_geom_ids(scene) -> set[int]:
-    """Geom ids of the tool (the finger), cached on the scene."""
-    m = scene.model
-    return scene.cached("tool_geoms", lambda: {m.geom(g).id for g in scene.arm.tool_geoms})
-
-
-def plan_touch(scene, target_m, approach, seed: int = 0) -> TouchPlan:
-    """IK path of a touch (see the module docstring). Never raises for an unreachable touch.
-
-    The start pose is solved from the ready posture, then from up to ``touch.ik_restarts``
-    random postures (seeded); a start solution whose path collides is dropped and the next
-    restart tried, so an elbow-down solution that hits the table does not hide an elbow-up one.
-    """
-    target, direction = _validate(target_m, approach)
-    tc = scene.config["touch"]
-    rng = np.random.default_rng(seed)
-    start = target - tc["start_offset_m"] * direction
-    ik = scene.ik
-    why = _start_unreachable(scene, start, direction)
-    if why is not None:  # no IK solution, or only ones whose finger starts in the table
-        return TouchPlan(False, why)
-    lo = np.where(np.isfinite(ik._lower), ik._lower, -np.pi)
-    hi = np.where(np.isfinite(ik._upper), ik._upper, np.pi)
-    reasons = []
-    for attempt in range(int(tc["ik_restarts"]) + 1):
-        guess = None if attempt == 0 else np.clip(ik.home_qpos + rng.normal(0.0, 0.8, 7), lo, hi)
-        sol = ik.solve(start, direction, q_init=guess)
-        if not sol.success:
-            reasons.append(f"no IK solution at the start pose ({sol.position_error_m * 1000:.0f} mm off)")
-            continue
-        plan = _plan_from(scene, sol.q, start, direction)
-        if plan.ok:
-            return plan
-        reasons.append(plan.reason)
-    # report the most informative reason: a collision beats a missing IK solution
-    hits = [r for r in reasons if "collide" in r or "contact" in r or "jump" in r or "target" in r]
-    return TouchPlan(False, hits[0] if hits else reasons[0])
-
-
-def _start_unreachable(scene, start_m: np.ndarray, direction: np.ndarray) -> str | None:
-    """Why no start pose with the finger tip at ``start_m`` (3,) and its axis along the unit
-    ``direction`` (3,) can begin a touch, found without IK; None when only the IK can tell.
-
-    Shortcuts of :func:`plan_touch` that change no outcome. An IK solution puts the tip site within
-    the solver's position tolerance of the start and the tool axis within its angle tolerance of
-    the direction, so a point ``s`` behind the tip on the finger's axis lies within ``tol + s *
-    angle_tol`` of where the nominal pose puts it. (1) When such a point of the finger is more than
-    that (plus 1 mm) inside the table box, every solution starts in contact (:func:`_finger_in_table`).
-    (2) When the wrist centre would lie beyond what the arm's links can reach, there is no solution
-    (:class:`actvh.sim.robot.WristReach`). Both save the IK restarts such a start costs (5 solves,
-    about 0.1 s each); on a small object most of the Act-VH policy's candidates end here.
-    """
-    if scene.arm.tool != "finger":
-        return None
-    ik = scene.ik
-    tol, ang = float(ik.position_tolerance_m), float(ik.angle_tolerance_rad)
-    table = _finger_in_table(scene, start_m, direction, tol, ang)
-    if table is not None:
-        depth, behind = table
-        if behind == 0.0:
-            return f"the start pose is {depth * 1000:.0f} mm inside the table"
-        return f"the finger would start {depth * 1000:.0f} mm inside the table, {behind * 1000:.0f} mm behind the tip"
-    from .robot import wrist_reach
-
-    reach = scene.cached("wrist_reach", lambda: wrist_reach(scene.model, scene.arm, ik))
-    if reach is not None:
-        excess = reach.excess_m(start_m, direction, tol, ang)
-        if excess > 1e-3:
-            return f"no IK solution at the start pose (the wrist would be {excess * 1000:.0f} mm beyond its reach)"
-    return None
-
-
-def _finger_in_table(scene, start_m, direction, tol: float, ang: float) -> tuple[float, float] | None:
-    """(depth, s): a point ``s`` metres behind the tip on the finger's axis, nominally ``depth`` metres
-    inside the table box, deeper than ``tol + s * ang + 1 mm``; None when no such point exists.
-
-    The points: every 5 mm along the part of the axis that the finger's rod (a capsule ending at
-    the tip site) covers."""
-    from .scene import TABLE
-
-    def box():
-        g = scene.model.geom(TABLE)
-        rot = np.zeros(9)
-        mujoco.mju_quat2Mat(rot, g.quat)
-        return np.array(g.pos, dtype=float), rot.reshape(3, 3), np.array(g.size, dtype=float)
-
-    centre, rot, half = scene.cached("table_box", box)
-    behind = scene.cached("finger_axis", lambda: _finger_axis_samples(scene))
-    points = np.asarray(start_m, dtype=float)[None] - behind[:, None] * np.asarray(direction, dtype=float)[None]
-    local = (points - centre) @ rot
-    depth = np.min(half - np.abs(local), axis=1)  # > 0 inside: the distance to the nearest face
-    deep = np.flatnonzero(depth > tol + behind * ang + 1e-3)
-    return None if not len(deep) else (float(depth[deep[0]]), float(behind[deep[0]]))
-
-
-def _finger_axis_samples(scene) -> np.ndarray:
-    """Distances (m) behind the tip site, every 5 mm, along the stretch of the tool axis inside the
-    finger's rod: from the tip (0) to the rod capsule's far end (its radius past its segment)."""
-    m = scene.model
-    rod = m.geom(scene.arm.prefix + "finger_rod")
-    site = m.site(scene.arm.tip_site)
-    if m.geom_bodyid[rod.id] != m.site_bodyid[site.id] or rod.type[0] != mujoco.mjtGeom.mjGEOM_CAPSULE:
-        return np.zeros(1)
-    srot, grot = np.zeros(9), np.zeros(9)
-    mujoco.mju_quat2Mat(srot, site.quat)
-    mujoco.mju_quat2Mat(grot, rod.quat)
-    axis = srot.reshape(3, 3) @ scene.ik.axis  # the tool axis in the finger's body frame
-    ends = rod.pos[None] + np.array([[-1.0], [1.0]]) * rod.size[1] * grot.reshape(3, 3)[:, 2][None]
-    rel = ends - site.pos[None]
-    s = -(rel @ axis)  # behind the tip
-    if np.linalg.norm(rel + s[:, None] * axis[None], axis=1).max() > 1e-9:
-        return np.zeros(1)  # the rod is not on the tool axis: only the tip itself
-    far = float(s.max() + rod.size[0])
-    return np.append(np.arange(0.0, far, 0.005), far)
-
-
-def _plan_from(scene, q_start, start, direction) -> TouchPlan:
-    tc = scene.config["touch"]
-    ik = scene.ik
-    length = tc["start_offset_m"] + tc["beyond_m"]
-    n = max(2, int(np.ceil(length / tc["waypoint_m"])) + 1)
-    s = np.linspace(0.0, length, n)
-    scratch = scene.cached("scratch", lambda: mujoco.MjData(scene.model))
-    scratch.qpos[:] = q_start
-    mujoco.mj_kinematics(scene.model, scratch)
-    mujoco.mj_collision(scene.model, scratch)
-    if scratch.ncon:
-        c = scratch.contact[0]
-        return TouchPlan(False, f"the start pose is in contact ({scene.model.geom(c.geom1).name} / "
-                         f"{scene.model.geom(c.geom2).name})")
-    qs = [q_start]
-    for si in s[1:]:
-        sol = ik.solve(start + si * direction, direction, q_init=qs[-1], max_iterations=60)
-        jump = np.max(np.abs(sol.q - qs[-1]))
-        if not sol.success or jump > 0.5:
-            if si > tc["start_offset_m"] + 0.01:  # past the target: shorten the overshoot
-                break
-            why = "no IK solution" if not sol.success else f"a joint jump of {jump:.2f} rad"
-            return TouchPlan(False, f"{why} {si - tc['start_offset_m']:+.3f} m from the target")
-        qs.append(sol.q)
-    s = s[: len(qs)]
-    q = np.array(qs)
-    for si, qi in zip(s, q):
-        if si > tc["start_offset_m"] - 0.005:
-            break
-        hit = _arm_collides(scene, qi, scratch)
-        if hit is not None:
-            return TouchPlan(False, f"arm link {hit} would collide {tc['start_offset_m'] - si:.3f} m before the target")
-    return TouchPlan(True, "", s_m=s, q=q, s_target_m=float(tc["start_offset_m"]), start_m=start, direction=direction)
 
 
 def _profile(length: float, speed: float, ramp_s: float = 0.15):
@@ -368,6 +183,25 @@ def _free_model(m: mujoco.MjModel) -> tuple[mujoco.MjModel, mujoco.MjData]:
     return mf, mujoco.MjData(mf)
 
 
+def _arm_body_ids(scene) -> set[int]:
+    """Ids of the arm's bodies (the finger's included) in the scene's model, cached on the scene."""
+    m = scene.model
+    prefix = scene.arm.prefix
+    return scene.cached("arm_bodies", lambda: {b for b in range(m.nbody) if m.body(b).name.startswith(prefix)})
+
+
+def _tool_geom_ids(scene) -> set[int]:
+    """Geom ids of the tool (the finger) in the scene's model, cached on the scene."""
+    m = scene.model
+    return scene.cached("tool_geoms", lambda: {m.geom(g).id for g in scene.arm.tool_geoms})
+
+
+def plan_touch(scene, target_m, approach, seed: int = 0, picture: RobotPicture | None = None) -> TouchPlan:
+    """The plan of ``scene.planner`` (:meth:`actvh.sim.planning.TouchPlanner.plan`): against ``picture``,
+    never the scene's object. Never raises for an unreachable touch."""
+    return scene.planner.plan(target_m, approach, picture, seed=seed)
+
+
 def _finger_contact(scene, data):
     """(position (3,), normal force N, touched 'object'|'table') of the first finger contact, or None."""
     m = scene.model
@@ -381,6 +215,40 @@ def _finger_contact(scene, data):
             if other not in tool and m.geom_bodyid[other] not in arm_bodies:
                 mujoco.mj_contactForce(m, data, i, force)
                 return c.pos.copy(), float(abs(force[0])), "table" if other == table else "object"
+    return None
+
+
+@dataclass
+class _Contact:
+    """The simulator's first contact of the arm with the world in one phase."""
+
+    time_s: float
+    position_m: np.ndarray  # (3,) world metres
+    force_n: float  # normal force
+    touched: str  # "object" | "table"
+    geom: str  # the arm's geom in contact
+    link: str  # its body
+    by_finger: bool  # the geom is the finger's (tip, rod or adapter)
+
+
+def _arm_contact(scene, data) -> _Contact | None:
+    """The first contact (in MuJoCo's order) between a geom of the arm and the world, or None.
+
+    The arm's geoms never collide with each other, so each contact has one arm geom at most."""
+    m = scene.model
+    tool, arm_bodies = _tool_geom_ids(scene), _arm_body_ids(scene)
+    table = m.geom("table").id
+    force = np.zeros(6)
+    for i in range(data.ncon):
+        c = data.contact[i]
+        g1_arm, g2_arm = m.geom_bodyid[c.geom1] in arm_bodies, m.geom_bodyid[c.geom2] in arm_bodies
+        if g1_arm == g2_arm:
+            continue
+        own, other = (c.geom1, c.geom2) if g1_arm else (c.geom2, c.geom1)
+        mujoco.mj_contactForce(m, data, i, force)
+        return _Contact(time_s=float(data.time), position_m=c.pos.copy(), force_n=float(abs(force[0])),
+                        touched="table" if other == table else "object", geom=m.geom(own).name,
+                        link=m.body(m.geom_bodyid[own]).name, by_finger=own in tool)
     return None
 
 
@@ -399,48 +267,92 @@ class _JointPath:
 
 @dataclass
 class _Forward:
-    """What the forward motion met."""
+    """What one phase of the forward motion met."""
 
-    alarm: tuple | None = None  # (time s, perceived tip (3,) m, joints (7,) rad, arc length m)
-    first_contact: tuple | None = None  # (time s, position (3,) m, normal force N, touched)
+    alarm: tuple | None = None  # (time s, perceived tip (3,) m, joints (7,) rad, arc length m or None)
+    first_contact: _Contact | None = None
     max_deviation_nm: float = 0.0
     timed_out: bool = False
 
 
-def _move_and_detect(scene, path: _JointPath, ctrl: _Controller, wall_limit: float) -> _Forward:
-    """Follow the path from its start until the torque alarm, the path's end or the wall-clock limit."""
-    tc, cc = scene.config["touch"], scene.config["contact"]
+class _Detector:
+    """The CUSUM of both phases, sampled at ``contact.rate_hz``, and the wall-clock limit."""
+
+    def __init__(self, scene, wall_limit: float):
+        cc = scene.config["contact"]
+        self.cusum = Cusum(7, cc["threshold"], cc["drift"], cc["torque_unit_nm"])
+        self.every = max(1, int(round(1.0 / (cc["rate_hz"] * scene.model.opt.timestep))))
+        self.wall_limit = wall_limit
+        self.steps = 0
+
+    def step(self, scene, dev: np.ndarray, out: _Forward) -> bool:
+        """Feed the deviation (7,) N m of the step about to be taken; True at the alarm."""
+        fired = False
+        if self.steps % self.every == 0:
+            out.max_deviation_nm = max(out.max_deviation_nm, float(np.max(np.abs(dev))))
+            fired = self.cusum.update(dev)
+        self.steps += 1
+        return fired
+
+    def after(self, scene, out: _Forward) -> bool:
+        """After a simulator step: note the first contact; True when the wall-clock limit is passed."""
+        d = scene.data
+        if out.first_contact is None and d.ncon:
+            out.first_contact = _arm_contact(scene, d)
+        if self.steps % 200 == 0 and time.perf_counter() > self.wall_limit:
+            out.timed_out = True
+        return out.timed_out
+
+
+def _transfer(scene, corners: np.ndarray, ctrl: "_Controller", det: _Detector) -> _Forward:
+    """Simulate the transfer through ``corners`` (k, 7) rad, each leg a straight joint line from rest to
+    rest whose fastest joint moves at ``touch.transfer_speed_rad_s`` (cosine ramps of
+    :data:`TRANSFER_RAMP_S`), until the alarm, the last corner or the wall-clock limit.
+
+    ``_Forward.alarm`` carries the leg's joint change (7,) rad last (the tip moves along ``J(q) @ it``)."""
+    m, d = scene.model, scene.data
+    tip = m.site(scene.arm.tip_site).id
+    speed = float(scene.config["touch"]["transfer_speed_rad_s"])
+    out = _Forward()
+    for qa, qb in zip(corners[:-1], corners[1:]):
+        delta = qb - qa
+        span = float(np.max(np.abs(delta)))
+        if span < 1e-9:
+            continue
+        duration, prof = _profile(span, speed, ramp_s=TRANSFER_RAMP_S)
+        t0 = d.time
+        while d.time - t0 < duration:
+            u, ud, udd = prof(d.time - t0)
+            _, dev = ctrl.step(d, qa + delta * (u / span), delta * (ud / span), delta * (udd / span))
+            if det.step(scene, dev, out):
+                out.alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), delta)
+            mujoco.mj_step(m, d)
+            if det.after(scene, out) or out.alarm is not None:
+                return out
+    return out
+
+
+def _move_and_detect(scene, path: _JointPath, ctrl: "_Controller", det: _Detector) -> _Forward:
+    """Follow the line from its start (after a 0.1 s hold) until the alarm, its end or the wall-clock limit."""
+    tc = scene.config["touch"]
     m, d = scene.model, scene.data
     duration, prof = _profile(path.length_m, tc["speed_m_s"])
-    detector = Cusum(7, cc["threshold"], cc["drift"], cc["torque_unit_nm"])
-    every = max(1, int(round(1.0 / (cc["rate_hz"] * m.opt.timestep))))
     tip = m.site(scene.arm.tip_site).id
     settle = 0.1
-    t_end = settle + duration + 0.5
+    t0 = d.time
     out = _Forward()
-    step = 0
-    while d.time < t_end:
-        s, sd, sdd = prof(d.time - settle)
+    while d.time - t0 < settle + duration + 0.5:
+        s, sd, sdd = prof(d.time - t0 - settle)
         _, dev = ctrl.step(d, *path.reference(s, sd, sdd))
-        if step % every == 0:
-            out.max_deviation_nm = max(out.max_deviation_nm, float(np.max(np.abs(dev))))
-            if detector.update(dev):
-                out.alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), s)
+        if det.step(scene, dev, out):
+            out.alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), s)
         mujoco.mj_step(m, d)
-        step += 1
-        if out.first_contact is None and d.ncon:
-            fc = _finger_contact(scene, d)
-            if fc is not None:
-                out.first_contact = (d.time, *fc)
-        if out.alarm is not None:
-            break
-        if step % 200 == 0 and time.perf_counter() > wall_limit:
-            out.timed_out = True
+        if det.after(scene, out) or out.alarm is not None:
             break
     return out
 
 
-def _move_back(scene, path: _JointPath, ctrl: _Controller, s_alarm: float) -> float:
+def _move_back(scene, path: _JointPath, ctrl: "_Controller", s_alarm: float) -> float:
     """Simulate the return from the alarm back along the path to its start; the simulated seconds."""
     m, d = scene.model, scene.data
     back_len = max(float(s_alarm), 1e-3)
@@ -457,43 +369,60 @@ def _move_back(scene, path: _JointPath, ctrl: _Controller, s_alarm: float) -> fl
     return float(d.time - t_back)
 
 
-def _without_alarm(scene, plan: TouchPlan, path: _JointPath, direction: np.ndarray, fwd: _Forward, extras: dict,
-                   result) -> TouchResult:
-    """The outcome of a forward motion that ended without an alarm: ``no_contact`` or ``timeout``.
-
-    ``direction`` is the touch's unit approach (the end of the line is ``start + length * direction``)."""
-    end = plan.start_m + path.length_m * direction
+def _without_alarm(scene, plan: TouchPlan, path: _JointPath, fwd: _Forward, extras: dict, result) -> TouchResult:
+    """The outcome of a line that ended without an alarm: ``no_contact`` or ``timeout``."""
+    end = plan.start_m + path.length_m * plan.direction
     reached = np.linalg.norm(scene.data.site_xpos[scene.model.site(scene.arm.tip_site).id] - end)
     scene.set_arm(scene.arm.home_qpos)
     if reached > 0.01:
         return result("timeout", f"no contact detected but the finger stopped {reached * 1000:.0f} mm short "
                       "of the path's end", extras=extras)
-    touched = None if fwd.first_contact is None else fwd.first_contact[3]
-    why = "path cleared the object" if touched is None else \
-        f"the finger touched the {touched} but the torques stayed under the threshold"
-    return result("no_contact", why, touched=touched, extras=extras, start_m=plan.start_m.copy(), path_end_m=end)
+    fc = fwd.first_contact
+    touched = None if fc is None else fc.touched
+    if fc is None:
+        why = "path cleared the object"
+    elif fc.by_finger:
+        why = f"the finger touched the {touched} but the torques stayed under the threshold"
+    else:
+        why = f"arm link {fc.link} touched the {touched} but the torques stayed under the threshold"
+    return result("no_contact", why, touched=touched if fc is None or fc.by_finger else None, extras=extras,
+                  start_m=plan.start_m.copy(), path_end_m=end)
 
 
-def _with_alarm(scene, plan: TouchPlan, path: _JointPath, ctrl: _Controller, fwd: _Forward, extras: dict,
-                result) -> TouchResult:
-    """The outcome of a torque alarm (``contact``), after the simulated return."""
-    t_alarm, perceived, q_alarm, s_alarm = fwd.alarm
+def _with_alarm(scene, plan: TouchPlan, path: _JointPath, ctrl: "_Controller", fwd: _Forward, phase: str,
+                extras: dict, result) -> TouchResult:
+    """The outcome of a torque alarm in ``phase`` (``"transfer"`` or ``"line"``): ``contact`` or ``blocked``."""
+    t_alarm, perceived, q_alarm, along = fwd.alarm
     force_now = _finger_contact(scene, scene.data)
-    extras["return_s"] = _move_back(scene, path, ctrl, s_alarm)
+    approach = plan.direction
+    if phase == "transfer":  # the disc is oriented by the motion: the tip's velocity on the joint line
+        jac = np.zeros((3, scene.model.nv))
+        mujoco.mj_jacSite(scene.model, scene.data, jac, None, scene.model.site(scene.arm.tip_site).id)
+        v = jac @ along
+        if np.linalg.norm(v) > 1e-9:
+            approach = v / np.linalg.norm(v)
+    else:
+        extras["return_s"] = _move_back(scene, path, ctrl, along)
     scene.set_arm(scene.arm.home_qpos)
-    path_kw = {"start_m": plan.start_m.copy(), "path_end_m": perceived.copy()}
-    if fwd.first_contact is None:
-        return result("contact", "torque alarm without a simulator contact (false alarm)",
-                      perceived_m=perceived, q_contact=q_alarm, extras=extras, **path_kw)
-    t_c, true_pos, _, touched = fwd.first_contact
-    return result("contact", f"contact with the {touched}", perceived_m=perceived, true_m=true_pos,
-                  error_mm=float(np.linalg.norm(perceived - true_pos) * 1000), touched=touched,
-                  detection_delay_s=float(t_alarm - t_c),
-                  contact_force_n=float("nan") if force_now is None else force_now[1],
-                  q_contact=q_alarm, extras=extras, **path_kw)
+    path_kw = {"start_m": plan.start_m.copy(), "path_end_m": perceived.copy()} if phase == "line" else {}
+    fc = fwd.first_contact
+    if fc is None:
+        return result("contact", f"torque alarm on the {phase} without a simulator contact (false alarm)",
+                      perceived_m=perceived, q_contact=q_alarm, approach=approach, extras=extras, **path_kw)
+    extras.update(link=fc.link, geom=fc.geom)
+    delay = float(t_alarm - fc.time_s)
+    if not fc.by_finger:
+        return result("blocked", f"arm link {fc.link} ({fc.geom}) hit the {fc.touched} on the {phase}",
+                      true_m=fc.position_m, touched=fc.touched, detection_delay_s=delay, q_contact=q_alarm,
+                      approach=approach, extras=extras)
+    return result("contact", f"contact with the {fc.touched}" + (" on the transfer" if phase == "transfer" else ""),
+                  perceived_m=perceived, true_m=fc.position_m,
+                  error_mm=float(np.linalg.norm(perceived - fc.position_m) * 1000), touched=fc.touched,
+                  detection_delay_s=delay, contact_force_n=float("nan") if force_now is None else force_now[1],
+                  q_contact=q_alarm, approach=approach, extras=extras, **path_kw)
 
 
-def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
+def execute_touch(scene, target_m, approach, seed: int = 0, picture: RobotPicture | None = None) -> TouchResult:
     """Plan and simulate one touch (see the module docstring). Reproducible for a seed.
 
     Args:
@@ -501,28 +430,46 @@ def execute_touch(scene, target_m, approach, seed: int = 0) -> TouchResult:
         target_m: (3,) target point, world metres.
         approach: (3,) direction of motion (from the start pose towards the target).
         seed: seeds the IK restarts and the torque-sensor noise.
+        picture: what the robot knows of the object (:class:`actvh.sim.planning.RobotPicture`), which
+            the plan is checked against, or None (the robot and the table only).
+
+    Returns:
+        :class:`TouchResult`. ``extras``: ``phase`` (``"transfer"`` | ``"line"``: where the touch
+        ended), ``transfer_s`` (simulated seconds of the transfer), ``transfer_wall_s`` (its wall
+        time), ``max_deviation_nm``, ``planned_length_m``, ``sim_time_s``, and after an alarm with a
+        simulator contact ``link`` and ``geom`` (the arm's body and geom of the first contact), after
+        a line alarm ``return_s``.
     """
     t0 = time.perf_counter()
-    target, direction = _validate(target_m, approach)
+    target, direction = validate_request(target_m, approach)
     tc = scene.config["touch"]
 
     def result(outcome, reason, **kw):
-        return TouchResult(outcome=outcome, reason=reason, seconds=time.perf_counter() - t0,
-                           target_m=target, approach=direction,
+        kw.setdefault("approach", direction)
+        return TouchResult(outcome=outcome, reason=reason, seconds=time.perf_counter() - t0, target_m=target,
                            **{"perceived_m": None, "true_m": None, "error_mm": float("nan"), **kw})
 
-    plan = plan_touch(scene, target, direction, seed=seed)
+    plan = scene.planner.plan(target, direction, picture, seed=seed)
     if not plan.ok:
         return result("unreachable", plan.reason)
     path = _JointPath(plan)
     ctrl = _Controller(scene, tc["gain_rad_s"], tc["torque_noise_nm"], np.random.default_rng([seed, 1]))
-    scene.set_arm(plan.q[0])
-    fwd = _move_and_detect(scene, path, ctrl, wall_limit=t0 + float(tc["timeout_s"]))
+    det = _Detector(scene, wall_limit=t0 + float(tc["timeout_s"]))
+    scene.set_arm(plan.q_transfer[0])
+    tw = time.perf_counter()
+    fwd = _transfer(scene, plan.q_transfer, ctrl, det)
+    extras = {"phase": "transfer", "transfer_s": float(scene.data.time), "transfer_wall_s": time.perf_counter() - tw,
+              "planned_length_m": path.length_m}
+    if not fwd.timed_out and fwd.alarm is None:
+        max_dev = fwd.max_deviation_nm
+        fwd = _move_and_detect(scene, path, ctrl, det)
+        fwd.max_deviation_nm = max(fwd.max_deviation_nm, max_dev)
+        extras["phase"] = "line"
+    extras.update(max_deviation_nm=fwd.max_deviation_nm, sim_time_s=float(scene.data.time))
     if fwd.timed_out:
         scene.set_arm(scene.arm.home_qpos)
-        return result("timeout", f"wall-clock limit {tc['timeout_s']} s reached")
-    extras = {"max_deviation_nm": fwd.max_deviation_nm, "planned_length_m": path.length_m,
-              "sim_time_s": float(scene.data.time)}
+        return result("timeout", f"wall-clock limit {tc['timeout_s']} s reached on the {extras['phase']}",
+                      extras=extras)
     if fwd.alarm is None:
-        return _without_alarm(scene, plan, path, direction, fwd, extras, result)
-    return _with_alarm(scene, plan, path, ctrl, fwd, extras, result)
+        return _without_alarm(scene, plan, path, fwd, extras, result)
+    return _with_alarm(scene, plan, path, ctrl, fwd, extras["phase"], extras, result)

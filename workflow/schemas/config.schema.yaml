@@ -147,6 +147,9 @@ properties:
           torque_noise_nm: {description: "Standard deviation of the joint-torque sensor noise, N m.", type: number, minimum: 0, default: 0.02}
           ik_restarts: {description: "Random restarts of the start-pose inverse kinematics.", type: integer, minimum: 0, default: 4}
           timeout_s: {description: "Wall-clock limit of one touch, seconds (outcome timeout).", type: number, exclusiveMinimum: 0, default: 10.0}
+          transfer_speed_rad_s: {description: "Cruise speed of the fastest joint on each leg of the simulated transfer from home (through actvh.sim.robot.TRANSFER_QPOS) to the start pose, rad/s (cosine ramps of 0.5 s).", type: number, exclusiveMinimum: 0, default: 1.0}
+          finger_margin_m: {description: "The robot's planner: margin beyond the finger radius that the finger at the start pose (and on the transfer) keeps from every observed point, metres.", type: number, minimum: 0, default: 0.002}
+          link_clearance_m: {description: "The robot's planner: clearance that every arm link other than the finger keeps from observed points on the line to 5 mm before the target (and every part on the transfer), metres; from an occupied voxel of the reconstruction half a voxel more, per axis.", type: number, minimum: 0, default: 0.005}
       contact:
         description: >
           Contact detection - one-sided CUSUM per joint on |measured torque - free-motion model|
