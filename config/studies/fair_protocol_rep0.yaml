@@ -12,3 +12,6 @@ repetitions: 1
 methods: [igr, hull]
 long_exploration: {runs: []}
 igr: {pretrained: models/igr_default/model.pt}
+grasping:
+  objects: ["003_cracker_box"]   # not run (the target is results/metrics.csv); must name a test run
+  repetitions: 1
