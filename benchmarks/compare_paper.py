@@ -21,17 +21,11 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from actvh.stats import (clustered_table, gap_share, object_means, paired_table,  # noqa: E402
-                         paired_values, per_run_table, stronger_random)
-
-POLICIES = ["actvh", "actvh_paper", "random", "random_free", "gpis", "oracle"]
-"""The policies of the object-level table, in its order."""
-RANDOMS = ("random", "random_free")
-ORACLE = "oracle"
+from actvh.comparison import ORACLE, POLICIES, RANDOMS, policy_table, table_markdown  # noqa: E402
+from actvh.stats import clustered_table, paired_table, per_run_table, stronger_random  # noqa: E402
 
 PAPER = {
     "actvh_vs_random": ("Act-VH: about 10-20 % higher Jaccard than random touches and over 5 mm lower Chamfer "
@@ -65,52 +59,22 @@ def long_levelling(metrics: pd.DataFrame, folder: str, method: str = "igr", tol_
     return curve, level
 
 
-def _fmt(x: float, spec: str = ".2f") -> str:
-    return "–" if not np.isfinite(x) else format(x, spec)
-
-
 def object_level(metrics: pd.DataFrame, k: int, ref: str | None, methods=("igr", "hull")) -> None:
-    """The object-level table per method: one row per policy of :data:`POLICIES` present, object means
-    of Chamfer and Jaccard after 0 and ``k`` touches, the difference to ``ref`` after ``k`` per object
-    (95 % CI resampling objects, Wilcoxon p over objects, objects better) and per pair (mean, p), and
-    the share of the ``ref``-to-oracle Chamfer gap closed (95 % CI over objects)."""
-    present = [p for p in POLICIES if p in set(metrics.policy)]
-    absent = [p for p in POLICIES if p not in present]
+    """The object-level table per method (:func:`actvh.comparison.policy_table`): one row per policy
+    present, object means after 0 and ``k`` touches, the difference to ``ref`` per object and per pair,
+    and the share of the ``ref``-to-oracle gap."""
+    absent = [p for p in POLICIES if p not in set(metrics.policy)]
     if absent:
         print(f"No rows of {', '.join(absent)} in metrics.csv: "
               + ("no share of the random-to-oracle gap; " if ORACLE in absent else "")
               + (f"the stronger random baseline is {ref}." if ref else "no random baseline to compare with."))
     for method in methods:
-        rows = []
-        for policy in present:
-            row = {"policy": policy + (" (reads the true mesh)" if policy == ORACLE else "")}
-            for metric, label, spec in (("chamfer_mm", "Chamfer", ".2f"), ("jaccard", "Jaccard", ".3f")):
-                for kk in (0, k):
-                    v = paired_values(metrics, kk, method, metric, [policy])
-                    row[f"{label} k{kk}"] = _fmt(object_means(v, [policy]).iloc[0] if len(v) else np.nan, spec)
-            if ref and policy != ref:
-                t = clustered_table(metrics, policy, ref, k, [method]).set_index("metric")
-                for metric, label, spec in (("chamfer_mm", "dChamfer", "+.2f"), ("jaccard", "dJaccard", "+.3f")):
-                    r = t.loc[metric]
-                    row[f"{label} [95 % CI]"] = (f"{_fmt(r.mean_diff, spec)} [{_fmt(r.ci_low, spec)}, "
-                                                 f"{_fmt(r.ci_high, spec)}]")
-                    row[f"{label} p obj"] = _fmt(r.p_wilcoxon, ".2g")
-                    row[f"{label} better"] = f"{r.objects_better}/{r.n_objects}"
-                    row[f"{label} pair (p)"] = f"{_fmt(r.pair_mean_diff, spec)} ({_fmt(r.pair_p_wilcoxon, '.2g')})"
-            if ref and ORACLE in present:
-                g = gap_share(metrics, policy, ref, ORACLE, k, method=method)
-                row["gap closed [95 % CI]"] = (f"{_fmt(100 * g['share'], '.0f')} % [{_fmt(100 * g['ci_low'], '.0f')}, "
-                                               f"{_fmt(100 * g['ci_high'], '.0f')}]")
-            rows.append(row)
-        table = pd.DataFrame(rows).set_index("policy").fillna("–")
-        n = len(paired_values(metrics, k, method, "chamfer_mm", present[:1]).object.unique()) if present else 0
-        print(f"\n{method}, per object ({n} objects; an object's runs, rotations and repetitions averaged first), "
-              f"after 0 and {k} touches" + (f"; differences (d) to {ref} after {k} per object with a 95 % "
-                                            f"interval resampling objects, Wilcoxon p over objects, objects better, "
-                                            f"and per (run, repetition) pair: mean (p)" if ref else "")
-              + (f"; share of the {ref}-to-oracle Chamfer gap closed, 95 % interval over objects "
-                 f"(– where the gap's own interval reaches 0)" if ref and ORACLE in present else "") + ":")
-        print(table.to_string())
+        t = policy_table(metrics, k, method, ref=ref)
+        n = int(t.objects.max()) if len(t) else 0
+        print(f"\n{method}, per object ({n} objects; an object's runs, rotations and repetitions averaged first), after 0 and "
+              f"{k} touches; differences to {ref} per object (95 % interval resampling objects, Wilcoxon p over "
+              f"objects) and per (run, repetition) pair:")
+        print(table_markdown(t))
 
 
 def paired(metrics: pd.DataFrame, k: int, ref: str = "random") -> None:

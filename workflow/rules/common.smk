@@ -193,7 +193,10 @@ def figure_targets():
     names = ["fig5a_reconstruction", "fig6_meshes", "fig7_igr_sequence"]
     if long_metrics_files():
         names.append("fig8_long_exploration")
+    if len(episode_policies()) > 1:
+        names.append("fig_policies")
     out = [f"results/figures/{n}.{ext}" for n in names for ext in ("png", "pdf")]
+    out += ["results/figures/policy_comparison.md"] if len(episode_policies()) > 1 else []
     return out + ["results/figures/summary.csv", "results/figures/summary.md"]
 
 

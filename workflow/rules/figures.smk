@@ -25,7 +25,9 @@ rule fig_touch_curves:
         mem_mb=RES["fig_touch_curves"]["mem_mb"],
         runtime=RES["fig_touch_curves"]["runtime_min"],
     params:
-        policies=episode_policies(),
+        # the paper's figure: its policies (and any of your own); the fair-comparison rows are in
+        # fig_policies (rule compare_policies)
+        policies=[p for p in episode_policies() if p not in ("actvh_paper", "random_free", "oracle")],
         methods=config["methods"],
         max_touches=config["figures"]["curve_touches"],
         spread=config["figures"]["spread"],
@@ -63,6 +65,43 @@ rule fig_long_exploration:
         title="Long exploration",
     script:
         "../scripts/fig_touch_curves.py"
+
+
+rule compare_policies:
+    """Every policy on the same episodes, clustered by object (actvh.comparison): the table as Markdown
+    and CSV, and IGR's accuracy against touches per policy with the oracle marked."""
+    input:
+        "results/metrics.csv",
+    output:
+        md=report(
+            "results/figures/policy_comparison.md",
+            caption="../report/policy_comparison.rst",
+            category="Tables",
+        ),
+        csv="results/figures/policy_comparison.csv",
+        png=report(
+            "results/figures/fig_policies.png",
+            caption="../report/fig_policies.rst",
+            category="Figures",
+            labels={"figure": "policies compared on the same episodes"},
+        ),
+        pdf="results/figures/fig_policies.pdf",
+    log:
+        "results/logs/figures/compare_policies.log",
+    benchmark:
+        "results/benchmarks/figures/compare_policies.tsv"
+    conda:
+        CONDA_ENV
+    threads: RES["summary_table"]["threads"]
+    resources:
+        mem_mb=RES["summary_table"]["mem_mb"],
+        runtime=RES["summary_table"]["runtime_min"],
+    params:
+        touches=config["figures"]["curve_touches"],
+        methods=[m for m in ("igr", "hull") if m in config["methods"]],
+        policies=episode_policies(),
+    script:
+        "../scripts/compare_policies.py"
 
 
 rule summary_table:
