@@ -162,3 +162,16 @@ def test_the_finger_meeting_the_object_on_the_transfer_is_a_contact(box_scene):
     assert res.error_mm < 15.0  # the rod's side may meet the top's edge a little behind the tip
     assert res.approach[2] < -0.9  # moving down onto the top, not along the requested +x
     assert np.linalg.norm(res.approach) == pytest.approx(1.0)
+
+
+def test_a_touch_judged_reachable_is_executed_along_the_judged_plan(box_scene):
+    """The policy's check and the execution share one plan (seed 0), whatever the touch's seed: a
+    reachable candidate is never 'unreachable' when it is tried."""
+    lo, hi = box_scene.object_mesh_world.bounds
+    picture = RobotPicture(np.array([[lo[0], 0.0, 0.1], [lo[0], 0.03, 0.05]]))
+    planner = box_scene.planner
+    for target, approach in (([lo[0], 0.02, 0.12], [1.0, 0.0, 0.0]), ([lo[0], -0.04, 0.08], [1.0, 0.2, 0.0])):
+        assert planner.reachable(target, approach, picture)
+        assert planner.planned(target, approach, picture) is planner.planned(target, approach, picture)
+        for seed in (3, 11):
+            assert box_scene.touch(target, approach, seed=seed, picture=picture).outcome != "unreachable"

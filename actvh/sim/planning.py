@@ -210,6 +210,10 @@ class _Part:
     radius_m: float = 0.0
 
 
+#: seed-0 plans a planner keeps (a step's candidates: the policy checks them, the episode executes them)
+_RECENT_PLANS = 256
+
+
 class TouchPlanner:
     """The robot's touch planner: the arm, the finger and the table, never the object.
 
@@ -241,6 +245,7 @@ class TouchPlanner:
         self._axis_behind = self._finger_axis_samples()
         self._unlimited = ~m.jnt_limited.astype(bool)
         self._checked_none: dict = {}  # the first transfer leg's check without a picture
+        self._recent: dict = {}  # the last seed-0 plans: (target, approach, picture) -> TouchPlan
 
     @classmethod
     def for_config(cls, sim_config: dict | None) -> "TouchPlanner":
@@ -259,8 +264,22 @@ class TouchPlanner:
         return self.arm.home_qpos
 
     def reachable(self, target_m, approach, picture: RobotPicture | None = None) -> bool:
-        """Whether :meth:`plan` (seed 0) finds the touch at ``target_m`` (3,) m along ``approach`` (3,)."""
-        return self.plan(target_m, approach, picture, seed=0).ok
+        """Whether :meth:`planned` finds the touch at ``target_m`` (3,) m along ``approach`` (3,)."""
+        return self.planned(target_m, approach, picture).ok
+
+    def planned(self, target_m, approach, picture: RobotPicture | None = None) -> TouchPlan:
+        """The plan (seed 0) that :meth:`reachable` judged and a touch then executes: the same joint path
+        for the same request and picture (the last few are kept, so the execution re-plans nothing)."""
+        target, direction = validate_request(target_m, approach)
+        key = (target.tobytes(), direction.tobytes(), id(picture))
+        hit = self._recent.get(key)
+        if hit is not None and hit[0] is picture:
+            return hit[1]
+        plan = self.plan(target, direction, picture, seed=0)
+        while len(self._recent) >= _RECENT_PLANS:
+            self._recent.pop(next(iter(self._recent)))
+        self._recent[key] = (picture, plan)
+        return plan
 
     def plan(self, target_m, approach, picture: RobotPicture | None = None, seed: int = 0) -> TouchPlan:
         """Plan the touch at ``target_m`` (3,) world metres moving along ``approach`` (3,) (module docstring).

@@ -429,7 +429,7 @@ def execute_touch(scene, target_m, approach, seed: int = 0, picture: RobotPictur
         scene: a :class:`actvh.sim.scene.Scene`.
         target_m: (3,) target point, world metres.
         approach: (3,) direction of motion (from the start pose towards the target).
-        seed: seeds the IK restarts and the torque-sensor noise.
+        seed: seeds the torque-sensor noise (the path is the seed-0 plan that reachable judged: TouchPlanner.planned).
         picture: what the robot knows of the object (:class:`actvh.sim.planning.RobotPicture`), which
             the plan is checked against, or None (the robot and the table only).
 
@@ -449,7 +449,9 @@ def execute_touch(scene, target_m, approach, seed: int = 0, picture: RobotPictur
         return TouchResult(outcome=outcome, reason=reason, seconds=time.perf_counter() - t0, target_m=target,
                            **{"perceived_m": None, "true_m": None, "error_mm": float("nan"), **kw})
 
-    plan = scene.planner.plan(target, direction, picture, seed=seed)
+    # the very plan the policy's reachability check accepted (seed 0), not a new draw of the IK restarts:
+    # a candidate judged reachable is then executed along that path
+    plan = scene.planner.planned(target, direction, picture)
     if not plan.ok:
         return result("unreachable", plan.reason)
     path = _JointPath(plan)
