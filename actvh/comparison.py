@@ -79,6 +79,11 @@ def policy_table(metrics: pd.DataFrame, k: int, method: str = "igr", ref: str | 
     return out
 
 
+def _interval(row, name: str, spec: str) -> str:
+    """``d [lo, hi]`` of a :func:`policy_table` row's difference ``d_<name>``."""
+    return f"{_fmt(row[f'd_{name}'], spec)} [{_fmt(row[f'd_{name}_lo'], spec)}, {_fmt(row[f'd_{name}_hi'], spec)}]"
+
+
 def table_markdown(table: pd.DataFrame) -> str:
     """A Markdown table of :func:`policy_table`'s rows (the oracle marked)."""
     ref, k = table.attrs.get("ref"), table.attrs.get("k")
@@ -94,10 +99,9 @@ def table_markdown(table: pd.DataFrame) -> str:
         cells = [name, _fmt(r.chamfer_k0), _fmt(r.chamfer_k), _fmt(r.jaccard_k, ".3f")]
         if ref:
             if "d_chamfer" in r and pd.notna(r.get("d_chamfer")):
-                cells += [f"{_fmt(r.d_chamfer, '+.2f')} [{_fmt(r.d_chamfer_lo, '+.2f')}, {_fmt(r.d_chamfer_hi, '+.2f')}]",
-                          _fmt(r.p_chamfer, ".2g"), str(r.better_chamfer),
+                cells += [_interval(r, "chamfer", "+.2f"), _fmt(r.p_chamfer, ".2g"), str(r.better_chamfer),
                           f"{_fmt(r.pair_d_chamfer, '+.2f')} ({_fmt(r.pair_p_chamfer, '.2g')})",
-                          f"{_fmt(r.d_jaccard, '+.3f')} [{_fmt(r.d_jaccard_lo, '+.3f')}, {_fmt(r.d_jaccard_hi, '+.3f')}]"]
+                          _interval(r, "jaccard", "+.3f")]
             else:
                 cells += ["(the baseline)" if r.policy == ref else "–", "", "", "", ""]
         if "gap" in table:
@@ -162,7 +166,8 @@ def policy_curves_figure(metrics: pd.DataFrame, method: str = "igr", max_touches
             c = curves[curves.policy == policy].sort_values("touches")
             oracle = policy == ORACLE
             dodge = 0.24 * (i / max(1, len(order) - 1) - 0.5)  # side by side, so the error bars stay apart
-            ax.errorbar(c.touches + dodge, c[f"{key}_mean"], yerr=c[f"{key}_sem"], label=POLICY_LABELS.get(policy, policy),
+            ax.errorbar(c.touches + dodge, c[f"{key}_mean"], yerr=c[f"{key}_sem"],
+                        label=POLICY_LABELS.get(policy, policy),
                         color=colours.get(policy), linestyle="--" if oracle else "-", marker="o", ms=4,
                         linewidth=1.2 if oracle else 1.6, elinewidth=0.7, capsize=2)
         ax.set_xlabel("touches")

@@ -71,9 +71,9 @@ def object_level(metrics: pd.DataFrame, k: int, ref: str | None, methods=("igr",
     for method in methods:
         t = policy_table(metrics, k, method, ref=ref)
         n = int(t.objects.max()) if len(t) else 0
-        print(f"\n{method}, per object ({n} objects; an object's runs, rotations and repetitions averaged first), after 0 and "
-              f"{k} touches; differences to {ref} per object (95 % interval resampling objects, Wilcoxon p over "
-              f"objects) and per (run, repetition) pair:")
+        print(f"\n{method}, per object ({n} objects; an object's runs, rotations and repetitions averaged first), "
+              f"after 0 and {k} touches; differences to {ref} per object (95 % interval resampling objects, "
+              f"Wilcoxon p over objects) and per (run, repetition) pair:")
         print(table_markdown(t))
 
 
