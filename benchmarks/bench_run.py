@@ -20,6 +20,14 @@
         (completion + uncertainty + choice + simulated touch) and of each phase, the median and max,
         and how many steps took longer than ``--limit-s`` (the issue "Fast on every CPU": 5 s).
 
+    python benchmarks/bench_run.py phases [--results results]
+        the whole run's CPU time by phase, from its own records: each episode's completion,
+        uncertainty, policy and touch simulation (episode.json, CPU seconds) and the rest of its job
+        (start-up, scene, camera, files: the job's CPU by its benchmark file minus those), each method's
+        reconstruction in the evaluation jobs (metrics.csv ``seconds``, wall: these jobs run one
+        thread) and the rest of those jobs (Chamfer, Jaccard, start-up, files), and every other rule's
+        jobs; the completions' share of it all first.
+
 Benchmark files live under ``results/benchmarks/`` (see the ``benchmark:`` line of each rule).
 """
 
@@ -175,6 +183,54 @@ def steps_summary(steps: pd.DataFrame, limit_s: float = 5.0) -> pd.DataFrame:
     return pd.DataFrame(out).set_index(["policy", "step"])
 
 
+def phase_account(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
+    """The run's CPU seconds by phase (module docstring, ``phases``): one row per (stage, phase) with
+    ``cpu_s`` and ``share`` of the total, and the jobs counted."""
+    import json
+    import re
+
+    bench = results / "benchmarks"
+    jobs = read_benchmarks(results, long_folder)
+    rows = []
+    episode_rules = {"episode", "long_episode"}
+    eval_rules = {"reconstruct_episode", "reconstruct_episode_few_methods", "reconstruct_long_episode"}
+    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
+        policy, run, rep = ep.parts[-4:-1]
+        b = bench / "episodes" / policy / run / f"{rep}.tsv"
+        if not b.exists():
+            continue
+        info = json.loads(ep.read_text())
+        # the process's own CPU (episode.json, since it records it), else the benchmark file's sample
+        job_cpu = float(info.get("cpu_seconds_process", pd.read_csv(b, sep="\t").iloc[-1]["cpu_time"]))
+        steps = info["steps"]
+        parts = {phase: sum(float(r.get(f"cpu_seconds_{phase}", 0.0)) for r in steps) for phase in STEP_PHASES}
+        for phase, v in parts.items():
+            rows.append({"stage": "episodes", "phase": phase, "cpu_s": v})
+        rows.append({"stage": "episodes", "phase": "start-up, scene, camera, files",
+                     "cpu_s": max(0.0, job_cpu - sum(parts.values()))})
+    for m in sorted((results / "reconstructions").glob("*/*/*/*/metrics.csv")):
+        method = m.parent.name
+        t = pd.read_csv(m)
+        rows.append({"stage": "evaluation", "phase": f"reconstruction: {method}", "cpu_s": float(t["seconds"].sum())})
+    cpu_line = re.compile(r"process CPU ([0-9.]+) s")
+    for b in sorted((bench / "reconstructions").glob("*/*/*.tsv")):
+        policy, run = b.parts[-3:-1]
+        log = results / "logs" / "reconstructions" / policy / run / f"{b.stem}.log"
+        found = [m for m in map(cpu_line.search, log.read_text().splitlines() if log.exists() else []) if m]
+        job = float(found[-1].group(1)) if found else float(pd.read_csv(b, sep="\t").iloc[-1]["cpu_time"])
+        done = sum(float(pd.read_csv(m)["seconds"].sum())
+                   for m in (results / "reconstructions" / policy / run / b.stem).glob("*/metrics.csv"))
+        rows.append({"stage": "evaluation", "phase": "Chamfer, Jaccard, start-up, files",
+                     "cpu_s": max(0.0, job - done)})
+    other = jobs[~jobs.rule.isin(episode_rules | eval_rules)]
+    for rule, g in other.groupby("rule"):
+        rows += [{"stage": "other", "phase": rule, "cpu_s": float(v)} for v in g.cpu_s]
+    out = pd.DataFrame(rows).groupby(["stage", "phase"], sort=False).cpu_s.agg(["sum", "size"])
+    out.columns = ["cpu_s", "records"]
+    out["share"] = out.cpu_s / out.cpu_s.sum()
+    return out
+
+
 def startup_seconds(code: str, repeats: int = 3) -> float:
     """Median wall seconds of a fresh ``python -c code``."""
     times = []
@@ -188,7 +244,7 @@ def startup_seconds(code: str, repeats: int = 3) -> float:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="what", required=True)
-    for name in ("summary", "startup", "overhead", "steps"):
+    for name in ("summary", "startup", "overhead", "steps", "phases"):
         s = sub.add_parser(name)
         s.add_argument("--results", default="results")
         s.add_argument("--long-folder", default="actvh_long")
@@ -203,6 +259,17 @@ def main(argv=None) -> None:
         print(steps_summary(steps, args.limit_s).round(2).to_string())
         print(f"\n{len(steps)} touch steps of {steps.groupby(['policy', 'run', 'rep']).ngroups} episodes; "
               "seconds are wall (CPU where named); phases: medians of the wall seconds")
+        return
+    if args.what == "phases":
+        out = phase_account(Path(args.results), args.long_folder)
+        total = out.cpu_s.sum()
+        completion = out.loc[("episodes", "completion"), "cpu_s"] if ("episodes", "completion") in out.index else 0.0
+        print(f"completions: {completion:.0f} CPU s of {total:.0f} ({completion / total:.1%}); the rest by phase:")
+        print(out.round({"cpu_s": 0, "share": 3}).to_string())
+        print("\nepisodes: CPU seconds of the phases and of the whole process (episode.json; the rest is the "
+              "difference); evaluation: the methods' reconstruction seconds (metrics.csv, wall, one thread) and "
+              "the process's CPU (its log) minus them; other: each rule's jobs' CPU by their benchmark files, "
+              "which Snakemake samples (short jobs undercounted); records: jobs or files counted")
         return
     if args.what == "overhead":
         jobs = job_overheads(Path(args.results), args.long_folder)

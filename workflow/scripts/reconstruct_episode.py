@@ -1,5 +1,6 @@
 """Snakemake adapter: every configured method on every cloud of one episode (actvh.methods.evaluate_episode_methods)."""
 import os
+import resource
 import sys
 from pathlib import Path
 
@@ -27,3 +28,5 @@ table = evaluate_episode_methods(
 )
 log.info("%s/%s/%s: %d methods, %d clouds each, %d rows ok of %d", wc.policy, wc.run, wc.rep, len(methods),
          len(table) // max(1, len(methods)), int((table.status == "ok").sum()), len(table))
+ru = resource.getrusage(resource.RUSAGE_SELF)
+log.info("process CPU %.2f s (start-up, reconstructions, metrics, files)", ru.ru_utime + ru.ru_stime)
