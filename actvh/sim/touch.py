@@ -202,22 +202,6 @@ def plan_touch(scene, target_m, approach, seed: int = 0, picture: RobotPicture |
     return scene.planner.plan(target_m, approach, picture, seed=seed)
 
 
-def _finger_contact(scene, data):
-    """(position (3,), normal force N, touched 'object'|'table') of the first finger contact, or None."""
-    m = scene.model
-    tool, arm_bodies = _tool_geom_ids(scene), _arm_body_ids(scene)
-    table = m.geom("table").id
-    force = np.zeros(6)
-    for i in range(data.ncon):
-        c = data.contact[i]
-        if c.geom1 in tool or c.geom2 in tool:
-            other = c.geom2 if c.geom1 in tool else c.geom1
-            if other not in tool and m.geom_bodyid[other] not in arm_bodies:
-                mujoco.mj_contactForce(m, data, i, force)
-                return c.pos.copy(), float(abs(force[0])), "table" if other == table else "object"
-    return None
-
-
 @dataclass
 class _Contact:
     """The simulator's first contact of the arm with the world in one phase."""
@@ -231,8 +215,8 @@ class _Contact:
     by_finger: bool  # the geom is the finger's (tip, rod or adapter)
 
 
-def _arm_contact(scene, data) -> _Contact | None:
-    """The first contact (in MuJoCo's order) between a geom of the arm and the world, or None.
+def _arm_contacts(scene, data):
+    """The contacts (in MuJoCo's order) between a geom of the arm and the world, as :class:`_Contact`.
 
     The arm's geoms never collide with each other, so each contact has one arm geom at most."""
     m = scene.model
@@ -246,10 +230,19 @@ def _arm_contact(scene, data) -> _Contact | None:
             continue
         own, other = (c.geom1, c.geom2) if g1_arm else (c.geom2, c.geom1)
         mujoco.mj_contactForce(m, data, i, force)
-        return _Contact(time_s=float(data.time), position_m=c.pos.copy(), force_n=float(abs(force[0])),
-                        touched="table" if other == table else "object", geom=m.geom(own).name,
-                        link=m.body(m.geom_bodyid[own]).name, by_finger=own in tool)
-    return None
+        yield _Contact(time_s=float(data.time), position_m=c.pos.copy(), force_n=float(abs(force[0])),
+                       touched="table" if other == table else "object", geom=m.geom(own).name,
+                       link=m.body(m.geom_bodyid[own]).name, by_finger=own in tool)
+
+
+def _arm_contact(scene, data) -> _Contact | None:
+    """The first contact between a geom of the arm and the world, or None."""
+    return next(_arm_contacts(scene, data), None)
+
+
+def _finger_contact(scene, data) -> _Contact | None:
+    """The first contact between the finger (tip, rod or adapter) and the world, or None."""
+    return next((c for c in _arm_contacts(scene, data) if c.by_finger), None)
 
 
 class _JointPath:
@@ -418,7 +411,7 @@ def _with_alarm(scene, plan: TouchPlan, path: _JointPath, ctrl: "_Controller", f
     return result("contact", f"contact with the {fc.touched}" + (" on the transfer" if phase == "transfer" else ""),
                   perceived_m=perceived, true_m=fc.position_m,
                   error_mm=float(np.linalg.norm(perceived - fc.position_m) * 1000), touched=fc.touched,
-                  detection_delay_s=delay, contact_force_n=float("nan") if force_now is None else force_now[1],
+                  detection_delay_s=delay, contact_force_n=float("nan") if force_now is None else force_now.force_n,
                   q_contact=q_alarm, approach=approach, extras=extras, **path_kw)
 
 
