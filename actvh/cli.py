@@ -5,7 +5,7 @@
     actvh next-touch --cloud cloud.ply --camera camera.json --checkpoint model.pt --run my_object \
         --touches touches.csv --state step0/state.npz --out step1       # after the first touch
 
-See :mod:`actvh.next_touch` for the files and the README ("Act-VH on your own robot") for a worked example.
+See :mod:`actvh.next_touch` for the files and docs/robot.md for a worked example.
 """
 
 from __future__ import annotations

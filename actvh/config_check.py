@@ -20,7 +20,7 @@ def resolve_pretrained(pretrained: str | None, workdir: str | Path,
 
     A relative path is read from the working directory (``workdir``, where ``--directory`` points),
     and, when it is not there, from the workflow's own folder (``workflow_dir``, where
-    ``models/igr_default/`` ships), so that the README's ``igr.pretrained: models/igr_default/model.pt``
+    ``models/igr_default/`` ships), so that docs/running.md's ``igr.pretrained: models/igr_default/model.pt``
     also works with ``--directory``. ConfigError names the key and every folder looked in.
     """
     if not pretrained:
@@ -45,6 +45,23 @@ def resolve_pretrained(pretrained: str | None, workdir: str | Path,
         f"absolute path, or set igr.pretrained: null to train the model")
 
 
+def resolve_custom_objects(custom_objects: dict[str, str], workdir: str | Path,
+                           workflow_dir: str | Path | None = None) -> dict[str, str]:
+    """``custom_objects`` with each relative mesh path that is not in the working directory (``workdir``)
+    but is in the workflow's folder (``workflow_dir``, where ``data/own_objects/`` ships) replaced by
+    that file's path, as :func:`resolve_pretrained` does for the checkpoint; every other entry as
+    written (a missing file is reported by :func:`check_config`)."""
+    out = {}
+    for name, path in custom_objects.items():
+        p = Path(path).expanduser()
+        if (not p.is_absolute() and not (Path(workdir) / p).is_file() and workflow_dir is not None
+                and (Path(workflow_dir) / p).is_file()):
+            out[name] = str(Path(workflow_dir).resolve() / p)
+        else:
+            out[name] = path
+    return out
+
+
 def _first_sentence(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()[0] if str(exc).strip() else "no detail"
     return text.split(". ")[0].rstrip(".")
@@ -57,7 +74,15 @@ def check_pretrained(path: str | Path, igr_config: dict) -> None:
 
     from actvh.igr.network import NETWORK_KEYS, load_model, network_config
 
+    from actvh.files import DamagedFile, check_torch_file
+
     path = Path(path)
+    try:
+        check_torch_file(path, fix=None)
+    except DamagedFile as exc:
+        raise ConfigError(f"igr.pretrained: {str(path)!r} cannot be read as a torch checkpoint (it {exc.problem}); "
+                          f"is the file truncated or not a model.pt? "
+                          f"Copy it again, or set igr.pretrained: null to train the model") from None
     try:
         ckpt = torch.load(path, map_location="cpu", weights_only=False)
     except Exception as exc:  # torch raises RuntimeError, EOFError, UnpicklingError, ... for a bad file
@@ -84,6 +109,58 @@ def check_pretrained(path: str | Path, igr_config: dict) -> None:
         raise ConfigError(f"igr.pretrained: {exc}") from exc
 
 
+def check_trained_model(path: str | Path = "results/igr/model.pt") -> None:
+    """ConfigError when the trained model the episodes would use (``results/igr/model.pt``, relative to
+    the working directory) exists but is damaged (:func:`actvh.files.check_torch_file`, no torch
+    import): checked while planning, before any episode job deletes its finished outputs. A missing
+    file is no problem (the training rule makes it)."""
+    from actvh.files import DamagedFile, check_torch_file
+
+    path = Path(path)
+    if not path.is_file():
+        return
+    try:
+        check_torch_file(path, fix=None)
+    except DamagedFile as exc:
+        raise ConfigError(
+            f"{path} {exc.problem}: the episodes cannot use it and nothing was run. Delete it and start the "
+            f"same command again with `-R {path}` added: training rebuilds it (resuming from "
+            f"{path.with_name('checkpoint.pt')} when that is whole) and the episodes rerun") from None
+
+
+def _integer_type(sub: dict) -> bool:
+    t = sub.get("type")
+    return t == "integer" or (isinstance(t, list) and "integer" in t and "number" not in t)
+
+
+def _integers(value, sub):
+    if not isinstance(sub, dict):
+        return value
+    if isinstance(value, float) and value.is_integer() and _integer_type(sub):
+        return int(value)
+    if isinstance(value, dict):
+        props, extra = sub.get("properties", {}), sub.get("additionalProperties")
+        for key, v in value.items():
+            s = props.get(key, extra if isinstance(extra, dict) else None)
+            if s is not None:
+                value[key] = _integers(v, s)
+    elif isinstance(value, list) and isinstance(sub.get("items"), dict):
+        value[:] = [_integers(v, sub["items"]) for v in value]
+    return value
+
+
+def normalise_integers(config: dict, schema: dict | None = None) -> dict:
+    """``config`` with every whole float at a key whose schema type is ``integer`` made an int, in place
+    (``touches: 2.0`` -> 2, as the schema already accepts it): the rules' params then equal those of a
+    run with ``touches: 2`` and a finished run is not replanned. ``schema``: the workflow's
+    (:data:`SCHEMA_PATH`) by default. Keys of type ``number`` are left as written."""
+    import yaml
+
+    if schema is None:
+        schema = yaml.safe_load(SCHEMA_PATH.read_text())
+    return _integers(config, schema)
+
+
 #: job resources that moved out of the science blocks into ``resources.<rule>`` (old key -> new key)
 MOVED_KEYS: dict[tuple[str, str], str] = {
     ("igr", "threads"): "resources.train_igr.threads",
@@ -107,8 +184,8 @@ def check_moved_keys(config: dict) -> None:
 
 
 def check_config(config: dict) -> None:
-    """Raise ConfigError listing every problem: unknown objects, family leakage, bad rotations,
-    custom mesh files that are missing or of an unknown type."""
+    """Raise ConfigError listing every problem: unknown objects, family leakage between the training,
+    validation and test objects, bad rotations, custom mesh files that are missing or of an unknown type."""
     problems = []
     for name, path in config.get("custom_objects", {}).items():
         p = Path(path)
@@ -120,7 +197,8 @@ def check_config(config: dict) -> None:
         known = set(catalogue(config.get("custom_objects")))
     except ObjectError as exc:
         raise ConfigError(str(exc)) from exc
-    problems += check_split(config.get("train_objects", []), config.get("test_objects", []), known)
+    problems += check_split(config.get("train_objects", []), config.get("test_objects", []), known,
+                            config.get("validation_objects", []))
     for label in config.get("dataset", {}).get("rotations", []):
         try:
             rotation_matrix(label)
@@ -260,4 +338,4 @@ def load_config(path: str | Path | None, schema_path: str | Path | None = None, 
         where = path if path is not None else "the defaults"
         lines = [f"{'.'.join(str(p) for p in e.absolute_path) or '(top level)'}: {e.message}" for e in errors]
         raise ConfigError(f"invalid configuration {where} (schema {schema_path}):\n  " + "\n  ".join(lines))
-    return config
+    return normalise_integers(config, schema)

@@ -226,6 +226,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         "frame": {"centre_m": frame.centre_m, "scale": frame.scale}, "resolution": int(s["resolution"]),
         "bounds": bounds, "settings": s, "policy_params": policy.params, "steps": steps,
         "free_space": free.summary(), "seconds": time.perf_counter() - t_start,
+        # the whole process's CPU so far (imports, model, scene and the steps): the job's own account
+        "cpu_seconds_process": _process_cpu_seconds(),
         "bf16": dict(zip(("fast", "why"), igr.precision.bf16_is_fast(str(model.device)))),
         "completion": _completion_record(model),
     }
@@ -233,6 +235,14 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     log.info("episode %s/%s/%s done: %d of %d touches made contact, %.1f s", policy_name, run, rep,
              n_contacts, touches, info["seconds"])
     return info
+
+
+def _process_cpu_seconds() -> float:
+    """User + system CPU seconds of this process since it started (its threads included)."""
+    import resource
+
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    return float(ru.ru_utime + ru.ru_stime)
 
 
 def _completion_record(model) -> dict:
@@ -383,10 +393,9 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     policy's own settings as ``episodes[policy]`` (a built-in's ``episodes.<policy>``, a user policy's
     ``policy_params.<policy>``) and, for a user policy, ``episodes["policy_packages"]``.
     """
-    import trimesh
-
     from actvh import igr, sim
     from actvh.dataset import require_usable
+    from actvh.files import read_mesh
 
     # the previous run's files go first: a failure below (a bad checkpoint, an unusable mesh)
     # must not leave its igr_k*.ply and clouds looking like this run's
@@ -395,7 +404,7 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
         require_usable(Path(info_path).parent, use=f"test_objects (run {run!r})")
     if not Path(mesh_path).is_file():
         raise FileNotFoundError(f"episode {policy}/{run}/{rep}: object mesh {mesh_path} does not exist")
-    mesh = trimesh.load(mesh_path, force="mesh", process=False)
+    mesh = read_mesh(mesh_path)  # read completely: a damaged mesh.ply is named (actvh.files)
     # Denormals are flushed to zero only inside the network's own work (igr.denormals_flushed in
     # complete, sdf, sign_sdf): scipy's KD-trees and the policies' geometry run in the default mode.
     model = igr.load_model(model_path, igr_config)

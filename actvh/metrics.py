@@ -212,8 +212,12 @@ def evaluate(rec: trimesh.Trimesh, gt: trimesh.Trimesh, params: dict | None = No
     gt_points : optional cached ``actvh.sample.sample_points(gt, chamfer_samples, seed + 1)``.
     """
     p = metric_params(params)
-    return {
+    out = {
         "chamfer_mm": chamfer_mm(rec, gt, p["chamfer_samples"], p["seed"], gt_points),
         "jaccard": jaccard(rec, gt, p["jaccard_resolution"], p["jaccard_grid"],
                            p["jaccard_supersample"], p["jaccard_fill_fraction"]),
     }
+    bad = {k: v for k, v in out.items() if not np.isfinite(v)}
+    if bad:  # a score that is not a number is no score (the row becomes metric_failed)
+        raise MetricError(f"non-finite score(s) {bad}")
+    return out

@@ -16,6 +16,11 @@ by call gets the same seeds, the same touches and the same meshes (tested).
 Frames and units: one world frame for everything, metres, with the table top at z = 0 (the policies
 skip targets lower than ``min_height_m`` above it and contacts lower than ``episodes.table_margin_m``
 are table hits, kept out of the cloud). The approach is the direction of the finger's motion.
+Every input is checked before anything runs (:func:`cloud_problem`, :func:`check_touch_rows`): the cloud
+holds one object's points in metres, at most :data:`actvh.dataset.MAX_SIZE_M` across (the dataset
+stage's rule; a cloud in millimetres is told to scale by 0.001), within :data:`MAX_CAMERA_DISTANCE_M` of
+the camera and in front of it, not degenerate; every contact and free path lies within
+:data:`MAX_TOUCH_DISTANCE_M` of it. Files are read completely (:mod:`actvh.files`).
 
 Touches CSV (``--touches``), one row per touch attempt, in the order they were made:
 
@@ -150,20 +155,105 @@ def read_touches_csv(path: str | Path) -> list[TouchRow]:
 
 
 def read_camera_cloud(path: str | Path) -> np.ndarray:
-    """Points (n, 3) metres of a point-cloud PLY (any normals in it are ignored: they are re-estimated
-    towards the camera, as the episodes do)."""
-    import open3d as o3d
+    """Points (n, 3) metres of a point-cloud PLY, read completely (:func:`actvh.files.read_cloud`: a
+    truncated file is an error, not half a cloud); any normals in it are ignored: they are re-estimated
+    towards the camera, as the episodes do."""
+    from actvh.files import DamagedFile, read_cloud
 
     path = Path(path)
     if not path.is_file():
         raise InputError(f"cloud file {path} does not exist")
-    pcd = o3d.io.read_point_cloud(str(path))
-    pts = np.asarray(pcd.points, dtype=float)
+    try:
+        pts, _ = read_cloud(path, normals=False, fix=None)
+    except DamagedFile as exc:
+        raise InputError(f"cloud file {path} {exc.problem} (a whole PLY point cloud, metres, is expected)") from None
     if len(pts) == 0:
         raise InputError(f"cloud file {path} holds no points (a PLY point cloud, metres, is expected)")
-    if not np.isfinite(pts).all():
-        raise InputError(f"cloud file {path}: {int((~np.isfinite(pts)).any(axis=1).sum())} points are NaN/inf")
     return pts
+
+
+#: The farthest a camera point may lie from the camera, metres (a RealSense D4xx: up to about 3 m).
+MAX_CAMERA_DISTANCE_M = 3.0
+#: The farthest a touch row's points (contact, free path) may lie from the cloud's bounding box, metres.
+MAX_TOUCH_DISTANCE_M = 1.0
+
+
+def cloud_problem(points_m: np.ndarray, camera: Camera) -> str | None:
+    """Why a camera cloud (n, 3) cannot be the robot's view of one object in metres, or None: the dataset
+    stage's size rule (its longest side at most :data:`actvh.dataset.MAX_SIZE_M`, with the scale to apply
+    when millimetres or centimetres would explain it), points farther than :data:`MAX_CAMERA_DISTANCE_M`
+    from the camera or behind it (depth along the view direction <= 0), and a degenerate cloud (fewer
+    than three distinct points, or all on one line)."""
+    from actvh.dataset import MAX_SIZE_M, SIZE_RTOL
+
+    pts = np.asarray(points_m, dtype=float)
+    bad = ~np.isfinite(pts).all(axis=1)
+    if bad.any():
+        return f"{int(bad.sum())} of its {len(pts)} points are NaN/inf"
+    ext = pts.max(axis=0) - pts.min(axis=0)
+    longest = float(ext.max())
+    if longest > MAX_SIZE_M * (1 + SIZE_RTOL):
+        hints = [f"this looks like {unit}: scale it by {f:g}" for f, unit in ((0.001, "millimetres"),
+                                                                              (0.01, "centimetres"))
+                 if longest * f <= MAX_SIZE_M]
+        return (f"the cloud spans {longest:.4g} m (extents {' x '.join(f'{e:.4g}' for e in ext)}), more than the "
+                f"{MAX_SIZE_M:g} m of the largest object; clouds must be in metres and hold the object's points only"
+                + ("; " + hints[0] if hints else ""))
+    distinct = np.unique(pts, axis=0)
+    if len(distinct) < 3:
+        return f"the cloud is degenerate: its {len(pts)} points are {len(distinct)} distinct point(s)"
+    sv = np.linalg.svd(distinct - distinct.mean(axis=0), compute_uv=False)
+    if sv[1] <= 1e-9 * max(sv[0], 1e-12):
+        return f"the cloud is degenerate: its {len(distinct)} distinct points lie on one line"
+    rel = pts - camera.camera_position_m
+    dist = np.linalg.norm(rel, axis=1)
+    if dist.max() > MAX_CAMERA_DISTANCE_M:
+        return (f"{int((dist > MAX_CAMERA_DISTANCE_M).sum())} of its {len(pts)} points lie farther than "
+                f"{MAX_CAMERA_DISTANCE_M:g} m from the camera at {camera.camera_position_m.tolist()} (up to "
+                f"{dist.max():.3g} m): is the camera position in the cloud's frame, in metres?")
+    view = camera.view_direction / np.linalg.norm(camera.view_direction)
+    behind = rel @ view <= 0
+    if behind.any():
+        return (f"{int(behind.sum())} of its {len(pts)} points lie behind the camera (at or behind its position "
+                f"{camera.camera_position_m.tolist()} along the view direction {view.round(4).tolist()}): check "
+                "the camera position and view direction")
+    return None
+
+
+def check_touch_rows(touches: list[TouchRow], points_m: np.ndarray) -> None:
+    """InputError for a touch row whose contact or free path lies more than :data:`MAX_TOUCH_DISTANCE_M`
+    from the cloud's bounding box: contacts are metres in the cloud's frame (a row in millimetres says so)."""
+    lo, hi = np.min(points_m, axis=0), np.max(points_m, axis=0)
+    for i, row in enumerate(touches):
+        for name in ("contact_m", "path_start_m", "path_end_m"):
+            v = getattr(row, name)
+            if v is None:
+                continue
+            far = float(np.linalg.norm(np.maximum(0.0, np.maximum(lo - v, v - hi))))
+            if far > MAX_TOUCH_DISTANCE_M:
+                hint = ("; it looks like millimetres: divide by 1000" if far > 100 * MAX_TOUCH_DISTANCE_M
+                        and float(np.linalg.norm(np.maximum(0.0, np.maximum(lo - v / 1000, v / 1000 - hi))))
+                        <= MAX_TOUCH_DISTANCE_M else "")
+                raise InputError(f"touch row {i + 1}: {name[:-2].replace('_', ' ')} {np.round(v, 4).tolist()} lies "
+                                 f"{far:.4g} m from the cloud (more than {MAX_TOUCH_DISTANCE_M:g} m); touches are "
+                                 f"metres in the cloud's frame{hint}")
+
+
+def read_state(path: str | Path) -> CompletionState:
+    """The previous call's ``state.npz`` (:meth:`CompletionState.load`), read completely; a damaged
+    or foreign file is an :class:`InputError` naming it."""
+    from actvh.files import DamagedFile, read_npz
+
+    try:
+        read_npz(path, fix=None)  # complete, every member's CRC
+        return CompletionState.load(path)
+    except FileNotFoundError as exc:
+        raise InputError(str(exc)) from None
+    except DamagedFile as exc:
+        raise InputError(f"state file {path} {exc.problem}: pass the state.npz the previous call wrote, as it was "
+                         "written (or leave --state out to start again at k = 0)") from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise InputError(f"state file {path}: {exc}") from None
 
 
 def read_camera_json(path: str | Path) -> dict:
@@ -312,6 +402,10 @@ def next_touch(model, points_m: np.ndarray, camera: Camera, touches: list[TouchR
         if np.asarray(previous.chain_latents).shape[-1] != model.latent_size:
             raise InputError(f"the state file's latents have {np.asarray(previous.chain_latents).shape[-1]} values, "
                              f"the checkpoint's latent has {model.latent_size}")
+    why = cloud_problem(pts, camera)
+    if why:
+        raise InputError(f"the camera cloud: {why}")
+    check_touch_rows(list(touches or []), pts)
     k = 0 if previous is None else int(previous.k) + 1
     cloud, contacts, free, table_hits = build_cloud(pts, camera, list(touches or []), seed=seed, k=k,
                                                     settings=settings, finger_radius_m=finger_radius_m)
@@ -394,6 +488,7 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     from actvh import igr
     from actvh.config_check import load_config
     from actvh.episode import episode_settings
+    from actvh.files import DamagedFile
     from actvh.policies import BUILTIN_POLICIES, make_policy, policy_settings
     from actvh.seeds import episode_seed
 
@@ -420,8 +515,13 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     settings = episode_settings({k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES})
     pol = make_policy(policy, policy_settings(policy, episodes, cfg.get("policy_params")),
                       cfg.get("policy_packages", []))
-    model = igr.load_model(checkpoint_path, cfg["igr"])
-    previous = CompletionState.load(state_path) if state_path is not None else None
+    try:
+        model = igr.load_model(checkpoint_path, cfg["igr"])
+    except DamagedFile as exc:
+        raise InputError(f"checkpoint {checkpoint_path} {exc.problem}: copy it again (an IGR model.pt)") from None
+    except ValueError as exc:  # a checkpoint of another network
+        raise InputError(str(exc)) from None
+    previous = read_state(state_path) if state_path is not None else None
     touches = read_touches_csv(touches_path) if touches_path is not None else []
     touch_cfg = cfg["sim"]["touch"]
     reachable = None

@@ -395,12 +395,15 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
             raise ValueError(f"policy {policy.name} reads the true mesh (an analysis policy); only a simulated "
                              "episode can give it")
         truth = ground_truth_mesh_m
+    trial = None if truth is None else _trial_touch(model, cloud, camera, completion, truth, k=k, seed=seed,
+                                                     settings=settings, free_paths=free_paths)
     state = PolicyState(
         k=len(contacts), points_m=cloud.points_m, normals_m=cloud.normals_m, touch_mask=cloud.touch_mask,
         camera_position_m=np.asarray(camera.camera_position_m, float),
         view_direction=np.asarray(camera.view_direction, float), frame=frame, bounds=bounds,
         mesh_m=mesh, occupied=occupied, variance=variance if with_variance else None,
-        touches_m=contacts, reachable=check, free_paths=free_paths, ground_truth_mesh_m=truth)
+        touches_m=contacts, reachable=check, free_paths=free_paths, ground_truth_mesh_m=truth,
+        trial_touch=trial)
     out.candidates = policy.propose(state, np.random.default_rng(sub_seed(seed, "policy", k)))
     out.policy_info = dict(policy.last_info)
     out.seconds_policy = time.perf_counter() - t0
@@ -417,3 +420,46 @@ def _and_reachable(reachable, planner, picture):
         return bool(planner.reachable(target_m, approach, picture))
 
     return check
+
+
+def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: int, seed: int, settings: dict,
+                 free_paths, chamfer_samples: int = 10000):
+    """``(target_m, approach) -> Chamfer mm``: the next step's completion (k + 1: ``steps_after_touch``, its
+    seed, one chain, warm-started from this step's as the episode would) of this cloud plus a touch disc at
+    ``target_m`` along ``approach``, scored against the true mesh ``truth``. For analysis policies only
+    (``uses_ground_truth``): it reads the true mesh. The free paths are this step's (the trial touch's own
+    path is left out)."""
+    from actvh import igr
+    from actvh.metrics import chamfer_mm
+    from actvh.sample import sample_points
+    from actvh.touch_cloud import disc_size
+
+    cfg = igr.completion_config(model)
+    res, bounds = int(settings["resolution"]), float(settings["bounds"])
+    disc = settings["touch_disc"]
+    n_disc = disc_size(int((~np.asarray(cloud.touch_mask, bool)).sum()), disc["fraction"], disc["rings"] + 1)
+    truth_points = sample_points(truth, chamfer_samples, 1)
+    kwargs = dict(steps=int(cfg["steps_after_touch"]), sample_every=cfg["sample_every"], chains=1,
+                  seed=sub_seed(seed, "complete", k + 1), camera_position_m=camera.camera_position_m,
+                  view_direction=camera.view_direction)
+    if bool(cfg["warm_start"]):
+        kwargs["init_latent"] = completion.chain_latents[:1]
+    if not bool(cfg["refit_frame"]):
+        kwargs.update(frame=completion.frame, init_offsets=completion.chain_offsets_norm[:1])
+    elif bool(cfg["warm_start"]):
+        kwargs["init_centres_m"] = completion.chain_centres_m[:1]
+    if free_paths is not None and len(free_paths):
+        kwargs.update(free_segments_m=free_paths.segments_m, free_radius_m=free_paths.radius_m)
+
+    def trial(target_m, approach) -> float:
+        c = cloud.with_touch(np.asarray(target_m, float), np.asarray(approach, float), n_disc,
+                             sub_seed(seed, "disc", k), disc)
+        normals, weights = completion_normals(c.points_m, c.normals_m, c.touch_mask, cfg["touch_normals"])
+        done = igr.complete(model, c.points_m, normals, normal_weights=weights, **kwargs)
+        try:
+            mesh = igr.mesh_from_sdf(igr.sdf_grid(model, done.latent, res, bounds), done.frame, bounds)
+        except igr.NoSurfaceError:
+            return float("inf")
+        return float(chamfer_mm(mesh, truth, chamfer_samples, seed=0, gt_points=truth_points))
+
+    return trial

@@ -9,7 +9,8 @@ input: estimated from the cloud and oriented consistently."
   number; the noise is uniform in [-noise, +noise] on each coordinate;
 * the camera points' normals come from :func:`actvh.igr.estimate_normals` (Open3D, oriented
   towards the camera: a single view sees only surfaces that face it);
-* :func:`write_cloud` / :func:`read_cloud` -- PLY with normals (world frame, metres).
+* :func:`write_cloud` / :func:`read_cloud` -- PLY with normals (world frame, metres); read completely
+  (:mod:`actvh.files`).
 """
 
 from __future__ import annotations
@@ -78,13 +79,11 @@ def write_cloud(path: str | Path, points_m: np.ndarray, normals_m: np.ndarray) -
 
 
 def read_cloud(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """Read a PLY written by :func:`write_cloud`: ``points (n, 3)``, ``normals (n, 3)``."""
-    import open3d as o3d
+    """Read a PLY written by :func:`write_cloud`: ``points (n, 3)``, ``normals (n, 3)``, completely
+    (:func:`actvh.files.read_cloud`: a truncated file or one without normals raises
+    :class:`actvh.files.DamagedFile` naming it)."""
+    from actvh.files import read_cloud as read_whole_cloud
 
     if not Path(path).is_file():
         raise FileNotFoundError(f"point cloud {path} does not exist")
-    pcd = o3d.io.read_point_cloud(str(path))
-    pts = np.asarray(pcd.points, dtype=float)
-    if not pcd.has_normals():
-        raise ValueError(f"point cloud {path} has no normals")
-    return pts, np.asarray(pcd.normals, dtype=float)
+    return read_whole_cloud(path)

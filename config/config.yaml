@@ -1,24 +1,21 @@
 # Default configuration: the paper's simulated study, sized for a 2-core CPU.
 # Every key is described in workflow/schemas/config.schema.yaml.
 
-# The split: the paper's YCB test objects (protocol.md) and their rotated variants; training
-# uses every other YCB object except members of a test object's family (065-* cups).
+# The split (docs/igr.md, "The split"): the paper's YCB test objects (protocol.md) and their rotated
+# variants, looked at once per session by the final study; validation objects, on which settings are
+# chosen (config/validation.yaml runs them); training uses every other YCB object except members of a
+# test or validation object's family (actvh/families.py: the 065-* cups, the clamps 051 and 052).
 train_objects:
-  - 002_master_chef_can
-  - 006_mustard_bottle
   - 007_tuna_fish_can
-  - 008_pudding_box
   - 009_gelatin_box
   - 010_potted_meat_can
   - 011_banana
   - 012_strawberry
   - 013_apple
   - 015_peach
-  - 016_pear
   - 017_orange
   - 018_plum
   - 022_windex_bottle
-  - 024_bowl
   - 025_mug
   - 026_sponge
   - 028_skillet_lid
@@ -30,18 +27,12 @@ train_objects:
   - 037_scissors
   - 038_padlock
   - 040_large_marker
-  - 042_adjustable_wrench
   - 043_phillips_screwdriver
   - 044_flat_screwdriver
-  - 048_hammer
-  - 051_large_clamp
-  - 052_extra_large_clamp
   - 054_softball
   - 055_baseball
-  - 056_tennis_ball
   - 058_golf_ball
   - 059_chain
-  - 061_foam_brick
   - 062_dice
   - 063-a_marbles
   - 063-b_marbles
@@ -79,6 +70,21 @@ test_objects:
   - "021_bleach_cleanser@y270"
   - "019_pitcher_base@y180"
   - "035_power_drill@y180"
+# Validation runs (taken out of the training objects; one object per family and shape class the test
+# runs have: a can, a bottle (also on its side), a flat box, a fruit, an open bowl (also upside down), a
+# flat tool, a T-shaped tool, a ball, a block). Own non-YCB validation objects: config/validation.yaml.
+validation_objects:
+  - "002_master_chef_can"
+  - "006_mustard_bottle"
+  - "008_pudding_box"
+  - "016_pear"
+  - "024_bowl"
+  - "042_adjustable_wrench"
+  - "048_hammer"
+  - "056_tennis_ball"
+  - "061_foam_brick"
+  - "006_mustard_bottle@y90"
+  - "024_bowl@y180"
 
 custom_objects: {}
 
@@ -163,7 +169,7 @@ episodes:
   # test episodes, IGR after 5 touches 0.6 mm better than random touches (p = 0.05) where the paper's
   # maximum-variance voxels of 3 shape samples gave 0.2 mm (p = 0.4), and 2.4x cheaper, since no policy
   # then needs the shape samples (one chain per completion); with the completion's free space (above)
-  # 1.0 mm better (p = 0.0003; README, the default study at commit 7011ef4). The paper's choice: candidates: variance,
+  # 1.0 mm better (p = 0.0003; docs/studies/2026-12-17_default_7011ef4.md, earlier protocol). The paper's choice: candidates: variance,
   # exclude_free_space: false, uncertainty_policies: [actvh] (config/paper.yaml).
   actvh: {bandwidth_voxels: 2.0, n_faces: 10, far_side_bonus: 10.0, flatness_floor: 1.0, min_touch_distance_m: 0.05,
           candidates: evidence, exclude_free_space: true}
@@ -186,6 +192,9 @@ long_exploration:
 # The paper's six methods. alpha_5cm below is our own extra (an alpha shape that is not the hull):
 # add it to the list to evaluate it too (about 4 s more per episode's evaluation).
 methods: [igr, bpa, poisson, hull, alpha, gpis]
+# the fair comparison's extra policies are compared on IGR and the hull (docs/episodes.md); the paper's
+# three policies get every method (Fig. 5a)
+policy_methods: {policies: [actvh_paper, random_free, oracle], methods: [igr, hull]}
 method_packages: []
 method_params:
   alpha:

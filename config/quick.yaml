@@ -1,5 +1,5 @@
 # Quick configuration: the same DAG as config/config.yaml, small enough to run end to end in
-# about 3 minutes on 2 cores (docs: README, "Status and measured figures"). Run with: snakemake --cores 2 --configfile config/quick.yaml
+# about 3 minutes on 2 cores (docs/studies/2026-12-20_overview.md). Run with: snakemake --cores 2 --configfile config/quick.yaml
 train_objects: [002_master_chef_can, 006_mustard_bottle, 010_potted_meat_can, 013_apple, 061_foam_brick, 077_rubiks_cube]
 test_objects: ["004_sugar_box", "014_lemon@r0"]
 

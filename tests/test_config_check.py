@@ -5,7 +5,9 @@ import shutil
 import pytest
 import yaml
 
-from actvh.config_check import ConfigError, check_config, check_lists, check_pretrained, resolve_pretrained
+from actvh.config_check import (
+    ConfigError, check_config, check_lists, check_pretrained, resolve_custom_objects, resolve_pretrained,
+)
 
 
 @pytest.fixture
@@ -27,6 +29,17 @@ def test_pretrained_relative_path_is_read_from_the_working_directory_then_the_wo
     shutil.copy(repo / rel, tmp_path / rel)
     assert str(resolve_pretrained(rel, tmp_path, repo)) == rel
     assert resolve_pretrained(None, tmp_path, repo) is None
+
+
+def test_custom_mesh_paths_are_read_from_the_working_directory_then_the_workflow(tmp_path, repo):
+    rel = "data/own_objects/own_mug.ply"
+    custom = {"own_mug": rel, "ghost": "ghost.stl", "abs": "/no/such.stl"}
+    # not in the working directory (--directory tmp_path): the workflow folder's file; others as written
+    assert resolve_custom_objects(custom, tmp_path, repo) == {**custom, "own_mug": str(repo / rel)}
+    # in the working directory: that one, as written
+    (tmp_path / "data" / "own_objects").mkdir(parents=True)
+    shutil.copy(repo / rel, tmp_path / rel)
+    assert resolve_custom_objects(custom, tmp_path, repo) == custom
 
 
 def test_a_missing_pretrained_names_the_key_and_the_folders(tmp_path, repo):

@@ -103,6 +103,15 @@ def test_families_and_runs():
     assert ds.family("065-h_cups") == ds.family("065-a_cups") == "065"
     assert ds.family("036_wood_block") == "036"
     assert ds.family("my_mug") == "my_mug"
+    # the same object at another size or variant, numbered apart by YCB (actvh/families.py)
+    assert ds.family("050_medium_clamp") == ds.family("051_large_clamp") == ds.family("052_extra_large_clamp")
+    assert ds.family("043_phillips_screwdriver") == ds.family("044_flat_screwdriver")
+    assert ds.family("040_large_marker") == ds.family("041_small_marker")
+    # the same shape class is not a family: six different balls, two different boxes
+    balls = ["053_mini_soccer_ball", "054_softball", "055_baseball", "056_tennis_ball", "057_racquetball",
+             "058_golf_ball"]
+    assert len({ds.family(b) for b in balls}) == 6
+    assert ds.family("003_cracker_box") != ds.family("004_sugar_box")
     assert ds.split_run("021_bleach_cleanser@y90") == ("021_bleach_cleanser", "y90")
     assert ds.split_run("014_lemon") == ("014_lemon", "r0")
     with pytest.raises(ValueError):
@@ -119,14 +128,49 @@ def test_split_rules_catch_family_leakage_and_unknown_names():
     assert "train_objects: unknown object '999_nothing'" in text
 
 
+def test_split_rules_keep_validation_apart():
+    known = {"013_apple", "014_lemon", "050_medium_clamp", "051_large_clamp", "052_extra_large_clamp",
+             "065-a_cups", "065-h_cups", "024_bowl"}
+    # the clamps: one family across three YCB numbers
+    problems = ds.check_split(["051_large_clamp"], ["050_medium_clamp"], known)
+    assert problems == ["train_objects: '051_large_clamp' is of the family '050-052_clamp' of test object "
+                        "'050_medium_clamp'"]
+    assert ds.check_split(["013_apple"], ["014_lemon"], known, ["024_bowl", "024_bowl@y180"]) == []
+    text = "\n".join(ds.check_split(["024_bowl", "065-a_cups", "052_extra_large_clamp"], ["014_lemon"], known,
+                                     ["024_bowl@y180", "065-h_cups", "051_large_clamp", "999_nothing"]))
+    assert "train_objects: '024_bowl' is also a validation object" in text
+    assert "train_objects: '065-a_cups' is of the family '065' of validation object '065-h_cups'" in text
+    assert "train_objects: '052_extra_large_clamp' is of the family '050-052_clamp' of validation object" in text
+    assert "validation_objects: unknown object '999_nothing'" in text
+    text = "\n".join(ds.check_split(["013_apple"], ["065-h_cups", "014_lemon"], known,
+                                     ["065-a_cups", "014_lemon@y90", "065-a_cups"]))
+    assert "validation_objects: '065-a_cups' is of the family '065' of test object '065-h_cups'" in text
+    assert "validation_objects: '014_lemon' is also a test object" in text
+    assert "validation_objects: a run is listed twice" in text
+    roles = {o: ds.split_of(o, ["013_apple"], ["050_medium_clamp"], ["065-h_cups"])
+             for o in ("013_apple", "050_medium_clamp", "051_large_clamp", "065-h_cups", "065-a_cups", "014_lemon")}
+    assert roles == {"013_apple": "train", "050_medium_clamp": "test", "051_large_clamp": "excluded-family",
+                     "065-h_cups": "validation", "065-a_cups": "excluded-family", "014_lemon": "unused"}
+
+
 def test_default_config_split_has_no_leakage(repo):
     import yaml
 
     cfg = yaml.safe_load((repo / "config" / "config.yaml").read_text())
     check_config(cfg)  # raises on any problem
-    test_fams = {ds.family(ds.split_run(r)[0]) for r in cfg["test_objects"]}
-    assert not any(ds.family(o) in test_fams for o in cfg["train_objects"])
-    assert len(cfg["train_objects"]) == 57 and len(cfg["test_objects"]) == 17
+    test_objs = {ds.split_run(r)[0] for r in cfg["test_objects"]}
+    val_objs = {ds.split_run(r)[0] for r in cfg["validation_objects"]}
+    held_out = {ds.family(o) for o in test_objs | val_objs}
+    assert not any(ds.family(o) in held_out for o in cfg["train_objects"])
+    assert not {ds.family(o) for o in val_objs} & {ds.family(o) for o in test_objs}
+    assert len(cfg["train_objects"]) == 46 and len(cfg["test_objects"]) == 17
+    assert len(val_objs) == 9 and len(cfg["validation_objects"]) == 11
+    # every YCB object has a role: trained, tested, validated, or left out for its family's sake
+    roles = {o: ds.split_of(o, cfg["train_objects"], cfg["test_objects"], cfg["validation_objects"])
+             for o in ds.ycb_objects()}
+    left_out = sorted(o for o, r in roles.items() if r == "excluded-family")
+    assert "unused" not in roles.values()
+    assert left_out == ["051_large_clamp", "052_extra_large_clamp"] + [f"065-{c}_cups" for c in "abcdefgij"]
 
 
 def test_custom_object_errors_name_object_and_file(tmp_path, box_mesh):
@@ -186,14 +230,27 @@ def test_a_millimetre_mesh_is_excluded_with_a_scale_hint(tmp_path):
 
 
 def test_size_limits_allow_float32_rounding(tmp_path):
-    """A 5 mm cube (the smallest size) stored in float32 reads back as 4.99999989 mm: still ok;
-    4 mm and 1.5 m are not."""
-    trimesh.creation.box(extents=(0.005, 0.005, 0.005)).export(tmp_path / "cube.ply")
+    """A 15 mm cube (the smallest size) stored in float32 reads back a little smaller: still ok;
+    10 mm and 1.5 m are not."""
+    trimesh.creation.box(extents=(0.015, 0.015, 0.015)).export(tmp_path / "cube.ply")
     cube = trimesh.load(tmp_path / "cube.ply", process=False)
-    assert cube.extents.max() < 0.005  # the rounding this is about
+    assert cube.extents.max() < 0.015  # the rounding this is about
     assert ds.size_problem(cube.extents) is None
     rep = ds.prepare_object("cube", tmp_path / "cube", {"cube": str(tmp_path / "cube.ply")}, min_component_faces=1)
     assert rep.status == "ok", rep.reason
-    assert "less than the 5 mm" in ds.size_problem((0.004, 0.004, 0.004))
+    assert "less than the 15 mm" in ds.size_problem((0.01, 0.01, 0.01))
     big = ds.size_problem((3000, 200, 200))
-    assert "more than the 1 m" in big and "scale" not in big  # neither mm (3 m) nor cm (30 m) would explain it
+    assert "more than the 0.8 m" in big and "scale" not in big  # neither mm (3 m) nor cm (30 m) would explain it
+
+
+def test_manifest_names_each_objects_role(tmp_path):
+    files = []
+    for name in ("013_apple", "014_lemon", "016_pear", "065-a_cups", "065-h_cups"):
+        f = tmp_path / f"{name}.json"
+        f.write_text(json.dumps({"object": name, "status": "ok", "centre_m": [0, 0, 0]}))
+        files.append(f)
+    df = ds.write_manifest(files, ["013_apple"], ["014_lemon@y90"], tmp_path / "manifest.csv", ["065-h_cups"])
+    assert dict(zip(df["object"], df["split"])) == {
+        "013_apple": "train", "014_lemon": "test", "016_pear": "unused", "065-a_cups": "excluded-family",
+        "065-h_cups": "validation"}
+    assert "centre_m" not in df.columns and (tmp_path / "manifest.csv").is_file()

@@ -359,3 +359,16 @@ def test_completion_normals_of_touch_points():
     assert w is None
     with pytest.raises(ValueError, match="touch_normals"):
         completion_normals(pts, nrm, mask, "guess")
+
+
+def test_the_oracle_gets_the_truth_and_tries_its_touches(tiny_model, box_scene, tmp_path):
+    """Only an analysis policy (uses_ground_truth) sees the true mesh; the greedy oracle re-completes the
+    cloud with each of its first candidates and ranks them by the Chamfer each would give."""
+    out = tmp_path / "oracle" / "tiny_box" / "0"
+    info = run_episode(box_scene, tiny_model, "oracle", out, run="tiny_box", rep=0, touches=1, settings=COARSE,
+                       policy_params={"greedy_candidates": 2, "n_samples": 500, "reconstruction_samples": 2000})
+    assert info["uses_ground_truth"] is True
+    step = info["steps"][0]
+    assert step["policy_info"]["greedy_tried"] == min(2, step["candidates"]) > 0
+    rows = list(csv.DictReader(open(out / "touches.csv")))
+    assert rows and float(rows[0]["score"]) < 0  # minus the tried completion's Chamfer (mm)

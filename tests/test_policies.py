@@ -425,7 +425,7 @@ def test_a_user_policy_is_found_built_and_checked(tmp_path, monkeypatch):
     assert len(cands) == 3 and cands[0].target_m[2] >= cands[-1].target_m[2]
     assert np.allclose(cands[0].target_m[2], box_mesh().vertices[:, 2].max())
     assert top.last_info["candidates"] == 3 and "checked_up_to" in top.last_info
-    with pytest.raises(TypeError, match="TouchCandidate"):
+    with pytest.raises(PolicyError, match="TouchCandidate"):  # one line naming the policy (tests/test_bad_inputs.py)
         make_policy("broken", None, [pkg]).propose(st, np.random.default_rng(0))
     with pytest.raises(PolicyError, match=r"policy_params.top_first: unknown setting\(s\) \['radius'\]"):
         make_policy("top_first", {"radius": 1}, ["mypolicies"])
@@ -661,6 +661,31 @@ def test_oracle_touches_where_the_reconstruction_is_wrong():
     state = _oracle_state(None)
     got = policy.propose(state, np.random.default_rng(0))
     assert got and all(distance_to_box(c.target_m[None])[0] < 1e-6 for c in got)
+
+
+def test_the_greedy_oracle_puts_first_the_touch_whose_trial_completion_is_best():
+    """With ``state.trial_touch`` the first ``greedy_candidates`` are re-ranked by the Chamfer of the
+    completion each touch would give; the others keep the most-wrong order after them."""
+    cut = trimesh.creation.box(extents=EXTENTS - [0.03, 0, 0])
+    cut.apply_translation(CENTRE - [0.015, 0, 0])
+    state = _oracle_state(cut.subdivide_to_size(0.005))
+    plain = make_policy("oracle", {"max_candidates": 5, "greedy_candidates": 0}).propose(
+        state, np.random.default_rng(0))
+    trials = {}
+
+    def trial(target_m, approach):  # a stand-in completion: the lower the target, the better
+        trials[tuple(np.round(target_m, 9))] = float(target_m[2]) * 1000.0
+        return float(target_m[2]) * 1000.0
+
+    state.trial_touch = trial
+    greedy = make_policy("oracle", {"max_candidates": 5, "greedy_candidates": 3}).propose(
+        state, np.random.default_rng(0))
+    assert len(trials) == 3 and len(greedy) == len(plain) == 5
+    head = [c.info["trial_chamfer_mm"] for c in greedy[:3]]
+    assert head == sorted(head) and greedy[0].score == -head[0]
+    assert {tuple(c.target_m) for c in greedy[:3]} == {tuple(c.target_m) for c in plain[:3]}
+    assert [tuple(c.target_m) for c in greedy[3:]] == [tuple(c.target_m) for c in plain[3:]]
+    assert all("trial_chamfer_mm" not in c.info for c in greedy[3:])
 
 
 def test_oracle_refuses_without_the_truth_and_is_the_only_policy_reading_it():

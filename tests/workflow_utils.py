@@ -44,7 +44,8 @@ def planned_jobs(output: str) -> dict[str, int]:
 
 def fake_finished_run(workdir: Path, config: dict) -> None:
     """Make ``workdir`` look like a finished run of ``config`` without running a job: every output
-    the DAG plans is created empty, then ``snakemake --touch --forceall`` records each job's
+    the DAG plans is created empty (the trained model as a whole, empty torch file: the workflow checks
+    ``results/igr/model.pt`` while planning), then ``snakemake --touch --forceall`` records each job's
     provenance (params, inputs, code) in ``.snakemake/metadata`` as a real run would. Dry runs with
     another config then show which jobs Snakemake's rerun triggers replan."""
     res = run_snakemake(workdir, config, "--summary", timeout=900)
@@ -56,5 +57,10 @@ def fake_finished_run(workdir: Path, config: dict) -> None:
         p = workdir / f
         p.parent.mkdir(parents=True, exist_ok=True)
         p.touch()
+    model = workdir / "results" / "igr" / "model.pt"
+    if model.exists():
+        import torch
+
+        torch.save({}, model)
     res = run_snakemake(workdir, config, "--touch", "--forceall", timeout=900)
     assert res.returncode == 0, (res.stdout + res.stderr)[-3000:]

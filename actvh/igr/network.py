@@ -545,13 +545,21 @@ def load_model(path, igr_config: dict[str, Any], device: str = "cpu") -> IGRMode
 
     Raises ``ValueError`` naming the key when the checkpoint's network does not match the
     network keys of ``igr_config`` (latent_size, width, depth, skip_in, softplus_beta, ...),
-    and ``FileNotFoundError`` when the file is missing.
+    ``FileNotFoundError`` when the file is missing and :class:`actvh.files.DamagedFile` (a ValueError)
+    when it is truncated or not a torch checkpoint.
     """
     import os
 
+    from actvh.files import DamagedFile, check_torch_file
+
     if not os.path.exists(path):
         raise FileNotFoundError(f"IGR checkpoint {path} does not exist")
-    ckpt = torch.load(path, map_location=device, weights_only=False)
+    check_torch_file(path)  # a truncated or damaged file: DamagedFile naming it and how to rebuild it
+    try:
+        ckpt = torch.load(path, map_location=device, weights_only=False)
+    except Exception as exc:  # torch raises RuntimeError, EOFError, UnpicklingError, ... for a bad file
+        raise DamagedFile(path, f"cannot be read as a torch checkpoint ({type(exc).__name__}: "
+                                f"{str(exc).strip().splitlines()[0] if str(exc).strip() else 'no detail'})") from exc
     if not isinstance(ckpt, dict) or "network" not in ckpt or "latents" not in ckpt:
         raise ValueError(f"{path} is not an IGR checkpoint (no 'network'/'latents' entries)")
     want = network_config(igr_config)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import csv
 import logging
 import os
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -219,9 +220,21 @@ def _new_state(full_cfg: dict[str, Any], cfg: dict[str, Any], names: list[str], 
 def _resume(state: _TrainingState, checkpoint_path: Path, device: torch.device) -> None:
     """Load the network, latents, optimiser states and history of ``checkpoint_path`` into ``state``
     when it was made with the same resume keys and shapes; else leave ``state`` as it is (and say so)."""
+    from actvh.files import DamagedFile, check_torch_file
+
     if not checkpoint_path.exists():
         return
-    ckpt = torch.load(checkpoint_path, map_location=device, weights_only=False)
+    try:
+        check_torch_file(checkpoint_path, fix=None)
+        ckpt = torch.load(checkpoint_path, map_location=device, weights_only=False)
+        if not isinstance(ckpt, dict) or not {"network", "latents", "epoch", "history"} <= set(ckpt):
+            raise DamagedFile(checkpoint_path, "is not a training checkpoint of actvh.igr.train", None)
+    except Exception as exc:  # a damaged checkpoint costs the epochs since the start, not the run
+        why = exc.problem if isinstance(exc, DamagedFile) else f"{type(exc).__name__}: {exc}"
+        log.warning("checkpoint %s cannot be read (%s); training starts over", checkpoint_path, why)
+        print(f"WARNING checkpoint {checkpoint_path} cannot be read ({why}); training starts over",
+              file=sys.__stderr__ or sys.stderr, flush=True)
+        return
     same_cfg = all(ckpt.get("config", {}).get(k) == state.config.get(k) for k in _RESUME_KEYS)
     if not (same_cfg and ckpt.get("shape_names") == state.names):
         log.warning("checkpoint %s was made with another configuration or data; starting over", checkpoint_path)

@@ -21,7 +21,7 @@ the evaluation of an episode reuses the mesh and metrics of touch count k - 1 fo
 clouds are identical (a touch step without contact), instead of reconstructing again.
 
 Adding a baseline: write ``mypkg/mymethod.py`` with ``reconstruct``, then add ``method_packages:
-[mypkg]`` and ``mymethod`` to ``methods:`` in the config (see README).
+[mypkg]`` and ``mymethod`` to ``methods:`` in the config (see docs/configuration.md).
 """
 
 from actvh.methods._base import (BUILTIN_PACKAGE, Method, MethodError, MethodFailed, available_methods,  # noqa: F401

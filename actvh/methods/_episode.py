@@ -23,6 +23,7 @@ from actvh import episode_files as files
 from actvh import metrics as M
 from actvh import provenance
 from actvh.assets import sha256_file
+from actvh.files import DamagedFile, read_cloud as read_whole_cloud, read_mesh, read_table
 from actvh.methods._base import Method, MethodFailed, check_mesh
 from actvh.sample import sample_points
 
@@ -37,18 +38,13 @@ class EpisodeError(FileNotFoundError):
 
 
 def read_cloud(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
-    """points (n, 3) metres and unit normals (n, 3) of a PLY cloud; error when normals are missing."""
-    import open3d as o3d
-
+    """points (n, 3) metres and unit normals (n, 3) of a PLY cloud, read completely
+    (:func:`actvh.files.read_cloud`): a truncated file or one without normals raises
+    :class:`actvh.files.DamagedFile` naming it and how to rebuild it."""
     path = Path(path)
     if not path.exists():
         raise EpisodeError(f"cloud {path} does not exist")
-    pcd = o3d.io.read_point_cloud(str(path))
-    pts = np.asarray(pcd.points, dtype=float)
-    if not pcd.has_normals():
-        raise EpisodeError(f"cloud {path} has no normals (nx, ny, nz)")
-    nrm = np.asarray(pcd.normals, dtype=float)
-    return pts, nrm
+    return read_whole_cloud(path)
 
 
 def episode_ks(episode_dir: str | Path) -> list[int]:
@@ -57,8 +53,8 @@ def episode_ks(episode_dir: str | Path) -> list[int]:
 
 
 def load_mesh(path: str | Path) -> trimesh.Trimesh:
-    """A triangle mesh from a file (metres)."""
-    mesh = trimesh.load(path, force="mesh", process=False)
+    """A triangle mesh from a file (metres), read completely (:func:`actvh.files.read_mesh`)."""
+    mesh = read_mesh(path)
     return trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
 
 
@@ -149,6 +145,8 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
                 row.update(status="degenerate", reason=why)
         except MethodFailed as err:
             row.update(status="failed", reason=str(err))
+        except DamagedFile:  # a damaged input is no method's failure: the job stops, naming the file
+            raise
         except Exception as err:  # a crash of a third-party method must not stop the run
             row.update(status="failed", reason=f"{type(err).__name__}: {err}")
         row["seconds"] = time.perf_counter() - t0
@@ -248,8 +246,9 @@ def _kept(method_dir: Path, fingerprint: str) -> pd.DataFrame | None:
     if not (fp.exists() and kept.exists()) or fp.read_text().strip() != fingerprint:
         return None
     try:
-        table = pd.read_csv(kept, keep_default_na=True, dtype={"reason": str, "rep": str})
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
+        table = read_metrics(kept)
+    except DamagedFile as exc:  # rebuilt: the method runs again
+        log.warning("%s; the method runs again", exc.args[0].split("; ")[0])
         return None
     if not all((method_dir / m).exists() for m in table["mesh"].dropna().astype(str)):
         return None
@@ -295,11 +294,48 @@ def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out
     return pd.concat(tables, ignore_index=True)
 
 
+#: columns of a method's metrics.csv that are whole numbers, and those every row fills
+INTEGER_COLUMNS = ("touches", "n_points", "n_faces")
+REQUIRED_COLUMNS = ("method", "touches", "status", "mesh")
+STATUSES = ("ok", "failed", "degenerate", "metric_failed")
+
+
+def read_metrics(path: str | Path) -> pd.DataFrame:
+    """One method's ``metrics.csv`` read completely (:func:`actvh.files.read_table`): every column of
+    :data:`COLUMNS`, whole numbers in :data:`INTEGER_COLUMNS`, :data:`REQUIRED_COLUMNS` filled, a known
+    status, touch counts 0, 1, 2, ... and finite scores on every ``ok`` row; else
+    :class:`actvh.files.DamagedFile` naming the file."""
+    table = read_table(path, COLUMNS, INTEGER_COLUMNS, REQUIRED_COLUMNS, dtype={"reason": str, "rep": str})
+    bad = ~table["status"].isin(STATUSES)
+    if bad.any():
+        raise DamagedFile(path, f"row {int(np.flatnonzero(bad)[0]) + 2} has the unknown status "
+                                f"{table['status'][bad].iloc[0]!r}")
+    if list(table["touches"]) != list(range(len(table))):
+        raise DamagedFile(path, f"its touch counts are {list(table['touches'])}, not 0, 1, ..., {len(table) - 1}")
+    ok = table["status"] == "ok"
+    scores = table.loc[ok, ["chamfer_mm", "jaccard"]].apply(pd.to_numeric, errors="coerce")
+    if not np.isfinite(scores.to_numpy(dtype=float)).all():
+        raise DamagedFile(path, "an 'ok' row has an empty or non-finite chamfer_mm or jaccard")
+    return table
+
+
 def collect_metrics(paths: list[str | Path]) -> pd.DataFrame:
-    """Concatenate per-(episode, method) ``metrics.csv`` files into the tidy table (sorted)."""
-    frames = [pd.read_csv(p, keep_default_na=True, dtype={"reason": str, "rep": str}) for p in paths]
+    """Concatenate per-(episode, method) ``metrics.csv`` files into the tidy table (sorted).
+
+    Each file is read by :func:`read_metrics`; a file with fewer touch counts than the other files of
+    its policy (a table cut at a line's end) is :class:`actvh.files.DamagedFile` too."""
+    frames = [read_metrics(p) for p in paths]
     if not frames:
         return pd.DataFrame(columns=COLUMNS)
+    most: dict[str, int] = {}
+    for f in frames:
+        for policy in set(f["policy"].astype(str)):
+            most[policy] = max(most.get(policy, 0), len(f))
+    for p, f in zip(paths, frames):
+        policy = f["policy"].astype(str).iloc[0]
+        if len(f) < most[policy]:
+            raise DamagedFile(p, f"has rows for {len(f)} touch counts, the other episodes of policy {policy!r} "
+                                 f"{most[policy]}: is it truncated?")
     table = pd.concat(frames, ignore_index=True).reindex(columns=COLUMNS)
     table["reason"] = table["reason"].fillna("")
     return table.sort_values(["policy", "run", "rep", "method", "touches"], kind="stable").reset_index(drop=True)

@@ -10,6 +10,7 @@ import numpy as np
 import trimesh
 
 from actvh import episode_files as files
+from actvh.files import read_mesh
 from actvh.methods import MethodFailed
 
 DEFAULTS: dict = {}
@@ -29,5 +30,5 @@ def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict, conte
         raise MethodFailed(f"IGR reconstruction failed in the episode: {reason}")
     if not path.exists():
         raise MethodFailed(f"episode has neither {path.name} nor {failed.name}")
-    mesh = trimesh.load(path, force="mesh", process=False)
+    mesh = read_mesh(path)  # read completely: a damaged file stops the job, naming it (actvh.files)
     return trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)

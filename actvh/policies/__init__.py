@@ -34,7 +34,7 @@ from types import ModuleType
 import numpy as np
 
 from actvh.policies.actvh import ActVHPaperPolicy, ActVHPolicy
-from actvh.policies.base import Policy, PolicyState, TouchCandidate, check_params
+from actvh.policies.base import Policy, PolicyError, PolicyState, TouchCandidate, check_params, checked_candidates
 from actvh.policies.gpis_policy import GPISPolicy
 from actvh.policies.oracle import OraclePolicy
 from actvh.policies.random_policy import RandomFreePolicy, RandomPolicy
@@ -44,10 +44,6 @@ BUILTIN_POLICIES: dict[str, type] = {"actvh": ActVHPolicy, "random": RandomPolic
                                      "random_free": RandomFreePolicy, "actvh_paper": ActVHPaperPolicy,
                                      "oracle": OraclePolicy}
 POLICIES = BUILTIN_POLICIES  # the earlier name
-
-
-class PolicyError(ValueError):
-    """A configuration error: an unknown policy, a module without ``propose``, an unknown setting."""
 
 
 class ModulePolicy:
@@ -72,18 +68,16 @@ class ModulePolicy:
         self._takes_params = len(inspect.signature(module.propose).parameters) >= 3
 
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
-        out = (self.module.propose(state, rng, dict(self.params)) if self._takes_params
-               else self.module.propose(state, rng))
-        info: dict = {}
-        if isinstance(out, tuple) and len(out) == 2 and isinstance(out[1], dict):
-            out, info = out
-        if out is None:
-            out = []
-        candidates = list(out)
-        bad = [type(c).__name__ for c in candidates if not isinstance(c, TouchCandidate)]
-        if bad:
-            raise TypeError(f"policy {self.name} ({self.module.__name__}.propose) returned {bad[0]} items; "
-                            f"it must return actvh.policies.TouchCandidate objects")
+        """The module's candidates, checked (:func:`actvh.policies.base.checked_candidates`); an exception
+        inside the module or a wrong return type is a :class:`PolicyError` naming the policy."""
+        where = f"{self.name} ({self.module.__name__}.propose)"
+        try:
+            out = (self.module.propose(state, rng, dict(self.params)) if self._takes_params
+                   else self.module.propose(state, rng))
+        except Exception as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "no message"
+            raise PolicyError(f"policy {where} raised {type(exc).__name__}: {first}") from exc
+        candidates, info = checked_candidates(where, out)
         self.last_info = {"candidates": len(candidates), **info}
         return candidates
 
@@ -159,6 +153,7 @@ def check_policy_config(policies: list[str], episodes: dict, policy_params: dict
 
 
 __all__ = ["BUILTIN_POLICIES", "POLICIES", "Policy", "PolicyState", "TouchCandidate", "PolicyError",
+           "checked_candidates",
            "ModulePolicy", "available_policies", "make_policy", "policy_settings", "check_policy_config",
            "check_params", "ActVHPolicy", "ActVHPaperPolicy", "RandomPolicy", "RandomFreePolicy", "GPISPolicy",
            "OraclePolicy"]

@@ -34,13 +34,67 @@ class TouchCandidate:
     info: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        self.target_m = np.asarray(self.target_m, dtype=float).reshape(3)
-        a = np.asarray(self.approach, dtype=float).reshape(3)
+        try:
+            self.target_m = np.asarray(self.target_m, dtype=float).reshape(3)
+            a = np.asarray(self.approach, dtype=float).reshape(3)
+            self.score = float(self.score)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"touch candidate: target_m and approach must be three numbers each and score a "
+                             f"number ({exc})") from None
+        if not np.isfinite(self.target_m).all():
+            raise ValueError(f"touch candidate has a non-finite target {self.target_m.tolist()} (metres)")
         n = np.linalg.norm(a)
         if not np.isfinite(n) or n < 1e-12:
             raise ValueError(f"touch candidate at {self.target_m} has a zero or non-finite approach {a}")
         self.approach = a / n
-        self.score = float(self.score)
+        if not np.isfinite(self.score):
+            raise ValueError(f"touch candidate at {self.target_m.tolist()} has a non-finite score {self.score}")
+
+
+class PolicyError(ValueError):
+    """A policy cannot be used: a configuration error (an unknown policy, a module without ``propose``, an
+    unknown setting) or a proposal that cannot be executed (:func:`checked_candidates`); the message names
+    the policy."""
+
+
+def checked_candidates(name: str, out: Any) -> tuple[list["TouchCandidate"], dict]:
+    """What a policy's ``propose`` returned, checked where it leaves the policy: a list (or tuple, or
+    ``(list, info dict)``, or None for none) of :class:`TouchCandidate` whose target, approach and score
+    are finite (checked again here: a policy may change a candidate after making it). Returns
+    ``(candidates, info)``; anything else raises :class:`PolicyError` naming the policy ``name``."""
+    info: dict = {}
+    if isinstance(out, tuple) and len(out) == 2 and isinstance(out[1], dict):
+        out, info = out
+    if out is None:
+        return [], info
+    if isinstance(out, (TouchCandidate, str, bytes, dict)) or not hasattr(out, "__iter__"):
+        raise PolicyError(f"policy {name}: propose returned a {type(out).__name__}; it must return a list of "
+                          f"actvh.policies.TouchCandidate (best first), or (list, info dict)")
+    candidates = list(out)
+    for i, c in enumerate(candidates):
+        if not isinstance(c, TouchCandidate):
+            raise PolicyError(f"policy {name}: propose returned a {type(c).__name__} as candidate {i}; it must "
+                              f"return actvh.policies.TouchCandidate objects")
+        why = _candidate_problem(c)  # the checks of TouchCandidate, without changing the candidate
+        if why:
+            raise PolicyError(f"policy {name}: candidate {i}: touch candidate {why}")
+    return candidates, info
+
+
+def _candidate_problem(c: "TouchCandidate") -> str | None:
+    try:
+        t = np.asarray(c.target_m, dtype=float).reshape(3)
+        a = np.asarray(c.approach, dtype=float).reshape(3)
+        score = float(c.score)
+    except (TypeError, ValueError):
+        return "has a target or approach that is not three numbers, or a score that is not a number"
+    if not np.isfinite(t).all():
+        return f"has a non-finite target {t.tolist()} (metres)"
+    if not np.isfinite(a).all() or np.linalg.norm(a) < 1e-12:
+        return f"at {t.tolist()} has a zero or non-finite approach {a.tolist()}"
+    if not np.isfinite(score):
+        return f"at {t.tolist()} has a non-finite score {score}"
+    return None
 
 
 @dataclass
@@ -66,6 +120,10 @@ class PolicyState:
     ground_truth_mesh_m : trimesh.Trimesh or None -- the true object mesh, metres, world frame: set by
         the simulated episode only for policies with ``uses_ground_truth = True``; for scoring/analysis
         only (a robot has no such mesh).
+    trial_touch : callable ``(target_m, approach) -> float`` or None -- also only for those policies:
+        the Chamfer distance (mm, against the true mesh) of the completion the next step would make if
+        a touch at ``target_m`` along ``approach`` were added to the cloud (its disc, its seed, its
+        settings; :func:`actvh.step.run_step`), so an analysis policy can pick the touch that helps most.
     """
 
     k: int
@@ -83,6 +141,7 @@ class PolicyState:
     reachable: Callable[[np.ndarray, np.ndarray], bool] | None = None
     free_paths: Any = None
     ground_truth_mesh_m: Any = None
+    trial_touch: Callable[[np.ndarray, np.ndarray], float] | None = None
 
     def free_voxels(self, mask: np.ndarray) -> np.ndarray:
         """(R, R, R) bool: the voxels of ``mask`` the finger passed through (within its radius of a free
@@ -143,6 +202,25 @@ class PolicyBase:
     def __init__(self, **params):
         self.params = check_params(self.name, params, self.defaults)
         self.last_info: dict = {}
+
+    def __init_subclass__(cls, **kwargs):
+        """Every subclass's ``propose`` returns :func:`checked_candidates` (finite targets, approaches and
+        scores), whoever wrote it."""
+        super().__init_subclass__(**kwargs)
+        if "propose" in cls.__dict__ and not getattr(cls.__dict__["propose"], "_checked", False):
+            cls.propose = _checking(cls.__dict__["propose"])
+
+
+def _checking(propose):
+    import functools
+
+    @functools.wraps(propose)
+    def checked(self, state, rng, *args, **kwargs):
+        candidates, _ = checked_candidates(self.name or type(self).__name__, propose(self, state, rng, *args, **kwargs))
+        return candidates
+
+    checked._checked = True
+    return checked
 
 
 def far_from_touches(target_m: np.ndarray, touches_m: np.ndarray, min_distance_m: float) -> bool:

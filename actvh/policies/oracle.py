@@ -24,8 +24,15 @@ Each step:
    point is a candidate (the quantile 0), then the spacing is halved while it stays at least
    ``min_touch_distance_floor_m``, as Act-VH does.
 
+6. Greedy (``greedy_candidates``, default 6): the first candidates are each tried without touching
+   anything: the cloud plus that touch's disc is completed as the next step would complete it
+   (``state.trial_touch``: its seed, steps and settings) and scored against the true mesh; they are
+   re-ranked by that Chamfer distance, lowest first, ahead of the rest. The most-wrong order alone was
+   measured not to be a ceiling (on the fair-protocol study of 2026-12-21 its IGR Chamfer after 5
+   touches was worse than random's: docs/studies/2026-12-21_fair_protocol_rep0.md).
+
 Up to ``max_candidates`` candidates come back, best first; ``info`` holds the target's error and the
-cluster's summed and mean error in mm.
+cluster's summed and mean error in mm (and ``trial_chamfer_mm`` for those tried).
 """
 
 from __future__ import annotations
@@ -37,7 +44,8 @@ from scipy.spatial import cKDTree
 from actvh import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
-DEFAULTS = {"n_samples": 5000, "reconstruction_samples": 20000, "error_quantile": 0.9, "bandwidth_m": 0.01,
+DEFAULTS = {"greedy_candidates": 6, "n_samples": 5000, "reconstruction_samples": 20000, "error_quantile": 0.9,
+            "bandwidth_m": 0.01,
             "normal_radius_m": 0.01, "min_touch_distance_m": 0.05, "min_touch_distance_floor_m": 0.0125,
             "fallback": True, "max_candidates": 10, "min_height_m": 0.01}
 
@@ -135,7 +143,9 @@ class OraclePolicy(PolicyBase):
                     break
             if out:
                 break
-        self.last_info = {"clusters": n_clusters, "skipped_near_touch": near, "skipped_unreachable": unreachable,
+        tried = self._greedy(state, out)
+        self.last_info = {"greedy_tried": tried,
+                          "clusters": n_clusters, "skipped_near_touch": near, "skipped_unreachable": unreachable,
                           "skipped_low": low, "skipped_on_free_path": on_path,
                           "error_mean_mm": float(error.mean() * 1e3), "error_max_mm": float(error.max() * 1e3),
                           "error_quantile_used": used_level, "touch_spacing_m": used_spacing}
@@ -145,6 +155,22 @@ class OraclePolicy(PolicyBase):
                 f"{len(spacings)} spacing(s) down to {spacings[-1]} m, {near} too near earlier touches, "
                 f"{low} below {p['min_height_m']} m, {on_path} on free paths, {unreachable} unreachable")
         return out
+
+    def _greedy(self, state: PolicyState, out: list[TouchCandidate]) -> int:
+        """Re-rank the first ``greedy_candidates`` of ``out`` (in place) by the Chamfer distance of the
+        completion each would give (``state.trial_touch``), lowest first, ahead of the rest; their
+        ``info["trial_chamfer_mm"]`` holds it and the score becomes its negative. Returns how many were
+        tried (0 without ``trial_touch`` or with ``greedy_candidates: 0``: the most-wrong order stays)."""
+        n = min(int(self.params["greedy_candidates"]), len(out))
+        if n == 0 or state.trial_touch is None:
+            return 0
+        head = out[:n]
+        for c in head:
+            c.info["trial_chamfer_mm"] = float(state.trial_touch(c.target_m, c.approach))
+            c.score = -c.info["trial_chamfer_mm"] if np.isfinite(c.info["trial_chamfer_mm"]) else -1e9
+        head.sort(key=lambda c: c.info["trial_chamfer_mm"])
+        out[:n] = head
+        return n
 
     def _clusters(self, points: np.ndarray, normals: np.ndarray, error: np.ndarray, tree: cKDTree,
                   quantile: float) -> list[tuple[np.ndarray, np.ndarray, float, dict]]:

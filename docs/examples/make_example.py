@@ -1,4 +1,4 @@
-"""The README's worked example of ``python -m actvh next-touch``, with the simulator standing in for a robot.
+"""docs/robot.md's worked example of ``python -m actvh next-touch``, with the simulator standing in for a robot.
 
     python docs/examples/make_example.py cloud
         renders 003_cracker_box with the simulated depth camera and writes the camera cloud

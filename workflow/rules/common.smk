@@ -7,7 +7,10 @@ from snakemake.utils import validate
 
 # The workflow's own package, importable even before `pip install -e .`.
 sys.path.insert(0, str(Path(workflow.basedir).resolve()))
-from actvh.config_check import check_config, check_moved_keys, check_pretrained, resolve_pretrained  # noqa: E402
+from actvh.config_check import (  # noqa: E402
+    check_config, check_moved_keys, check_pretrained, check_trained_model, normalise_integers, resolve_custom_objects,
+    resolve_pretrained,
+)
 from actvh.dataset import catalogue, split_run  # noqa: E402
 from actvh.episode_files import (  # noqa: E402  the layout of episode and reconstruction files
     EPISODE_DIR, EPISODE_JSON, METRICS_CSV, RECONSTRUCTION_DIR, declared_paths,
@@ -27,6 +30,9 @@ from actvh.provenance import (  # noqa: E402
 
 check_moved_keys(config)
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
+normalise_integers(config)  # touches: 2.0 -> 2, so that the rules' params equal a finished run's
+# custom meshes: a relative path is read from the working directory, else from the workflow folder
+config["custom_objects"] = resolve_custom_objects(config["custom_objects"], os.getcwd(), Path(workflow.basedir))
 check_config(config)
 # job resources per rule (config resources.<rule>: threads, mem_mb, runtime_min)
 RES = config["resources"]
@@ -34,13 +40,16 @@ RES = config["resources"]
 IGR_PRETRAINED = resolve_pretrained(config["igr"]["pretrained"], os.getcwd(), Path(workflow.basedir))
 if IGR_PRETRAINED is not None:
     check_pretrained(IGR_PRETRAINED, config["igr"])
+else:  # a damaged trained model stops the run here, before any episode job deletes its finished files
+    check_trained_model("results/igr/model.pt")
 
 CATALOGUE = catalogue(config["custom_objects"])
 ALL_OBJECTS = sorted(CATALOGUE)
 TEST_RUNS = list(config["test_objects"])
 TEST_OBJECTS = sorted({split_run(r)[0] for r in TEST_RUNS})
 TRAIN_OBJECTS = list(config["train_objects"])
-SPLIT_OBJECTS = sorted(set(TRAIN_OBJECTS) | set(TEST_OBJECTS))
+VALIDATION_RUNS = list(config["validation_objects"])  # neither trained on nor tested (docs/igr.md, "The split")
+SPLIT_OBJECTS = sorted(set(TRAIN_OBJECTS) | set(TEST_OBJECTS) | {split_run(r)[0] for r in VALIDATION_RUNS})
 MANIFEST_OBJECTS = ALL_OBJECTS if config["dataset"]["manifest_objects"] == "all" else SPLIT_OBJECTS
 
 
@@ -126,7 +135,20 @@ def episode_collision(wildcards):
 
 
 EPISODES = config["episodes"]
+#: policies scored with a subset of the methods (policy_methods), and that subset in methods' order
+FEW_POLICIES = [p for p in config["policy_methods"]["policies"] if p in config["policies"]]
+FEW_METHODS = [m for m in config["methods"] if m in config["policy_methods"]["methods"]]
+if FEW_POLICIES and "igr" not in FEW_METHODS:
+    raise ValueError(f"policy_methods.methods {config['policy_methods']['methods']} must name igr among "
+                     f"methods {config['methods']}")
 _POLICY_RE = "|".join(sorted(set(config["policies"]))) or "actvh"
+_FULL_POLICY_RE = "|".join(sorted(set(config["policies"]) - set(FEW_POLICIES))) or "(?!)"
+_FEW_POLICY_RE = "|".join(sorted(FEW_POLICIES)) or "(?!)"
+
+
+def methods_of(policy):
+    """The methods a policy's episodes are scored with: policy_methods.methods or methods."""
+    return FEW_METHODS if policy in FEW_POLICIES else list(config["methods"])
 
 
 # ---------------------------------------------------------------- reconstructions and metrics
@@ -148,14 +170,11 @@ check_policy_config(
 
 
 def method_metrics_files(wildcards=None):
-    """Every per-(episode, method) metrics.csv of the main experiment."""
-    return expand(
-        METHOD_METRICS,
-        policy=episode_policies(),
-        run=TEST_RUNS,
-        rep=episode_reps(),
-        method=config["methods"],
-    )
+    """Every per-(episode, method) metrics.csv of the main experiment (each policy's methods_of)."""
+    out = []
+    for policy in episode_policies():
+        out += expand(METHOD_METRICS, policy=policy, run=TEST_RUNS, rep=episode_reps(), method=methods_of(policy))
+    return out
 
 
 def long_metrics_files(wildcards=None):

@@ -61,6 +61,7 @@ rule dataset_manifest:
     params:
         train=TRAIN_OBJECTS,
         test=TEST_RUNS,
+        validation=VALIDATION_RUNS,
     log:
         "results/logs/dataset/manifest.log",
     benchmark:

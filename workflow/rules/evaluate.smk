@@ -2,7 +2,7 @@
 # episode (policy/run/rep) covering all methods and all k, so that the Python and library start-up
 # (about 4 s) is paid once per episode and not once per method; then one tidy table results/metrics.csv.
 # (episode.json marks a finished episode; the rule reads cloud_k*.ply, object_world.ply, igr_k*).
-# Rerun the evaluation of one episode (every method; README):
+# Rerun the evaluation of one episode (every method; docs/running.md):
 #     snakemake --cores 1 -f results/reconstructions/actvh/004_sugar_box/0/bpa/metrics.csv
 
 
@@ -20,7 +20,7 @@ rule reconstruct_episode:
     benchmark:
         "results/benchmarks/reconstructions/{policy}/{run}/{rep}.tsv"
     wildcard_constraints:
-        policy=_POLICY_RE,
+        policy=_FULL_POLICY_RE,
         run="[A-Za-z0-9_.-]+(@[a-z0-9]+)?",
         rep="[0-9]+",
     conda:
@@ -36,6 +36,21 @@ rule reconstruct_episode:
         metrics=config["metrics"],
     script:
         "../scripts/reconstruct_episode.py"
+
+
+use rule reconstruct_episode as reconstruct_episode_few_methods with:
+    # the policies of policy_methods.policies: their methods only (the policy comparison's IGR and hull)
+    output:
+        metrics=expand(METHOD_METRICS, method=FEW_METHODS, allow_missing=True),
+    wildcard_constraints:
+        policy=_FEW_POLICY_RE,
+        run="[A-Za-z0-9_.-]+(@[a-z0-9]+)?",
+        rep="[0-9]+",
+    params:
+        methods=FEW_METHODS,
+        method_params=method_params_of(config["method_params"], FEW_METHODS),
+        method_packages=config["method_packages"],
+        metrics=config["metrics"],
 
 
 use rule reconstruct_episode as reconstruct_long_episode with:

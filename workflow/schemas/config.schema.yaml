@@ -15,13 +15,25 @@ properties:
   test_objects:
     description: >
       Test runs: an object name, optionally '@' and a rotation label (e.g. '021_bleach_cleanser@y90').
-      No training object may share a family (YCB three-digit number) with a test object. At least one.
+      No training or validation object may share a family (actvh.families: the YCB number, or the
+      same object at another size, e.g. the clamps 050-052) with a test object. At least one.
     type: array
     items: {type: string, pattern: "^[A-Za-z0-9_.-]+(@[a-z0-9]+)?$"}
     minItems: 1
     default: []
+  validation_objects:
+    description: >
+      Validation runs, written as test_objects: objects neither trained on nor tested, on which settings
+      are chosen (docs/igr.md, "The split"). No training object may share a family with one, and none
+      may be a test object or share a family with one. The study does not run them: config/validation.yaml
+      makes them its test runs.
+    type: array
+    items: {type: string, pattern: "^[A-Za-z0-9_.-]+(@[a-z0-9]+)?$"}
+    default: []
   custom_objects:
-    description: Your own objects, name -> mesh file (.stl, .obj or .ply) in metres, relative to the working directory.
+    description: >
+      Your own objects, name -> mesh file (.stl, .obj or .ply) in metres; a relative path is read from
+      the working directory, else from the workflow's folder (data/own_objects/ ships there).
     type: object
     additionalProperties: {type: string}
     propertyNames: {pattern: "^[A-Za-z0-9_.-]+$"}
@@ -617,11 +629,12 @@ properties:
           min_touch_distance_floor_m: {description: "With fallback, the touch spacing is halved while it stays at least this (metres; two finger widths).", type: number, exclusiveMinimum: 0, default: 0.0125}
           exclude_free_space: {description: "Drop candidate voxels within the finger radius of a free path of an earlier attempt (beyond the paper; off: the paper's rule).", type: boolean, default: false}
       oracle:
-        description: The oracle (actvh.policies.oracle) -- READS THE TRUE MESH, an analysis ceiling and never a robot's policy; simulated episodes only. Touches where the current reconstruction is farthest from the true surface.
+        description: The oracle (actvh.policies.oracle) -- READS THE TRUE MESH, an analysis ceiling and never a robot's policy; simulated episodes only. Its candidates are the places where the current reconstruction is farthest from the true surface; the first greedy_candidates of them are tried (the next completion with each touch added, scored against the true mesh) and the best goes first.
         type: object
         additionalProperties: false
         default: {}
         properties:
+          greedy_candidates: {description: "Candidates whose touch is tried by re-completing the cloud with it (Chamfer against the true mesh), best first; 0 keeps the most-wrong order (cheaper, not a ceiling: docs/studies/2026-12-21_fair_protocol_rep0.md).", type: integer, minimum: 0, default: 6}
           n_samples: {description: "Points sampled on the true surface per step (their distance to the reconstruction is the error).", type: integer, minimum: 1, default: 5000}
           reconstruction_samples: {description: "Dense samples of the reconstruction whose nearest faces give each true point's exact distance.", type: integer, minimum: 1, default: 20000}
           error_quantile: {description: "True points at or above this quantile of the error are clustered (with fallback, then every point).", type: number, minimum: 0, maximum: 1, default: 0.9}
@@ -652,6 +665,16 @@ properties:
     items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
     minItems: 1
     default: [igr, bpa, poisson, hull, alpha, gpis]
+  policy_methods:
+    description: >
+      Policies whose episodes are scored with a subset of methods (the policy comparison needs IGR
+      and the hull only), and that subset; every other policy is scored with every method of methods.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      policies: {description: "Policies scored with policy_methods.methods only (names that policies may hold).", type: array, items: {type: string, pattern: "^[A-Za-z0-9_]+$"}, default: []}
+      methods: {description: "The methods those policies are scored with (a subset of methods; must include igr).", type: array, items: {type: string, pattern: "^[A-Za-z0-9_]+$"}, minItems: 1, default: [igr, hull]}
   method_packages:
     description: Importable Python packages (e.g. a folder in the working directory) searched for method modules besides actvh.methods.
     type: array
