@@ -327,6 +327,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     """
     from actvh import igr
     from actvh.policies import PolicyState
+    from actvh.policies.base import checked_candidates
 
     res, bounds = int(settings["resolution"]), float(settings["bounds"])
     cfg = igr.completion_config(model)
@@ -404,7 +405,9 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         mesh_m=mesh, occupied=occupied, variance=variance if with_variance else None,
         touches_m=contacts, reachable=check, free_paths=free_paths, ground_truth_mesh_m=truth,
         trial_touch=trial)
-    out.candidates = policy.propose(state, np.random.default_rng(sub_seed(seed, "policy", k)))
+    # checked where they leave the policy, whatever class it is: finite targets, approaches and scores
+    out.candidates, _ = checked_candidates(getattr(policy, "name", type(policy).__name__),
+                                           policy.propose(state, np.random.default_rng(sub_seed(seed, "policy", k))))
     out.policy_info = dict(policy.last_info)
     out.seconds_policy = time.perf_counter() - t0
     out.cpu_seconds_policy = time.process_time() - c0
