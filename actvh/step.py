@@ -397,7 +397,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
                              "episode can give it")
         truth = ground_truth_mesh_m
     trial = None if truth is None else _trial_touch(model, cloud, camera, completion, truth, k=k, seed=seed,
-                                                     settings=settings, free_paths=free_paths)
+                                                     settings=settings, free_paths=free_paths, planner=planner)
     state = PolicyState(
         k=len(contacts), points_m=cloud.points_m, normals_m=cloud.normals_m, touch_mask=cloud.touch_mask,
         camera_position_m=np.asarray(camera.camera_position_m, float),
@@ -426,12 +426,13 @@ def _and_reachable(reachable, planner, picture):
 
 
 def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: int, seed: int, settings: dict,
-                 free_paths, chamfer_samples: int = 10000):
+                 free_paths, planner=None, chamfer_samples: int = 10000):
     """``(target_m, approach) -> Chamfer mm``: the next step's completion (k + 1: ``steps_after_touch``, its
     seed, one chain, warm-started from this step's as the episode would) of this cloud plus a touch disc at
     ``target_m`` along ``approach``, scored against the true mesh ``truth``. For analysis policies only
-    (``uses_ground_truth``): it reads the true mesh. The free paths are this step's (the trial touch's own
-    path is left out)."""
+    (``uses_ground_truth``): it reads the true mesh. The free paths are this step's plus the trial touch's
+    own, from its start pose (``sim.touch.start_offset_m`` before the target: the planner's, else 5 cm)
+    to the target, as the next step's completion would have them."""
     from actvh import igr
     from actvh.metrics import chamfer_mm
     from actvh.sample import sample_points
@@ -451,14 +452,20 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
         kwargs.update(frame=completion.frame, init_offsets=completion.chain_offsets_norm[:1])
     elif bool(cfg["warm_start"]):
         kwargs["init_centres_m"] = completion.chain_centres_m[:1]
-    if free_paths is not None and len(free_paths):
-        kwargs.update(free_segments_m=free_paths.segments_m, free_radius_m=free_paths.radius_m)
+    start_offset_m = 0.05 if planner is None else float(planner.config["touch"]["start_offset_m"])
 
     def trial(target_m, approach) -> float:
-        c = cloud.with_touch(np.asarray(target_m, float), np.asarray(approach, float), n_disc,
-                             sub_seed(seed, "disc", k), disc)
+        from actvh.free_space import free_segment
+
+        target, a = np.asarray(target_m, float), np.asarray(approach, float) / np.linalg.norm(approach)
+        c = cloud.with_touch(target, a, n_disc, sub_seed(seed, "disc", k), disc)
         normals, weights = completion_normals(c.points_m, c.normals_m, c.touch_mask, cfg["touch_normals"])
-        done = igr.complete(model, c.points_m, normals, normal_weights=weights, **kwargs)
+        kw = dict(kwargs)
+        if free_paths is not None:
+            paths = free_paths.add(free_segment(target - start_offset_m * a, target, a, free_paths.radius_m),
+                                   k, 0, True)
+            kw.update(free_segments_m=paths.segments_m, free_radius_m=paths.radius_m)
+        done = igr.complete(model, c.points_m, normals, normal_weights=weights, **kw)
         try:
             mesh = igr.mesh_from_sdf(igr.sdf_grid(model, done.latent, res, bounds), done.frame, bounds)
         except igr.NoSurfaceError:
