@@ -286,9 +286,12 @@ def camera_from(points_m: np.ndarray, camera_position_m, view_direction=None, lo
         if not np.isfinite(np.linalg.norm(v)) or np.linalg.norm(v) < 1e-9:
             raise InputError(f"camera: the view direction {v.tolist()} is zero or not finite")
         return Camera(pos, v)
-    target = np.asarray(look_at_m, dtype=float).reshape(3) if look_at_m is not None else \
-        np.asarray(points_m, dtype=float).mean(axis=0)
-    v = target - pos
+    if look_at_m is None:  # towards what it sees, as the simulated episodes do
+        try:
+            return Camera.towards_cloud(points_m, pos)
+        except ValueError as exc:
+            raise InputError(str(exc)) from exc
+    v = np.asarray(look_at_m, dtype=float).reshape(3) - pos
     n = np.linalg.norm(v)
     if not np.isfinite(n) or n < 1e-9:
         raise InputError(f"camera: the camera position {pos.tolist()} coincides with the point it looks at")

@@ -434,6 +434,7 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
     own, from its start pose (``sim.touch.start_offset_m`` before the target: the planner's, else 5 cm)
     to the target, as the next step's completion would have them."""
     from actvh import igr
+    from actvh.free_space import free_segment
     from actvh.metrics import chamfer_mm
     from actvh.sample import sample_points
     from actvh.touch_cloud import disc_size
@@ -455,8 +456,6 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
     start_offset_m = 0.05 if planner is None else float(planner.config["touch"]["start_offset_m"])
 
     def trial(target_m, approach) -> float:
-        from actvh.free_space import free_segment
-
         target, a = np.asarray(target_m, float), np.asarray(approach, float) / np.linalg.norm(approach)
         c = cloud.with_touch(target, a, n_disc, sub_seed(seed, "disc", k), disc)
         normals, weights = completion_normals(c.points_m, c.normals_m, c.touch_mask, cfg["touch_normals"])
