@@ -366,9 +366,10 @@ def test_the_oracle_gets_the_truth_and_tries_its_touches(tiny_model, box_scene, 
     cloud with each of its first candidates and ranks them by the Chamfer each would give."""
     out = tmp_path / "oracle" / "tiny_box" / "0"
     info = run_episode(box_scene, tiny_model, "oracle", out, run="tiny_box", rep=0, touches=1, settings=COARSE,
-                       policy_params={"greedy_candidates": 2, "n_samples": 500, "reconstruction_samples": 2000})
+                       policy_params={"greedy_candidates": 2, "greedy_random": 1, "n_samples": 500,
+                                      "reconstruction_samples": 2000})
     assert info["uses_ground_truth"] is True
     step = info["steps"][0]
-    assert step["policy_info"]["greedy_tried"] == min(2, step["candidates"]) > 0
+    assert 0 < step["policy_info"]["greedy_tried"] <= 3
     rows = list(csv.DictReader(open(out / "touches.csv")))
     assert rows and float(rows[0]["score"]) < 0  # minus the tried completion's Chamfer (mm)

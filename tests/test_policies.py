@@ -678,7 +678,7 @@ def test_the_greedy_oracle_puts_first_the_touch_whose_trial_completion_is_best()
         return float(target_m[2]) * 1000.0
 
     state.trial_touch = trial
-    greedy = make_policy("oracle", {"max_candidates": 5, "greedy_candidates": 3}).propose(
+    greedy = make_policy("oracle", {"max_candidates": 5, "greedy_candidates": 3, "greedy_random": 0}).propose(
         state, np.random.default_rng(0))
     assert len(trials) == 3 and len(greedy) == len(plain) == 5
     head = [c.info["trial_chamfer_mm"] for c in greedy[:3]]
@@ -686,6 +686,21 @@ def test_the_greedy_oracle_puts_first_the_touch_whose_trial_completion_is_best()
     assert {tuple(c.target_m) for c in greedy[:3]} == {tuple(c.target_m) for c in plain[:3]}
     assert [tuple(c.target_m) for c in greedy[3:]] == [tuple(c.target_m) for c in plain[3:]]
     assert all("trial_chamfer_mm" not in c.info for c in greedy[3:])
+    # uniform draws on the true surface join the trials: they can win, and they pass the same checks
+    trials.clear()
+    mixed = make_policy("oracle", {"max_candidates": 5, "greedy_candidates": 2, "greedy_random": 3}).propose(
+        state, np.random.default_rng(0))
+    uniform = [c for c in mixed if c.info.get("uniform")]
+    assert len(trials) == 5 and len(mixed) == 5 and uniform
+    assert all(distance_to_box(c.target_m[None])[0] < 1e-6 and c.target_m[2] >= 0.01 for c in uniform)
+    head = [c.info["trial_chamfer_mm"] for c in mixed]
+    assert head == sorted(head) and mixed[0].info["trial_chamfer_mm"] == min(trials.values())
+    # a uniform draw the robot cannot reach is never tried
+    state.reachable = lambda t, a: bool(t[0] < CENTRE[0])
+    trials.clear()
+    make_policy("oracle", {"max_candidates": 5, "greedy_candidates": 0, "greedy_random": 4}).propose(
+        state, np.random.default_rng(0))
+    assert len(trials) == 4 and all(t[0] < CENTRE[0] for t in trials)
 
 
 def test_oracle_refuses_without_the_truth_and_is_the_only_policy_reading_it():

@@ -24,15 +24,20 @@ Each step:
    point is a candidate (the quantile 0), then the spacing is halved while it stays at least
    ``min_touch_distance_floor_m``, as Act-VH does.
 
-6. Greedy (``greedy_candidates``, default 6): the first candidates are each tried without touching
-   anything: the cloud plus that touch's disc is completed as the next step would complete it
-   (``state.trial_touch``: its seed, steps and settings) and scored against the true mesh; they are
-   re-ranked by that Chamfer distance, lowest first, ahead of the rest. The most-wrong order alone was
-   measured not to be a ceiling (on the fair-protocol study of 2026-12-21 its IGR Chamfer after 5
-   touches was worse than random's: docs/studies/2026-12-21_fair_protocol_rep0.md).
+6. Greedy: the first ``greedy_candidates`` (default 4) of them and ``greedy_random`` (default 4) true
+   surface points drawn uniformly by area (with the step's ``rng``, passing the same checks as in 5 at
+   the spacing used) are each tried without touching anything: the cloud plus that touch's disc is
+   completed as the next step would complete it (``state.trial_touch``: its seed, steps and settings)
+   and scored against the true mesh; they are ranked by that Chamfer distance, lowest first, ahead of
+   the rest. The most-wrong order alone was measured not to be a ceiling, nor a greedy choice among the
+   most-wrong places only: where a reconstruction is most wrong is not always where a touch helps the
+   completion most (on the fair-protocol study of 2026-12-21 both ended worse than random for IGR:
+   docs/studies/2026-12-21_fair_protocol_rep0.md). The uniform draws give the greedy choice the places
+   a random touch would have.
 
 Up to ``max_candidates`` candidates come back, best first; ``info`` holds the target's error and the
-cluster's summed and mean error in mm (and ``trial_chamfer_mm`` for those tried).
+cluster's summed and mean error in mm (a uniform draw: ``uniform``), and ``trial_chamfer_mm`` for those
+tried.
 """
 
 from __future__ import annotations
@@ -44,7 +49,7 @@ from scipy.spatial import cKDTree
 from actvh import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
-DEFAULTS = {"greedy_candidates": 6, "n_samples": 5000, "reconstruction_samples": 20000, "error_quantile": 0.9,
+DEFAULTS = {"greedy_candidates": 4, "greedy_random": 4, "n_samples": 5000, "reconstruction_samples": 20000, "error_quantile": 0.9,
             "bandwidth_m": 0.01,
             "normal_radius_m": 0.01, "min_touch_distance_m": 0.05, "min_touch_distance_floor_m": 0.0125,
             "fallback": True, "max_candidates": 10, "min_height_m": 0.01}
@@ -143,7 +148,10 @@ class OraclePolicy(PolicyBase):
                     break
             if out:
                 break
-        tried = self._greedy(state, out)
+        extra = (self._uniform(state, points, normals, tree, used_spacing, rng)
+                 if out and state.trial_touch is not None else [])
+        tried = self._greedy(state, out, extra)
+        del out[int(p["max_candidates"]):]
         self.last_info = {"greedy_tried": tried,
                           "clusters": n_clusters, "skipped_near_touch": near, "skipped_unreachable": unreachable,
                           "skipped_low": low, "skipped_on_free_path": on_path,
@@ -156,21 +164,47 @@ class OraclePolicy(PolicyBase):
                 f"{low} below {p['min_height_m']} m, {on_path} on free paths, {unreachable} unreachable")
         return out
 
-    def _greedy(self, state: PolicyState, out: list[TouchCandidate]) -> int:
-        """Re-rank the first ``greedy_candidates`` of ``out`` (in place) by the Chamfer distance of the
-        completion each would give (``state.trial_touch``), lowest first, ahead of the rest; their
-        ``info["trial_chamfer_mm"]`` holds it and the score becomes its negative. Returns how many were
-        tried (0 without ``trial_touch`` or with ``greedy_candidates: 0``: the most-wrong order stays)."""
+    def _uniform(self, state: PolicyState, points: np.ndarray, normals: np.ndarray, tree: cKDTree,
+                 spacing: float, rng: np.random.Generator) -> list[TouchCandidate]:
+        """Up to ``greedy_random`` candidates at true surface points (n, 3) drawn uniformly (the samples
+        are uniform by area; the order is ``rng``'s), each passing the checks of the most-wrong ones at
+        touch spacing ``spacing`` (metres); approach as theirs. Their ``info["uniform"]`` is True."""
+        p = self.params
+        want = int(p["greedy_random"])
+        out: list[TouchCandidate] = []
+        for i in rng.permutation(len(points)):
+            if len(out) >= want:
+                break
+            target = points[i]
+            if (target[2] < p["min_height_m"] or not far_from_touches(target, state.touches_m, spacing)
+                    or state.on_free_path(target)):
+                continue
+            around = tree.query_ball_point(target, r=float(p["normal_radius_m"]))
+            mean = normals[around].mean(axis=0) if around else normals[i]
+            if np.linalg.norm(mean) < 1e-9:
+                mean = normals[i]
+            approach = -mean / np.linalg.norm(mean)
+            if not state.is_reachable(target, approach):
+                continue
+            out.append(TouchCandidate(np.array(target), approach, 0.0, {"uniform": True}))
+        return out
+
+    def _greedy(self, state: PolicyState, out: list[TouchCandidate], extra: list[TouchCandidate]) -> int:
+        """Try the first ``greedy_candidates`` of ``out`` and the ``extra`` (uniform) ones by the Chamfer
+        distance of the completion each would give (``state.trial_touch``) and put them, lowest first,
+        ahead of the rest of ``out`` (in place); their ``info["trial_chamfer_mm"]`` holds it and the score
+        becomes its negative. Returns how many were tried (0 without ``trial_touch``, or with nothing to
+        try: the most-wrong order stays)."""
         n = min(int(self.params["greedy_candidates"]), len(out))
-        if n == 0 or state.trial_touch is None:
+        if n + len(extra) == 0 or state.trial_touch is None:
             return 0
-        head = out[:n]
+        head = out[:n] + list(extra)
         for c in head:
             c.info["trial_chamfer_mm"] = float(state.trial_touch(c.target_m, c.approach))
             c.score = -c.info["trial_chamfer_mm"] if np.isfinite(c.info["trial_chamfer_mm"]) else -1e9
         head.sort(key=lambda c: c.info["trial_chamfer_mm"])
         out[:n] = head
-        return n
+        return len(head)
 
     def _clusters(self, points: np.ndarray, normals: np.ndarray, error: np.ndarray, tree: cKDTree,
                   quantile: float) -> list[tuple[np.ndarray, np.ndarray, float, dict]]:

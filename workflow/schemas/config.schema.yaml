@@ -629,12 +629,13 @@ properties:
           min_touch_distance_floor_m: {description: "With fallback, the touch spacing is halved while it stays at least this (metres; two finger widths).", type: number, exclusiveMinimum: 0, default: 0.0125}
           exclude_free_space: {description: "Drop candidate voxels within the finger radius of a free path of an earlier attempt (beyond the paper; off: the paper's rule).", type: boolean, default: false}
       oracle:
-        description: The oracle (actvh.policies.oracle) -- READS THE TRUE MESH, an analysis ceiling and never a robot's policy; simulated episodes only. Its candidates are the places where the current reconstruction is farthest from the true surface; the first greedy_candidates of them are tried (the next completion with each touch added, scored against the true mesh) and the best goes first.
+        description: The oracle (actvh.policies.oracle) -- READS THE TRUE MESH, an analysis ceiling and never a robot's policy; simulated episodes only. Its candidates are the places where the current reconstruction is farthest from the true surface; the first greedy_candidates of them and greedy_random uniform draws on the true surface are tried (the next completion with each touch added, scored against the true mesh) and the best goes first.
         type: object
         additionalProperties: false
         default: {}
         properties:
-          greedy_candidates: {description: "Candidates whose touch is tried by re-completing the cloud with it (Chamfer against the true mesh), best first; 0 keeps the most-wrong order (cheaper, not a ceiling: docs/studies/2026-12-21_fair_protocol_rep0.md).", type: integer, minimum: 0, default: 6}
+          greedy_candidates: {description: "Most-wrong candidates whose touch is tried by re-completing the cloud with it (Chamfer against the true mesh), best first; with greedy_random 0 too, the most-wrong order stays (cheaper, not a ceiling: docs/studies/2026-12-21_fair_protocol_rep0.md).", type: integer, minimum: 0, default: 4}
+          greedy_random: {description: "True surface points drawn uniformly by area (passing the same checks) tried beside the most-wrong ones: the places a random touch would have.", type: integer, minimum: 0, default: 4}
           n_samples: {description: "Points sampled on the true surface per step (their distance to the reconstruction is the error).", type: integer, minimum: 1, default: 5000}
           reconstruction_samples: {description: "Dense samples of the reconstruction whose nearest faces give each true point's exact distance.", type: integer, minimum: 1, default: 20000}
           error_quantile: {description: "True points at or above this quantile of the error are clustered (with fallback, then every point).", type: number, minimum: 0, maximum: 1, default: 0.9}
