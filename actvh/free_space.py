@@ -148,3 +148,47 @@ def voxels_near_paths(mask: np.ndarray, frame, bounds: float, paths: FreePaths |
     near = segment_distances(centres_m, paths.segments_m) <= paths.radius_m
     out[tuple(idx[near].T)] = True
     return out
+
+
+def outside_hull(segments_m: np.ndarray, points_m: np.ndarray, tol_m: float = 1e-9) -> np.ndarray:
+    """The parts (m', 2, 3) metres of the segments (m, 2, 3) that lie outside the convex hull of
+    ``points_m`` (n, 3) metres (a segment meets a convex hull in one interval, so each gives 0, 1 or 2
+    parts; parts shorter than ``tol_m`` are dropped). Fewer than 4 points, or points without a 3-D hull
+    (all on a plane): the segments unchanged.
+
+    The completion's ``free_space_region: outside_camera_hull`` (beyond the paper; docs/episodes.md)
+    keeps the free-space hinge off the region the camera's own points span: a path into an open
+    cavity (a cup's inside, which the network fills) then does not push the completion to cut the object
+    elsewhere.
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    seg = np.asarray(segments_m, dtype=float).reshape(-1, 2, 3)
+    pts = np.asarray(points_m, dtype=float).reshape(-1, 3)
+    if len(seg) == 0 or len(pts) < 4:
+        return seg
+    try:
+        eq = ConvexHull(pts).equations  # (f, 4): normal . x + offset <= 0 inside
+    except QhullError:
+        return seg
+    a, b = seg[:, 0], seg[:, 1]
+    d = b - a
+    num = -(a @ eq[:, :3].T + eq[:, 3])  # inside where t * (d . n) <= num for every facet
+    den = d @ eq[:, :3].T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = num / den
+    lo = np.where(den < 0, t, -np.inf).max(axis=1)
+    hi = np.where(den > 0, t, np.inf).min(axis=1)
+    parallel_out = ((den == 0) & (num < 0)).any(axis=1)  # parallel to a facet and outside it
+    lo, hi = np.clip(lo, 0.0, 1.0), np.clip(hi, 0.0, 1.0)
+    meets = (lo < hi) & ~parallel_out
+    out = []
+    length = np.linalg.norm(d, axis=1)
+    for i in range(len(seg)):
+        if not meets[i]:
+            out.append(seg[i])
+            continue
+        for t0, t1 in ((0.0, lo[i]), (hi[i], 1.0)):
+            if (t1 - t0) * length[i] > tol_m:
+                out.append(np.stack([a[i] + t0 * d[i], a[i] + t1 * d[i]]))
+    return np.asarray(out, dtype=float).reshape(-1, 2, 3)

@@ -39,6 +39,7 @@ NEUTRAL_DEFAULTS: dict[tuple[str, ...], Any] = {
     ("igr", "completion", "gradient"): "autograd",
     ("igr", "blas"): "torch",
     ("igr", "grid"): "dense",
+    ("igr", "completion", "free_space_region"): "all",
     ("episodes", "actvh", "candidates"): "variance",
     ("episodes", "actvh", "evidence_quantiles"): [0.9, 0.75, 0.5],
     ("episodes", "actvh", "evidence_table"): True,

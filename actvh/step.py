@@ -346,7 +346,8 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         kwargs.update(frame=previous.frame, init_offsets=previous.chain_offsets_norm,
                       view_direction=camera.view_direction)
     if free_paths is not None and len(free_paths):
-        kwargs.update(free_segments_m=free_paths.segments_m, free_radius_m=free_paths.radius_m)
+        kwargs.update(free_segments_m=completion_segments(cfg, free_paths.segments_m, cloud),
+                      free_radius_m=free_paths.radius_m)
     completion = _complete(model, cloud, normals_c, weights, kwargs, cfg, previous, warm, with_variance, seed, k)
     frame = completion.frame
     mesh, failure = None, None
@@ -414,6 +415,20 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     return out
 
 
+def completion_segments(cfg: dict, segments_m: np.ndarray, cloud: Cloud) -> np.ndarray:
+    """The free paths (m, 2, 3) metres the completion's hinge uses under ``igr.completion``
+    ``free_space_region``: ``all`` of them, or (``outside_camera_hull``) their parts outside the convex
+    hull of the cloud's camera points (:func:`actvh.free_space.outside_hull`)."""
+    from actvh.free_space import outside_hull
+
+    region = cfg.get("free_space_region", "all")
+    if region == "all":
+        return segments_m
+    if region == "outside_camera_hull":
+        return outside_hull(segments_m, cloud.points_m[~np.asarray(cloud.touch_mask, bool)])
+    raise ValueError(f"igr.completion.free_space_region: {region!r} is not one of all, outside_camera_hull")
+
+
 def _and_reachable(reachable, planner, picture):
     """``(target_m, approach) -> bool``: ``reachable`` (None: true) and the planner's check against ``picture``."""
 
@@ -463,7 +478,7 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
         if free_paths is not None:
             paths = free_paths.add(free_segment(target - start_offset_m * a, target, a, free_paths.radius_m),
                                    k, 0, True)
-            kw.update(free_segments_m=paths.segments_m, free_radius_m=paths.radius_m)
+            kw.update(free_segments_m=completion_segments(cfg, paths.segments_m, cloud), free_radius_m=paths.radius_m)
         done = igr.complete(model, c.points_m, normals, normal_weights=weights, **kw)
         try:
             mesh = igr.mesh_from_sdf(igr.sdf_grid(model, done.latent, res, bounds), done.frame, bounds)

@@ -5,7 +5,7 @@ import pytest
 import torch
 import trimesh
 
-from actvh.free_space import FreePaths, free_segment, segment_distances, unit, voxels_near_paths
+from actvh.free_space import FreePaths, free_segment, outside_hull, segment_distances, unit, voxels_near_paths
 from actvh.igr import IGRModel, IGRNetwork, NormFrame, complete, igr_loss
 from actvh.igr.loss import LossWeights
 from actvh.policies import PolicyState, make_policy
@@ -59,6 +59,28 @@ def test_voxels_near_paths_flags_the_swept_tube_only_inside_the_mask():
     assert not (voxels_near_paths(half, frame, bounds, paths) & ~half).any()
     assert voxels_near_paths(half, frame, bounds, paths).sum() < near.sum()
     assert not voxels_near_paths(mask, frame, bounds, FreePaths(0.006)).any()
+
+
+def test_outside_hull_keeps_the_parts_of_the_paths_outside_the_camera_points_hull(rng):
+    cube = rng.uniform(-0.05, 0.05, size=(400, 3))  # fills the 10 cm cube: its hull is nearly the cube
+    cube = np.vstack([cube, np.array(np.meshgrid(*[[-0.05, 0.05]] * 3)).reshape(3, -1).T])  # exactly the cube
+    seg = np.array([[[-0.2, 0.0, 0.0], [0.2, 0.0, 0.0]],    # through it: two parts outside
+                    [[-0.2, 0.0, 0.0], [0.0, 0.0, 0.0]],    # into it: one part
+                    [[0.0, 0.0, 0.0], [0.01, 0.01, 0.0]],   # inside: none
+                    [[-0.2, 0.1, 0.0], [0.2, 0.1, 0.0]]])   # beside it: unchanged
+    out = outside_hull(seg, cube)
+    assert len(out) == 4
+    assert np.allclose(out[0], [[-0.2, 0, 0], [-0.05, 0, 0]]) and np.allclose(out[1], [[0.05, 0, 0], [0.2, 0, 0]])
+    assert np.allclose(out[2], [[-0.2, 0, 0], [-0.05, 0, 0]]) and np.allclose(out[3], seg[3])
+    # every kept point is outside the hull (or on it), every dropped one inside
+    t = np.linspace(0, 1, 201)[:, None]
+    kept = np.vstack([a + t * (b - a) for a, b in out])
+    assert (np.abs(kept).max(axis=1) >= 0.05 - 1e-9).all()
+    # too few points, or a flat cloud, have no 3-D hull: the paths are kept whole
+    assert np.array_equal(outside_hull(seg, cube[:3]), seg)
+    flat = cube.copy()
+    flat[:, 2] = 0.0
+    assert np.array_equal(outside_hull(seg, flat), seg)
 
 
 def test_free_paths_record_round_trip_and_filter_by_step(tmp_path):
@@ -186,3 +208,18 @@ def test_schema_defaults_match_the_library(repo):
     for name in ("actvh", "random"):
         block = props["episodes"]["properties"][name]["properties"]
         assert {k: v["default"] for k, v in block.items()} == POLICIES[name].defaults, name
+
+
+def test_the_completion_clips_its_paths_at_the_camera_points_only(rng):
+    from actvh.step import Cloud, completion_segments
+
+    camera = rng.uniform(-0.05, 0.05, size=(300, 3))
+    touch = np.array([[0.3, 0.0, 0.0]])  # a touch far out: not part of the camera's hull
+    cloud = Cloud(np.vstack([camera, touch]), np.tile([1.0, 0, 0], (301, 1)), np.r_[np.zeros(300, bool), True])
+    seg = np.array([[[0.0, 0.0, 0.0], [0.25, 0.0, 0.0]]])
+    assert np.array_equal(completion_segments({"free_space_region": "all"}, seg, cloud), seg)
+    assert np.array_equal(completion_segments({}, seg, cloud), seg)  # the default: every path
+    clipped = completion_segments({"free_space_region": "outside_camera_hull"}, seg, cloud)
+    assert len(clipped) == 1 and 0.04 < clipped[0, 0, 0] <= 0.05 and clipped[0, 1, 0] == 0.25
+    with pytest.raises(ValueError, match="free_space_region: 'inside' is not one of"):
+        completion_segments({"free_space_region": "inside"}, seg, cloud)

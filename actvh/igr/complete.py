@@ -60,6 +60,7 @@ COMPLETION_DEFAULTS: dict[str, Any] = {
     "free_space": False,
     "free_space_weight": 1.0,
     "free_space_points_per_step": 128,
+    "free_space_region": "all",
 }
 
 

@@ -492,6 +492,16 @@ properties:
               (free_space.npz) either way. Schema default false (the paper's completion); config/config.yaml sets it true (measured in docs/episodes.md, "Free space from the finger's path").
             type: boolean
             default: false
+          free_space_region:
+            description: >-
+              Where the free-space hinge applies (with free_space true; beyond the paper): all (every free
+              path), or outside_camera_hull (only the parts of the paths outside the convex hull of the
+              camera's points: a path into an open cavity, which the network fills, then does not make the
+              completion cut the object elsewhere; actvh.free_space.outside_hull). The policies' free-space
+              rules (exclude_free_space) use every path either way.
+            type: string
+            enum: [all, outside_camera_hull]
+            default: all
           free_space_weight:
             description: Weight of the free-space hinge in the completion loss (with free_space true).
             type: number
