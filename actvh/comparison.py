@@ -179,3 +179,88 @@ def policy_curves_figure(metrics: pd.DataFrame, method: str = "igr", max_touches
                  "over objects", fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def worse_share(metrics: pd.DataFrame, policy: str, k: int, method: str = "igr") -> tuple[int, int]:
+    """(episodes whose ``method`` Chamfer after ``k`` touches is above their own k = 0 value, episodes
+    with both) of ``policy``: the touches made the reconstruction worse."""
+    v0 = paired_values(metrics, 0, method, "chamfer_mm", [policy])
+    vk = paired_values(metrics, k, method, "chamfer_mm", [policy])
+    both = v0.join(vk[[policy]], rsuffix="_k", how="inner")
+    return int((both[f"{policy}_k"] > both[policy]).sum()), int(len(both))
+
+
+def settings_table(metrics_by_setting: dict[str, pd.DataFrame], k: int, method: str = "igr",
+                   policies=("actvh", "random"), baseline: str | None = None, group=None,
+                   n_boot: int = 10000) -> pd.DataFrame:
+    """Completion (or other) settings compared on the same runs: one row per (group, setting, policy).
+
+    metrics_by_setting : setting name -> that study's ``metrics.csv`` (the same runs and repetitions;
+    the first setting is the ``baseline`` unless named). group : ``run -> label`` (e.g. YCB or our own
+    objects), rows for each label and for ``all``; None: ``all`` only. Columns: group, setting, policy,
+    objects, chamfer_k0, chamfer_k (object means, mm), drop (k0 - k), worse / episodes (ending above
+    their k = 0), d_base / d_base_lo / d_base_hi / p_base (this setting minus the baseline's same policy
+    after ``k``, per object, 95 % interval resampling objects, Wilcoxon over objects), and for a policy
+    other than the first, d_first / ... (minus the first policy of ``policies`` in the same setting:
+    e.g. random minus Act-VH)."""
+    names = list(metrics_by_setting)
+    baseline = baseline or names[0]
+    policies = list(policies)
+    tagged = []
+    for name, m in metrics_by_setting.items():
+        t = m[m["policy"].isin(policies)].copy()
+        t["setting"] = name
+        t["label"] = t["policy"] + "|" + name
+        tagged.append(t)
+    every = pd.concat(tagged, ignore_index=True)
+    labels = {"all": lambda run: True}
+    if group is not None:
+        for g in sorted({group(r) for r in every["run"]}):
+            labels[g] = (lambda g_: (lambda run: group(run) == g_))(g)
+    rows = []
+    for g, keep in labels.items():
+        sub = every[[bool(keep(r)) for r in every["run"]]].copy()
+        sub["policy"] = sub["label"]
+        for name in names:
+            for policy in policies:
+                lab = f"{policy}|{name}"
+                if lab not in set(sub["policy"]):
+                    continue
+                v0 = paired_values(sub, 0, method, "chamfer_mm", [lab])
+                vk = paired_values(sub, k, method, "chamfer_mm", [lab])
+                worse, n = worse_share(sub, lab, k, method)
+                row = {"group": g, "setting": name, "policy": policy, "objects": int(vk["object"].nunique()),
+                       "chamfer_k0": float(object_means(v0, [lab]).iloc[0]) if len(v0) else np.nan,
+                       "chamfer_k": float(object_means(vk, [lab]).iloc[0]) if len(vk) else np.nan,
+                       "worse": worse, "episodes": n}
+                row["drop"] = row["chamfer_k0"] - row["chamfer_k"]
+                for other, key in ((f"{policy}|{baseline}", "base"), (f"{policies[0]}|{name}", "first")):
+                    if other == lab or other not in set(sub["policy"]):
+                        continue
+                    r = clustered_table(sub, lab, other, k, [method], n_boot=n_boot).iloc[0]
+                    row.update({f"d_{key}": r.mean_diff, f"d_{key}_lo": r.ci_low, f"d_{key}_hi": r.ci_high,
+                                f"p_{key}": r.p_wilcoxon, f"better_{key}": f"{r.objects_better}/{r.n_objects}"})
+                rows.append(row)
+    out = pd.DataFrame(rows)
+    out.attrs.update(k=k, method=method, baseline=baseline, first=policies[0])
+    return out
+
+
+def settings_markdown(table: pd.DataFrame) -> str:
+    """A Markdown table of :func:`settings_table`'s rows."""
+    k, base, first = table.attrs["k"], table.attrs["baseline"], table.attrs["first"]
+    head = ["objects", "setting", "policy", "n obj", f"Chamfer k=0 -> {k} (mm)", "ending worse than k=0",
+            f"minus {base} (95 % CI; p; better)", f"minus {first} (95 % CI; p; better)"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+
+    def diff(r, key):
+        if f"d_{key}" not in r or pd.isna(r.get(f"d_{key}")):
+            return "–"
+        return (f"{_fmt(r[f'd_{key}'], '+.2f')} [{_fmt(r[f'd_{key}_lo'], '+.2f')}, {_fmt(r[f'd_{key}_hi'], '+.2f')}]"
+                f"; {_fmt(r[f'p_{key}'], '.2g')}; {r[f'better_{key}']}")
+
+    for _, r in table.iterrows():
+        lines.append("| " + " | ".join([str(r.group), str(r.setting), str(r.policy), str(r.objects),
+                                        f"{_fmt(r.chamfer_k0)} -> {_fmt(r.chamfer_k)}", f"{r.worse}/{r.episodes}",
+                                        diff(r, "base"), diff(r, "first")]) + " |")
+    return "\n".join(lines) + "\n"

@@ -58,3 +58,29 @@ def test_curves_average_objects_first_and_the_figure_draws_every_policy():
     assert len(labels) == len(EFFECT) and any("true mesh" in s for s in labels)
     with pytest.raises(ValueError, match="hull"):
         policy_curves_figure(m, "hull")
+
+
+def test_settings_are_compared_per_policy_on_the_same_runs_and_per_group():
+    from actvh.comparison import settings_markdown, settings_table
+
+    base = _metrics(0)
+    worse_ep = (base.policy == "random") & (base.touches == 5) & (base.run == "a")
+    base.loc[worse_ep, "chamfer_mm"] += 10.0  # random's episodes of run a end worse than their k = 0
+    better = base.copy()  # a setting that takes 0.7 mm off every Act-VH episode after 5 touches
+    sel = (better.policy == "actvh") & (better.touches == 5)
+    better.loc[sel, "chamfer_mm"] -= 0.7
+    t = settings_table({"default": base, "new": better}, 5, group=lambda run: "ab" if run[0] in "ab" else "rest",
+                       n_boot=500)
+    assert set(t.group) == {"all", "ab", "rest"} and len(t) == 3 * 2 * 2
+    r = t.set_index(["group", "setting", "policy"])
+    assert r.loc[("all", "new", "actvh"), "d_base"] == pytest.approx(-0.7)
+    assert r.loc[("all", "new", "actvh"), "better_base"] == "6/6"
+    assert r.loc[("all", "new", "random"), "d_base"] == pytest.approx(0.0)
+    assert r.loc[("all", "default", "random"), "worse"] == 2 and r.loc[("all", "default", "random"), "episodes"] == 24
+    assert r.loc[("ab", "default", "random"), "objects"] == 2
+    # random minus Act-VH within a setting: +1 mm by construction (+10 mm on one of six objects' runs a)
+    d = r.loc[("rest", "default", "random"), "d_first"]
+    assert d == pytest.approx(1.0, abs=0.1)
+    assert "d_base" not in r.columns or pd.isna(r.loc[("all", "default", "actvh"), "d_base"])
+    md = settings_markdown(t)
+    assert "minus default" in md and "| all | new | actvh | 6 |" in md
