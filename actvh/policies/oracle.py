@@ -49,8 +49,8 @@ from scipy.spatial import cKDTree
 from actvh import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
-DEFAULTS = {"greedy_candidates": 4, "greedy_random": 4, "n_samples": 5000, "reconstruction_samples": 20000, "error_quantile": 0.9,
-            "bandwidth_m": 0.01,
+DEFAULTS = {"greedy_candidates": 4, "greedy_random": 4, "n_samples": 5000, "reconstruction_samples": 20000,
+            "error_quantile": 0.9, "bandwidth_m": 0.01,
             "normal_radius_m": 0.01, "min_touch_distance_m": 0.05, "min_touch_distance_floor_m": 0.0125,
             "fallback": True, "max_candidates": 10, "min_height_m": 0.01}
 
