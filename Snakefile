@@ -12,6 +12,14 @@ report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
+
+
+wildcard_constraints:
+    object="[A-Za-z0-9_.-]+",
+    run="[A-Za-z0-9_.-]+(@[a-z0-9]+)?",
+    rep="[0-9]+",
+
+
 include: "workflow/rules/dataset.smk"
 include: "workflow/rules/train.smk"
 include: "workflow/rules/sim.smk"

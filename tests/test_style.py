@@ -90,3 +90,18 @@ def test_every_file_in_docs_figures_is_cited():
     uncited = [name for name in figures if name not in corpus]
     assert not uncited, (f"{len(uncited)} file(s) in docs/figures/ cited by no page or code (delete them, or name "
                          "them where they are used):\n" + "\n".join(uncited))
+
+
+def test_snakemake_lint_is_clean():
+    """``snakemake --lint`` finds nothing in the workflow (rules with log, conda and scripts; no rules and
+    functions in one file)."""
+    import shutil
+    import sys
+
+    exe = shutil.which("snakemake") or str(Path(sys.executable).with_name("snakemake"))
+    if not Path(exe).exists():
+        pytest.skip("snakemake is not installed")
+    res = subprocess.run([exe, "--lint"], cwd=REPO, capture_output=True, text=True, timeout=600)
+    out = res.stdout + res.stderr
+    assert "Lints for" not in out, out
+    assert res.returncode == 0, out

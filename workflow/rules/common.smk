@@ -1,4 +1,4 @@
-# Config validation, wildcard constraints and input functions shared by every rule file.
+# Config validation and input functions shared by every rules file (the wildcard constraints are in the Snakefile).
 import os
 import sys
 from pathlib import Path
@@ -34,7 +34,7 @@ normalise_integers(config)  # touches: 2.0 -> 2, so that the rules' params equal
 # custom meshes: a relative path is read from the working directory, else from the workflow folder
 config["custom_objects"] = resolve_custom_objects(config["custom_objects"], os.getcwd(), Path(workflow.basedir))
 check_config(config)
-# job resources per rule (config resources.<rule>: threads, mem_mb, runtime_min)
+# job resources of each rule, from config resources (threads, mem_mb and runtime_min per rule)
 RES = config["resources"]
 # igr.pretrained: found (working directory, else the workflow folder), readable, the configured network
 IGR_PRETRAINED = resolve_pretrained(config["igr"]["pretrained"], os.getcwd(), Path(workflow.basedir))
@@ -56,11 +56,6 @@ MANIFEST_OBJECTS = ALL_OBJECTS if config["dataset"]["manifest_objects"] == "all"
 # The software environment of every rule (used with --sdm conda; see workflow/envs/actvh.yaml).
 CONDA_ENV = "../envs/actvh.yaml"
 
-
-wildcard_constraints:
-    object="[A-Za-z0-9_.-]+",
-    run="[A-Za-z0-9_.-]+(@[a-z0-9]+)?",
-    rep="[0-9]+",
 
 
 def object_source(wildcards):

@@ -21,15 +21,16 @@ rule method_code:
     (actvh.provenance.method_code); rewritten only when that changes."""
     output:
         "results/methods/{method}.json",
+    log:
+        "results/logs/methods/{method}.log",
     params:
         code=lambda w: method_code(w.method, config["method_params"], config["method_packages"], config["metrics"]),
     wildcard_constraints:
         method="[A-Za-z0-9_]+",
-    run:
-        import json
-
-        Path(output[0]).write_text(json.dumps(params.code, indent=1, sort_keys=True) + "\n")
-
+    conda:
+        CONDA_ENV
+    script:
+        "../scripts/method_code.py"
 
 
 rule grasp_episode:
