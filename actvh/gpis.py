@@ -94,18 +94,21 @@ def exponential_lml(theta: np.ndarray, x: np.ndarray, y: np.ndarray, noise_var: 
     order; x : (n, 3) inputs; y : (n,) targets minus the prior mean; noise_var : added to the
     diagonal (scikit-learn's ``alpha``). The same value and gradient as
     ``GaussianProcessRegressor.log_marginal_likelihood(theta, eval_gradient=True)`` for that kernel
-    (a test checks it), 4x faster for 1050 points: one pairwise-difference tensor, the inverse
-    from the Cholesky factor (LAPACK potri) instead of n solves. Returns (-inf, 0) when K is not
+    (a test checks it), several times faster for 1050 points: the distances by cdist, the inverse
+    from the Cholesky factor (LAPACK potri) instead of n solves, the length-scale gradient from
+    matrix products instead of a pairwise-difference tensor. Returns (-inf, 0) when K is not
     positive definite, like scikit-learn.
     """
     from scipy.linalg import cho_solve, lapack
+    from scipy.spatial.distance import cdist
 
     c = float(np.exp(theta[0]))
     ls = np.exp(np.asarray(theta[1:], dtype=float))
     xs = x / ls
-    diff2 = (xs[:, None, :] - xs[None, :, :]) ** 2  # (n, n, 3), squared scaled differences
-    r = np.sqrt(diff2.sum(axis=2))
-    kc = c * np.exp(-r)
+    xs = xs - xs.mean(axis=0)  # distances do not change; the length-scale gradient's sums below stay small
+    r = cdist(xs, xs)
+    kc = np.exp(-r)
+    kc *= c
     k = kc.copy()
     k[np.diag_indices_from(k)] += noise_var
     chol, info = lapack.dpotrf(k, lower=1, clean=1)
@@ -113,17 +116,20 @@ def exponential_lml(theta: np.ndarray, x: np.ndarray, y: np.ndarray, noise_var: 
         return -np.inf, np.zeros_like(theta, dtype=float)
     alpha = cho_solve((chol, True), y)
     lml = -0.5 * float(y @ alpha) - float(np.log(np.diag(chol)).sum()) - 0.5 * len(y) * np.log(2 * np.pi)
-    kinv, info = lapack.dpotri(chol, lower=1)
+    kinv, info = lapack.dpotri(chol, lower=1, overwrite_c=1)
     if info != 0:
         return -np.inf, np.zeros_like(theta, dtype=float)
     kinv = np.tril(kinv) + np.tril(kinv, -1).T
-    w = np.outer(alpha, alpha) - kinv  # d lml / dK = W / 2
-    wk = w * kc
+    wk = np.outer(alpha, alpha)  # d lml / dK = W / 2, W = alpha alpha^T - K^-1; times K's constant part
+    wk -= kinv
+    wk *= kc
     grad = np.empty(len(theta))
     grad[0] = 0.5 * wk.sum()
-    with np.errstate(divide="ignore", invalid="ignore"):
-        wk_r = np.where(r > 0, wk / r, 0.0)
-    grad[1:] = 0.5 * np.einsum("ij,ijd->d", wk_r, diff2)
+    # d K_ij / d log l_d = K_ij (x_id - x_jd)^2 / (l_d^2 r_ij): with M = W K / r (0 where r = 0),
+    # 0.5 sum_ij M_ij (xs_id - xs_jd)^2 = sum_i xs_id^2 (M 1)_i - xs_d^T M xs_d (M is symmetric)
+    np.divide(wk, r, out=wk, where=r > 0)
+    wk[r <= 0] = 0.0
+    grad[1:] = (xs * xs).T @ wk.sum(axis=1) - (xs * (wk @ xs)).sum(axis=0)
     return lml, grad
 
 
