@@ -161,28 +161,6 @@ def normalise_integers(config: dict, schema: dict | None = None) -> dict:
     return _integers(config, schema)
 
 
-#: job resources that moved out of the science blocks into ``resources.<rule>`` (old key -> new key)
-MOVED_KEYS: dict[tuple[str, str], str] = {
-    ("igr", "threads"): "resources.train_igr.threads",
-    ("igr", "mem_mb"): "resources.train_igr.mem_mb",
-    ("igr", "runtime_min"): "resources.train_igr.runtime_min",
-    ("episodes", "threads"): "resources.episode.threads",
-    ("episodes", "mem_mb"): "resources.episode.mem_mb",
-    ("episodes", "runtime_min"): "resources.episode.runtime_min",
-}
-
-
-def check_moved_keys(config: dict) -> None:
-    """Raise :class:`ConfigError` naming the new place of every job resource a config still sets in
-    its old science block (``igr.threads`` -> ``resources.train_igr.threads``, ...); run before the
-    schema, whose message would only say the key is not allowed."""
-    found = [f"{block}.{key} is now {new}" for (block, key), new in MOVED_KEYS.items()
-             if isinstance(config.get(block), dict) and key in config[block]]
-    if found:
-        raise ConfigError("job resources have their own config block 'resources' (per rule): "
-                          + "; ".join(found))
-
-
 def check_config(config: dict) -> None:
     """Raise ConfigError listing every problem: unknown objects, family leakage between the training,
     validation and test objects, bad rotations, custom mesh files that are missing or of an unknown type."""
@@ -331,7 +309,6 @@ def load_config(path: str | Path | None, schema_path: str | Path | None = None, 
                     instance.setdefault(key, copy.deepcopy(sub["default"]))
         yield from validate_properties(validator, properties, instance, subschema)
 
-    check_moved_keys(config)
     filling = validators.extend(base, {"properties": set_defaults})
     errors = sorted(filling(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:

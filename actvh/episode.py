@@ -78,7 +78,7 @@ DEFAULTS: dict[str, Any] = {
     "table_margin_m": 0.008,
     "touch_disc": {k: DISC_DEFAULTS[k] for k in ("radius_m", "rings", "fraction", "noise_m")},
     # policies whose episodes compute the shape samples' occupancy variance (the others record NaN)
-    "uncertainty_policies": ["actvh"],
+    "uncertainty_policies": [],
 }
 
 #: Columns of ``touches.csv``: one row per attempt, what was tried and what happened (no timings).

@@ -18,8 +18,8 @@ from typing import Any
 
 from actvh.assets import sha256_file
 
-#: Job resource keys: config ``resources.<rule>`` (older configs had them in ``igr:`` and ``episodes:``,
-#: :data:`actvh.config_check.MOVED_KEYS`); kept out of params wherever they appear.
+#: Job resource keys: config ``resources.<rule>``; kept out of params where a caller passes them in a
+#: science block.
 RESOURCE_KEYS: tuple[str, ...] = ("threads", "mem_mb", "runtime_min")
 #: The ``igr:`` keys of the network; equal to :data:`actvh.igr.network.NETWORK_KEYS` (tested).
 IGR_NETWORK_KEYS: tuple[str, ...] = ("latent_size", "width", "depth", "skip_in", "softplus_beta",
@@ -32,18 +32,6 @@ IGR_EVALUATION_KEYS: tuple[str, ...] = ("blas", "grid")
 #: and how the episodes evaluate the network.
 IGR_NOT_TRAINING: tuple[str, ...] = (RESOURCE_KEYS + ("checkpoint_every", "pretrained", "completion")
                                      + IGR_EVALUATION_KEYS)
-#: Settings added after studies had been run, with the value that reproduces the earlier behaviour: a
-#: key at that value is left out of the params, so adding an option reruns no finished job (a key
-#: path, then the neutral value).
-NEUTRAL_DEFAULTS: dict[tuple[str, ...], Any] = {
-    ("igr", "completion", "gradient"): "autograd",
-    ("igr", "blas"): "torch",
-    ("igr", "grid"): "dense",
-    ("igr", "completion", "free_space_region"): "all",
-    ("episodes", "actvh", "candidates"): "variance",
-    ("episodes", "actvh", "evidence_quantiles"): [0.9, 0.75, 0.5],
-    ("episodes", "actvh", "evidence_table"): True,
-}
 #: The library files that a reconstruction method's results depend on besides its own module
 #: (``actvh/``-relative), and the libraries whose versions count (:func:`method_code`).
 EVALUATION_CODE: tuple[str, ...] = ("methods/_episode.py", "methods/_base.py", "metrics.py", "sample.py",
@@ -60,21 +48,13 @@ def igr_training_params(igr: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in igr.items() if k not in IGR_NOT_TRAINING}
 
 
-def without_neutral(block: dict[str, Any], path: tuple[str, ...]) -> dict[str, Any]:
-    """``block`` (the config at key ``path``) without the keys of :data:`NEUTRAL_DEFAULTS` that hold
-    their neutral value."""
-    return {k: v for k, v in block.items()
-            if not ((*path, k) in NEUTRAL_DEFAULTS and v == NEUTRAL_DEFAULTS[(*path, k)])}
-
-
 def igr_episode_params(igr: dict[str, Any]) -> dict[str, Any]:
     """The ``igr:`` settings an episode uses: the network keys (checked against the checkpoint),
     the Eikonal sampling keys the completion reads (:data:`IGR_COMPLETION_SAMPLING_KEYS`), ``blas`` and
-    ``grid`` (:data:`IGR_EVALUATION_KEYS`) and ``completion`` (both without neutral defaults,
-    :data:`NEUTRAL_DEFAULTS`). Other training keys change the episodes only through the model file, their input."""
-    out = {k: igr[k] for k in IGR_NETWORK_KEYS + IGR_COMPLETION_SAMPLING_KEYS if k in igr}
-    out.update(without_neutral({k: igr[k] for k in IGR_EVALUATION_KEYS if k in igr}, ("igr",)))
-    out["completion"] = without_neutral(igr.get("completion", {}), ("igr", "completion"))
+    ``grid`` (:data:`IGR_EVALUATION_KEYS`) and ``completion``. Other training keys change the episodes
+    only through the model file, their input."""
+    out = {k: igr[k] for k in IGR_NETWORK_KEYS + IGR_COMPLETION_SAMPLING_KEYS + IGR_EVALUATION_KEYS if k in igr}
+    out["completion"] = dict(igr.get("completion", {}))
     return out
 
 
@@ -88,12 +68,12 @@ def episode_params(episodes: dict[str, Any], policy: str, policy_params: dict[st
 
     A user's policy (not in :data:`POLICY_BLOCKS`) gets ``policy_params[policy]`` as its block and
     ``policy_packages`` under the key ``policy_packages`` (where its module is found); a built-in
-    policy's block is exactly what it was before plug-ins existed, so finished runs stay current."""
+    policy's block is its ``episodes.<policy>`` block as it is."""
     out = {k: v for k, v in episodes.items() if k not in RESOURCE_KEYS and k not in POLICY_BLOCKS}
     out["uncertainty_policies"] = [p for p in episodes.get("uncertainty_policies", []) if p == policy]
     if policy in POLICY_BLOCKS:
         if policy in episodes:
-            out[policy] = without_neutral(episodes[policy], ("episodes", policy))
+            out[policy] = dict(episodes[policy])
     else:
         out[policy] = dict((policy_params or {}).get(policy, {}) or {})
         out["policy_packages"] = list(policy_packages or [])

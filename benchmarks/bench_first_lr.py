@@ -34,15 +34,15 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     import torch
     import trimesh
-    import yaml
     from scipy import stats
 
+    from actvh.config_check import load_config
     from actvh.igr.complete import complete, estimate_normals, reconstruct_mesh
     from actvh.igr.network import load_model
     from actvh.metrics import chamfer_mm
 
     torch.set_num_threads(1)
-    igr_cfg = yaml.safe_load(Path(args.config).read_text())["igr"]
+    igr_cfg = load_config(args.config, workflow=False)["igr"]  # the schema's defaults filled in
     model = load_model(args.model, igr_cfg)
     over = {k: v for k, v in igr_cfg["completion"].items() if k not in ("steps", "lr", "offset_lr")}
     over["chains"] = 1

@@ -38,16 +38,16 @@ def main(argv=None) -> int:
 
     import torch
     import trimesh
-    import yaml
 
     from actvh import episode_files as files
     from actvh import igr, metrics
+    from actvh.config_check import load_config
     from actvh.igr.precision import cpu_flags
     from actvh.step import completion_normals
     from actvh.touch_cloud import read_cloud
 
     torch.set_num_threads(1)
-    cfg = yaml.safe_load(Path(args.config).read_text())
+    cfg = load_config(args.config, workflow=False)  # the schema's defaults filled in
     model = igr.load_model(args.model, cfg["igr"])
     comp = igr.completion_config(model)
     flags = sorted(set(cpu_flags()) & {"amx_bf16", "avx512_bf16"})

@@ -32,15 +32,15 @@ def main(argv=None) -> int:
     ap.add_argument("--resolution", type=int, default=40)
     ap.add_argument("--bounds", type=float, default=1.2)
     args = ap.parse_args(argv)
-    import yaml
 
+    from actvh.config_check import load_config
     from actvh.igr.blas import resolve_blas
     from actvh.igr.complete import GRID_LIPSCHITZ, band_sdf_grid, sdf_grid
     from actvh.igr.network import load_model
     from actvh.igr.precision import bf16_is_fast
 
     torch.set_num_threads(1)
-    igr_cfg = yaml.safe_load(Path(args.config).read_text())["igr"]
+    igr_cfg = load_config(args.config, workflow=False)["igr"]  # the schema's defaults filled in
     models = {name: load_model(args.model, {**igr_cfg, "grid": grid, "blas": blas})
               for name, grid, blas in (("dense", "dense", "torch"), ("band torch", "band", "torch"),
                                        ("band numpy", "band", "numpy"))}

@@ -33,14 +33,14 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import torch
-    import yaml
 
+    from actvh.config_check import load_config
     from actvh.igr import build_network, igr_loss, precision
     from actvh.igr.loss import LossWeights, eikonal_points
     from actvh.igr.train import load_training_samples, training_config
 
     torch.set_num_threads(1)
-    igr_cfg = yaml.safe_load(Path(args.config).read_text())["igr"]
+    igr_cfg = load_config(args.config, workflow=False)["igr"]  # the schema's defaults filled in
     cfg = training_config(igr_cfg)  # the training keys with their defaults, as train() reads them
     b, n = int(cfg["shapes_per_batch"]), int(cfg["points_per_shape"])
     paths = sorted(Path(args.results, "dataset").glob("*/samples.npz"))[: args.shapes]

@@ -1,5 +1,8 @@
-# The paper's sizes (8 x 512 network, 8 shapes x 8000 points, 3500 epochs, 16 rotations), for a GPU
-# or a cluster. Use on top of the default: snakemake --configfile config/config.yaml config/paper.yaml
+# The paper's choices where today's defaults (the schema's) differ: its sizes (8 x 512 network, 8 shapes x
+# 8000 points, 3500 epochs, 16 rotations), its completion and its Act-VH rule, and the protocol's
+# measurement sizes; for a GPU or a cluster. An overlay on the study:
+#   .venv/bin/snakemake --cores 2 --configfile config/config.yaml config/paper.yaml
+# Where each default departs from the paper: docs/igr.md, "Choices that differ from the paper".
 dataset:
   samples_per_mesh: 100000
 
@@ -21,6 +24,8 @@ igr:
   lr_gamma: 0.5
   latent_weight: 0.001
   precision: fp32
+  blas: torch                    # torch's products, as IGR's code
+  grid: dense                    # every voxel of the SDF grid evaluated
   device: cuda
   completion:
     points_per_step: 1000

@@ -1,21 +1,22 @@
-# Quick configuration: the same DAG as config/config.yaml, small enough to run end to end in
-# about 3 minutes on 2 cores (docs/studies/2026-12-20_overview.md). Run with: snakemake --cores 2 --configfile config/quick.yaml
+# Quick run: an overlay on config/config.yaml that only shrinks the study (fewer objects, rotations,
+# touches, policies and repetitions, a small network, coarser GPIS, collision shapes and grasp planning),
+# so the whole DAG runs on the default science in minutes (docs/running.md). Run with:
+#   .venv/bin/snakemake --cores 2 --configfile config/config.yaml config/quick.yaml --directory quick
+# Name both files: run from the repository, Snakemake reads config/config.yaml (the Snakefile's configfile)
+# before it anyway, but from another --directory that relative path is not found.
+
+# 6 training objects and 2 test runs; no validation runs, since the training objects here are some of
+# the default config's validation objects.
 train_objects: [002_master_chef_can, 006_mustard_bottle, 010_potted_meat_can, 013_apple, 061_foam_brick, 077_rubiks_cube]
 test_objects: ["004_sugar_box", "014_lemon@r0"]
-
-custom_objects: {}
+validation_objects: []
 
 dataset:
   samples_per_mesh: 20000
   rotations: [r0, x90, y90, z90]
-  manifest_objects: split   # the default config cleans and lists all 78
-  min_component_faces: 20
-  seed: 0
+  manifest_objects: split   # the default cleans and lists all 78
 
-# A small IGR that trains in about 2 minutes on 1 core (shapes are few). Only this file is read (the run's log:
-# "Config file(s): [.../config/quick.yaml]"), so what it does not set takes the schema's defaults, not
-# config/config.yaml's: the completion and the policies run with e.g. gradient: autograd, free space off and
-# Act-VH candidates: variance. A smoke test of the DAG, not of the default config's settings.
+# A small IGR that trains in about 2 minutes on 1 core (shapes are few).
 igr:
   latent_size: 64
   width: 128
@@ -23,12 +24,10 @@ igr:
   skip_in: [2]
   epochs: 40
   shapes_per_batch: 8
-  points_per_shape: 256
   points_pool: 8192
   lr_step_epochs: 20
-  precision: auto
 
-# Episodes: 2 touches, one repetition, every policy; no long exploration.
+# Episodes: 2 touches, one repetition, the paper's three policies; no long exploration.
 touches: 2
 repetitions: 1
 policies: [actvh, random, gpis]
@@ -36,15 +35,12 @@ episodes:
   gpis: {resolution: 30, gpis: {max_points: 200}}
 long_exploration: {runs: []}
 
-# Methods: all six; GPIS on a coarser grid and fewer points so a job takes seconds.
-methods: [igr, bpa, poisson, hull, alpha, gpis]
+# Methods: the default's six; GPIS on fewer points, fewer Chamfer samples.
 method_params:
   gpis:
     max_points: 200
-    resolution: 50
 metrics:
   chamfer_samples: 20000
-  jaccard_resolution: 40
 figures:
   curve_touches: 2
   summary_touches: [0, 2]
@@ -57,7 +53,6 @@ sim:
 # Grasping: both test runs, after 0 and 2 touches, one repetition (a few minutes).
 grasping:
   objects: ["004_sugar_box", "014_lemon@r0"]
-  methods: [igr, hull]
   touches: [0, 2]
   repetitions: 1
   planner: {n_points: 200, max_evaluated: 50}

@@ -6,7 +6,7 @@ import pytest
 import yaml
 
 from actvh.config_check import (
-    ConfigError, check_config, check_lists, check_pretrained, resolve_custom_objects, resolve_pretrained,
+    ConfigError, check_config, check_lists, check_pretrained, load_config, resolve_custom_objects, resolve_pretrained,
 )
 
 
@@ -17,7 +17,19 @@ def shipped(repo):
 
 @pytest.fixture
 def default_igr(repo):
-    return yaml.safe_load((repo / "config" / "config.yaml").read_text())["igr"]
+    return load_config(repo / "config" / "config.yaml")["igr"]
+
+
+def _merged(repo, *names):
+    """config/config.yaml with config/<name> on top, as snakemake --configfile merges them (nested blocks
+    key by key), validated with the schema's defaults filled in."""
+    from snakemake.utils import update_config, validate
+
+    cfg = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    for name in names:
+        update_config(cfg, yaml.safe_load((repo / "config" / name).read_text()))
+    validate(cfg, str(repo / "workflow" / "schemas" / "config.schema.yaml"), set_default=True)
+    return cfg
 
 
 def test_pretrained_relative_path_is_read_from_the_working_directory_then_the_workflow(tmp_path, repo):
@@ -137,6 +149,58 @@ def test_the_overlays_on_the_default_config_are_valid(repo):
 
 
 def test_the_shipped_configs_pass(repo):
-    for name in ("config.yaml", "quick.yaml"):
-        assert check_lists(yaml.safe_load((repo / "config" / name).read_text())) == []
+    assert check_lists(yaml.safe_load((repo / "config" / "config.yaml").read_text())) == []
+    quick = _merged(repo, "quick.yaml")
+    check_config(quick)
+    assert check_lists(quick) == []
     assert check_lists(_default(repo, train_objects=[], igr={"pretrained": "models/igr_default/model.pt"})) == []
+
+
+#: what config/quick.yaml may set: the study's lists and sizes (key paths; a block name allows all its keys)
+QUICK_SIZES = {"train_objects", "test_objects", "validation_objects", "dataset.samples_per_mesh", "dataset.rotations",
+               "dataset.manifest_objects", "igr.latent_size", "igr.width", "igr.depth", "igr.skip_in", "igr.epochs",
+               "igr.shapes_per_batch", "igr.points_pool", "igr.lr_step_epochs", "touches", "repetitions", "policies",
+               "episodes.gpis.resolution", "episodes.gpis.gpis.max_points", "long_exploration.runs",
+               "method_params.gpis.max_points", "metrics.chamfer_samples", "figures", "sim.collision", "grasping",
+               "resources"}
+
+
+def _leaves(block, path=()):
+    for key, value in block.items():
+        if isinstance(value, dict) and value:
+            yield from _leaves(value, (*path, key))
+        else:
+            yield (*path, key), value
+
+
+def test_the_quick_config_only_shrinks_the_study(repo):
+    """config/quick.yaml is an overlay on config/config.yaml that sets sizes only: the quick run and CI run the
+    default science (completion, policies, how the network is evaluated)."""
+    quick = yaml.safe_load((repo / "config" / "quick.yaml").read_text())
+    science = [".".join(p) for p, _ in _leaves(quick)
+               if not any(".".join(p[:n]) in QUICK_SIZES for n in range(1, len(p) + 1))]
+    assert not science, f"config/quick.yaml sets keys that are not sizes: {science}"
+    merged, default = _merged(repo, "quick.yaml"), _merged(repo)
+    assert merged["igr"]["completion"] == default["igr"]["completion"]
+    assert merged["episodes"]["actvh"] == default["episodes"]["actvh"]
+    assert {k: merged["igr"][k] for k in ("blas", "grid")} == {k: default["igr"][k] for k in ("blas", "grid")}
+
+
+#: what config/config.yaml holds at the schema's default value: keys that define the study
+STUDY_KEYS = {"touches", "repetitions", "methods", "long_exploration", "policy_methods", "figures", "grasping",
+              "resources"}
+
+
+def test_the_default_config_holds_the_study_and_the_schema_the_science(repo):
+    """One meaning of default: a value of config/config.yaml equal to the schema's default is a key that defines
+    the study (STUDY_KEYS); the science is the schema's."""
+    config = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    defaults = load_config(None, workflow=False)
+    same = []
+    for path, value in _leaves(config):
+        block = defaults
+        for key in path:
+            block = block.get(key, {}) if isinstance(block, dict) else {}
+        if value == block and path[0] not in STUDY_KEYS:
+            same.append(".".join(path))
+    assert not same, f"config/config.yaml repeats the schema's defaults: {same}"

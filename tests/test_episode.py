@@ -71,7 +71,9 @@ def box_scene(tmp_path_factory):
 @pytest.fixture(scope="module")
 def episode(tiny_model, box_scene, tmp_path_factory):
     out = tmp_path_factory.mktemp("episode") / "actvh" / "tiny_box" / "0"
-    info = run_episode(box_scene, tiny_model, "actvh", out, run="tiny_box", rep=0, touches=2)
+    # the default Act-VH (evidence candidates), listed so that its episode makes the shape samples too
+    info = run_episode(box_scene, tiny_model, "actvh", out, run="tiny_box", rep=0, touches=2,
+                       settings={"uncertainty_policies": ["actvh"]})
     return out, info
 
 

@@ -133,12 +133,12 @@ def _half_sphere(n=400, radius=0.05, centre=(0.6, 0.0, 0.1)):
     return np.asarray(centre) + radius * d, d
 
 
-def test_free_space_pushes_the_sdf_up_along_the_paths_and_is_off_by_default(sphere_model):
+def test_free_space_pushes_the_sdf_up_along_the_paths_and_only_when_on(sphere_model):
     pts, nrm = _half_sphere()
     seg = np.array([[[0.6, -0.08, 0.1], [0.6, 0.08, 0.1]]])  # through the sphere's centre, behind the seen half
     kw = dict(steps=40, seed=3, chains=1, free_segments_m=seg, free_radius_m=0.006)
-    off = complete(sphere_model, pts, nrm, **kw)  # free_space is off by default: the paths are ignored
-    plain = complete(sphere_model, pts, nrm, steps=40, seed=3, chains=1)
+    off = complete(sphere_model, pts, nrm, free_space=False, **kw)  # free space off: the paths are ignored
+    plain = complete(sphere_model, pts, nrm, steps=40, seed=3, chains=1)  # on by default, but no paths
     assert np.array_equal(off.latent, plain.latent) and "free_points_per_step" not in off.info
     on = complete(sphere_model, pts, nrm, free_space=True, free_space_weight=5.0, **kw)
     assert on.info["free_points_per_step"] == 128 and on.info["free_paths"] == 1
@@ -178,10 +178,10 @@ def test_policies_can_leave_out_voxels_the_finger_passed_through(name):
     seg = free_segment([0.6, 0.0, 0.2], [0.6, 0.0, -0.05], [0, 0, -1], 0.015)
     paths = FreePaths(0.015, seg[None], [0], [0], [False])
     state = _box_state(paths)
-    plain = make_policy(name, {"max_candidates": 200, "max_checks": 5000} if name == "random"
-                        else {"max_candidates": 200})
-    excl = make_policy(name, {"exclude_free_space": True, "max_candidates": 200, "max_checks": 5000}
-                       if name == "random" else {"exclude_free_space": True, "max_candidates": 200})
+    base = {"max_candidates": 200, "max_checks": 5000} if name == "random" else \
+        {"max_candidates": 200, "candidates": "variance"}  # the top layer's variance (_box_state)
+    plain = make_policy(name, {**base, "exclude_free_space": False})
+    excl = make_policy(name, {**base, "exclude_free_space": True})
     a = plain.propose(state, np.random.default_rng(0))
     b = excl.propose(state, np.random.default_rng(0))
     assert a and b

@@ -90,10 +90,10 @@ SHIPPED = __import__("pathlib").Path(__file__).resolve().parents[1] / "models" /
 def test_shipped_checkpoint_matches_the_default_config():
     import json
 
-    import yaml
+    from actvh.config_check import load_config
 
     root = SHIPPED.parents[1]
-    igr = yaml.safe_load((root / "config" / "config.yaml").read_text())["igr"]
+    igr = load_config(root / "config" / "config.yaml")["igr"]
     model = load_model(SHIPPED / "model.pt", igr)
     info = json.loads((SHIPPED / "model.json").read_text())
     assert (SHIPPED / "model.pt").stat().st_size <= 10 * 1024 * 1024

@@ -188,7 +188,7 @@ def test_config_is_validated_and_errors_name_the_key(tmp_path):
     cfg = load_config(None, workflow=False)
     with pytest.raises(ConfigError, match="test_objects"):
         load_config(None)  # the workflow needs test objects; one step does not
-    assert cfg["igr"]["completion"]["free_space"] is False and cfg["sim"]["robot"]["finger_radius_m"] == 0.006
+    assert cfg["igr"]["completion"]["free_space"] is True and cfg["sim"]["robot"]["finger_radius_m"] == 0.006
     (tmp_path / "c.yaml").write_text("igr:\n  completion:\n    free_space: maybe\n")
     with pytest.raises(ConfigError, match=r"igr\.completion\.free_space: 'maybe' is not of type 'boolean'"):
         load_config(tmp_path / "c.yaml")

@@ -160,7 +160,7 @@ def test_actvh_policy_skips_clusters_near_earlier_touches_and_unreachable_ones()
     top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
     front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
     state.variance = np.where(top | front, 0.25, 0.0)
-    policy = make_policy("actvh")
+    policy = make_policy("actvh", {"candidates": "variance"})  # the paper's candidates
     first = policy.propose(state, np.random.default_rng(0))
     z_top = CENTRE[2] + EXTENTS[2] / 2
     top_c, front_c = CENTRE + [0, 0, EXTENTS[2] / 2], CENTRE + [0, -EXTENTS[1] / 2, 0]
@@ -221,12 +221,12 @@ def test_actvh_policy_falls_back_to_lower_variance_when_the_top_level_is_unusabl
     z_top = CENTRE[2] + EXTENTS[2] / 2
     state.touches_m = np.array([[CENTRE[0], CENTRE[1], z_top]])  # the top was touched already
     front_c = CENTRE + [0, -EXTENTS[1] / 2, 0]
-    policy = make_policy("actvh")
+    policy = make_policy("actvh", {"candidates": "variance"})
     cands = policy.propose(state, np.random.default_rng(0))
     assert cands and np.linalg.norm(cands[0].target_m - front_c) < 0.015
     assert policy.last_info["fallback_level"] == pytest.approx(2 / 9) and policy.last_info["levels_tried"] == 2
     # the paper's rule: nothing to touch this step
-    paper = make_policy("actvh", {"fallback": False})
+    paper = make_policy("actvh", {"candidates": "variance", "fallback": False})
     assert paper.propose(state, np.random.default_rng(0)) == []
     assert "1 variance level" in paper.last_info["reason"] and "1 spacing" in paper.last_info["reason"]
     # with both patches touched the surface itself is the last level
@@ -547,7 +547,7 @@ def test_evidence_candidates_touch_the_surface_farthest_from_the_cloud():
     assert d_first > 0.03  # the camera saw the -x face and the top; the target is 3 cm or more from both
     assert first[0].target_m[2] >= 0.01 and "cluster_weight" in first[0].info
     # the paper's candidates on the same state need the variance
-    assert make_policy("actvh").propose(state, np.random.default_rng(0)) == []
+    assert make_policy("actvh", {"candidates": "variance"}).propose(state, np.random.default_rng(0)) == []
     # a touch disc at the first target: the next target is 5 cm from it and again far from the cloud
     disc, disc_n = touch_disc(first[0].target_m, first[0].approach, 60, np.random.default_rng(1))
     state.points_m = np.vstack([pts, disc])
@@ -597,8 +597,8 @@ def test_actvh_paper_needs_the_variance_and_touches_the_maximum_variance_cluster
     from actvh.policies import BUILTIN_POLICIES
 
     needs = {n for n in BUILTIN_POLICIES if make_policy(n).needs_variance}
-    assert needs == {"actvh", "actvh_paper"}  # actvh at the library default, candidates: variance
-    assert not make_policy("actvh", {"candidates": "evidence"}).needs_variance
+    assert needs == {"actvh_paper"}  # actvh at the library default, candidates: evidence
+    assert make_policy("actvh", {"candidates": "variance"}).needs_variance
     paper = make_policy("actvh_paper")
     assert paper.params["candidates"] == "variance" and not paper.params["exclude_free_space"]
     assert paper.params["fallback"]

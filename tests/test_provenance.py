@@ -81,9 +81,8 @@ SIX = ["igr", "bpa", "poisson", "hull", "alpha", "gpis"]
 
 @pytest.mark.slow
 @pytest.mark.parametrize("change, expected", [
-    # an option added later, at the value that reproduces the earlier runs, reruns nothing
-    ({"igr": {"completion": {"gradient": "autograd"}}, "episodes": {"actvh": {"candidates": "variance"}}}, {}),
-    ({"episodes": {"actvh": {"candidates": "evidence"}}}, {"episode": 2, "reconstruct_episode": 2,
+    # a setting of the grasped policy: its episodes and their grasps
+    ({"episodes": {"actvh": {"candidates": "variance"}}}, {"episode": 2, "reconstruct_episode": 2,
                                                            "grasp_episode": 2}),
     # adding a method: every evaluation job (each keeps the other methods' files), no grasp job
     ({"methods": SIX + ["alpha_3cm"], "method_params": {"alpha_3cm": {"module": "alpha", "alpha": 0.03}}},
@@ -99,19 +98,6 @@ def test_grasping_reruns_only_when_its_methods_meshes_change(finished, change, e
     assert got == expected
     if not expected:
         assert plan == {}
-
-
-def test_neutral_defaults_are_the_schemas_defaults():
-    from actvh.config_check import load_config
-
-    cfg = load_config(None, workflow=False)
-    for path, value in provenance.NEUTRAL_DEFAULTS.items():
-        block = cfg
-        for key in path[:-1]:
-            block = block[key]
-        assert block[path[-1]] == value, path
-    assert provenance.without_neutral({"candidates": "variance", "n_faces": 3}, ("episodes", "actvh")) == {"n_faces": 3}
-    assert provenance.without_neutral({"candidates": "evidence"}, ("episodes", "actvh")) == {"candidates": "evidence"}
 
 
 def test_method_code_follows_the_module_and_its_settings():
@@ -134,13 +120,18 @@ def test_episode_params_hold_the_science_and_no_resources():
            "pretrained": None, "local_sigma": 0.02, "completion": {"steps": 7}}
     assert provenance.igr_episode_params(igr) == {"width": 8, "local_sigma": 0.02, "completion": {"steps": 7}}
     assert provenance.igr_training_params(igr) == {"width": 8, "epochs": 3, "local_sigma": 0.02}
-    # how the episodes evaluate the network: their params (at a value other than the neutral one), never training's
+    # how the episodes evaluate the network: their params at every value, never training's
     fast = {**igr, "blas": "auto", "grid": "band"}
     assert provenance.igr_episode_params(fast) == {"width": 8, "local_sigma": 0.02, "blas": "auto", "grid": "band",
                                                    "completion": {"steps": 7}}
-    assert provenance.igr_episode_params({**igr, "blas": "torch", "grid": "dense"}) == \
-        provenance.igr_episode_params(igr)
+    dense = {**igr, "blas": "torch", "grid": "dense"}
+    assert provenance.igr_episode_params(dense) != provenance.igr_episode_params(fast)
     assert provenance.igr_training_params(fast) == provenance.igr_training_params(igr)
+    # every setting of a policy's block and of the completion, also at its default
+    evidence = {"candidates": "evidence"}
+    assert provenance.episode_params({"actvh": evidence}, "actvh")["actvh"] == evidence
+    assert provenance.igr_episode_params({"completion": {"free_space_region": "all"}})["completion"] == \
+        {"free_space_region": "all"}
 
 
 def test_the_network_keys_agree_with_the_network():
@@ -178,13 +169,13 @@ def test_a_smaller_metrics_table_is_reported_and_the_previous_one_kept(finished,
     assert len(pd.read_csv(work / "results" / "metrics.previous.csv")) == 108
 
 
-def test_resources_in_the_old_science_blocks_name_their_new_place():
-    from actvh.config_check import ConfigError, check_moved_keys, load_config
+def test_resources_are_their_own_block_and_a_key_that_no_longer_exists_is_named(tmp_path):
+    from actvh.config_check import ConfigError, load_config
 
-    check_moved_keys({"igr": {"width": 8}, "episodes": {"seed": 1}, "resources": {"episode": {"threads": 2}}})
-    with pytest.raises(ConfigError, match=r"igr.threads is now resources.train_igr.threads; "
-                                          r"episodes.runtime_min is now resources.episode.runtime_min"):
-        check_moved_keys({"igr": {"threads": 2}, "episodes": {"runtime_min": 5}})
+    old = tmp_path / "old.yaml"
+    old.write_text("igr: {threads: 2}\n")
+    with pytest.raises(ConfigError, match=r"igr: Additional properties are not allowed \('threads' was unexpected\)"):
+        load_config(old, workflow=False)
     cfg = load_config(None, workflow=False)
     assert cfg["resources"]["episode"] == {"threads": 1, "mem_mb": 3000, "runtime_min": 30}
     assert cfg["resources"]["train_igr"]["runtime_min"] == 90 and "threads" not in cfg["igr"]

@@ -8,6 +8,7 @@ import pytest
 import trimesh
 import yaml
 
+from actvh.config_check import load_config
 from actvh.rotations import rotation_matrix
 from actvh.sim import (TABLE_FRICTION, ArmIK, add_table, build_scene, cache_is_fresh, load_arm, load_or_compute,
                        placement_transform, resolve_sim_config)
@@ -236,7 +237,7 @@ def _check_builds(repo, sim_cfg, cache):
 def test_scene_builds_for_every_configured_object(repo, tmp_path):
     """Every configured run: placement, compile, capture, reach (one convex hull as collision
     geometry, so it takes seconds; the next test uses the configured decomposition)."""
-    cfg = (yaml.safe_load((repo / "config/config.yaml").read_text()) or {}).get("sim") or {}
+    cfg = load_config(repo / "config/config.yaml")["sim"]  # the schema's defaults: the study sets no sim key
     _check_builds(repo, {**cfg, "collision": {"method": "hull"}}, tmp_path)
 
 
@@ -246,5 +247,5 @@ def test_scene_builds_for_every_configured_object_decomposed(repo, tmp_path):
     import os
     from pathlib import Path
 
-    cfg = (yaml.safe_load((repo / "config/config.yaml").read_text()) or {}).get("sim")
+    cfg = load_config(repo / "config/config.yaml")["sim"]
     _check_builds(repo, cfg, Path(os.environ.get("ACTVH_SIM_CACHE", tmp_path)))

@@ -1,4 +1,5 @@
-"""profiles/slurm on a real SLURM: config/quick.yaml through the executor, compared with a local run.
+"""profiles/slurm on a real SLURM: the quick study (config/config.yaml + config/quick.yaml) through the executor,
+compared with a local run.
 
 Not part of the default run (marker ``slurm``). As root, on a machine where apt works:
 
@@ -129,13 +130,13 @@ def runs(cluster, tmp_path_factory):
     base = Path(os.environ["ACTVH_SLURM_TEST_DIR"]) if os.environ.get("ACTVH_SLURM_TEST_DIR") \
         else tmp_path_factory.mktemp("slurm")
     base.mkdir(parents=True, exist_ok=True)
-    quick = ["--configfile", str(REPO / "config" / "quick.yaml")]
+    quick = ["--configfile", str(REPO / "config" / "config.yaml"), str(REPO / "config" / "quick.yaml")]
     local = _finished_run(base, "local", SNAKEMAKE + ["--cores", "2"] + quick, {})
     slurm_cmd = SNAKEMAKE + ["--profile", str(REPO / "profiles" / "slurm")] + quick
     if ACCOUNTING:
         slurm_cmd += ["--default-resources", f"slurm_account={ACCOUNT}"]
     slurm = _finished_run(base, f"slurm-{MODE}", slurm_cmd, {"mode": MODE})
-    print(f"\nconfig/quick.yaml: local {local['wall_s']} s, SLURM ({MODE}) {slurm['wall_s']} s, "
+    print(f"\nconfig/config.yaml + quick.yaml: local {local['wall_s']} s, SLURM ({MODE}) {slurm['wall_s']} s, "
           f"commit {slurm['commit'][:7]}")
     return {"base": base, "local": Path(local["dir"]), "slurm": Path(slurm["dir"])}
 
@@ -214,8 +215,9 @@ def test_training_asks_slurm_for_a_gpu_when_the_config_says_cuda(runs):
     shutil.copytree(runs["slurm"], run, ignore=shutil.ignore_patterns("slurm_logs", "locks", "incomplete"))
     (run / "cuda.yaml").write_text(yaml.safe_dump({"igr": {"device": "cuda"}}))
     cmd = SNAKEMAKE + ["--profile", str(REPO / "profiles" / "slurm"), "--configfile",
-                       str(REPO / "config" / "quick.yaml"), str(run / "cuda.yaml"), "--retries", "0",
-                       "--directory", str(run), "--force", "results/igr/model.pt"]
+                       str(REPO / "config" / "config.yaml"), str(REPO / "config" / "quick.yaml"),
+                       str(run / "cuda.yaml"), "--retries", "0", "--directory", str(run), "--force",
+                       "results/igr/model.pt"]
     if ACCOUNTING:
         cmd += ["--default-resources", f"slurm_account={ACCOUNT}"]
     rc, output, _ = _run(cmd, run, "snakemake.out")

@@ -24,7 +24,7 @@ import torch
 
 CHOICES = ("auto", "torch", "numpy")
 #: ``igr.blas``'s schema default (the library when the config does not name one).
-DEFAULT = "torch"
+DEFAULT = "auto"
 
 
 def cpu_vendor(cpuinfo: str | None = None) -> str:

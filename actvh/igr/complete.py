@@ -48,7 +48,7 @@ COMPLETION_DEFAULTS: dict[str, Any] = {
     "init_std": None,
     "warm_start_std": 0.001,
     "precision": "fp32",
-    "gradient": "autograd",
+    "gradient": "manual",
     "optimise_offset": True,
     "offset_lr": 0.005,
     "offset_min": -0.1,
@@ -57,7 +57,7 @@ COMPLETION_DEFAULTS: dict[str, Any] = {
     "refit_frame": True,
     "shape_samples": "chains",
     "chains": 3,
-    "free_space": False,
+    "free_space": True,
     "free_space_weight": 1.0,
     "free_space_points_per_step": 128,
     "free_space_region": "all",
@@ -523,7 +523,7 @@ def grid_points(resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
 #: ``igr.grid``: ``dense`` evaluates every voxel centre with :meth:`IGRModel.sdf`; ``band`` evaluates a
 #: coarse grid and the voxels near its zero level set with :meth:`IGRModel.sdf_split` (:func:`sdf_grid`).
 GRID_METHODS = ("dense", "band")
-GRID_DEFAULT = "dense"  # igr.grid's schema default
+GRID_DEFAULT = "band"  # igr.grid's schema default
 #: ``igr.grid: band``'s bound on the SDF's slope (normalised units per normalised unit). An SDF has slope
 #: 1 and IGR's Eikonal term holds the network near it; on the 40^3 grids of 131 training latents of the
 #: default checkpoint the steepest step between neighbouring voxel centres was 1.52 (benchmarks/bench_grid.py).
@@ -540,7 +540,7 @@ def grid_method(model: IGRModel) -> str:
 
 def sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
     """SDF (R, R, R) float32 of a latent (d,) at the voxel centres of :func:`grid_points`, by ``igr.grid``
-    (model.config; default ``dense``, see :func:`band_sdf_grid` for ``band``)."""
+    (model.config; default ``band``: :func:`band_sdf_grid`)."""
     if grid_method(model) == "band":
         return band_sdf_grid(model, latent, resolution, bounds)
     return model.sdf(latent, grid_points(resolution, bounds)).reshape(resolution, resolution, resolution)

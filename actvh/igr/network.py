@@ -477,7 +477,7 @@ class IGRModel:
 
     @property
     def blas(self) -> str:
-        """``torch`` or ``numpy``: what ``igr.blas`` (default torch) resolves to here (:mod:`actvh.igr.blas`)."""
+        """``torch`` or ``numpy``: what ``igr.blas`` (default auto) resolves to here (:mod:`actvh.igr.blas`)."""
         from .blas import DEFAULT, resolve_blas
 
         return resolve_blas(str(self.config.get("blas", DEFAULT)), str(self.device))[0]

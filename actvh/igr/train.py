@@ -35,7 +35,7 @@ log = logging.getLogger(__name__)
 
 #: schema defaults of the training keys of the ``igr:`` block (the network keys are in network.py).
 TRAIN_DEFAULTS: dict[str, Any] = {
-    "epochs": 70,
+    "epochs": 35,
     "shapes_per_batch": 32,
     "points_per_shape": 256,
     "points_pool": 16384,

@@ -1,9 +1,11 @@
-"""The Act-VH touch policy: touch where the IGR shape samples disagree most.
+"""The Act-VH touch policy: touch where the reconstruction is farthest from what was observed (the
+default, ``candidates: evidence``) or where the IGR shape samples disagree most (the paper,
+``candidates: variance``).
 
-The clusters of maximum-variance voxels come scored from :func:`actvh.uncertainty.rank_clusters`;
-this policy drops clusters closer than ``min_touch_distance_m`` (5 cm) to an earlier touch and
-those without an inverse-kinematics solution (``state.is_reachable``), and returns the rest,
-best first, up to ``max_candidates``. Targets lower than ``min_height_m`` above the table top
+With ``candidates: variance`` the clusters of maximum-variance voxels come scored from
+:func:`actvh.uncertainty.rank_clusters`; this policy drops clusters closer than ``min_touch_distance_m``
+(5 cm) to an earlier touch and those without an inverse-kinematics solution (``state.is_reachable``),
+and returns the rest, best first, up to ``max_candidates``. Targets lower than ``min_height_m`` above the table top
 (z = 0) are dropped too: the finger would hit the table.
 
 When every cluster of the maximum variance is dropped (near earlier touches, too low, out of
@@ -14,12 +16,12 @@ step touches the most uncertain place the robot can reach; when even the surface
 cluster 5 cm from earlier touches (a small object after a few touches), the spacing is halved down to
 ``min_touch_distance_floor_m``. ``fallback: false`` is the paper's rule.
 
-With ``exclude_free_space`` (beyond the paper; off by default) the voxels whose centre lies within the
+With ``exclude_free_space`` (beyond the paper; on by default) the voxels whose centre lies within the
 finger radius of a free path of an earlier attempt (:mod:`actvh.free_space`) are no candidates, and a
 cluster whose target lies that close to a free path is skipped: the finger passed through there, so it
 is not the object.
 
-With ``candidates: evidence`` (beyond the paper; see docs/episodes.md) the candidates are not the
+With ``candidates: evidence`` (beyond the paper; the default; see docs/episodes.md) the candidates are not the
 maximum-variance voxels but the reconstruction's surface voxels farthest from the observed cloud
 (camera points and touch discs; :func:`actvh.uncertainty.evidence_distance`): those at or above the
 ``evidence_quantiles[0]`` quantile of that distance over the surface, then (fallback) the lower quantiles
@@ -44,12 +46,13 @@ from actvh import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
-            "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": False,
-            "candidates": "variance", "evidence_quantiles": [0.9, 0.75, 0.5], "evidence_table": True}
+            "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": True,
+            "candidates": "evidence", "evidence_quantiles": [0.9, 0.75, 0.5], "evidence_table": True}
 CANDIDATES = ("variance", "evidence")
 #: the settings of ``actvh_paper``: Act-VH's without the candidate choice (always the maximum variance)
+#: and without the free-space exclusion by default (the paper's rule)
 EVIDENCE_KEYS = ("candidates", "evidence_quantiles", "evidence_table")
-PAPER_DEFAULTS = {k: v for k, v in DEFAULTS.items() if k not in EVIDENCE_KEYS}
+PAPER_DEFAULTS = {**{k: v for k, v in DEFAULTS.items() if k not in EVIDENCE_KEYS}, "exclude_free_space": False}
 
 
 def _evidence_levels(distance: np.ndarray, surface: np.ndarray, quantiles, fallback: bool) -> list[float]:

@@ -8,8 +8,7 @@ from snakemake.utils import validate
 # The workflow's own package, importable even before `pip install -e .`.
 sys.path.insert(0, str(Path(workflow.basedir).resolve()))
 from actvh.config_check import (  # noqa: E402
-    check_config, check_moved_keys, check_pretrained, check_trained_model, normalise_integers, resolve_custom_objects,
-    resolve_pretrained,
+    check_config, check_pretrained, check_trained_model, normalise_integers, resolve_custom_objects, resolve_pretrained,
 )
 from actvh.dataset import catalogue, split_run  # noqa: E402
 from actvh.episode_files import (  # noqa: E402  the layout of episode and reconstruction files
@@ -28,7 +27,6 @@ from actvh.provenance import (  # noqa: E402
 )
 
 
-check_moved_keys(config)
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
 normalise_integers(config)  # touches: 2.0 -> 2, so that the rules' params equal a finished run's
 # custom meshes: a relative path is read from the working directory, else from the workflow folder

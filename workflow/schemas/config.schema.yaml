@@ -191,7 +191,7 @@ properties:
   igr:
     description: >
       The IGR shape prior (network, training, completion; docs/igr.md). Defaults are sized for a
-      2-core CPU; config/paper.yaml holds the paper's sizes.
+      2-core CPU; config/paper.yaml holds the paper's sizes and completion.
     type: object
     additionalProperties: false
     default: {}
@@ -231,10 +231,12 @@ properties:
         exclusiveMinimum: 0
         default: 1.0
       epochs:
-        description: Training epochs, each a pass over all shapes (paper 3500).
+        description: >-
+          Training epochs, each a pass over all shapes (paper 3500; docs/igr.md: the epoch-35 checkpoint
+          completes one-view clouds as well as the epoch-70 one).
         type: integer
         minimum: 1
-        default: 70
+        default: 35
       shapes_per_batch:
         description: Shapes per mini-batch (paper 8).
         type: integer
@@ -315,17 +317,18 @@ properties:
       blas:
         description: >-
           Which library does the network's fp32 matrix products where no autograd graph is needed (the
-          completion's manual gradient, the SDF grids). torch (default) - torch's BLAS (MKL in the pip
-          wheels); numpy - numpy's (OpenBLAS), 1.26-1.64x faster on AMD EPYC CPUs; auto - numpy on an
-          AMD CPU whose numpy uses OpenBLAS, else torch (actvh.igr.blas; read from the machine, not
-          timed, and recorded in episode.json). Values differ in the last bits, as between two CPUs.
+          completion's manual gradient, the SDF grids). auto (default) - numpy on an AMD CPU whose numpy
+          uses OpenBLAS, else torch (actvh.igr.blas; read from the machine, not timed, and recorded in
+          episode.json); torch - torch's BLAS (MKL in the pip wheels); numpy - numpy's (OpenBLAS),
+          faster on AMD EPYC CPUs (docs/igr.md, "The products' library and the banded SDF grid").
+          Values differ in the last bits, as between two CPUs.
         type: string
         enum: [auto, torch, numpy]
-        default: torch
+        default: auto
       grid:
         description: >-
           How the reconstruction's SDF grid (episodes.resolution^3, the mesh and its occupancy) is
-          evaluated. dense (default) - every voxel centre; band - every second voxel centre first, then
+          evaluated. dense - every voxel centre; band (default) - every second voxel centre first, then
           the voxels of the cells where the zero level set can lie (corners' signs differ or one is
           within 2 sqrt(3) voxels of zero: a slope bound of 2 where the Eikonal-trained SDF's is about
           1), the rest taking a corner's value (their sign); the same signs and mesh, 2.4x faster
@@ -333,7 +336,7 @@ properties:
           too where bf16 is not fast.
         type: string
         enum: [dense, band]
-        default: dense
+        default: band
       device:
         description: Torch device of the training, cpu or cuda (cuda adds a gpu resource to the rule).
         type: string
@@ -429,10 +432,10 @@ properties:
             enum: [auto, fp32, bf16]
             default: fp32
           gradient:
-            description: How the completion computes the SDF's gradient for the normal and Eikonal terms. autograd (the schema default, IGR's own arithmetic) differentiates the network with create_graph; explicit splits the layers that read the input into latent and point columns (the latent's share once per chain) and runs an explicit reverse pass (the same function, faster; sums in another order, so results differ in the last bits); manual computes the same pass and then every derivative of the loss by hand, without autograd's graph and without the gradient of the free-space points, which only their SDF enters (the same function again, faster still; config/config.yaml uses it). docs/igr.md.
+            description: How the completion computes the SDF's gradient for the normal and Eikonal terms. autograd (IGR's own arithmetic; config/paper.yaml) differentiates the network with create_graph; explicit splits the layers that read the input into latent and point columns (the latent's share once per chain) and runs an explicit reverse pass (the same function, faster; sums in another order, so results differ in the last bits); manual computes the same pass and then every derivative of the loss by hand, without autograd's graph and without the gradient of the free-space points, which only their SDF enters (the same function again, faster still; the default). docs/igr.md, "The manual gradient".
             type: string
             enum: [autograd, explicit, manual]
-            default: autograd
+            default: manual
           optimise_offset:
             description: For a one-view cloud (view direction given, no fixed frame), optimise a shift of the frame centre along the view axis jointly with the latent.
             type: boolean
@@ -489,9 +492,10 @@ properties:
               the whole line start -> target + beyond), and the completion adds a hinge
               free_space_weight * mean relu(r - f(x)) on points sampled along those paths, r the finger
               radius (sim.robot.finger_radius_m) in normalised units. The paths are recorded
-              (free_space.npz) either way. Schema default false (the paper's completion); config/config.yaml sets it true (measured in docs/episodes.md, "Free space from the finger's path").
+              (free_space.npz) either way. On by default; false is the paper's completion (config/paper.yaml).
+              Measured in docs/episodes.md, "Free space from the finger's path".
             type: boolean
-            default: false
+            default: true
           free_space_region:
             description: >-
               Where the free-space hinge applies (with free_space true; beyond the paper): all (every free
@@ -554,7 +558,7 @@ properties:
       resolution: {description: "Voxels per axis of the shape-sample occupancy grids and the reconstruction (protocol 40).", type: integer, minimum: 4, default: 40}
       bounds: {description: "Half-side of those grids in the normalised frame (protocol 1.2).", type: number, exclusiveMinimum: 0, default: 1.2}
       min_camera_points: {description: "An episode fails, naming the object, when the camera sees fewer object points.", type: integer, minimum: 1, default: 50}
-      uncertainty_policies: {description: "Policies whose episodes compute the shape samples' occupancy variance (uncertainty_k{k}.npz 'variance'); the others skip it (NaN, n_samples 0), since they never look at it. Add your own policy here when it uses state.variance.", type: array, items: {type: string}, default: [actvh]}
+      uncertainty_policies: {description: "Policies whose episodes compute the shape samples' occupancy variance (uncertainty_k{k}.npz 'variance'); the others skip it (NaN, n_samples 0), since they never look at it. Add your own policy here when it uses state.variance. A built-in policy that reads the variance (actvh with candidates variance, actvh_paper) computes it without being listed; config/paper.yaml lists actvh.", type: array, items: {type: string}, default: []}
       table_margin_m: {description: "Contacts perceived lower than this above the table top are table hits (the finger tip is 6 mm in radius): recorded, not added to the cloud.", type: number, minimum: 0, default: 0.008}
       touch_disc:
         description: The points a touch adds (protocol "Uncertainty and the next touch").
@@ -582,8 +586,8 @@ properties:
           min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
           fallback: {description: "When every maximum-variance cluster is dropped (near a touch, too low, unreachable), rank the occupied voxels of the next lower variance levels, then the surface, instead of leaving the step without a touch (false is the paper's rule).", type: boolean, default: true}
           min_touch_distance_floor_m: {description: "With fallback, when no cluster of any level is min_touch_distance_m from earlier touches, that spacing is halved while it stays at least this (metres; two finger widths).", type: number, exclusiveMinimum: 0, default: 0.0125}
-          exclude_free_space: {description: "Drop candidate voxels whose centre lies within the finger radius of a free path of an earlier attempt (the finger passed through them: not surface; actvh.free_space). Beyond the paper; off by default.", type: boolean, default: false}
-          candidates: {description: "variance (the paper): the maximum-variance occupied voxels of the shape samples; evidence (beyond the paper): the reconstruction's surface voxels farthest from the observed cloud, a cluster's size weighted by that distance (actvh.uncertainty.evidence_distance; docs/episodes.md).", type: string, enum: [variance, evidence], default: variance}
+          exclude_free_space: {description: "Drop candidate voxels whose centre lies within the finger radius of a free path of an earlier attempt (the finger passed through them: not surface; actvh.free_space). Beyond the paper; on by default (false in config/paper.yaml; docs/episodes.md, \"Free space from the finger's path\").", type: boolean, default: true}
+          candidates: {description: "evidence (beyond the paper; the default): the reconstruction's surface voxels farthest from the observed cloud and the table top, a cluster's size weighted by that distance (actvh.uncertainty.evidence_distance; docs/episodes.md, \"Evidence candidates\"); variance (the paper, config/paper.yaml): the maximum-variance occupied voxels of the shape samples.", type: string, enum: [variance, evidence], default: evidence}
           evidence_quantiles: {description: "With candidates evidence: the surface voxels at or above the first quantile of the distance to the observed cloud are candidates; with fallback the next quantiles, then the whole surface.", type: array, items: {type: number, minimum: 0, maximum: 1}, minItems: 1, default: [0.9, 0.75, 0.5]}
           evidence_table: {description: "With candidates evidence: the table top (z = 0) counts as observed, so a voxel's distance is at most its height above the table (the object stands on it; a touch near it ends on the table).", type: boolean, default: true}
       random:
