@@ -173,10 +173,12 @@ def test_every_job_ran_as_a_slurm_job(runs):
     local_out = (runs["local"] / "snakemake.out").read_text()
     slurm_out = (runs["slurm"] / "snakemake.out").read_text()
     local_jobs, slurm_jobs = _jobs(local_out), _jobs(slurm_out)
-    # The same jobs; locally every one is a local rule, under the profile all but the target `all`.
+    # The same jobs; locally every one is a local rule, under the profile all but the workflow's local rules:
+    # the target `all` and `method_code` (it writes one small JSON file; grasping.smk's localrules)
     assert sorted(r for r, _, _ in local_jobs) == sorted(r for r, _, _ in slurm_jobs)
     assert len(slurm_jobs) > 30
-    assert {r for r, _, is_local in slurm_jobs if is_local} == {"all"}
+    assert {r for r, _, is_local in slurm_jobs if is_local} <= {"all", "method_code"}
+    assert "all" in {r for r, _, is_local in slurm_jobs if is_local}
     submitted = _submissions(slurm_out)
     remote = [(rule, jobid) for rule, jobid, is_local in slurm_jobs if not is_local]
     assert sorted(submitted) == sorted(j for _, j in remote)
