@@ -186,7 +186,7 @@ def worse_share(metrics: pd.DataFrame, policy: str, k: int, method: str = "igr")
     with both) of ``policy``: the touches made the reconstruction worse."""
     v0 = paired_values(metrics, 0, method, "chamfer_mm", [policy])
     vk = paired_values(metrics, k, method, "chamfer_mm", [policy])
-    both = v0.join(vk[[policy]], rsuffix="_k", how="inner")
+    both = v0.join(vk[[policy]].rename(columns={policy: f"{policy}_k"}), how="inner")
     return int((both[f"{policy}_k"] > both[policy]).sum()), int(len(both))
 
 
