@@ -181,13 +181,11 @@ def policy_curves_figure(metrics: pd.DataFrame, method: str = "igr", max_touches
     return fig
 
 
-def worse_share(metrics: pd.DataFrame, policy: str, k: int, method: str = "igr") -> tuple[int, int]:
-    """(episodes whose ``method`` Chamfer after ``k`` touches is above their own k = 0 value, episodes
-    with both) of ``policy``: the touches made the reconstruction worse."""
-    v0 = paired_values(metrics, 0, method, "chamfer_mm", [policy])
-    vk = paired_values(metrics, k, method, "chamfer_mm", [policy])
-    both = v0.join(vk[[policy]].rename(columns={policy: f"{policy}_k"}), how="inner")
-    return int((both[f"{policy}_k"] > both[policy]).sum()), int(len(both))
+def _worse(v0: pd.DataFrame, vk: pd.DataFrame, column: str) -> tuple[int, int]:
+    """(pairs whose ``column`` in ``vk`` is above its value in ``v0``, pairs in both): of
+    :func:`actvh.stats.paired_values` tables at k = 0 and after k touches."""
+    both = v0[[column]].join(vk[[column]].rename(columns={column: "k"}), how="inner")
+    return int((both["k"] > both[column]).sum()), int(len(both))
 
 
 def settings_table(metrics_by_setting: dict[str, pd.DataFrame], k: int, method: str = "igr",
@@ -209,7 +207,6 @@ def settings_table(metrics_by_setting: dict[str, pd.DataFrame], k: int, method: 
     tagged = []
     for name, m in metrics_by_setting.items():
         t = m[m["policy"].isin(policies)].copy()
-        t["setting"] = name
         t["label"] = t["policy"] + "|" + name
         tagged.append(t)
     every = pd.concat(tagged, ignore_index=True)
@@ -228,7 +225,7 @@ def settings_table(metrics_by_setting: dict[str, pd.DataFrame], k: int, method: 
                     continue
                 v0 = paired_values(sub, 0, method, "chamfer_mm", [lab])
                 vk = paired_values(sub, k, method, "chamfer_mm", [lab])
-                worse, n = worse_share(sub, lab, k, method)
+                worse, n = _worse(v0, vk, lab)
                 row = {"group": g, "setting": name, "policy": policy, "objects": int(vk["object"].nunique()),
                        "chamfer_k0": float(object_means(v0, [lab]).iloc[0]) if len(v0) else np.nan,
                        "chamfer_k": float(object_means(vk, [lab]).iloc[0]) if len(vk) else np.nan,

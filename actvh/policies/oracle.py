@@ -179,11 +179,7 @@ class OraclePolicy(PolicyBase):
             if (target[2] < p["min_height_m"] or not far_from_touches(target, state.touches_m, spacing)
                     or state.on_free_path(target)):
                 continue
-            around = tree.query_ball_point(target, r=float(p["normal_radius_m"]))
-            mean = normals[around].mean(axis=0) if around else normals[i]
-            if np.linalg.norm(mean) < 1e-9:
-                mean = normals[i]
-            approach = -mean / np.linalg.norm(mean)
+            approach = self._approach(points, normals, tree, i)
             if not state.is_reachable(target, approach):
                 continue
             out.append(TouchCandidate(np.array(target), approach, 0.0, {"uniform": True}))
@@ -206,6 +202,16 @@ class OraclePolicy(PolicyBase):
         out[:n] = head
         return len(head)
 
+    def _approach(self, points: np.ndarray, normals: np.ndarray, tree: cKDTree, i: int) -> np.ndarray:
+        """The unit approach (3,) into true surface point ``points[i]``: minus the mean of the sampled
+        points' face normals within ``normal_radius_m`` of it (the samples are uniform by area); where
+        those cancel (a thin sheet), minus its own face normal ``normals[i]``."""
+        around = tree.query_ball_point(points[i], r=float(self.params["normal_radius_m"]))
+        mean = normals[around].mean(axis=0) if around else normals[i]
+        if np.linalg.norm(mean) < 1e-9:
+            mean = normals[i]
+        return -mean / np.linalg.norm(mean)
+
     def _clusters(self, points: np.ndarray, normals: np.ndarray, error: np.ndarray, tree: cKDTree,
                   quantile: float) -> list[tuple[np.ndarray, np.ndarray, float, dict]]:
         """(target (3,), approach (3,), score, info) of the clusters of the points (n, 3) at or above
@@ -225,12 +231,8 @@ class OraclePolicy(PolicyBase):
             centre = points[members].mean(axis=0)
             best = top[np.argmin(np.linalg.norm(points[top] - centre, axis=1))]
             target = points[best]
-            around = tree.query_ball_point(target, r=float(p["normal_radius_m"]))
-            mean = normals[around].mean(axis=0) if around else normals[best]
-            if np.linalg.norm(mean) < 1e-9:  # opposite faces cancel (a thin sheet): the target's own face
-                mean = normals[best]
             summed_mm = float(e.sum() * 1e3)
-            out.append((target, -mean / np.linalg.norm(mean), summed_mm,
+            out.append((target, self._approach(points, normals, tree, best), summed_mm,
                         {"error_mm": float(error[best] * 1e3), "cluster_error_mm": summed_mm,
                          "cluster_mean_error_mm": float(e.mean() * 1e3), "cluster_size": int(len(members)),
                          "error_threshold_mm": threshold * 1e3}))
