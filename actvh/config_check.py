@@ -225,6 +225,17 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     if late:
         problems.append(f"figures.summary_touches: {late} exceed touches = {touches} (no episode has them); "
                         f"set figures.summary_touches")
+    policy_reps = config.get("policy_repetitions", {}) or {}
+    for policy, n in policy_reps.items():
+        if policy not in policies:
+            problems.append(f"policy_repetitions.{policy}: {policy!r} is not in policies {policies}")
+        elif int(n) > reps:
+            problems.append(f"policy_repetitions.{policy}: {n} exceeds repetitions = {reps} (its episodes are "
+                            f"paired with the other policies' of the same repetition)")
+    name = figures.get("mesh_policy", "actvh")
+    if name in policy_reps and rep.isdigit() and int(rep) >= int(policy_reps[name]):
+        problems.append(f"figures.mesh_rep: {rep!r} is not a repetition folder of figures.mesh_policy {name!r} "
+                        f"(policy_repetitions.{name} = {policy_reps[name]})")
     grasping = config.get("grasping", {})
     if policies and grasping.get("policy", "actvh") not in policies:
         problems.append(f"grasping.policy: {grasping.get('policy', 'actvh')!r} is not in policies {policies}")
@@ -236,6 +247,11 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     if late:
         problems.append(f"grasping.touches: {late} exceed touches = {touches} (no episode has them); "
                         f"set grasping.touches")
+    grasp_policy = grasping.get("policy", "actvh")
+    if grasp_policy in policy_reps and int(grasping.get("repetitions", 3)) != 0 \
+            and int(grasping.get("repetitions", 3)) > int(policy_reps[grasp_policy]):
+        problems.append(f"grasping.repetitions: {grasping['repetitions']} exceeds policy_repetitions.{grasp_policy} = "
+                        f"{policy_reps[grasp_policy]} (grasps use its episodes)")
     stray = [r for r in grasping.get("objects", []) if r not in tests]
     if tests and stray:
         problems.append(f"grasping.objects: {stray} are not in test_objects {tests} (grasps use their episodes)")

@@ -108,6 +108,11 @@ def _default(repo, **change):
     ({"figures": {"sequence_run": "013_apple"}}, "figures.sequence_run: '013_apple' is not in test_objects"),
     ({"figures": {"mesh_runs": ["013_apple"]}}, "figures.mesh_runs: '013_apple' is not in test_objects"),
     ({"repetitions": 1, "figures": {"mesh_rep": "2"}}, "figures.mesh_rep: '2' is not a repetition folder"),
+    ({"policy_repetitions": {"nobody": 1}}, "policy_repetitions.nobody: 'nobody' is not in policies"),
+    ({"policy_repetitions": {"oracle": 4}}, "policy_repetitions.oracle: 4 exceeds repetitions = 3"),
+    ({"policy_repetitions": {"actvh": 1}}, "grasping.repetitions: 3 exceeds policy_repetitions.actvh = 1"),
+    ({"policy_repetitions": {"actvh": 1}, "figures": {"mesh_rep": "1"}},
+     "figures.mesh_rep: '1' is not a repetition folder of figures.mesh_policy 'actvh'"),
     ({"touches": 3}, "figures.summary_touches: [5] exceed touches = 3"),
     ({"touches": 3, "grasping": {"touches": [0, 4]}}, "grasping.touches: [4] exceed touches = 3"),
     ({"grasping": {"objects": ["013_apple"]}}, "grasping.objects: ['013_apple'] are not in test_objects"),
@@ -187,7 +192,7 @@ def test_the_quick_config_only_shrinks_the_study(repo):
 
 
 #: what config/config.yaml holds at the schema's default value: keys that define the study
-STUDY_KEYS = {"touches", "repetitions", "methods", "long_exploration", "policy_methods", "figures", "grasping",
+STUDY_KEYS = {"touches", "repetitions", "policy_repetitions", "methods", "long_exploration", "policy_methods", "figures", "grasping",
               "resources"}
 
 

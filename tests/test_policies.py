@@ -723,3 +723,38 @@ def test_oracle_refuses_without_the_truth_and_is_the_only_policy_reading_it():
     p = p / np.linalg.norm(p, axis=1, keepdims=True) * rng.uniform(0.02, 0.08, (500, 1))
     _, exact, _ = trimesh.proximity.closest_point(sphere, p)
     assert distance_to_mesh(p, sphere, rng) == pytest.approx(exact, abs=1e-6)  # (trimesh: within 0.2 um)
+
+
+def test_a_costly_policy_runs_fewer_repetitions_paired_with_the_first_ones(tmp_path):
+    """policy_repetitions: the oracle's row runs repetition 0 only, the others all three; the plan has
+    one episode per (policy, repetition) and scores exactly those."""
+    import re
+
+    from workflow_utils import planned_jobs, run_snakemake
+
+    work = tmp_path / "work"
+    work.mkdir()
+    trimesh.creation.box(extents=(0.06, 0.08, 0.10)).export(work / "box.stl")
+    config = {
+        "custom_objects": {"box": "box.stl"},
+        "test_objects": ["box"],
+        "policies": ["actvh", "random", "oracle"],
+        "policy_repetitions": {"oracle": 1},
+        "policy_methods": {"policies": ["oracle"], "methods": ["igr", "hull"]},
+        "repetitions": 3,
+        "methods": ["igr", "hull", "bpa"],
+        "long_exploration": {"runs": []},
+        "igr": {"pretrained": "models/igr_default/model.pt"},
+        "grasping": {"objects": ["box"], "repetitions": 1},
+    }
+    res = run_snakemake(work, config, "-n", "-p", "--", "results/metrics.csv", timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    jobs = planned_jobs(res.stdout)
+    assert jobs["episode"] == 3 + 3 + 1, jobs
+    assert jobs["reconstruct_episode_few_methods"] == 1 and jobs["reconstruct_episode"] == 6, jobs
+    episodes = set(re.findall(r"results/episodes/(\w+)/box/(\d+)/episode\.json", res.stdout))
+    assert episodes == {(p, r) for p in ("actvh", "random") for r in "012"} | {("oracle", "0")}
+    # more than the episodes have is refused before any job, naming the key
+    config["policy_repetitions"] = {"oracle": 4}
+    res = run_snakemake(work, config, "-n", "--", "results/metrics.csv", timeout=300)
+    assert res.returncode != 0 and "policy_repetitions.oracle: 4 exceeds repetitions = 3" in res.stdout + res.stderr

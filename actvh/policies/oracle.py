@@ -29,11 +29,9 @@ Each step:
    the spacing used) are each tried without touching anything: the cloud plus that touch's disc is
    completed as the next step would complete it (``state.trial_touch``: its seed, steps and settings)
    and scored against the true mesh; they are ranked by that Chamfer distance, lowest first, ahead of
-   the rest. The most-wrong order alone was measured not to be a ceiling, nor a greedy choice among the
-   most-wrong places only: where a reconstruction is most wrong is not always where a touch helps the
-   completion most (on the fair-protocol study of 2026-12-21 both ended worse than random for IGR:
-   docs/studies/2026-12-21_fair_protocol_rep0.md). The uniform draws give the greedy choice the places
-   a random touch would have.
+   the rest. The uniform draws give the greedy choice the places a random touch would have: where a
+   reconstruction is most wrong is not always where a touch helps the completion most (why the
+   most-wrong order alone is not the ceiling: docs/studies/2026-12-21_fair_protocol_rep0.md).
 
 Up to ``max_candidates`` candidates come back, best first; ``info`` holds the target's error and the
 cluster's summed and mean error in mm (a uniform draw: ``uniform``), and ``trial_chamfer_mm`` for those

@@ -94,6 +94,12 @@ def episode_reps(n=None):
     return [str(i) for i in range(int(config["repetitions"] if n is None else n))]
 
 
+def policy_reps(policy):
+    """One policy's repetition folders: 0..n-1, n = policy_repetitions.<policy> or repetitions (a
+    costly row runs the first repetitions only; its pairs are those repetitions)."""
+    return episode_reps(config["policy_repetitions"].get(policy, config["repetitions"]))
+
+
 def episode_files(touches):
     """Declared outputs of one episode with N = touches (actvh.episode_files.declared_files): every
     per-k cloud, touch mask and uncertainty grid, the touches table, its timings, the placed object
@@ -104,7 +110,9 @@ def episode_files(touches):
 
 def episode_targets(wildcards=None):
     """episode.json of every episode: policies x test runs x repetitions, plus the long exploration."""
-    targets = expand(EPISODE_RECORD, policy=episode_policies(), run=TEST_RUNS, rep=episode_reps())
+    targets = []
+    for policy in episode_policies():
+        targets += expand(EPISODE_RECORD, policy=policy, run=TEST_RUNS, rep=policy_reps(policy))
     long = config["long_exploration"]
     if long["runs"] and long["touches"] > 0:
         targets += expand(EPISODE_RECORD, policy=long["folder"], run=long["runs"],
@@ -166,7 +174,7 @@ def method_metrics_files(wildcards=None):
     """Every per-(episode, method) metrics.csv of the main experiment (each policy's methods_of)."""
     out = []
     for policy in episode_policies():
-        out += expand(METHOD_METRICS, policy=policy, run=TEST_RUNS, rep=episode_reps(), method=methods_of(policy))
+        out += expand(METHOD_METRICS, policy=policy, run=TEST_RUNS, rep=policy_reps(policy), method=methods_of(policy))
     return out
 
 
@@ -229,7 +237,7 @@ def grasp_runs():
 
 def grasp_reps():
     """Repetition folders 0..n-1, n = grasping.repetitions (0: every repetition of the episodes)."""
-    n_episodes = int(config.get("repetitions", 3))
+    n_episodes = len(policy_reps(GRASP["policy"]))
     n = int(GRASP["repetitions"]) or n_episodes
     if n > n_episodes:
         raise ValueError(f"grasping.repetitions = {n} but the episodes have only repetitions = {n_episodes}")

@@ -537,6 +537,14 @@ properties:
     items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
     minItems: 1
     default: [actvh, random, gpis]
+  policy_repetitions:
+    description: >
+      Repetitions of single policies, at most repetitions (folders 0..n-1, each paired with the other
+      policies' episode of the same repetition); every other policy runs repetitions. For the costly
+      analysis rows (the oracle's trial completions, the paper's shape samples), e.g. {oracle: 1}.
+    type: object
+    default: {}
+    additionalProperties: {type: integer, minimum: 1}
   policy_packages:
     description: Importable Python packages (e.g. a folder in the working directory) searched for policy modules (propose(state, rng[, params]), optional DEFAULTS) besides the built-in policies.
     type: array
