@@ -42,6 +42,9 @@ from pathlib import Path
 
 import pandas as pd
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from actvh.run_account import STEP_PHASES, phase_account, read_benchmarks, rule_summary  # noqa: E402
+
 #: What each kind of job imports before it does any work (its adapter's and the library's imports).
 STARTUP_IMPORTS = {
     "prepare_object": "import trimesh, actvh.dataset",
@@ -57,54 +60,6 @@ STARTUP_IMPORTS = {
     "grasp_episode": "import mujoco, mink, trimesh, actvh.grasping",
     "figures": "import matplotlib.pyplot, pandas, trimesh, actvh.figures",
 }
-
-
-def rule_of(path: Path, bench: Path, long_folder: str) -> str:
-    """The rule that wrote benchmark file ``path`` (relative to ``bench``)."""
-    parts = path.relative_to(bench).parts
-    top = parts[0]
-    if top == "dataset":
-        if path.name == "manifest.tsv":
-            return "dataset_manifest"
-        return "prepare_object" if path.name.endswith(".prepare.tsv") else "sample_object"
-    if top == "sim":
-        if path.name.endswith(".collision.tsv"):
-            return "sim_collision"
-        return "sim_scene" if path.name.endswith(".scene.tsv") else "sim_checks"
-    if top == "episodes":
-        return "long_episode" if parts[1] == long_folder else "episode"
-    if top == "reconstructions":
-        return "reconstruct_long_episode" if parts[1] == long_folder else "reconstruct_episode"
-    if top == "grasping":
-        return "grasping_table" if path.name == "table.tsv" else "grasp_episode"
-    if top == "figures":
-        return "figures"
-    return path.stem  # train_igr, metrics_table
-
-
-def read_benchmarks(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
-    """One row per benchmark file: rule, file, s (wall), cpu_time, max_rss (MB)."""
-    bench = results / "benchmarks"
-    rows = []
-    for path in sorted(bench.rglob("*.tsv")):
-        table = pd.read_csv(path, sep="\t")
-        if table.empty:
-            continue
-        last = table.iloc[-1]
-        rows.append({"rule": rule_of(path, bench, long_folder), "file": str(path.relative_to(bench)),
-                     "s": float(last["s"]), "cpu_s": float(last.get("cpu_time", float("nan"))),
-                     "max_rss_mb": float(last.get("max_rss", float("nan")))})
-    if not rows:
-        raise SystemExit(f"no benchmark files under {bench}")
-    return pd.DataFrame(rows)
-
-
-def summary(table: pd.DataFrame) -> pd.DataFrame:
-    """Per rule: jobs, sum/median/max wall s, sum CPU s, peak RSS MB; sorted by summed wall."""
-    g = table.groupby("rule")
-    out = pd.DataFrame({"jobs": g.size(), "sum_s": g.s.sum(), "median_s": g.s.median(), "max_s": g.s.max(),
-                        "cpu_s": g.cpu_s.sum(), "peak_rss_mb": g.max_rss_mb.max()})
-    return out.sort_values("sum_s", ascending=False)
 
 
 def job_overheads(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
@@ -135,10 +90,6 @@ def job_overheads(results: Path, long_folder: str = "actvh_long") -> pd.DataFram
     out = pd.DataFrame(rows)
     out["overhead_s"] = out.wall_s - out.work_s
     return out
-
-
-#: the phases of a touch step as ``episode.json`` records them (``seconds_<phase>``, ``cpu_seconds_<phase>``)
-STEP_PHASES = ("completion", "uncertainty", "policy", "touch")
 
 
 def step_times(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
@@ -181,54 +132,6 @@ def steps_summary(steps: pd.DataFrame, limit_s: float = 5.0) -> pd.DataFrame:
         row.update({f"{p}_s": g[f"{p}_s"].median() for p in STEP_PHASES})
         out.append(row)
     return pd.DataFrame(out).set_index(["policy", "step"])
-
-
-def phase_account(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
-    """The run's CPU seconds by phase (module docstring, ``phases``): one row per (stage, phase) with
-    ``cpu_s`` and ``share`` of the total, and the jobs counted."""
-    import json
-    import re
-
-    bench = results / "benchmarks"
-    jobs = read_benchmarks(results, long_folder)
-    rows = []
-    episode_rules = {"episode", "long_episode"}
-    eval_rules = {"reconstruct_episode", "reconstruct_episode_few_methods", "reconstruct_long_episode"}
-    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
-        policy, run, rep = ep.parts[-4:-1]
-        b = bench / "episodes" / policy / run / f"{rep}.tsv"
-        if not b.exists():
-            continue
-        info = json.loads(ep.read_text())
-        # the process's own CPU (episode.json, since it records it), else the benchmark file's sample
-        job_cpu = float(info.get("cpu_seconds_process", pd.read_csv(b, sep="\t").iloc[-1]["cpu_time"]))
-        steps = info["steps"]
-        parts = {phase: sum(float(r.get(f"cpu_seconds_{phase}", 0.0)) for r in steps) for phase in STEP_PHASES}
-        for phase, v in parts.items():
-            rows.append({"stage": "episodes", "phase": phase, "cpu_s": v})
-        rows.append({"stage": "episodes", "phase": "start-up, scene, camera, files",
-                     "cpu_s": max(0.0, job_cpu - sum(parts.values()))})
-    for m in sorted((results / "reconstructions").glob("*/*/*/*/metrics.csv")):
-        method = m.parent.name
-        t = pd.read_csv(m)
-        rows.append({"stage": "evaluation", "phase": f"reconstruction: {method}", "cpu_s": float(t["seconds"].sum())})
-    cpu_line = re.compile(r"process CPU ([0-9.]+) s")
-    for b in sorted((bench / "reconstructions").glob("*/*/*.tsv")):
-        policy, run = b.parts[-3:-1]
-        log = results / "logs" / "reconstructions" / policy / run / f"{b.stem}.log"
-        found = [m for m in map(cpu_line.search, log.read_text().splitlines() if log.exists() else []) if m]
-        job = float(found[-1].group(1)) if found else float(pd.read_csv(b, sep="\t").iloc[-1]["cpu_time"])
-        done = sum(float(pd.read_csv(m)["seconds"].sum())
-                   for m in (results / "reconstructions" / policy / run / b.stem).glob("*/metrics.csv"))
-        rows.append({"stage": "evaluation", "phase": "Chamfer, Jaccard, start-up, files",
-                     "cpu_s": max(0.0, job - done)})
-    other = jobs[~jobs.rule.isin(episode_rules | eval_rules)]
-    for rule, g in other.groupby("rule"):
-        rows += [{"stage": "other", "phase": rule, "cpu_s": float(v)} for v in g.cpu_s]
-    out = pd.DataFrame(rows).groupby(["stage", "phase"], sort=False).cpu_s.agg(["sum", "size"])
-    out.columns = ["cpu_s", "records"]
-    out["share"] = out.cpu_s / out.cpu_s.sum()
-    return out
 
 
 def startup_seconds(code: str, repeats: int = 3) -> float:
@@ -282,7 +185,7 @@ def main(argv=None) -> None:
               f"({jobs.overhead_s.sum() / jobs.wall_s.sum():.1%})")
         return
     table = read_benchmarks(Path(args.results), args.long_folder)
-    per_rule = summary(table)
+    per_rule = rule_summary(table)
     if args.what == "summary":
         print(per_rule.round(1).to_string())
         total = table.s.sum()

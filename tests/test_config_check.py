@@ -192,8 +192,8 @@ def test_the_quick_config_only_shrinks_the_study(repo):
 
 
 #: what config/config.yaml holds at the schema's default value: keys that define the study
-STUDY_KEYS = {"touches", "repetitions", "policy_repetitions", "methods", "long_exploration", "policy_methods", "figures", "grasping",
-              "resources"}
+STUDY_KEYS = {"touches", "repetitions", "policy_repetitions", "methods", "long_exploration", "policy_methods",
+              "figures", "grasping", "resources"}
 
 
 def test_the_default_config_holds_the_study_and_the_schema_the_science(repo):

@@ -24,7 +24,7 @@ BASE = {
     "long_exploration": {"runs": []},
 }
 DOWNSTREAM = {"metrics_table", "summary_table", "fig_touch_curves", "fig_meshes", "fig_igr_sequence",
-              "compare_policies", "grasp_episode", "grasping_table", "fig_grasping", "all"}
+              "compare_policies", "grasp_episode", "grasping_table", "fig_grasping", "run_cost", "all"}
 
 
 def _merge(base, change):

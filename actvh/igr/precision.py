@@ -27,16 +27,20 @@ import torch
 CHOICES = ("auto", "fp32", "bf16")
 
 
-def cpu_flags(cpuinfo: str | None = None) -> set[str]:
-    """The bf16-related flags of this CPU (``amx_bf16``, ``amx_tile``, ``avx512_bf16``) from
-    ``/proc/cpuinfo`` (or the text given); empty where it cannot be read."""
+#: the flags a timing is quoted with (the kinds of CPU these machines have differ in them)
+TIMING_FLAGS = ("amx_bf16", "avx512_bf16", "avx512f", "avx2")
+
+
+def cpu_flags(cpuinfo: str | None = None, names=("amx_bf16", "amx_tile", "avx512_bf16")) -> set[str]:
+    """Which of ``names`` (default the bf16-related flags; :data:`TIMING_FLAGS` for a timing) this CPU
+    has, from ``/proc/cpuinfo`` (or the text given); empty where it cannot be read."""
     if cpuinfo is None:
         try:
             cpuinfo = Path("/proc/cpuinfo").read_text()
         except OSError:
             return set()
     words = set(cpuinfo.split())
-    return {f for f in ("amx_bf16", "amx_tile", "avx512_bf16") if f in words}
+    return {f for f in names if f in words}
 
 
 def _matmul_seconds(dtype: torch.dtype, n: int = 384, reps: int = 5) -> float:

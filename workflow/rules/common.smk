@@ -71,14 +71,24 @@ def train_samples(wildcards=None):
     return expand("results/dataset/{object}/samples.npz", object=TRAIN_OBJECTS)
 
 
-def all_targets():
-    """Everything `snakemake` builds by default: the manifest, the episodes, the metrics table,
-    the figures and the grasping experiment (each stage pulls in what it needs)."""
+#: where the run's time went (rule run_cost), made once everything else exists; beside the benchmark files
+#: it is made from (times: tests/slurm/compare_runs.py leaves results/benchmarks/ out)
+RUN_COST = "results/benchmarks/run_cost.md"
+
+
+def run_targets(wildcards=None):
+    """Everything `snakemake` builds by default but the cost table: the manifest, the episodes, the
+    metrics table, the figures and the grasping experiment (each stage pulls in what it needs)."""
     targets = ["results/dataset/manifest.csv"]
     targets += episode_targets()
     targets += evaluation_targets()
     targets += grasping_targets()
     return targets
+
+
+def all_targets():
+    """Everything `snakemake` builds by default: :func:`run_targets` and then the run's cost table."""
+    return run_targets() + [RUN_COST]
 
 
 # ---------------------------------------------------------------- episodes

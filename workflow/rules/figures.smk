@@ -104,6 +104,30 @@ rule compare_policies:
         "../scripts/compare_policies.py"
 
 
+rule run_cost:
+    """Where the run's time went (actvh.run_account), from its own records once everything else is
+    made: CPU seconds by phase (the completions' share first), per policy and per rule."""
+    input:
+        run_targets,
+    output:
+        md=report(RUN_COST, caption="../report/run_cost.rst", category="Tables"),
+        csv="results/benchmarks/run_cost.csv",
+    log:
+        "results/logs/figures/run_cost.log",
+    benchmark:
+        "results/benchmarks/figures/run_cost.tsv"
+    conda:
+        CONDA_ENV
+    threads: RES["run_cost"]["threads"]
+    resources:
+        mem_mb=RES["run_cost"]["mem_mb"],
+        runtime=RES["run_cost"]["runtime_min"],
+    params:
+        long_folder=config["long_exploration"]["folder"],
+    script:
+        "../scripts/run_cost.py"
+
+
 rule summary_table:
     """The numbers behind Fig. 5a after 0 and 5 touches (CSV and Markdown)."""
     input:

@@ -981,6 +981,15 @@ properties:
           threads: {type: integer, minimum: 1, default: 1}
           mem_mb: {type: integer, minimum: 100, default: 2000}
           runtime_min: {type: integer, minimum: 1, default: 5}
+      run_cost:
+        description: "Rule run_cost: where the run's time went."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 1000}
+          runtime_min: {type: integer, minimum: 1, default: 5}
       summary_table:
         description: "Rule summary_table: the summary table."
         type: object

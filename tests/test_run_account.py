@@ -1,0 +1,94 @@
+"""actvh.run_account: where a run's time went, from a results/ tree written the way the workflow writes it."""
+import json
+
+import pandas as pd
+import pytest
+
+from actvh.run_account import cost_markdown, cost_tables, phase_account, policy_costs, read_benchmarks
+
+BENCH_HEAD = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
+
+
+def _bench(path, wall, cpu, rss=100.0):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(BENCH_HEAD + f"{wall}\t0:00:00\t{rss}\t0\t0\t0\t0\t0\t0\t{cpu}\n")
+
+
+def _episode(results, policy, run, rep, phases, process_cpu, wall):
+    ep = results / "episodes" / policy / run / rep
+    ep.mkdir(parents=True)
+    steps = [{"k": k, **{f"cpu_seconds_{p}": v for p, v in phases.items()}} for k in range(2)]
+    (ep / "episode.json").write_text(json.dumps({"steps": steps, "cpu_seconds_process": process_cpu}))
+    _bench(results / "benchmarks" / "episodes" / policy / run / f"{rep}.tsv", wall, process_cpu - 1)
+
+
+@pytest.fixture
+def results(tmp_path):
+    r = tmp_path / "results"
+    _episode(r, "actvh", "box", "0", {"completion": 3.0, "uncertainty": 0.5, "policy": 1.0, "touch": 0.5}, 20.0, 30.0)
+    _episode(r, "oracle", "box", "0", {"completion": 3.0, "uncertainty": 0.0, "policy": 40.0, "touch": 0.5},
+             95.0, 110.0)
+    # the evaluation of actvh/box/0: two methods' reconstruction seconds, the process CPU in its log
+    for method, secs in (("igr", [0.1, 0.2]), ("hull", [1.0, 1.5])):
+        m = r / "reconstructions" / "actvh" / "box" / "0" / method
+        m.mkdir(parents=True)
+        pd.DataFrame({"touches": [0, 1], "seconds": secs}).to_csv(m / "metrics.csv", index=False)
+    log = r / "logs" / "reconstructions" / "actvh" / "box" / "0.log"
+    log.parent.mkdir(parents=True)
+    log.write_text("2026-12-21 INFO actvh: process CPU 10.80 s (start-up, reconstructions, metrics, files)\n")
+    _bench(r / "benchmarks" / "reconstructions" / "actvh" / "box" / "0.tsv", 12.0, 10.0)
+    _bench(r / "benchmarks" / "train_igr.tsv", 400.0, 700.0, rss=900.0)
+    _bench(r / "benchmarks" / "dataset" / "box.prepare.tsv", 2.0, 1.5)
+    return r
+
+
+def test_phases_add_up_to_each_job_s_own_cpu(results):
+    p = phase_account(results)
+    # two steps per episode: 2 x the step's phases; the rest of the job is the process CPU minus them
+    assert p.loc[("episodes", "completion"), "cpu_s"] == pytest.approx(2 * 3.0 + 2 * 3.0)
+    assert p.loc[("episodes", "policy"), "cpu_s"] == pytest.approx(2 * 1.0 + 2 * 40.0)
+    assert p.loc[("episodes", "start-up, scene, camera, files"), "cpu_s"] == pytest.approx((20 - 10) + (95 - 87))
+    assert p.loc[("evaluation", "reconstruction: hull"), "cpu_s"] == pytest.approx(2.5)
+    assert p.loc[("evaluation", "Chamfer, Jaccard, start-up, files"), "cpu_s"] == pytest.approx(10.8 - 2.8)
+    assert p.loc[("other", "train_igr"), "cpu_s"] == pytest.approx(700.0)
+    assert p.loc[("other", "prepare_object"), "cpu_s"] == pytest.approx(1.5)
+    assert p.share.sum() == pytest.approx(1.0)
+
+
+def test_policy_costs_and_rules(results):
+    c = policy_costs(results)
+    assert c.loc["oracle", "median_cpu_s"] == 95.0 and c.loc["actvh", "median_wall_s"] == 30.0
+    rules = read_benchmarks(results).groupby("rule").size().to_dict()
+    assert rules == {"episode": 2, "reconstruct_episode": 1, "train_igr": 1, "prepare_object": 1}
+
+
+def test_the_cost_page_leads_with_the_completions_share(results):
+    md = cost_markdown(cost_tables(results), "avx512f")
+    total = 12 + 1 + 82 + 2 + 18 + 2.8 + 8.0 + 700 + 1.5  # completion, uncertainty, policy, touch, rest, ...
+    first = md.splitlines()[2]
+    assert first.startswith(f"Completions: 12 CPU s of {total:.0f} ({12 / total:.1%})") and "avx512f" in first
+    assert "| oracle | 1 | 110.0 |" in md and "| train_igr | 1 | 400.0 |" in md
+
+
+def test_no_benchmarks_is_a_clear_error(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no benchmark files"):
+        read_benchmarks(tmp_path / "results")
+
+
+def test_the_default_target_ends_with_the_cost_table(tmp_path):
+    """`snakemake` (rule all) plans rule run_cost once, after everything else: its inputs are every
+    other default target."""
+    import trimesh
+    from workflow_utils import planned_jobs, run_snakemake
+
+    trimesh.creation.box(extents=(0.06, 0.08, 0.10)).export(tmp_path / "box.stl")
+    config = {"custom_objects": {"box": "box.stl"}, "test_objects": ["box"], "policies": ["actvh", "random"],
+              "repetitions": 1, "methods": ["igr", "hull"], "long_exploration": {"runs": []},
+              "igr": {"pretrained": "models/igr_default/model.pt"}, "grasping": {"objects": ["box"], "repetitions": 1}}
+    res = run_snakemake(tmp_path, config, "-n", timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    jobs = planned_jobs(res.stdout)
+    assert jobs["run_cost"] == 1 and jobs["episode"] == 2 and jobs["grasp_episode"] >= 1, jobs
+    block = res.stdout[res.stdout.index("rule run_cost:"):].split("\n\n")[0]
+    for needed in ("results/metrics.csv", "results/grasping.csv", "results/episodes/random/box/0/episode.json"):
+        assert needed in block, (needed, block)
