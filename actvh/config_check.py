@@ -227,9 +227,10 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
                         f"set figures.summary_touches")
     policy_reps = config.get("policy_repetitions", {}) or {}
     for policy, n in policy_reps.items():
-        if policy not in policies:
-            problems.append(f"policy_repetitions.{policy}: {policy!r} is not in policies {policies}")
-        elif int(n) > reps:
+        if policy not in policies and policy not in POLICY_BLOCKS:  # a built-in not run here: nothing to do
+            problems.append(f"policy_repetitions.{policy}: {policy!r} is neither in policies {policies} nor a "
+                            f"built-in policy {list(POLICY_BLOCKS)}")
+        elif policy in policies and int(n) > reps:
             problems.append(f"policy_repetitions.{policy}: {n} exceeds repetitions = {reps} (its episodes are "
                             f"paired with the other policies' of the same repetition)")
     name = figures.get("mesh_policy", "actvh")

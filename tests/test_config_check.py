@@ -108,7 +108,7 @@ def _default(repo, **change):
     ({"figures": {"sequence_run": "013_apple"}}, "figures.sequence_run: '013_apple' is not in test_objects"),
     ({"figures": {"mesh_runs": ["013_apple"]}}, "figures.mesh_runs: '013_apple' is not in test_objects"),
     ({"repetitions": 1, "figures": {"mesh_rep": "2"}}, "figures.mesh_rep: '2' is not a repetition folder"),
-    ({"policy_repetitions": {"nobody": 1}}, "policy_repetitions.nobody: 'nobody' is not in policies"),
+    ({"policy_repetitions": {"nobody": 1}}, "policy_repetitions.nobody: 'nobody' is neither in policies"),
     ({"policy_repetitions": {"oracle": 4}}, "policy_repetitions.oracle: 4 exceeds repetitions = 3"),
     ({"policy_repetitions": {"actvh": 1}}, "grasping.repetitions: 3 exceeds policy_repetitions.actvh = 1"),
     ({"policy_repetitions": {"actvh": 1}, "figures": {"mesh_rep": "1"}},

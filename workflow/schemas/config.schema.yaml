@@ -541,7 +541,8 @@ properties:
     description: >
       Repetitions of single policies, at most repetitions (folders 0..n-1, each paired with the other
       policies' episode of the same repetition); every other policy runs repetitions. For the costly
-      analysis rows (the oracle's trial completions, the paper's shape samples), e.g. {oracle: 1}.
+      analysis rows (the oracle's trial completions, the paper's shape samples), e.g. {oracle: 1}. A
+      built-in policy that policies does not name may be listed (an overlay that drops it runs nothing).
     type: object
     default: {}
     additionalProperties: {type: integer, minimum: 1}
