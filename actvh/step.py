@@ -338,7 +338,8 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     steps = cfg["steps"] if k == 0 else cfg["steps_after_touch"]
     normals_c, weights = completion_normals(cloud.points_m, cloud.normals_m, cloud.touch_mask, cfg["touch_normals"])
     kwargs = dict(steps=int(steps), sample_every=cfg["sample_every"], camera_position_m=camera.camera_position_m)
-    if k == 0 or bool(cfg["refit_frame"]):
+    refit = k == 0 or refits_frame(cfg["refit_frame"], previous.frame, cloud)
+    if refit:
         kwargs["view_direction"] = camera.view_direction
         if previous is not None and warm:
             kwargs["init_centres_m"] = previous.chain_centres_m
@@ -349,6 +350,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         kwargs.update(free_segments_m=completion_segments(cfg, free_paths.segments_m, cloud),
                       free_radius_m=free_paths.radius_m)
     completion = _complete(model, cloud, normals_c, weights, kwargs, cfg, previous, warm, with_variance, seed, k)
+    completion.info = {**completion.info, "frame_refit": bool(refit)}
     frame = completion.frame
     mesh, failure = None, None
     vol = igr.sdf_grid(model, completion.latent, res, bounds)  # fp32: the mesh and its occupancy
@@ -415,6 +417,19 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     return out
 
 
+def refits_frame(setting, frame, cloud: Cloud) -> bool:
+    """Whether a completion after a touch re-estimates its normalised frame (``igr.completion.refit_frame``)
+    rather than keep ``frame``, the previous completion's: ``True`` always, ``False`` never, ``"outside"``
+    when a touch point of ``cloud`` (its ``touch_mask``) lies outside that frame's cube [-1, 1]^3, i.e.
+    beyond the extent the kept frame was made for."""
+    if setting == "outside":
+        touched = np.asarray(cloud.points_m, float)[np.asarray(cloud.touch_mask, bool)]
+        return bool(len(touched)) and bool((np.abs(frame.to_norm(touched)) > 1.0).any())
+    if isinstance(setting, bool):
+        return setting
+    raise ValueError(f"igr.completion.refit_frame: {setting!r} is none of true, false, 'outside'")
+
+
 def completion_segments(cfg: dict, segments_m: np.ndarray, cloud: Cloud) -> np.ndarray:
     """The free paths (m, 2, 3) metres the completion's hinge uses under ``igr.completion``
     ``free_space_region``: ``all`` of them, or (``outside_camera_hull``) their parts outside the convex
@@ -464,10 +479,6 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
                   view_direction=camera.view_direction)
     if bool(cfg["warm_start"]):
         kwargs["init_latent"] = completion.chain_latents[:1]
-    if not bool(cfg["refit_frame"]):
-        kwargs.update(frame=completion.frame, init_offsets=completion.chain_offsets_norm[:1])
-    elif bool(cfg["warm_start"]):
-        kwargs["init_centres_m"] = completion.chain_centres_m[:1]
     start_offset_m = 0.05 if planner is None else float(planner.config["touch"]["start_offset_m"])
 
     def trial(target_m, approach) -> float:
@@ -475,6 +486,10 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
         c = cloud.with_touch(target, a, n_disc, sub_seed(seed, "disc", k), disc)
         normals, weights = completion_normals(c.points_m, c.normals_m, c.touch_mask, cfg["touch_normals"])
         kw = dict(kwargs)
+        if not refits_frame(cfg["refit_frame"], completion.frame, c):  # as the next step would decide
+            kw.update(frame=completion.frame, init_offsets=completion.chain_offsets_norm[:1])
+        elif bool(cfg["warm_start"]):
+            kw["init_centres_m"] = completion.chain_centres_m[:1]
         if free_paths is not None:
             paths = free_paths.add(free_segment(target - start_offset_m * a, target, a, free_paths.radius_m),
                                    k, 0, True)

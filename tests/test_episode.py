@@ -135,6 +135,29 @@ def test_episode_writes_every_output(episode):
     assert np.allclose(u["centre_m"], on_disk["steps"][0]["frame"]["centre_m"]) and float(u["bounds"]) == 1.2
     last = np.load(out / f"uncertainty_k{on_disk['touches']}.npz")
     assert np.allclose(last["centre_m"], on_disk["frame"]["centre_m"])
+    assert [s["completion"]["frame_refit"] for s in on_disk["steps"]] == [True] * len(on_disk["steps"])
+
+
+def test_a_frame_is_refit_only_when_a_touch_lies_outside_it():
+    """refit_frame 'outside': the previous frame (centre 0, the cube [-1, 1]^3 spanning 20 cm) is kept while
+    every touch point lies in it, and re-estimated once one lies beyond it; true and false as they say."""
+    from actvh.igr import NormFrame
+    from actvh.step import Cloud, refits_frame
+
+    frame = NormFrame(np.zeros(3), 10.0)
+    camera = np.random.default_rng(0).uniform(-0.09, 0.09, (50, 3))
+    inside = np.vstack([camera, [[0.0, 0.0, -0.095]]])
+    outside = np.vstack([camera, [[0.0, 0.0, 0.095]], [[0.0, 0.0, -0.12]]])
+    mask = np.r_[np.zeros(50, bool), [True] * (len(outside) - 50)]
+    cloud_in = Cloud(inside, np.zeros_like(inside), mask[:51])
+    cloud_out = Cloud(outside, np.zeros_like(outside), mask)
+    far_camera = Cloud(np.vstack([camera, [[0.5, 0, 0]]]), np.zeros((51, 3)), np.zeros(51, bool))
+    assert not refits_frame("outside", frame, cloud_in)
+    assert refits_frame("outside", frame, cloud_out)
+    assert not refits_frame("outside", frame, far_camera)  # camera points never decide: only touches
+    assert refits_frame(True, frame, cloud_in) and not refits_frame(False, frame, cloud_out)
+    with pytest.raises(ValueError, match="refit_frame: 'sometimes' is none of"):
+        refits_frame("sometimes", frame, cloud_in)
 
 
 def test_episode_got_contacts_on_the_box(episode):

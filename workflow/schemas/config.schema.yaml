@@ -466,9 +466,13 @@ properties:
             description: >-
               Re-estimate the normalised frame (bounding-box centre and scale, plus the shift along the
               view axis) from the cloud at every step, as the authors' code does (true, the default);
-              false keeps the first view's frame for the whole episode (this project's earlier choice).
-              Every step's grids record their own frame (uncertainty_k*.npz centre_m, scale).
-            type: boolean
+              false keeps the first view's frame for the whole episode (this project's earlier choice);
+              outside keeps the previous step's frame unless a touch point lies outside its cube [-1, 1]^3
+              (actvh.step.refits_frame; each step's episode.json record says frame_refit). Every step's
+              grids record their own frame (uncertainty_k*.npz centre_m, scale).
+            oneOf:
+              - {type: boolean}
+              - {type: string, enum: [outside]}
             default: true
           shape_samples:
             description: >-
