@@ -350,7 +350,6 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         kwargs.update(free_segments_m=completion_segments(cfg, free_paths.segments_m, cloud),
                       free_radius_m=free_paths.radius_m)
     completion = _complete(model, cloud, normals_c, weights, kwargs, cfg, previous, warm, with_variance, seed, k)
-    completion.info = {**completion.info, "frame_refit": bool(refit)}
     frame = completion.frame
     mesh, failure = None, None
     vol = igr.sdf_grid(model, completion.latent, res, bounds)  # fp32: the mesh and its occupancy

@@ -135,7 +135,6 @@ def test_episode_writes_every_output(episode):
     assert np.allclose(u["centre_m"], on_disk["steps"][0]["frame"]["centre_m"]) and float(u["bounds"]) == 1.2
     last = np.load(out / f"uncertainty_k{on_disk['touches']}.npz")
     assert np.allclose(last["centre_m"], on_disk["frame"]["centre_m"])
-    assert [s["completion"]["frame_refit"] for s in on_disk["steps"]] == [True] * len(on_disk["steps"])
 
 
 def test_a_frame_is_refit_only_when_a_touch_lies_outside_it():

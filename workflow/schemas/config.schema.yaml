@@ -468,8 +468,8 @@ properties:
               view axis) from the cloud at every step, as the authors' code does (true, the default);
               false keeps the first view's frame for the whole episode (this project's earlier choice);
               outside keeps the previous step's frame unless a touch point lies outside its cube [-1, 1]^3
-              (actvh.step.refits_frame; each step's episode.json record says frame_refit). Every step's
-              grids record their own frame (uncertainty_k*.npz centre_m, scale).
+              (actvh.step.refits_frame). Every step's grids record their own frame (uncertainty_k*.npz
+              centre_m, scale): a kept frame has the previous step's.
             oneOf:
               - {type: boolean}
               - {type: string, enum: [outside]}
