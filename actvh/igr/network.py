@@ -28,10 +28,9 @@ NETWORK_DEFAULTS = {"latent_size": 128, "width": 192, "depth": 6, "skip_in": [3]
 
 #: Points per network evaluation in :meth:`IGRModel.sdf` and :meth:`IGRModel.sign_sdf`. Each row is its
 #: own dot products, so the chunk changes a value at most in its last bits, where the BLAS picks another
-#: kernel for another row count (``tests/test_igr_network.py``: within 1e-6, the same signs); on the AVX2
-#: machine of 2026-12-17 chunks of 8192 gave the one-pass values to the bit. What it changes is the memory
-#: the activations take: a 40^3 grid (64,000 points, 192 wide) in one chunk streams about 50 MB per layer
-#: and took 1.1-1.3 s on one AVX2 core, in chunks of 8192 0.64-0.82 s (docs/figures/touch_step_avx2.txt).
+#: kernel for another row count (``tests/test_igr_network.py``: within 1e-6, the same signs). What it changes
+#: is the memory the activations take (a 40^3 grid of 64,000 points, 192 wide, in one chunk streams about
+#: 50 MB per layer) and so the time: measured in docs/figures/touch_step_avx2.txt.
 SDF_CHUNK = 8192
 
 _FLUSH = threading.local()
