@@ -228,7 +228,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         "free_space": free.summary(), "seconds": time.perf_counter() - t_start,
         # the whole process's CPU so far (imports, model, scene and the steps): the job's own account
         "cpu_seconds_process": _process_cpu_seconds(),
-        "bf16": dict(zip(("fast", "why"), igr.precision.bf16_is_fast(str(model.device)))),
+        "bf16": igr.precision.bf16_evidence(str(model.device)),
         "completion": _completion_record(model),
     }
     (out_dir / files.EPISODE_JSON).write_text(json.dumps(_jsonable(info), indent=2))

@@ -24,14 +24,30 @@ def test_auto_follows_the_capability_and_explicit_settings_stay(monkeypatch):
 
 
 def test_amx_means_bf16_without_timing(monkeypatch):
-    P.bf16_is_fast.cache_clear()
+    P.bf16_evidence.cache_clear()
     monkeypatch.setattr(P, "cpu_flags", lambda cpuinfo=None: {"amx_bf16", "avx512_bf16"})
     monkeypatch.setattr(P, "_matmul_seconds", lambda *a, **k: pytest.fail("timed although AMX is listed"))
     try:
         fast, why = P.bf16_is_fast("cpu")
         assert fast and "AMX" in why
     finally:
-        P.bf16_is_fast.cache_clear()
+        P.bf16_evidence.cache_clear()
+
+
+def test_a_timed_decision_keeps_its_times_out_of_the_reason(monkeypatch):
+    """Two runs' episode.json differ only in keys named as times (tests/slurm/compare_runs.py): the reason
+    text carries no measured time; the times are matmul_*_s; the log line still quotes them."""
+    P.bf16_evidence.cache_clear()
+    monkeypatch.setattr(P, "cpu_flags", lambda cpuinfo=None: {"avx512_bf16"})
+    times = iter([0.00136, 0.00095])
+    monkeypatch.setattr(P, "_matmul_seconds", lambda *a, **k: next(times))
+    try:
+        e = P.bf16_evidence("cpu")
+        assert e["fast"] is True and e["matmul_fp32_s"] == 0.00136 and e["matmul_bf16_s"] == 0.00095
+        assert " ms" not in e["why"] and "1.36" not in e["why"] and "0.95" not in e["why"], e["why"]
+        assert "fp32 1.36 ms, bf16 0.95 ms" in P.bf16_is_fast("cpu")[1]
+    finally:
+        P.bf16_evidence.cache_clear()
 
 
 def test_sign_sdf_has_the_fp32_sign_on_either_kind_of_cpu(monkeypatch):

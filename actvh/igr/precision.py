@@ -56,19 +56,30 @@ def _matmul_seconds(dtype: torch.dtype, n: int = 384, reps: int = 5) -> float:
 
 
 @functools.lru_cache(maxsize=None)
-def bf16_is_fast(device: str = "cpu") -> tuple[bool, str]:
-    """``(fast, why)``: whether bf16 autocast pays on ``device``, and the evidence, for the logs."""
+def bf16_evidence(device: str = "cpu") -> dict:
+    """Whether bf16 autocast pays on ``device``: ``fast``, ``why`` (the reason, without measured times)
+    and, where a timing decided, ``matmul_fp32_s`` and ``matmul_bf16_s`` (a 384^2 product's best of 5),
+    kept apart so that two runs' records differ only in keys named as times."""
     if torch.device(device).type == "cuda":
         ok = bool(torch.cuda.is_available() and torch.cuda.is_bf16_supported())
-        return ok, f"cuda bf16 supported: {ok}"
+        return {"fast": ok, "why": f"cuda bf16 supported: {ok}"}
     flags = cpu_flags()
     capability = torch.backends.cpu.get_cpu_capability()
     if "amx_bf16" in flags:
-        return True, f"CPU flags {sorted(flags)} (AMX), torch capability {capability}"
+        return {"fast": True, "why": f"CPU flags {sorted(flags)} (AMX), torch capability {capability}"}
     t32, t16 = _matmul_seconds(torch.float32), _matmul_seconds(torch.bfloat16)
-    fast = t16 * 1.3 < t32
-    return fast, (f"CPU flags {sorted(flags) or 'without amx_bf16/avx512_bf16'}, torch capability {capability}; "
-                  f"384^2 matmul fp32 {t32 * 1e3:.2f} ms, bf16 {t16 * 1e3:.2f} ms")
+    return {"fast": t16 * 1.3 < t32,
+            "why": f"CPU flags {sorted(flags) or 'without amx_bf16/avx512_bf16'}, torch capability {capability}; "
+                   "a 384^2 matmul in bf16 is fast when 1.3x faster than in fp32",
+            "matmul_fp32_s": t32, "matmul_bf16_s": t16}
+
+
+def bf16_is_fast(device: str = "cpu") -> tuple[bool, str]:
+    """``(fast, why)``: whether bf16 autocast pays on ``device``, and the evidence with its times, for the logs."""
+    e = bf16_evidence(device)
+    times = (f"; 384^2 matmul fp32 {e['matmul_fp32_s'] * 1e3:.2f} ms, bf16 {e['matmul_bf16_s'] * 1e3:.2f} ms"
+             if "matmul_fp32_s" in e else "")
+    return e["fast"], e["why"] + times
 
 
 def resolve_precision(setting: str, device: str = "cpu", key: str = "igr.precision") -> tuple[str, str]:

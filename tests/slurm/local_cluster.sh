@@ -90,8 +90,9 @@ SelectTypeParameters=CR_Core_Memory
 ReturnToService=2
 MpiDefault=none
 DefMemPerCPU=1000
-# Finished jobs stay visible to squeue for 10 min (the executor's squeue status needs >= 120 s).
-MinJobAge=600
+# Finished jobs stay visible to squeue for 60 min (the executor's squeue status needs >= 120 s; the test reads
+# every job's state after the run, which on a shared machine has taken 50 min).
+MinJobAge=3600
 # Jobs ask for their rules' runtime (sbatch --time) but are not killed past it: on a test machine shared
 # with other work a job can take many times its runtime (seen: reconstruct_episode killed at 60 min).
 OverTimeLimit=UNLIMITED
