@@ -420,12 +420,13 @@ def test_the_fingerprint_of_an_episode_ignores_its_times(tmp_path):
 
     ep = make_episode(tmp_path / "ep", touches=1, igr_fail_k=())
     rec = json.loads((ep / "episode.json").read_text()) if (ep / "episode.json").exists() else {}
-    rec.update({"run": "box", "seconds": 1.0,
+    rec.update({"run": "box", "seconds": 1.0, "bf16": {"fast": False, "why": "x", "matmul_fp32_s": 0.0013},
                 "steps": [{"k": 0, "seconds_completion": 2.0, "cpu_seconds_policy": 0.1}]})
     (ep / "episode.json").write_text(json.dumps(rec))
     (ep / "timings.csv").write_text("k,seconds_completion\n0,2.0\n")
     before = episode_digest(ep)
-    rec.update({"seconds": 9.0, "steps": [{"k": 0, "seconds_completion": 7.0, "cpu_seconds_policy": 0.3}]})
+    rec.update({"seconds": 9.0, "bf16": {"fast": False, "why": "x", "matmul_fp32_s": 0.0021},
+                "steps": [{"k": 0, "seconds_completion": 7.0, "cpu_seconds_policy": 0.3}]})
     (ep / "episode.json").write_text(json.dumps(rec))
     (ep / "timings.csv").write_text("k,seconds_completion\n0,7.0\n")
     assert episode_digest(ep) == before and "timings.csv" not in before
