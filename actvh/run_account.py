@@ -80,14 +80,8 @@ def phase_account(results: Path, long_folder: str = "actvh_long") -> pd.DataFram
     rows = []
     episode_rules = {"episode", "long_episode"}
     eval_rules = {"reconstruct_episode", "reconstruct_episode_few_methods", "reconstruct_long_episode"}
-    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
-        policy, run, rep = ep.parts[-4:-1]
-        b = bench / "episodes" / policy / run / f"{rep}.tsv"
-        if not b.exists():
-            continue
-        info = json.loads(ep.read_text())
-        # the process's own CPU (episode.json, since it records it), else the benchmark file's sample
-        job_cpu = float(info.get("cpu_seconds_process", pd.read_csv(b, sep="\t").iloc[-1]["cpu_time"]))
+    for _, _, _, info, last in finished_episodes(results):
+        job_cpu = job_cpu_seconds(info, last)
         steps = info["steps"]
         parts = {phase: sum(float(r.get(f"cpu_seconds_{phase}", 0.0)) for r in steps) for phase in STEP_PHASES}
         for phase, v in parts.items():
@@ -117,21 +111,28 @@ def phase_account(results: Path, long_folder: str = "actvh_long") -> pd.DataFram
     return out
 
 
+def finished_episodes(results: Path):
+    """``(policy, run, rep, record, benchmark)`` of every episode with a benchmark file: its
+    ``episode.json`` as a dict and the last row of its benchmark file (wall ``s``, ``cpu_time``)."""
+    bench = results / "benchmarks" / "episodes"
+    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
+        policy, run, rep = ep.parts[-4:-1]
+        b = bench / policy / run / f"{rep}.tsv"
+        if b.exists():
+            yield policy, run, rep, json.loads(ep.read_text()), pd.read_csv(b, sep="\t").iloc[-1]
+
+
+def job_cpu_seconds(record: dict, benchmark) -> float:
+    """An episode job's CPU seconds: the process's own (``episode.json``), else the benchmark's sample."""
+    return float(record.get("cpu_seconds_process", benchmark["cpu_time"]))
+
+
 def policy_costs(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
     """Per episode folder (policy, the long exploration's folder too): episodes, median and summed wall
     seconds of their jobs (benchmark files), median and summed process CPU seconds (``episode.json``
     ``cpu_seconds_process``, else the benchmark's sample)."""
-    bench = results / "benchmarks"
-    rows = []
-    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
-        policy, run, rep = ep.parts[-4:-1]
-        b = bench / "episodes" / policy / run / f"{rep}.tsv"
-        if not b.exists():
-            continue
-        last = pd.read_csv(b, sep="\t").iloc[-1]
-        info = json.loads(ep.read_text())
-        rows.append({"policy": policy, "wall_s": float(last["s"]),
-                     "cpu_s": float(info.get("cpu_seconds_process", last["cpu_time"]))})
+    rows = [{"policy": policy, "wall_s": float(last["s"]), "cpu_s": job_cpu_seconds(info, last)}
+            for policy, _, _, info, last in finished_episodes(results)]
     if not rows:
         return pd.DataFrame(columns=["episodes", "median_wall_s", "sum_wall_s", "median_cpu_s", "sum_cpu_s"])
     g = pd.DataFrame(rows).groupby("policy")

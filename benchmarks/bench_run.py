@@ -43,7 +43,8 @@ from pathlib import Path
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from actvh.run_account import STEP_PHASES, phase_account, read_benchmarks, rule_summary  # noqa: E402
+from actvh.run_account import (  # noqa: E402
+    STEP_PHASES, finished_episodes, phase_account, read_benchmarks, rule_summary)
 
 #: What each kind of job imports before it does any work (its adapter's and the library's imports).
 STARTUP_IMPORTS = {
@@ -64,19 +65,11 @@ STARTUP_IMPORTS = {
 
 def job_overheads(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
     """Per episode and evaluation job: rule, wall s (benchmark), work s (own log), overhead s."""
-    import json
     import re
 
     bench = results / "benchmarks"
-    rows = []
-    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
-        policy, run, rep = ep.parts[-4:-1]
-        b = bench / "episodes" / policy / run / f"{rep}.tsv"
-        if not b.exists():
-            continue
-        wall = float(pd.read_csv(b, sep="\t").iloc[-1]["s"])
-        work = float(json.loads(ep.read_text())["seconds"])
-        rows.append({"rule": "long_episode" if policy == long_folder else "episode", "wall_s": wall, "work_s": work})
+    rows = [{"rule": "long_episode" if policy == long_folder else "episode", "wall_s": float(last["s"]),
+             "work_s": float(info["seconds"])} for policy, _, _, info, last in finished_episodes(results)]
     line = re.compile(r": (\w+): \d+ clouds, \d+ ok, ([0-9.]+) s$")
     for log in sorted((results / "logs" / "reconstructions").glob("*/*/*.log")):
         policy, run = log.parts[-3:-1]
