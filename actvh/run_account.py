@@ -72,6 +72,22 @@ def rule_summary(table: pd.DataFrame) -> pd.DataFrame:
     return out.sort_values("sum_s", ascending=False)
 
 
+def finished_episodes(results: Path):
+    """``(policy, run, rep, record, benchmark)`` of every episode with a benchmark file: its
+    ``episode.json`` as a dict and the last row of its benchmark file (wall ``s``, ``cpu_time``)."""
+    bench = results / "benchmarks" / "episodes"
+    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
+        policy, run, rep = ep.parts[-4:-1]
+        b = bench / policy / run / f"{rep}.tsv"
+        if b.exists():
+            yield policy, run, rep, json.loads(ep.read_text()), pd.read_csv(b, sep="\t").iloc[-1]
+
+
+def job_cpu_seconds(record: dict, benchmark) -> float:
+    """An episode job's CPU seconds: the process's own (``episode.json``), else the benchmark's sample."""
+    return float(record.get("cpu_seconds_process", benchmark["cpu_time"]))
+
+
 def phase_account(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
     """The run's CPU seconds by phase (module docstring): one row per (stage, phase) with
     ``cpu_s`` and ``share`` of the total, and the jobs counted."""
@@ -109,22 +125,6 @@ def phase_account(results: Path, long_folder: str = "actvh_long") -> pd.DataFram
     out.columns = ["cpu_s", "records"]
     out["share"] = out.cpu_s / out.cpu_s.sum()
     return out
-
-
-def finished_episodes(results: Path):
-    """``(policy, run, rep, record, benchmark)`` of every episode with a benchmark file: its
-    ``episode.json`` as a dict and the last row of its benchmark file (wall ``s``, ``cpu_time``)."""
-    bench = results / "benchmarks" / "episodes"
-    for ep in sorted((results / "episodes").glob("*/*/*/episode.json")):
-        policy, run, rep = ep.parts[-4:-1]
-        b = bench / policy / run / f"{rep}.tsv"
-        if b.exists():
-            yield policy, run, rep, json.loads(ep.read_text()), pd.read_csv(b, sep="\t").iloc[-1]
-
-
-def job_cpu_seconds(record: dict, benchmark) -> float:
-    """An episode job's CPU seconds: the process's own (``episode.json``), else the benchmark's sample."""
-    return float(record.get("cpu_seconds_process", benchmark["cpu_time"]))
 
 
 def policy_costs(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:

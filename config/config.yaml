@@ -97,9 +97,8 @@ repetitions: 3
 # paper's rule on today's completion (actvh_paper), the paper's random and a random that skips swept
 # space as Act-VH does (random_free), GPIS, and the ceiling (oracle: reads the true mesh, analysis only).
 policies: [actvh, actvh_paper, random, random_free, gpis, oracle]
-# The two costly rows run repetition 0 only, paired with the others' repetition 0 (an oracle episode costs
-# about seven Act-VH ones, the paper's rule about four: docs/episodes.md, "A fair comparison"); the
-# statistics are per object either way.
+# The two costly rows run repetition 0 only, paired with the others' repetition 0 (their cost per episode:
+# docs/studies/2026-12-21_final_rep0.md, "Cost"); the statistics are per object either way.
 policy_repetitions: {oracle: 1, actvh_paper: 1}
 # The long exploration (paper Fig. 8): Act-VH on three objects, one repetition each (config/paper.yaml:
 # three, as the paper), in results/episodes/actvh_long/ (build with: snakemake --cores 2 episodes).
