@@ -53,5 +53,6 @@ episodes:
     fallback: false              # the paper's rule: no usable maximum-variance cluster, no touch
     candidates: variance         # the maximum-variance occupied voxels of the shape samples
     exclude_free_space: false
+    retry_distance_m: 0.0        # no reordering of the candidates after a failed attempt
 resources:
   train_igr: {threads: 4, mem_mb: 32000, runtime_min: 4320}

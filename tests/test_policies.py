@@ -160,7 +160,8 @@ def test_actvh_policy_skips_clusters_near_earlier_touches_and_unreachable_ones()
     top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
     front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
     state.variance = np.where(top | front, 0.25, 0.0)
-    policy = make_policy("actvh", {"candidates": "variance"})  # the paper's candidates
+    # the paper's candidates, the top level only (no gathering for spread retries)
+    policy = make_policy("actvh", {"candidates": "variance", "retry_distance_m": 0.0})
     first = policy.propose(state, np.random.default_rng(0))
     z_top = CENTRE[2] + EXTENTS[2] / 2
     top_c, front_c = CENTRE + [0, 0, EXTENTS[2] / 2], CENTRE + [0, -EXTENTS[1] / 2, 0]
@@ -587,8 +588,8 @@ def test_random_free_skips_swept_space_and_random_does_not():
     assert free.last_info["excluded_free_voxels"] > 0
     plain = make_policy("random", settings).propose(state, np.random.default_rng(5))
     assert any(state.on_free_path(c.target_m) for c in plain)  # the paper's random touches there
-    # random_free without the exclusion is the random policy, touch for touch
-    same = make_policy("random_free", {**settings, "exclude_free_space": False}).propose(
+    # random_free without the exclusion and the spread retries is the random policy, touch for touch
+    same = make_policy("random_free", {**settings, "exclude_free_space": False, "retry_distance_m": 0.0}).propose(
         state, np.random.default_rng(5))
     assert all(np.allclose(a.target_m, b.target_m) for a, b in zip(plain, same)) and len(plain) == len(same)
 
@@ -758,3 +759,62 @@ def test_a_costly_policy_runs_fewer_repetitions_paired_with_the_first_ones(tmp_p
     config["policy_repetitions"] = {"oracle": 4}
     res = run_snakemake(work, config, "-n", "--", "results/metrics.csv", timeout=300)
     assert res.returncode != 0 and "policy_repetitions.oracle: 4 exceeds repetitions = 3" in res.stdout + res.stderr
+
+
+# ------------------------------------------------------------------ retries go elsewhere than a failed attempt
+def test_failed_paths_are_the_sweeps_without_contact_and_the_table_hits():
+    from actvh.free_space import FreePaths
+
+    state = make_state(*camera_cloud())
+    assert state.failed_paths_m(0.01).shape == (0, 2, 3)
+    r = 0.006
+    sweep = [[0.4, 0.0, 0.05], [0.6, 0.0, 0.05]]          # no contact: failed
+    table = [[0.5, 0.1, 0.10], [0.5, 0.1, 0.0 + r]]       # the tip stopped at z = 0: a table hit
+    touch = [[0.5, 0.0, 0.20], [0.5, 0.0, 0.08 + r]]      # stopped on the box's top: a touch
+    state.free_paths = FreePaths(r, np.array([sweep, table, touch]), k=[0, 0, 1], attempt=[0, 1, 0],
+                                 contact=[False, True, True])
+    failed = state.failed_paths_m(0.01)
+    assert np.allclose(failed, [sweep, table])
+    assert np.allclose(state.failed_paths_m(0.09), [sweep, table, touch])  # a touch lower than that counts too
+
+
+def test_spread_candidates_puts_a_retry_away_from_failed_paths_and_earlier_candidates():
+    from actvh.policies.base import spread_candidates
+
+    def cand(x, y):
+        return TouchCandidate([x, y, 0.05], [0, 0, -1], score=0)
+
+    a, b, c, d = cand(0.5, 0.0), cand(0.6, 0.0), cand(0.62, 0.0), cand(0.5, 0.2)
+    failed = np.array([[[0.5, 0.0, 0.2], [0.5, 0.0, 0.07]]])  # ended 2 cm above a
+    order = spread_candidates([a, b, c, d], failed, 0.05, 10)
+    assert [o.target_m[:2].tolist() for o in order] == [[0.6, 0.0], [0.5, 0.2], [0.5, 0.0], [0.62, 0.0]]
+    assert spread_candidates([a, b, c, d], failed, 0.0, 3) == [a, b, c]  # off: the order, cut
+    assert spread_candidates([a, b, c, d], np.zeros((0, 2, 3)), 0.05, 2) == [a, b]  # a first, c near b
+
+
+@pytest.mark.parametrize("name,settings", [("actvh", {}), ("random_free", {"max_checks": 4000})])
+def test_a_retry_after_a_failed_attempt_goes_elsewhere(name, settings):
+    from actvh.free_space import FreePaths
+
+    pts, nrm = camera_cloud()
+    state = make_state(pts, nrm, reach=lambda t, a: True)
+    on = make_policy(name, settings)
+    off = make_policy(name, {**settings, "retry_distance_m": 0.0})
+    assert on.params["retry_distance_m"] == 0.05
+    first_on, first_off = on.propose(state, np.random.default_rng(3)), off.propose(state, np.random.default_rng(3))
+    assert np.allclose(first_on[0].target_m, first_off[0].target_m)  # no failure yet: the same first touch
+    t = first_on[0].target_m
+    gaps = [np.linalg.norm(first_on[1].target_m - t), np.linalg.norm(first_off[1].target_m - t)]
+    assert gaps[0] >= 0.05 > gaps[1] or gaps[1] >= 0.05  # the second try is 5 cm away where one exists
+    # that touch swept past without contact, ending 2 cm short of the target (not on the path itself)
+    start = t + np.array([0.0, 0.0, 0.12])
+    state.free_paths = FreePaths(0.006, np.array([[start, t + [0.0, 0.0, 0.02]]]), k=[0], attempt=[0],
+                                 contact=[False])
+    assert not state.on_free_path(t)
+    again_on = on.propose(state, np.random.default_rng(3))
+    from actvh.free_space import segment_distances
+
+    assert segment_distances(again_on[0].target_m[None], state.free_paths.segments_m)[0] >= 0.05
+    assert on.last_info["failed_paths"] == 1 and on.last_info["gathered"] > len(again_on) // 3
+    if name == "actvh":  # deterministic: without the spread it proposes about the same place again
+        assert np.linalg.norm(off.propose(state, np.random.default_rng(3))[0].target_m - t) < 0.01

@@ -43,16 +43,21 @@ from __future__ import annotations
 import numpy as np
 
 from actvh import uncertainty
-from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
+from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches, spread_candidates
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
             "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": True,
-            "candidates": "evidence", "evidence_quantiles": [0.9, 0.75, 0.5], "evidence_table": True}
+            "candidates": "evidence", "evidence_quantiles": [0.9, 0.75, 0.5], "evidence_table": True,
+            "retry_distance_m": 0.05}
 CANDIDATES = ("variance", "evidence")
 #: the settings of ``actvh_paper``: Act-VH's without the candidate choice (always the maximum variance)
 #: and without the free-space exclusion by default (the paper's rule)
 EVIDENCE_KEYS = ("candidates", "evidence_quantiles", "evidence_table")
-PAPER_DEFAULTS = {**{k: v for k, v in DEFAULTS.items() if k not in EVIDENCE_KEYS}, "exclude_free_space": False}
+PAPER_DEFAULTS = {**{k: v for k, v in DEFAULTS.items() if k not in EVIDENCE_KEYS}, "exclude_free_space": False,
+                  "retry_distance_m": 0.0}
+#: with ``retry_distance_m`` the candidates gathered (over the levels and spacings) before they are spread,
+#: per returned candidate
+GATHER_FACTOR = 3
 
 
 def _evidence_levels(distance: np.ndarray, surface: np.ndarray, quantiles, fallback: bool) -> list[float]:
@@ -121,6 +126,10 @@ class ActVHPolicy(PolicyBase):
         out: list[TouchCandidate] = []
         used_level = used_spacing = None
         ranked = {}
+        retry = float(p["retry_distance_m"])
+        # with retry_distance_m, more candidates than returned are gathered (the same order, then the
+        # lower levels and spacings) and spread: a retry goes elsewhere than the failed attempts
+        wanted = int(p["max_candidates"]) * (GATHER_FACTOR if retry > 0 else 1)
         for spacing in spacings:
             for level in levels:
                 if level not in ranked:
@@ -143,18 +152,25 @@ class ActVHPolicy(PolicyBase):
                     if not state.is_reachable(c.target_m, c.approach):
                         unreachable += 1
                         continue
+                    if any(np.array_equal(c.target_m, o.target_m) for o in out):
+                        continue  # the same cluster again, at a lower level
                     out.append(TouchCandidate(c.target_m, c.approach, c.score, dict(c.info)))
-                    if len(out) >= p["max_candidates"]:
+                    if len(out) >= wanted:
                         break
-                if out:
+                if out and used_level is None:
                     used_level, used_spacing = level, spacing
+                if len(out) >= wanted or (out and retry <= 0):
                     break
-            if out:
+            if len(out) >= wanted or (out and retry <= 0):
                 break
+        gathered = len(out)
+        failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
+        out = spread_candidates(out, failed, retry, int(p["max_candidates"]))
         self.last_info = {"clusters": n_clusters, "skipped_near_touch": near,
                           "skipped_unreachable": unreachable, "skipped_low": low,
                           "levels_tried": levels.index(used_level) + 1 if out else len(levels),
                           "fallback_level": used_level, "touch_spacing_m": used_spacing,
+                          **({"gathered": gathered, "failed_paths": int(len(failed))} if retry > 0 else {}),
                           **({"candidates": "evidence"} if evidence else {})}
         if p["exclude_free_space"]:
             self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=on_path)

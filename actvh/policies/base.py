@@ -159,6 +159,19 @@ class PolicyState:
         d = segment_distances(np.asarray(target_m, dtype=float)[None], self.free_paths.segments_m)[0]
         return bool(d <= self.free_paths.radius_m)
 
+    def failed_paths_m(self, min_height_m: float) -> np.ndarray:
+        """(f, 2, 3) metres: the free paths of earlier attempts that found no object to add -- swept
+        without a contact, or stopped with the tip (the segment's end plus the tip radius along the
+        motion) lower than ``min_height_m`` above the table top (a table hit). Empty without free paths."""
+        paths = self.free_paths
+        if paths is None or len(paths) == 0:
+            return np.zeros((0, 2, 3))
+        seg = paths.segments_m
+        d = seg[:, 1] - seg[:, 0]
+        n = np.linalg.norm(d, axis=1, keepdims=True)
+        tip = seg[:, 1] + paths.radius_m * np.divide(d, n, out=np.zeros_like(d), where=n > 0)
+        return seg[~paths.contact | (tip[:, 2] < float(min_height_m))]
+
     def is_reachable(self, target_m: np.ndarray, approach: np.ndarray) -> bool:
         """``reachable(target_m, approach)``, True when no reachability check is set."""
         return True if self.reachable is None else bool(self.reachable(target_m, approach))
@@ -229,6 +242,24 @@ def far_from_touches(target_m: np.ndarray, touches_m: np.ndarray, min_distance_m
     if len(touches_m) == 0 or min_distance_m <= 0:
         return True
     return bool(np.linalg.norm(touches_m - target_m, axis=1).min() >= min_distance_m)
+
+
+def spread_candidates(candidates: list[TouchCandidate], failed_m: np.ndarray, distance_m: float,
+                      max_n: int) -> list[TouchCandidate]:
+    """The first ``max_n`` of ``candidates`` reordered so that a retry goes elsewhere: taken in their
+    order, a candidate comes first when it lies at least ``distance_m`` from every failed path
+    ``failed_m`` (f, 2, 3; :meth:`PolicyState.failed_paths_m`) and from the candidates already taken
+    this way; the others follow in their order. ``distance_m <= 0`` keeps the order. Metres."""
+    if distance_m <= 0:
+        return list(candidates[:max_n])
+    from actvh.free_space import segment_distances
+
+    first, rest = [], []
+    for c in candidates:
+        apart = (len(failed_m) == 0 or segment_distances(c.target_m[None], failed_m)[0] >= distance_m) \
+            and far_from_touches(c.target_m, [o.target_m for o in first], distance_m)
+        (first if apart else rest).append(c)
+    return (first + rest)[:max_n]
 
 
 def check_params(name: str, params: dict, defaults: dict) -> dict:

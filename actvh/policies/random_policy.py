@@ -21,12 +21,15 @@ from __future__ import annotations
 import numpy as np
 
 from actvh import uncertainty
-from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate
+from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, spread_candidates
 
 DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.01,
-            "exclude_free_space": False}
-#: the settings of ``random_free``: the random policy's, with the free space excluded
-FREE_DEFAULTS = {**DEFAULTS, "exclude_free_space": True}
+            "exclude_free_space": False, "retry_distance_m": 0.0}
+#: the settings of ``random_free``: the random policy's, with the free space excluded and the retries
+#: spread as Act-VH's
+FREE_DEFAULTS = {**DEFAULTS, "exclude_free_space": True, "retry_distance_m": 0.05}
+#: with ``retry_distance_m``, the reachable candidates gathered before they are spread, per returned one
+GATHER_FACTOR = 3
 
 
 class RandomPolicy(PolicyBase):
@@ -55,6 +58,8 @@ class RandomPolicy(PolicyBase):
         resolution = state.occupied.shape[0]
         out: list[TouchCandidate] = []
         checked = unreachable = on_path = 0
+        retry = float(p["retry_distance_m"])
+        wanted = int(p["max_candidates"]) * (GATHER_FACTOR if retry > 0 else 1)
         for i in order[: p["max_checks"]]:
             checked += 1
             centre = uncertainty.to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds),
@@ -71,10 +76,14 @@ class RandomPolicy(PolicyBase):
                 continue
             out.append(TouchCandidate(target, approach, score=-float(len(out)),
                                       info={"voxel": surf[i].tolist(), "flatness_rad": flat}))
-            if len(out) >= p["max_candidates"]:
+            if len(out) >= wanted:
                 break
+        failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
+        gathered = len(out)
+        out = spread_candidates(out, failed, retry, int(p["max_candidates"]))
         self.last_info = {"surface_voxels": int(len(surf)), "checked": checked,
-                          "skipped_unreachable": unreachable}
+                          "skipped_unreachable": unreachable,
+                          **({"gathered": gathered, "failed_paths": int(len(failed))} if retry > 0 else {})}
         if p["exclude_free_space"]:
             self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=on_path)
         if not out:
