@@ -1,4 +1,4 @@
-# Overlay on config/config.yaml for the final study: the test runs of config/config.yaml plus five objects
+# Overlay on config/config.yaml for the final study: the test runs of config/config.yaml plus ten objects
 # of our own that nothing is tuned on (data/own_objects/, made by make_own_objects.py; docs/igr.md,
 # "The split"). Look at their results once, with the test runs, by the final study:
 #
@@ -9,6 +9,11 @@ custom_objects:
   own_hammer: data/own_objects/own_hammer.ply
   own_wedge: data/own_objects/own_wedge.ply
   own_board: data/own_objects/own_board.ply
+  own_dumbbell: data/own_objects/own_dumbbell.ply
+  own_stool: data/own_objects/own_stool.ply
+  own_t_beam: data/own_objects/own_t_beam.ply
+  own_vase: data/own_objects/own_vase.ply
+  own_kettlebell: data/own_objects/own_kettlebell.ply
 # config/config.yaml's test_objects (tests/test_own_objects.py keeps them equal), then the unseen own objects
 test_objects:
   - "003_cracker_box"
@@ -33,3 +38,8 @@ test_objects:
   - own_hammer
   - own_wedge
   - own_board
+  - own_dumbbell
+  - own_stool
+  - own_t_beam
+  - own_vase
+  - own_kettlebell

@@ -1,4 +1,4 @@
-"""Sixteen household objects outside YCB, built procedurally with trimesh (metres, z up, resting on z = 0,
+"""Twenty-one household objects outside YCB, built procedurally with trimesh (metres, z up, resting on z = 0,
 centred on the z axis), written as binary PLY next to this file.
 
     .venv/bin/python data/own_objects/make_own_objects.py
@@ -24,7 +24,10 @@ HERE = Path(__file__).resolve().parent
 VALIDATION = ("own_mug", "own_bowl", "own_ring", "own_open_box", "own_l_bracket", "own_rolling_pin",
               "own_plate", "own_bottle", "own_pyramid", "own_cube", "own_large_box")
 #: objects kept for the final study only (config/unseen.yaml): nothing is tuned on them
-UNSEEN = ("own_cup", "own_tube", "own_hammer", "own_wedge", "own_board")
+UNSEEN = ("own_cup", "own_tube", "own_hammer", "own_wedge", "own_board",
+          # five more, added (2026-12-21) before any run saw them, so the final study has more objects
+          # outside YCB that nothing was tuned on (still fewer than the validation ones)
+          "own_dumbbell", "own_stool", "own_t_beam", "own_vase", "own_kettlebell")
 
 SECTIONS = 64  # around every circle
 
@@ -168,10 +171,53 @@ def board() -> trimesh.Trimesh:
     return trimesh.boolean.difference([slab, hole])
 
 
+def dumbbell() -> trimesh.Trimesh:
+    """A dumbbell lying on its side: two 70 mm discs 30 mm thick on a 25 mm bar, 220 mm long."""
+    bar = _cylinder(0.0125, 0.200, (0, 0, 0.035), axis="x")
+    ends = [_cylinder(0.035, 0.030, (x, 0, 0.035), axis="x") for x in (-0.095, 0.095)]
+    return trimesh.boolean.union([bar, *ends])
+
+
+def stool() -> trimesh.Trimesh:
+    """A small stool: a 140 x 140 x 15 mm seat on four 16 mm legs, 110 mm high (open underneath)."""
+    seat = _box((0.140, 0.140, 0.015), (0, 0, 0.1025))
+    legs = [_box((0.016, 0.016, 0.100), (x, y, 0.050)) for x in (-0.058, 0.058) for y in (-0.058, 0.058)]
+    return trimesh.boolean.union([seat, *legs])
+
+
+def t_beam() -> trimesh.Trimesh:
+    """A T-profile beam lying on its flange: 60 mm flange 8 mm thick, a 50 mm web 8 mm thick, 200 mm long."""
+    t = Polygon([(-0.030, 0), (0.030, 0), (0.030, 0.008), (0.004, 0.008), (0.004, 0.058), (-0.004, 0.058),
+                 (-0.004, 0.008), (-0.030, 0.008)])
+    beam = trimesh.creation.extrude_polygon(t, height=0.200)
+    beam.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, (1, 0, 0)))  # extrusion along -y
+    return beam
+
+
+def vase() -> trimesh.Trimesh:
+    """A closed vase with a waist: 90 mm across at the belly, 40 mm at the waist, 60 mm at the lip, 200 mm high."""
+    z = np.linspace(0.0, 0.200, 21)
+    r = np.interp(z, [0, 0.03, 0.06, 0.12, 0.17, 0.2], [0.035, 0.045, 0.045, 0.020, 0.026, 0.030])
+    return _revolve([(0, 0), *zip(r, z), (0, 0.200)])
+
+
+def kettlebell() -> trimesh.Trimesh:
+    """A kettlebell: a 120 mm ball with a flat base and a 22 mm thick handle loop on top, 190 mm high."""
+    ball = trimesh.creation.icosphere(subdivisions=3, radius=0.060)
+    ball.apply_translation((0, 0, 0.052))
+    ball = trimesh.boolean.intersection([ball, _box((0.2, 0.2, 0.2), (0, 0, 0.100))])  # flat base at z = 0
+    loop = trimesh.creation.torus(major_radius=0.045, minor_radius=0.011, major_sections=SECTIONS,
+                                  minor_sections=24)
+    loop.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, (1, 0, 0)))
+    loop.apply_translation((0, 0, 0.135))
+    return trimesh.boolean.union([ball, loop])
+
+
 BUILDERS = {"own_mug": mug, "own_cup": cup, "own_bowl": bowl, "own_ring": ring, "own_open_box": open_box,
             "own_l_bracket": l_bracket, "own_rolling_pin": rolling_pin, "own_plate": plate, "own_bottle": bottle,
             "own_hammer": hammer, "own_wedge": wedge, "own_pyramid": pyramid, "own_cube": cube,
-            "own_large_box": large_box, "own_tube": tube, "own_board": board}
+            "own_large_box": large_box, "own_tube": tube, "own_board": board, "own_dumbbell": dumbbell,
+            "own_stool": stool, "own_t_beam": t_beam, "own_vase": vase, "own_kettlebell": kettlebell}
 
 
 def build(name: str) -> trimesh.Trimesh:
