@@ -244,22 +244,60 @@ def far_from_touches(target_m: np.ndarray, touches_m: np.ndarray, min_distance_m
     return bool(np.linalg.norm(touches_m - target_m, axis=1).min() >= min_distance_m)
 
 
-def spread_candidates(candidates: list[TouchCandidate], failed_m: np.ndarray, distance_m: float,
-                      max_n: int) -> list[TouchCandidate]:
-    """The first ``max_n`` of ``candidates`` reordered so that a retry goes elsewhere: taken in their
-    order, a candidate comes first when it lies at least ``distance_m`` from every failed path
-    ``failed_m`` (f, 2, 3; :meth:`PolicyState.failed_paths_m`) and from the candidates already taken
-    this way; the others follow in their order. ``distance_m <= 0`` keeps the order. Metres."""
+def pick_candidates(groups, reachable: Callable[[TouchCandidate], bool], max_n: int,
+                    failed_m: np.ndarray | None = None, distance_m: float = 0.0,
+                    gather: int | None = None) -> list[TouchCandidate]:
+    """The candidates a policy returns, from ``groups``: an iterable of iterables of candidates that
+    passed the policy's cheap checks, best first (Act-VH: one per level and spacing; random: one).
+    Both are consumed lazily, so a policy's counts of what it skipped stop where the choice did.
+
+    Without a spread (``distance_m <= 0``): the first ``max_n`` reachable candidates of the first
+    group that has any (the plain order).
+
+    With ``distance_m`` (metres; a retry goes elsewhere): taken in order over the groups, a candidate
+    at least ``distance_m`` from every failed path ``failed_m`` (f, 2, 3;
+    :meth:`PolicyState.failed_paths_m`) and from those taken before it is checked for reach and
+    taken; the others wait. After ``gather`` candidates (or ``max_n`` taken), the waiting ones follow
+    in their order, checked for reach, up to ``max_n``. Without a failure the first candidate is the
+    plain order's; only the reachable ones are checked, so this costs about the plain order's checks."""
+    out: list[TouchCandidate] = []
     if distance_m <= 0:
-        return list(candidates[:max_n])
+        for group in groups:
+            for c in group:
+                if reachable(c):
+                    out.append(c)
+                    if len(out) >= max_n:
+                        return out
+            if out:
+                return out
+        return out
     from actvh.free_space import segment_distances
 
-    first, rest = [], []
-    for c in candidates:
-        apart = (len(failed_m) == 0 or segment_distances(c.target_m[None], failed_m)[0] >= distance_m) \
-            and far_from_touches(c.target_m, [o.target_m for o in first], distance_m)
-        (first if apart else rest).append(c)
-    return (first + rest)[:max_n]
+    failed_m = np.zeros((0, 2, 3)) if failed_m is None else np.asarray(failed_m, dtype=float).reshape(-1, 2, 3)
+    gather = int(gather) if gather is not None else 3 * int(max_n)
+    waiting: list[TouchCandidate] = []
+    seen = 0
+    for group in groups:
+        for c in group:
+            if any(np.array_equal(c.target_m, o.target_m) for o in out + waiting):
+                continue  # the same place again (Act-VH: a cluster of a lower level)
+            seen += 1
+            apart = (len(failed_m) == 0 or segment_distances(c.target_m[None], failed_m)[0] >= distance_m) \
+                and far_from_touches(c.target_m, [o.target_m for o in out], distance_m)
+            if not apart:
+                waiting.append(c)
+            elif reachable(c):
+                out.append(c)
+            if len(out) >= max_n or seen >= gather:
+                break
+        if len(out) >= max_n or seen >= gather:
+            break
+    for c in waiting:
+        if len(out) >= max_n:
+            break
+        if reachable(c):
+            out.append(c)
+    return out
 
 
 def check_params(name: str, params: dict, defaults: dict) -> dict:
