@@ -804,8 +804,10 @@ def test_pick_candidates_puts_a_retry_away_from_failed_paths_and_earlier_candida
     assert pick_candidates([[a, b, c, d]], reach, 2, None, 0.05) == [a, c] and checked == [a, b, c]
     # the waiting ones fill the list: c waits (near b), then comes after d
     assert pick_candidates([[b, c], [d]], anywhere, 3, None, 0.05) == [b, d, c]
-    # no more than gather candidates are looked at before the waiting ones fill up
+    # once gather candidates are taken or waiting, the waiting ones fill up
     assert pick_candidates([[b, c, d]], anywhere, 3, None, 0.05, gather=2) == [b, c]
+    # unreachable ones do not count: with every one of the first level out of reach, the next level's
+    assert pick_candidates([[a, b, c], [d]], lambda x: x is d, 3, None, 0.05, gather=2) == [d]
 
 
 @pytest.mark.parametrize("name,settings", [("actvh", {}), ("random_free", {"max_checks": 4000})])

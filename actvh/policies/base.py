@@ -257,8 +257,9 @@ def pick_candidates(groups, reachable: Callable[[TouchCandidate], bool], max_n: 
     With ``distance_m`` (metres; a retry goes elsewhere): taken in order over the groups, a candidate
     at least ``distance_m`` from every failed path ``failed_m`` (f, 2, 3;
     :meth:`PolicyState.failed_paths_m`) and from those taken before it is checked for reach and
-    taken; the others wait. After ``gather`` candidates (or ``max_n`` taken), the waiting ones follow
-    in their order, checked for reach, up to ``max_n``. Without a failure the first candidate is the
+    taken; the others wait (unchecked). Once ``gather`` are taken or waiting (or ``max_n`` taken), the
+    waiting ones follow in their order, checked for reach, up to ``max_n``. Unreachable candidates do
+    not count, so a step looks as far down the groups as the plain order does. Without a failure the first candidate is the
     plain order's; only the reachable ones are checked, so this costs about the plain order's checks."""
     out: list[TouchCandidate] = []
     if distance_m <= 0:
@@ -276,21 +277,23 @@ def pick_candidates(groups, reachable: Callable[[TouchCandidate], bool], max_n: 
     failed_m = np.zeros((0, 2, 3)) if failed_m is None else np.asarray(failed_m, dtype=float).reshape(-1, 2, 3)
     gather = int(gather) if gather is not None else 3 * int(max_n)
     waiting: list[TouchCandidate] = []
-    seen = 0
+
+    def enough() -> bool:
+        return len(out) >= max_n or len(out) + len(waiting) >= gather
+
     for group in groups:
         for c in group:
             if any(np.array_equal(c.target_m, o.target_m) for o in out + waiting):
                 continue  # the same place again (Act-VH: a cluster of a lower level)
-            seen += 1
             apart = (len(failed_m) == 0 or segment_distances(c.target_m[None], failed_m)[0] >= distance_m) \
                 and far_from_touches(c.target_m, [o.target_m for o in out], distance_m)
             if not apart:
                 waiting.append(c)
             elif reachable(c):
                 out.append(c)
-            if len(out) >= max_n or seen >= gather:
+            if enough():
                 break
-        if len(out) >= max_n or seen >= gather:
+        if enough():
             break
     for c in waiting:
         if len(out) >= max_n:
