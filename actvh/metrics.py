@@ -92,23 +92,57 @@ def chamfer_mm(rec: trimesh.Trimesh, gt: trimesh.Trimesh, n_samples: int = 10000
 
 
 # --------------------------------------------------------------------------- voxels
-def _surface_points(mesh: trimesh.Trimesh, spacing: float) -> np.ndarray:
-    """Points on every face at most ``spacing`` apart (vertices, barycentric lattice per face)."""
+#: points marked on the fine grid at a time (a few MB of temporaries, in cache)
+_CHUNK_POINTS = 1 << 16
+
+
+def _face_lattices(mesh: trimesh.Trimesh, spacing: float):
+    """The barycentric lattices of the faces, at most ``spacing`` apart: yields ``(faces (f, 3, 3),
+    u (b, 1), v (b, 1), w (b, 1))`` per group of faces with the same number of steps per edge (the
+    longest edge over ``spacing``, rounded up). Faces of one step are left out: their lattice is their
+    three vertices, marked with all the vertices."""
     tri = mesh.triangles  # (F, 3, 3)
     edge = np.max(np.linalg.norm(tri[:, [1, 2, 0]] - tri, axis=2), axis=1)  # (F,)
     steps = np.maximum(1, np.ceil(edge / spacing).astype(int))
-    out = [mesh.vertices]
     for s in np.unique(steps):
-        faces = tri[steps == s]
+        if s == 1:
+            continue
         i, j = np.meshgrid(np.arange(s + 1), np.arange(s + 1), indexing="ij")
         keep = (i + j) <= s
         u = (i[keep] / s)[:, None]
         v = (j[keep] / s)[:, None]
-        w = 1.0 - u - v
-        # (n_faces, n_bary, 3)
-        pts = (w[None] * faces[:, None, 0] + u[None] * faces[:, None, 1] + v[None] * faces[:, None, 2])
-        out.append(pts.reshape(-1, 3))
-    return np.concatenate(out)
+        yield tri[steps == s], u, v, 1.0 - u - v
+
+
+def _lattice_points(faces: np.ndarray, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """(f * b, 3) the lattice points of ``faces`` (f, 3, 3)."""
+    return (w[None] * faces[:, None, 0] + u[None] * faces[:, None, 1] + v[None] * faces[:, None, 2]).reshape(-1, 3)
+
+
+def _surface_points(mesh: trimesh.Trimesh, spacing: float) -> np.ndarray:
+    """Points on every face at most ``spacing`` apart (vertices, barycentric lattice per face)."""
+    return np.concatenate([mesh.vertices] + [_lattice_points(*lattice) for lattice in _face_lattices(mesh, spacing)])
+
+
+def _surface_grid(mesh: trimesh.Trimesh, origin: np.ndarray, h: float, fine: int) -> np.ndarray:
+    """(fine, fine, fine) bool: the fine voxels (side ``h``, from ``origin``) holding a point of
+    :func:`_surface_points` at spacing ``h / 2``, marked a chunk of points at a time (the same voxels as
+    marking them all at once, without the whole set's temporaries)."""
+    surf = np.zeros(fine ** 3, dtype=bool)
+
+    def mark(pts: np.ndarray) -> None:
+        idx = np.floor((pts - origin) / h).astype(np.int64)
+        # points on the grid's far faces (or a rounding error outside) belong to the edge voxels
+        inside = np.all((idx >= -1) & (idx <= fine), axis=1)
+        idx = np.clip(idx[inside], 0, fine - 1)
+        surf[(idx[:, 0] * fine + idx[:, 1]) * fine + idx[:, 2]] = True
+
+    mark(np.asarray(mesh.vertices))
+    for faces, u, v, w in _face_lattices(mesh, 0.5 * h):
+        per = max(1, _CHUNK_POINTS // len(u))
+        for c in range(0, len(faces), per):
+            mark(_lattice_points(faces[c:c + per], u, v, w))
+    return surf.reshape(fine, fine, fine)
 
 
 def voxelize(mesh: trimesh.Trimesh, origin: np.ndarray, side: float, resolution: int = 40,
@@ -122,14 +156,7 @@ def voxelize(mesh: trimesh.Trimesh, origin: np.ndarray, side: float, resolution:
     if not side > 0:
         raise MetricError(f"voxel grid side must be > 0, got {side}")
     fine = int(resolution) * int(supersample)
-    h = side / fine
-    pts = _surface_points(mesh, 0.5 * h)
-    idx = np.floor((pts - origin) / h).astype(np.int64)
-    # points on the grid's far faces (or a rounding error outside) belong to the edge voxels
-    inside = np.all((idx >= -1) & (idx <= fine), axis=1)
-    idx = np.clip(idx[inside], 0, fine - 1)
-    surf = np.zeros((fine, fine, fine), dtype=bool)
-    surf[idx[:, 0], idx[:, 1], idx[:, 2]] = True
+    surf = _surface_grid(mesh, np.asarray(origin, dtype=float), side / fine, fine)
     solid = ~_carve_outside(surf)
     r, s = int(resolution), int(supersample)
     frac = solid.reshape(r, s, r, s, r, s).mean(axis=(1, 3, 5))
