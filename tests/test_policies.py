@@ -160,7 +160,7 @@ def test_actvh_policy_skips_clusters_near_earlier_touches_and_unreachable_ones()
     top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
     front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
     state.variance = np.where(top | front, 0.25, 0.0)
-    # the paper's candidates, the top level only (no gathering for spread retries)
+    # the paper's candidates, the top level only (no spread retries)
     policy = make_policy("actvh", {"candidates": "variance", "retry_distance_m": 0.0})
     first = policy.propose(state, np.random.default_rng(0))
     z_top = CENTRE[2] + EXTENTS[2] / 2
@@ -804,13 +804,13 @@ def test_pick_candidates_puts_a_retry_away_from_failed_paths_and_earlier_candida
     assert pick_candidates([[a, b, c, d]], reach, 2, None, 0.05) == [a, c] and checked == [a, b, c]
     # the waiting ones fill the list: c waits (near b), then comes after d
     assert pick_candidates([[b, c], [d]], anywhere, 3, None, 0.05) == [b, d, c]
-    # once gather candidates are taken or waiting, the waiting ones fill up
-    assert pick_candidates([[b, c, d]], anywhere, 3, None, 0.05, gather=2) == [b, c]
-    # unreachable ones do not count: with every one of the first level out of reach, the next level's
-    assert pick_candidates([[a, b, c], [d]], lambda x: x is d, 3, None, 0.05, gather=2) == [d]
+    # every group is looked at: with the first level out of reach, the next level's; the waiting
+    # ones are checked too
+    assert pick_candidates([[a, b, c], [d]], lambda x: x is d, 3, None, 0.05) == [d]
+    assert pick_candidates([[a, c], [b, d]], lambda x: x is not a, 3, None, 0.05) == [c, d, b]
 
 
-@pytest.mark.parametrize("name,settings", [("actvh", {}), ("random_free", {"max_checks": 4000})])
+@pytest.mark.parametrize("name,settings", [("actvh", {}), ("random_free", {"max_checks": 400})])
 def test_a_retry_after_a_failed_attempt_goes_elsewhere(name, settings):
     from actvh.free_space import FreePaths
 

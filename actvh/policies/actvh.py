@@ -55,8 +55,6 @@ CANDIDATES = ("variance", "evidence")
 EVIDENCE_KEYS = ("candidates", "evidence_quantiles", "evidence_table")
 PAPER_DEFAULTS = {**{k: v for k, v in DEFAULTS.items() if k not in EVIDENCE_KEYS}, "exclude_free_space": False,
                   "retry_distance_m": 0.0}
-#: with ``retry_distance_m``, the candidates looked at (over the levels and spacings) per returned one
-GATHER_FACTOR = 3
 
 
 def _evidence_levels(distance: np.ndarray, surface: np.ndarray, quantiles, fallback: bool) -> list[float]:
@@ -158,8 +156,7 @@ class ActVHPolicy(PolicyBase):
         # with retry_distance_m a retry goes elsewhere than the failed attempts and the step's earlier
         # candidates (actvh.policies.base.pick_candidates); without, the first level's candidates in order
         failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
-        out = pick_candidates(groups(), reachable, int(p["max_candidates"]), failed, retry,
-                              GATHER_FACTOR * int(p["max_candidates"]))
+        out = pick_candidates(groups(), reachable, int(p["max_candidates"]), failed, retry)
         used_level, used_spacing = where[id(out[0])] if out else (None, None)
         near, unreachable, low = count["near"], count["unreachable"], count["low"]
         n_clusters, on_path = count["clusters"], count["on_path"]

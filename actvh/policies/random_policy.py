@@ -28,8 +28,6 @@ DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_
 #: the settings of ``random_free``: the random policy's, with the free space excluded and the retries
 #: spread as Act-VH's
 FREE_DEFAULTS = {**DEFAULTS, "exclude_free_space": True, "retry_distance_m": 0.05}
-#: with ``retry_distance_m``, the sampled candidates looked at per returned one
-GATHER_FACTOR = 3
 
 
 class RandomPolicy(PolicyBase):
@@ -80,8 +78,7 @@ class RandomPolicy(PolicyBase):
             return ok
 
         failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
-        out = pick_candidates([sampled()], reachable, int(p["max_candidates"]), failed, retry,
-                              GATHER_FACTOR * int(p["max_candidates"]))
+        out = pick_candidates([sampled()], reachable, int(p["max_candidates"]), failed, retry)
         for i, c in enumerate(out):
             c.score = -float(i)  # the order is the ranking
         checked, unreachable, on_path = count["checked"], count["unreachable"], count["on_path"]
