@@ -160,7 +160,7 @@ def test_actvh_policy_skips_clusters_near_earlier_touches_and_unreachable_ones()
     top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
     front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
     state.variance = np.where(top | front, 0.25, 0.0)
-    # the paper's candidates, the top level only (no spread retries)
+    # the paper's candidates, the top level only (no gathering for spread retries)
     policy = make_policy("actvh", {"candidates": "variance", "retry_distance_m": 0.0})
     first = policy.propose(state, np.random.default_rng(0))
     z_top = CENTRE[2] + EXTENTS[2] / 2
@@ -778,39 +778,21 @@ def test_failed_paths_are_the_sweeps_without_contact_and_the_table_hits():
     assert np.allclose(state.failed_paths_m(0.09), [sweep, table, touch])  # a touch lower than that counts too
 
 
-def test_pick_candidates_puts_a_retry_away_from_failed_paths_and_earlier_candidates():
-    from actvh.policies.base import pick_candidates
+def test_spread_candidates_puts_a_retry_away_from_failed_paths_and_earlier_candidates():
+    from actvh.policies.base import spread_candidates
 
     def cand(x, y):
         return TouchCandidate([x, y, 0.05], [0, 0, -1], score=0)
 
-    def anywhere(c):
-        return True
-
     a, b, c, d = cand(0.5, 0.0), cand(0.6, 0.0), cand(0.62, 0.0), cand(0.5, 0.2)
     failed = np.array([[[0.5, 0.0, 0.2], [0.5, 0.0, 0.07]]])  # ended 2 cm above a
-    assert pick_candidates([[a, b, c, d]], anywhere, 10, failed, 0.05) == [b, d, a, c]
-    # off: the first group that has a reachable candidate, in order, cut
-    assert pick_candidates([[a, b, c, d]], anywhere, 3, failed, 0.0) == [a, b, c]
-    assert pick_candidates([[], [c, d], [a]], lambda x: x is not c, 3) == [d]
-    # on, no failure: a first; reach is checked only for what would be taken (b is unreachable, d is
-    # never needed)
-    checked = []
-
-    def reach(x):
-        checked.append(x)
-        return x is not b
-
-    assert pick_candidates([[a, b, c, d]], reach, 2, None, 0.05) == [a, c] and checked == [a, b, c]
-    # the waiting ones fill the list: c waits (near b), then comes after d
-    assert pick_candidates([[b, c], [d]], anywhere, 3, None, 0.05) == [b, d, c]
-    # every group is looked at: with the first level out of reach, the next level's; the waiting
-    # ones are checked too
-    assert pick_candidates([[a, b, c], [d]], lambda x: x is d, 3, None, 0.05) == [d]
-    assert pick_candidates([[a, c], [b, d]], lambda x: x is not a, 3, None, 0.05) == [c, d, b]
+    order = spread_candidates([a, b, c, d], failed, 0.05, 10)
+    assert [o.target_m[:2].tolist() for o in order] == [[0.6, 0.0], [0.5, 0.2], [0.5, 0.0], [0.62, 0.0]]
+    assert spread_candidates([a, b, c, d], failed, 0.0, 3) == [a, b, c]  # off: the order, cut
+    assert spread_candidates([a, b, c, d], np.zeros((0, 2, 3)), 0.05, 2) == [a, b]  # a first, c near b
 
 
-@pytest.mark.parametrize("name,settings", [("actvh", {}), ("random_free", {"max_checks": 400})])
+@pytest.mark.parametrize("name,settings", [("actvh", {}), ("random_free", {"max_checks": 4000})])
 def test_a_retry_after_a_failed_attempt_goes_elsewhere(name, settings):
     from actvh.free_space import FreePaths
 
@@ -833,6 +815,6 @@ def test_a_retry_after_a_failed_attempt_goes_elsewhere(name, settings):
     from actvh.free_space import segment_distances
 
     assert segment_distances(again_on[0].target_m[None], state.free_paths.segments_m)[0] >= 0.05
-    assert on.last_info["failed_paths"] == 1
+    assert on.last_info["failed_paths"] == 1 and on.last_info["gathered"] > len(again_on) // 3
     if name == "actvh":  # deterministic: without the spread it proposes about the same place again
         assert np.linalg.norm(off.propose(state, np.random.default_rng(3))[0].target_m - t) < 0.01

@@ -43,7 +43,7 @@ from __future__ import annotations
 import numpy as np
 
 from actvh import uncertainty
-from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches, pick_candidates
+from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches, spread_candidates
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
             "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": True,
@@ -55,6 +55,9 @@ CANDIDATES = ("variance", "evidence")
 EVIDENCE_KEYS = ("candidates", "evidence_quantiles", "evidence_table")
 PAPER_DEFAULTS = {**{k: v for k, v in DEFAULTS.items() if k not in EVIDENCE_KEYS}, "exclude_free_space": False,
                   "retry_distance_m": 0.0}
+#: with ``retry_distance_m`` the candidates gathered (over the levels and spacings) before they are spread,
+#: per returned candidate
+GATHER_FACTOR = 3
 
 
 def _evidence_levels(distance: np.ndarray, surface: np.ndarray, quantiles, fallback: bool) -> list[float]:
@@ -119,52 +122,55 @@ class ActVHPolicy(PolicyBase):
         spacings = [float(p["min_touch_distance_m"])]
         while p["fallback"] and spacings[-1] / 2 >= float(p["min_touch_distance_floor_m"]):
             spacings.append(spacings[-1] / 2)
-        count = {"near": 0, "unreachable": 0, "low": 0, "clusters": 0, "on_path": 0}
-        ranked, where = {}, {}
+        near = unreachable = low = n_clusters = on_path = 0
+        out: list[TouchCandidate] = []
+        used_level = used_spacing = None
+        ranked = {}
         retry = float(p["retry_distance_m"])
-
-        def usable(spacing, level):
-            """The clusters of one level that pass the cheap checks at one spacing, lazily."""
-            for c in ranked[level]:
-                if c.target_m[2] < p["min_height_m"]:
-                    count["low"] += 1
-                elif not far_from_touches(c.target_m, state.touches_m, spacing):
-                    count["near"] += 1
-                elif p["exclude_free_space"] and state.on_free_path(c.target_m):
-                    count["on_path"] += 1
-                else:
-                    cand = TouchCandidate(c.target_m, c.approach, c.score, dict(c.info))
-                    where[id(cand)] = (level, spacing)
-                    yield cand
-
-        def groups():
-            for spacing in spacings:
-                for level in levels:
-                    if level not in ranked:
-                        ranked[level] = uncertainty.rank_clusters(
-                            grid, occupied, state.frame, state.bounds, state.mesh_m,
-                            state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS}, faces=faces,
-                            level=level, weights=weights)
-                    count["clusters"] += len(ranked[level])
-                    yield usable(spacing, level)
-
-        def reachable(c):
-            ok = state.is_reachable(c.target_m, c.approach)
-            count["unreachable"] += not ok
-            return ok
-
-        # with retry_distance_m a retry goes elsewhere than the failed attempts and the step's earlier
-        # candidates (actvh.policies.base.pick_candidates); without, the first level's candidates in order
+        # with retry_distance_m, more candidates than returned are gathered (the same order, then the
+        # lower levels and spacings) and spread: a retry goes elsewhere than the failed attempts
+        wanted = int(p["max_candidates"]) * (GATHER_FACTOR if retry > 0 else 1)
+        for spacing in spacings:
+            for level in levels:
+                if level not in ranked:
+                    ranked[level] = uncertainty.rank_clusters(
+                        grid, occupied, state.frame, state.bounds, state.mesh_m,
+                        state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS}, faces=faces,
+                        level=level, weights=weights)
+                clusters = ranked[level]
+                n_clusters += len(clusters)
+                for c in clusters:
+                    if c.target_m[2] < p["min_height_m"]:
+                        low += 1
+                        continue
+                    if not far_from_touches(c.target_m, state.touches_m, spacing):
+                        near += 1
+                        continue
+                    if p["exclude_free_space"] and state.on_free_path(c.target_m):
+                        on_path += 1
+                        continue
+                    if not state.is_reachable(c.target_m, c.approach):
+                        unreachable += 1
+                        continue
+                    if any(np.array_equal(c.target_m, o.target_m) for o in out):
+                        continue  # the same cluster again, at a lower level
+                    out.append(TouchCandidate(c.target_m, c.approach, c.score, dict(c.info)))
+                    if len(out) >= wanted:
+                        break
+                if out and used_level is None:
+                    used_level, used_spacing = level, spacing
+                if len(out) >= wanted or (out and retry <= 0):
+                    break
+            if len(out) >= wanted or (out and retry <= 0):
+                break
+        gathered = len(out)
         failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
-        out = pick_candidates(groups(), reachable, int(p["max_candidates"]), failed, retry)
-        used_level, used_spacing = where[id(out[0])] if out else (None, None)
-        near, unreachable, low = count["near"], count["unreachable"], count["low"]
-        n_clusters, on_path = count["clusters"], count["on_path"]
+        out = spread_candidates(out, failed, retry, int(p["max_candidates"]))
         self.last_info = {"clusters": n_clusters, "skipped_near_touch": near,
                           "skipped_unreachable": unreachable, "skipped_low": low,
                           "levels_tried": levels.index(used_level) + 1 if out else len(levels),
                           "fallback_level": used_level, "touch_spacing_m": used_spacing,
-                          **({"failed_paths": int(len(failed))} if retry > 0 else {}),
+                          **({"gathered": gathered, "failed_paths": int(len(failed))} if retry > 0 else {}),
                           **({"candidates": "evidence"} if evidence else {})}
         if p["exclude_free_space"]:
             self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=on_path)

@@ -244,60 +244,22 @@ def far_from_touches(target_m: np.ndarray, touches_m: np.ndarray, min_distance_m
     return bool(np.linalg.norm(touches_m - target_m, axis=1).min() >= min_distance_m)
 
 
-def pick_candidates(groups, reachable: Callable[[TouchCandidate], bool], max_n: int,
-                    failed_m: np.ndarray | None = None, distance_m: float = 0.0) -> list[TouchCandidate]:
-    """The candidates a policy returns, from ``groups``: an iterable of iterables of candidates that
-    passed the policy's cheap checks, best first (Act-VH: one per level and spacing; random: one).
-    Both are consumed lazily, so a policy's counts of what it skipped stop where the choice did.
-
-    Without a spread (``distance_m <= 0``): the first ``max_n`` reachable candidates of the first
-    group that has any (the plain order).
-
-    With ``distance_m`` (metres; a retry goes elsewhere): taken in order over all the groups, a
-    candidate at least ``distance_m`` from every failed path ``failed_m`` (f, 2, 3;
-    :meth:`PolicyState.failed_paths_m`) and from those taken before it is checked for reach and
-    taken; the others wait, unchecked, and follow in their order, checked for reach, up to ``max_n``.
-    So the first candidate is the best-ranked reachable one away from the failed attempts (without a
-    failure, the plain order's first), and reach is checked for no more than the list needs. Without a failure the first candidate is the
-    plain order's; only the reachable ones are checked, so this costs about the plain order's checks."""
-    out: list[TouchCandidate] = []
+def spread_candidates(candidates: list[TouchCandidate], failed_m: np.ndarray, distance_m: float,
+                      max_n: int) -> list[TouchCandidate]:
+    """The first ``max_n`` of ``candidates`` reordered so that a retry goes elsewhere: taken in their
+    order, a candidate comes first when it lies at least ``distance_m`` from every failed path
+    ``failed_m`` (f, 2, 3; :meth:`PolicyState.failed_paths_m`) and from the candidates already taken
+    this way; the others follow in their order. ``distance_m <= 0`` keeps the order. Metres."""
     if distance_m <= 0:
-        for group in groups:
-            for c in group:
-                if reachable(c):
-                    out.append(c)
-                    if len(out) >= max_n:
-                        return out
-            if out:
-                return out
-        return out
+        return list(candidates[:max_n])
     from actvh.free_space import segment_distances
 
-    failed_m = np.zeros((0, 2, 3)) if failed_m is None else np.asarray(failed_m, dtype=float).reshape(-1, 2, 3)
-    waiting: list[TouchCandidate] = []
-    places: set[bytes] = set()
-    for group in groups:
-        for c in group:
-            place = np.asarray(c.target_m, dtype=float).tobytes()
-            if place in places:
-                continue  # the same place again (Act-VH: a cluster of a lower level or spacing)
-            places.add(place)
-            apart = (len(failed_m) == 0 or segment_distances(c.target_m[None], failed_m)[0] >= distance_m) \
-                and far_from_touches(c.target_m, [o.target_m for o in out], distance_m)
-            if not apart:
-                waiting.append(c)
-            elif reachable(c):
-                out.append(c)
-            if len(out) >= max_n:
-                break
-        if len(out) >= max_n:
-            break
-    for c in waiting:
-        if len(out) >= max_n:
-            break
-        if reachable(c):
-            out.append(c)
-    return out
+    first, rest = [], []
+    for c in candidates:
+        apart = (len(failed_m) == 0 or segment_distances(c.target_m[None], failed_m)[0] >= distance_m) \
+            and far_from_touches(c.target_m, [o.target_m for o in first], distance_m)
+        (first if apart else rest).append(c)
+    return (first + rest)[:max_n]
 
 
 def check_params(name: str, params: dict, defaults: dict) -> dict:

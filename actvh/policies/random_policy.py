@@ -21,13 +21,15 @@ from __future__ import annotations
 import numpy as np
 
 from actvh import uncertainty
-from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, pick_candidates
+from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, spread_candidates
 
 DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.01,
             "exclude_free_space": False, "retry_distance_m": 0.0}
 #: the settings of ``random_free``: the random policy's, with the free space excluded and the retries
 #: spread as Act-VH's
 FREE_DEFAULTS = {**DEFAULTS, "exclude_free_space": True, "retry_distance_m": 0.05}
+#: with ``retry_distance_m``, the reachable candidates gathered before they are spread, per returned one
+GATHER_FACTOR = 3
 
 
 class RandomPolicy(PolicyBase):
@@ -54,37 +56,34 @@ class RandomPolicy(PolicyBase):
         order = rng.permutation(len(surf))
         faces = uncertainty.MeshFaces(state.mesh_m)
         resolution = state.occupied.shape[0]
-        count = {"checked": 0, "unreachable": 0, "on_path": 0}
+        out: list[TouchCandidate] = []
+        checked = unreachable = on_path = 0
         retry = float(p["retry_distance_m"])
-
-        def sampled():
-            """Shuffled surface points that pass the cheap checks, lazily (at most max_checks voxels)."""
-            for i in order[: p["max_checks"]]:
-                count["checked"] += 1
-                centre = uncertainty.to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds),
-                                               state.frame)[0]
-                target = faces.closest_point(centre)[0]
-                if target[2] < p["min_height_m"]:
-                    continue
-                if p["exclude_free_space"] and state.on_free_path(target):
-                    count["on_path"] += 1
-                    continue
-                approach, flat = faces.approach_and_flatness(target, p["n_faces"])
-                yield TouchCandidate(target, approach, info={"voxel": surf[i].tolist(), "flatness_rad": flat})
-
-        def reachable(c):
-            ok = state.is_reachable(c.target_m, c.approach)
-            count["unreachable"] += not ok
-            return ok
-
+        wanted = int(p["max_candidates"]) * (GATHER_FACTOR if retry > 0 else 1)
+        for i in order[: p["max_checks"]]:
+            checked += 1
+            centre = uncertainty.to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds),
+                                           state.frame)[0]
+            target = faces.closest_point(centre)[0]
+            if target[2] < p["min_height_m"]:
+                continue
+            if p["exclude_free_space"] and state.on_free_path(target):
+                on_path += 1
+                continue
+            approach, flat = faces.approach_and_flatness(target, p["n_faces"])
+            if not state.is_reachable(target, approach):
+                unreachable += 1
+                continue
+            out.append(TouchCandidate(target, approach, score=-float(len(out)),
+                                      info={"voxel": surf[i].tolist(), "flatness_rad": flat}))
+            if len(out) >= wanted:
+                break
         failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
-        out = pick_candidates([sampled()], reachable, int(p["max_candidates"]), failed, retry)
-        for i, c in enumerate(out):
-            c.score = -float(i)  # the order is the ranking
-        checked, unreachable, on_path = count["checked"], count["unreachable"], count["on_path"]
+        gathered = len(out)
+        out = spread_candidates(out, failed, retry, int(p["max_candidates"]))
         self.last_info = {"surface_voxels": int(len(surf)), "checked": checked,
                           "skipped_unreachable": unreachable,
-                          **({"failed_paths": int(len(failed))} if retry > 0 else {})}
+                          **({"gathered": gathered, "failed_paths": int(len(failed))} if retry > 0 else {})}
         if p["exclude_free_space"]:
             self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=on_path)
         if not out:
