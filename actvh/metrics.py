@@ -203,10 +203,13 @@ def jaccard_voxels(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def jaccard(rec: trimesh.Trimesh, gt: trimesh.Trimesh, resolution: int = 40, grid: str = "common",
-            supersample: int = 4, fill_fraction: float = 0.0) -> float:
+            supersample: int = 4, fill_fraction: float = 0.0, gt_voxels: dict | None = None) -> float:
     """Jaccard similarity in [0, 1] of two meshes in metres, voxelised at ``resolution``^3.
 
     grid : ``"common"`` (one world-aligned grid spanning both) or ``"per_mesh"`` (the authors').
+    gt_voxels : optional dict kept by the caller for one ``gt``: its voxels per grid, so a grid met
+        again (reconstructions inside the true mesh's box share its box as the common grid; the
+        per-mesh grid is always the same) is not voxelised again. The same value either way.
     """
     _check_mesh(rec, "reconstructed")
     _check_mesh(gt, "ground-truth")
@@ -214,12 +217,18 @@ def jaccard(rec: trimesh.Trimesh, gt: trimesh.Trimesh, resolution: int = 40, gri
     if grid == "common":
         origin, side = common_grid(rec, gt)
         va = voxelize(rec, origin, side, **kw)
-        vb = voxelize(gt, origin, side, **kw)
     elif grid == "per_mesh":
         va = voxelize(rec, *own_grid(rec), **kw)
-        vb = voxelize(gt, *own_grid(gt), **kw)
+        origin, side = own_grid(gt)
     else:
         raise MetricError(f"metrics.jaccard_grid must be 'common' or 'per_mesh', got {grid!r}")
+    key = (np.asarray(origin, dtype=float).tobytes(), float(side), int(resolution), int(supersample),
+           float(fill_fraction))
+    vb = None if gt_voxels is None else gt_voxels.get(key)
+    if vb is None:
+        vb = voxelize(gt, origin, side, **kw)
+        if gt_voxels is not None:
+            gt_voxels[key] = vb
     return jaccard_voxels(va, vb)
 
 
@@ -233,16 +242,17 @@ def metric_params(params: dict | None = None) -> dict:
 
 
 def evaluate(rec: trimesh.Trimesh, gt: trimesh.Trimesh, params: dict | None = None,
-             gt_points: np.ndarray | None = None) -> dict:
+             gt_points: np.ndarray | None = None, gt_voxels: dict | None = None) -> dict:
     """``{"chamfer_mm": float, "jaccard": float}`` with config ``metrics`` settings ``params``.
 
-    gt_points : optional cached ``actvh.sample.sample_points(gt, chamfer_samples, seed + 1)``.
+    gt_points : optional cached ``actvh.sample.sample_points(gt, chamfer_samples, seed + 1)``;
+    gt_voxels : optional dict caching ``gt``'s voxels per grid (:func:`jaccard`).
     """
     p = metric_params(params)
     out = {
         "chamfer_mm": chamfer_mm(rec, gt, p["chamfer_samples"], p["seed"], gt_points),
         "jaccard": jaccard(rec, gt, p["jaccard_resolution"], p["jaccard_grid"],
-                           p["jaccard_supersample"], p["jaccard_fill_fraction"]),
+                           p["jaccard_supersample"], p["jaccard_fill_fraction"], gt_voxels),
     }
     bad = {k: v for k, v in out.items() if not np.isfinite(v)}
     if bad:  # a score that is not a number is no score (the row becomes metric_failed)

@@ -153,3 +153,24 @@ def test_carving_matches_the_cumulative_rule_and_keeps_cavities(rng):
     shell[3:9, 3:9, 3:9] = False  # a closed hollow cube: its inside is not reachable
     outside = M._carve_outside(shell)
     assert not outside[3:9, 3:9, 3:9].any() and outside[0].all() and outside[:, :, 11].all()
+
+
+def test_the_true_meshs_voxels_are_kept_per_grid_with_the_same_values(monkeypatch):
+    """Reconstructions inside the true mesh's box share its box as the common grid: the true mesh is
+    voxelised once for them, and every value equals the uncached one (the per-mesh grid is always shared)."""
+    gt = trimesh.creation.box(extents=(0.10, 0.06, 0.08))
+    inner = trimesh.creation.icosphere(subdivisions=2, radius=0.025)
+    smaller = trimesh.creation.box(extents=(0.05, 0.05, 0.05))
+    wider = trimesh.creation.box(extents=(0.14, 0.04, 0.04))  # sticks out: a grid of its own
+    calls = []
+    real = M.voxelize
+    monkeypatch.setattr(M, "voxelize", lambda mesh, *a, **k: calls.append(mesh) or real(mesh, *a, **k))
+    for grid in ("common", "per_mesh"):
+        cache: dict = {}
+        for rec in (inner, smaller, wider, inner):
+            assert M.jaccard(rec, gt, 20, grid, 2, gt_voxels=cache) == M.jaccard(rec, gt, 20, grid, 2)
+        gt_calls = sum(m is gt for m in calls)
+        calls.clear()
+        # cached: once for the shared grid (+ once for the wider mesh's, common only); uncached: 4 times
+        assert gt_calls == 4 + (2 if grid == "common" else 1)
+        assert len(cache) == (2 if grid == "common" else 1)

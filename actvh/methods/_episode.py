@@ -62,7 +62,9 @@ class EpisodeInputs:
     """What every method's evaluation of one episode reads, loaded once and shared.
 
     ``mesh``: the true mesh (``object_world.ply``); ``points``: its ``chamfer_samples`` Chamfer
-    samples (seed ``seed + 1``); :meth:`cloud` reads ``cloud_k{k}.ply`` once and returns copies.
+    samples (seed ``seed + 1``); ``voxels``: its Jaccard voxels per grid, filled as the methods are
+    scored (half of an episode's 36 reconstructions share a grid); :meth:`cloud` reads
+    ``cloud_k{k}.ply`` once and returns copies.
     """
 
     def __init__(self, episode_dir: str | Path, metric_params: dict | None = None):
@@ -72,6 +74,7 @@ class EpisodeInputs:
             raise EpisodeError(f"episode {self.episode_dir} has no object_world.ply (the true mesh)")
         self._mesh = self._points = None
         self._clouds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.voxels: dict = {}
 
     @property
     def mesh(self) -> trimesh.Trimesh:
@@ -156,7 +159,7 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
             failed.unlink(missing_ok=True)
             row["mesh"] = ply.name
             try:
-                row.update({key: float(v) for key, v in M.evaluate(mesh, gt, p, gt_points).items()})
+                row.update({key: float(v) for key, v in M.evaluate(mesh, gt, p, gt_points, inputs.voxels).items()})
             except M.MetricError as err:
                 row.update(status="metric_failed", reason=str(err))
         else:
