@@ -41,7 +41,7 @@ column                                      meaning
 
 A row with a free path adds it to :class:`actvh.free_space.FreePaths` (the tip sphere's centre,
 ``sim.robot.finger_radius_m``): the completion uses them with ``igr.completion.free_space``, the
-policies with ``episodes.<policy>.exclude_free_space``.
+policies with ``episodes.<policy>.exclude_free_space`` and ``retry_distance_m``.
 
 Reachability: ``robot="kinova_gen3"`` (``--robot kinova_gen3``) plans every candidate with the simulated
 episodes' own planner (:class:`actvh.sim.planning.TouchPlanner`: the Kinova Gen3 with its finger and the
