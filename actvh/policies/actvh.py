@@ -43,7 +43,8 @@ from __future__ import annotations
 import numpy as np
 
 from actvh import uncertainty
-from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches, spread_candidates
+from actvh.policies.base import (RETRY_GATHER_FACTOR, PolicyBase, PolicyState, TouchCandidate, far_from_touches,
+                                 spread_candidates)
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
             "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": True,
@@ -55,9 +56,6 @@ CANDIDATES = ("variance", "evidence")
 EVIDENCE_KEYS = ("candidates", "evidence_quantiles", "evidence_table")
 PAPER_DEFAULTS = {**{k: v for k, v in DEFAULTS.items() if k not in EVIDENCE_KEYS}, "exclude_free_space": False,
                   "retry_distance_m": 0.0}
-#: with ``retry_distance_m`` the candidates gathered (over the levels and spacings) before they are spread,
-#: per returned candidate
-GATHER_FACTOR = 3
 
 
 def _evidence_levels(distance: np.ndarray, surface: np.ndarray, quantiles, fallback: bool) -> list[float]:
@@ -129,7 +127,7 @@ class ActVHPolicy(PolicyBase):
         retry = float(p["retry_distance_m"])
         # with retry_distance_m, more candidates than returned are gathered (the same order, then the
         # lower levels and spacings) and spread: a retry goes elsewhere than the failed attempts
-        wanted = int(p["max_candidates"]) * (GATHER_FACTOR if retry > 0 else 1)
+        wanted = int(p["max_candidates"]) * (RETRY_GATHER_FACTOR if retry > 0 else 1)
         for spacing in spacings:
             for level in levels:
                 if level not in ranked:

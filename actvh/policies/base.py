@@ -244,6 +244,11 @@ def far_from_touches(target_m: np.ndarray, touches_m: np.ndarray, min_distance_m
     return bool(np.linalg.norm(touches_m - target_m, axis=1).min() >= min_distance_m)
 
 
+#: with ``retry_distance_m``, the reachable candidates a policy gathers before :func:`spread_candidates`,
+#: per candidate it returns
+RETRY_GATHER_FACTOR = 3
+
+
 def spread_candidates(candidates: list[TouchCandidate], failed_m: np.ndarray, distance_m: float,
                       max_n: int) -> list[TouchCandidate]:
     """The first ``max_n`` of ``candidates`` reordered so that a retry goes elsewhere: taken in their
@@ -254,10 +259,11 @@ def spread_candidates(candidates: list[TouchCandidate], failed_m: np.ndarray, di
         return list(candidates[:max_n])
     from actvh.free_space import segment_distances
 
+    targets = np.array([c.target_m for c in candidates]).reshape(-1, 3)
+    off_failed = segment_distances(targets, failed_m) >= distance_m  # all True without failed paths
     first, rest = [], []
-    for c in candidates:
-        apart = (len(failed_m) == 0 or segment_distances(c.target_m[None], failed_m)[0] >= distance_m) \
-            and far_from_touches(c.target_m, [o.target_m for o in first], distance_m)
+    for c, off in zip(candidates, off_failed):
+        apart = off and far_from_touches(c.target_m, [o.target_m for o in first], distance_m)
         (first if apart else rest).append(c)
     return (first + rest)[:max_n]
 

@@ -21,15 +21,14 @@ from __future__ import annotations
 import numpy as np
 
 from actvh import uncertainty
-from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, spread_candidates
+from actvh.policies.base import (RETRY_GATHER_FACTOR, PolicyBase, PolicyState, TouchCandidate,
+                                 spread_candidates)
 
 DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.01,
             "exclude_free_space": False, "retry_distance_m": 0.0}
 #: the settings of ``random_free``: the random policy's, with the free space excluded and the retries
 #: spread as Act-VH's
 FREE_DEFAULTS = {**DEFAULTS, "exclude_free_space": True, "retry_distance_m": 0.05}
-#: with ``retry_distance_m``, the reachable candidates gathered before they are spread, per returned one
-GATHER_FACTOR = 3
 
 
 class RandomPolicy(PolicyBase):
@@ -59,7 +58,7 @@ class RandomPolicy(PolicyBase):
         out: list[TouchCandidate] = []
         checked = unreachable = on_path = 0
         retry = float(p["retry_distance_m"])
-        wanted = int(p["max_candidates"]) * (GATHER_FACTOR if retry > 0 else 1)
+        wanted = int(p["max_candidates"]) * (RETRY_GATHER_FACTOR if retry > 0 else 1)
         for i in order[: p["max_checks"]]:
             checked += 1
             centre = uncertainty.to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds),
