@@ -805,7 +805,7 @@ def test_a_retry_after_a_failed_attempt_goes_elsewhere(name, settings):
     assert np.allclose(first_on[0].target_m, first_off[0].target_m)  # no failure yet: the same first touch
     t = first_on[0].target_m
     gaps = [np.linalg.norm(first_on[1].target_m - t), np.linalg.norm(first_off[1].target_m - t)]
-    assert gaps[0] >= 0.05 > gaps[1] or gaps[1] >= 0.05  # the second try is 5 cm away where one exists
+    assert gaps[0] >= 0.05  # the second try is 5 cm away (the box is 10 cm long, so one exists)
     # that touch swept past without contact, ending 2 cm short of the target (not on the path itself)
     start = t + np.array([0.0, 0.0, 0.12])
     state.free_paths = FreePaths(0.006, np.array([[start, t + [0.0, 0.0, 0.02]]]), k=[0], attempt=[0],
