@@ -298,6 +298,8 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
                 "seconds_policy": step.seconds_policy}
     record.update(seconds_policy=step.seconds_policy, cpu_seconds_policy=step.cpu_seconds_policy,
                   policy_info=step.policy_info, candidates=len(cands))
+    if step.cpu_seconds_trials:  # an analysis policy's trial completions, part of its policy time
+        record.update(seconds_trials=step.seconds_trials, cpu_seconds_trials=step.cpu_seconds_trials)
     added = None
     reasons = []
     seconds_touch = cpu_touch = 0.0

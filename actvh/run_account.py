@@ -22,6 +22,9 @@ import pandas as pd
 
 #: the phases of a touch step as ``episode.json`` records them (``seconds_<phase>``, ``cpu_seconds_<phase>``)
 STEP_PHASES = ("completion", "uncertainty", "policy", "touch")
+#: the phase of an analysis policy's trial completions (``episode.json`` ``cpu_seconds_trials``, a part of
+#: its policy time): completions of clouds with a trial touch, meshed and scored
+TRIALS_PHASE = "completion: trials of the oracle"
 
 
 def rule_of(path: Path, bench: Path, long_folder: str) -> str:
@@ -100,8 +103,12 @@ def phase_account(results: Path, long_folder: str = "actvh_long") -> pd.DataFram
         job_cpu = job_cpu_seconds(info, last)
         steps = info["steps"]
         parts = {phase: sum(float(r.get(f"cpu_seconds_{phase}", 0.0)) for r in steps) for phase in STEP_PHASES}
+        # an analysis policy's trial completions (the oracle's look-ahead) are completions, not choosing
+        trials = sum(float(r.get("cpu_seconds_trials", 0.0)) for r in steps)
         for phase, v in parts.items():
-            rows.append({"stage": "episodes", "phase": phase, "cpu_s": v})
+            rows.append({"stage": "episodes", "phase": phase, "cpu_s": v - (trials if phase == "policy" else 0.0)})
+        if trials:
+            rows.append({"stage": "episodes", "phase": TRIALS_PHASE, "cpu_s": trials})
         rows.append({"stage": "episodes", "phase": "start-up, scene, camera, files",
                      "cpu_s": max(0.0, job_cpu - sum(parts.values()))})
     for m in sorted((results / "reconstructions").glob("*/*/*/*/metrics.csv")):
@@ -160,9 +167,12 @@ def cost_markdown(tables: dict[str, pd.DataFrame], cpu_flags: str = "") -> str:
     phases, rules = tables["phases"], tables["rules"]
     total = float(phases.cpu_s.sum())
     completion = float(phases.cpu_s.get(("episodes", "completion"), 0.0))
+    trials = float(phases.cpu_s.get(("episodes", TRIALS_PHASE), 0.0))
+    with_trials = (f"; with the oracle's trial completions {completion + trials:.0f} CPU s "
+                   f"({(completion + trials) / total:.1%})" if trials else "")
     lines = ["# Where this run's time went", "",
              f"Completions: {completion:.0f} CPU s of {total:.0f} ({completion / total:.1%}) in all phases"
-             + (f"; CPU flags: {cpu_flags}" if cpu_flags else "") + ".", "",
+             + with_trials + (f"; CPU flags: {cpu_flags}" if cpu_flags else "") + ".", "",
              f"{int(rules.jobs.sum())} jobs, summed wall {rules.sum_s.sum():.0f} s "
              f"({rules.sum_s.sum() / 3600:.2f} h of one core).", "",
              "## By phase (CPU seconds)", "", _markdown(phases.assign(share=phases.share * 100)

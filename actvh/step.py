@@ -206,7 +206,9 @@ class StepResult:
     None with ``failure`` (why there is no surface). occupied : (R, R, R) bool, the reconstruction's
     occupancy; variance : (R, R, R) float, the shape samples' occupancy variance (NaN without
     variance). candidates : list of :class:`actvh.policies.TouchCandidate`, best first; policy_info :
-    the policy's diagnostics. Times in seconds (wall and CPU) per phase.
+    the policy's diagnostics. Times in seconds (wall and CPU) per phase; ``seconds_trials`` /
+    ``cpu_seconds_trials``: the part of the policy's spent in trial completions
+    (``PolicyState.trial_touch``, analysis policies only; 0 for every other policy).
     """
 
     k: int
@@ -224,6 +226,8 @@ class StepResult:
     policy_info: dict = field(default_factory=dict)
     seconds_policy: float = 0.0
     cpu_seconds_policy: float = 0.0
+    seconds_trials: float = 0.0
+    cpu_seconds_trials: float = 0.0
     picture: Any = None
 
     @property
@@ -413,6 +417,8 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     out.policy_info = dict(policy.last_info)
     out.seconds_policy = time.perf_counter() - t0
     out.cpu_seconds_policy = time.process_time() - c0
+    if trial is not None:
+        out.seconds_trials, out.cpu_seconds_trials = trial.seconds, trial.cpu_seconds
     return out
 
 
@@ -481,6 +487,14 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
     start_offset_m = 0.05 if planner is None else float(planner.config["touch"]["start_offset_m"])
 
     def trial(target_m, approach) -> float:
+        t0, c0 = time.perf_counter(), time.process_time()
+        try:
+            return _trial(target_m, approach)
+        finally:
+            trial.seconds += time.perf_counter() - t0
+            trial.cpu_seconds += time.process_time() - c0
+
+    def _trial(target_m, approach) -> float:
         target, a = np.asarray(target_m, float), np.asarray(approach, float) / np.linalg.norm(approach)
         c = cloud.with_touch(target, a, n_disc, sub_seed(seed, "disc", k), disc)
         normals, weights = completion_normals(c.points_m, c.normals_m, c.touch_mask, cfg["touch_normals"])
@@ -500,4 +514,5 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
             return float("inf")
         return float(chamfer_mm(mesh, truth, chamfer_samples, seed=0, gt_points=truth_points))
 
+    trial.seconds = trial.cpu_seconds = 0.0  # what the trials took, summed (wall, CPU)
     return trial

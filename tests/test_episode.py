@@ -395,5 +395,8 @@ def test_the_oracle_gets_the_truth_and_tries_its_touches(tiny_model, box_scene, 
     assert info["uses_ground_truth"] is True
     step = info["steps"][0]
     assert 0 < step["policy_info"]["greedy_tried"] <= 3
+    # the trial completions' time is recorded, a part of the policy's (the run's cost counts it as completion)
+    assert 0 < step["cpu_seconds_trials"] <= step["cpu_seconds_policy"]
+    assert 0 < step["seconds_trials"] <= step["seconds_policy"]
     rows = list(csv.DictReader(open(out / "touches.csv")))
     assert rows and float(rows[0]["score"]) < 0  # minus the tried completion's Chamfer (mm)

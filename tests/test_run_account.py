@@ -4,7 +4,8 @@ import json
 import pandas as pd
 import pytest
 
-from actvh.run_account import cost_markdown, cost_tables, phase_account, policy_costs, read_benchmarks
+from actvh.run_account import (TRIALS_PHASE, cost_markdown, cost_tables, phase_account, policy_costs,
+                                read_benchmarks)
 
 BENCH_HEAD = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
 
@@ -26,8 +27,9 @@ def _episode(results, policy, run, rep, phases, process_cpu, wall):
 def results(tmp_path):
     r = tmp_path / "results"
     _episode(r, "actvh", "box", "0", {"completion": 3.0, "uncertainty": 0.5, "policy": 1.0, "touch": 0.5}, 20.0, 30.0)
-    _episode(r, "oracle", "box", "0", {"completion": 3.0, "uncertainty": 0.0, "policy": 40.0, "touch": 0.5},
-             95.0, 110.0)
+    # the oracle's policy time holds its trial completions (30 of its 40 s a step)
+    _episode(r, "oracle", "box", "0", {"completion": 3.0, "uncertainty": 0.0, "policy": 40.0, "touch": 0.5,
+                                       "trials": 30.0}, 95.0, 110.0)
     # the evaluation of actvh/box/0: two methods' reconstruction seconds, the process CPU in its log
     for method, secs in (("igr", [0.1, 0.2]), ("hull", [1.0, 1.5])):
         m = r / "reconstructions" / "actvh" / "box" / "0" / method
@@ -46,7 +48,9 @@ def test_phases_add_up_to_each_job_s_own_cpu(results):
     p = phase_account(results)
     # two steps per episode: 2 x the step's phases; the rest of the job is the process CPU minus them
     assert p.loc[("episodes", "completion"), "cpu_s"] == pytest.approx(2 * 3.0 + 2 * 3.0)
-    assert p.loc[("episodes", "policy"), "cpu_s"] == pytest.approx(2 * 1.0 + 2 * 40.0)
+    # the oracle's trial completions are a phase of their own, out of its policy time
+    assert p.loc[("episodes", "policy"), "cpu_s"] == pytest.approx(2 * 1.0 + 2 * (40.0 - 30.0))
+    assert p.loc[("episodes", TRIALS_PHASE), "cpu_s"] == pytest.approx(2 * 30.0)
     assert p.loc[("episodes", "start-up, scene, camera, files"), "cpu_s"] == pytest.approx((20 - 10) + (95 - 87))
     assert p.loc[("evaluation", "reconstruction: hull"), "cpu_s"] == pytest.approx(2.5)
     assert p.loc[("evaluation", "Chamfer, Jaccard, start-up, files"), "cpu_s"] == pytest.approx(10.8 - 2.8)
@@ -67,6 +71,7 @@ def test_the_cost_page_leads_with_the_completions_share(results):
     total = 12 + 1 + 82 + 2 + 18 + 2.8 + 8.0 + 700 + 1.5  # completion, uncertainty, policy, touch, rest, ...
     first = md.splitlines()[2]
     assert first.startswith(f"Completions: 12 CPU s of {total:.0f} ({12 / total:.1%})") and "avx512f" in first
+    assert f"with the oracle's trial completions 72 CPU s ({72 / total:.1%})" in first
     assert "| oracle | 1 | 110.0 |" in md and "| train_igr | 1 | 400.0 |" in md
 
 
