@@ -134,6 +134,54 @@ def phase_account(results: Path, long_folder: str = "actvh_long") -> pd.DataFram
     return out
 
 
+#: the bins of ``k`` in :func:`cost_by_touches`'s per-step table (a step's cost against the touches before it)
+K_BINS = ((0, 0), (1, 4), (5, 19), (20, 49), (50, 10 ** 9))
+
+
+def cost_by_touches(results: Path, touches=(5, 20, 50), long_folder: str = "actvh_long"
+                    ) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """How an episode's cost grows with its touches, from the long explorations (``results/episodes/
+    <long_folder>/<run>/<rep>/episode.json``): ``(steps, episodes)``.
+
+    ``steps``: per ``k`` bin (:data:`K_BINS`), the touch steps (k, not the completion after the last touch),
+    the median CPU seconds of each phase (:data:`STEP_PHASES`) and of the step, and the median cloud size
+    (``n_points``, episode.json ``points``). ``episodes``: per run and each ``n`` of ``touches`` not beyond
+    the episode's, the CPU seconds of an episode of ``n`` touches: its steps ``k < n`` and the completion (and grids) after the
+    ``n``-th touch -- the same steps as an ``n``-touch episode's, whose seeds do not depend on the count --
+    and the share of it spent in completions. Raises ``FileNotFoundError`` without long explorations."""
+    rows, totals = [], []
+    for ep in sorted((results / "episodes" / long_folder).glob("*/*/episode.json")):
+        run, rep = ep.parts[-3:-1]
+        steps = json.loads(ep.read_text())["steps"]
+        for rec in steps:
+            if "seconds_touch" in rec:
+                rows.append({"k": int(rec["k"]), "n_points": float(rec.get("points", float("nan"))),
+                             **{p: float(rec.get(f"cpu_seconds_{p}", 0.0)) for p in STEP_PHASES}})
+        by_k = {int(r["k"]): r for r in steps}
+        for n in touches:
+            if n not in by_k or any(k not in by_k for k in range(n)):
+                continue
+            done = [by_k[k] for k in range(n)]
+            cpu = {p: sum(float(r.get(f"cpu_seconds_{p}", 0.0)) for r in done) for p in STEP_PHASES}
+            for p in ("completion", "uncertainty"):
+                cpu[p] += float(by_k[n].get(f"cpu_seconds_{p}", 0.0))
+            total = sum(cpu.values())
+            totals.append({"run": run, "rep": int(rep), "touches": n, "cpu_s": total,
+                           "per_touch_cpu_s": total / n, "completion_share": cpu["completion"] / total})
+    if not rows:
+        raise FileNotFoundError(f"no long-exploration episodes under {results / 'episodes' / long_folder}")
+    steps = pd.DataFrame(rows)
+    steps["step"] = steps[list(STEP_PHASES)].sum(axis=1)
+    out = []
+    for lo, hi in K_BINS:
+        g = steps[(steps.k >= lo) & (steps.k <= hi)]
+        if len(g):
+            out.append({"k": f"{lo}" if lo == hi else f"{lo}-{min(hi, int(g.k.max()))}", "steps": len(g),
+                        **{f"{p}_cpu_s": g[p].median() for p in (*STEP_PHASES, "step")},
+                        "n_points": g.n_points.median()})
+    return pd.DataFrame(out).set_index("k"), pd.DataFrame(totals).set_index(["run", "rep", "touches"])
+
+
 def policy_costs(results: Path, long_folder: str = "actvh_long") -> pd.DataFrame:
     """Per episode folder (policy, the long exploration's folder too): episodes, median and summed wall
     seconds of their jobs (benchmark files), median and summed process CPU seconds (``episode.json``

@@ -28,6 +28,11 @@
         thread) and the rest of those jobs (Chamfer, Jaccard, start-up, files), and every other rule's
         jobs; the completions' share of it all first.
 
+    python benchmarks/bench_run.py growth [--results results]
+        how an episode's cost grows with its touches, from the long explorations: the touch steps' median
+        CPU seconds per phase by the touches before them (k = 0, 1-4, 5-19, 20-49), with the cloud's size,
+        and the CPU seconds of an episode of 5, 20 and 50 touches (its first steps).
+
 Benchmark files live under ``results/benchmarks/`` (see the ``benchmark:`` line of each rule).
 """
 
@@ -44,7 +49,8 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from actvh.run_account import (  # noqa: E402
-    STEP_PHASES, TRIALS_PHASE, finished_episodes, phase_account, read_benchmarks, rule_summary)
+    STEP_PHASES, TRIALS_PHASE, cost_by_touches, finished_episodes, phase_account, read_benchmarks,
+    rule_summary)
 
 #: What each kind of job imports before it does any work (its adapter's and the library's imports).
 STARTUP_IMPORTS = {
@@ -140,7 +146,7 @@ def startup_seconds(code: str, repeats: int = 3) -> float:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="what", required=True)
-    for name in ("summary", "startup", "overhead", "steps", "phases"):
+    for name in ("summary", "startup", "overhead", "steps", "phases", "growth"):
         s = sub.add_parser(name)
         s.add_argument("--results", default="results")
         s.add_argument("--long-folder", default="actvh_long")
@@ -155,6 +161,14 @@ def main(argv=None) -> None:
         print(steps_summary(steps, args.limit_s).round(2).to_string())
         print(f"\n{len(steps)} touch steps of {steps.groupby(['policy', 'run', 'rep']).ngroups} episodes; "
               "seconds are wall (CPU where named); phases: medians of the wall seconds")
+        return
+    if args.what == "growth":
+        by_k, by_n = cost_by_touches(Path(args.results), long_folder=args.long_folder)
+        print("touch steps of the long explorations by the touches before them (median CPU seconds; "
+              "n_points: the cloud)")
+        print(by_k.round(2).to_string())
+        print("\nan episode of n touches (its first n steps and the completion after them), CPU seconds")
+        print(by_n.round(3).to_string())
         return
     if args.what == "phases":
         out = phase_account(Path(args.results), args.long_folder)

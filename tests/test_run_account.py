@@ -4,7 +4,7 @@ import json
 import pandas as pd
 import pytest
 
-from actvh.run_account import (TRIALS_PHASE, cost_markdown, cost_tables, phase_account, policy_costs,
+from actvh.run_account import (TRIALS_PHASE, cost_by_touches, cost_markdown, cost_tables, phase_account, policy_costs,
                                 read_benchmarks)
 
 BENCH_HEAD = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
@@ -97,3 +97,25 @@ def test_the_default_target_ends_with_the_cost_table(tmp_path):
     block = res.stdout[res.stdout.index("rule run_cost:"):].split("\n\n")[0]
     for needed in ("results/metrics.csv", "results/grasping.csv", "results/episodes/random/box/0/episode.json"):
         assert needed in block, (needed, block)
+
+
+def test_cost_by_touches_sums_the_first_steps_of_the_long_explorations(tmp_path):
+    """An episode of n touches costs its steps k < n and the completion after the n-th touch; the steps are
+    binned by the touches before them, and a run without long explorations is a clear error."""
+    results = tmp_path / "results"
+    with pytest.raises(FileNotFoundError, match="no long-exploration episodes"):
+        cost_by_touches(results)
+    ep = results / "episodes" / "actvh_long" / "box" / "0"
+    ep.mkdir(parents=True)
+    # step k: completion 3 + k/10 s, policy 2 s, touch 0.5 s; the record after the last touch only completes
+    steps = [{"k": k, "points": 1000 + 100 * k, "seconds_touch": 1.0, "cpu_seconds_completion": 3.0 + k / 10,
+              "cpu_seconds_uncertainty": 0.0, "cpu_seconds_policy": 2.0, "cpu_seconds_touch": 0.5}
+             for k in range(20)] + [{"k": 20, "cpu_seconds_completion": 4.0, "cpu_seconds_uncertainty": 0.0}]
+    (ep / "episode.json").write_text(json.dumps({"steps": steps}))
+    by_k, by_n = cost_by_touches(results, touches=(5, 20, 50))
+    assert list(by_k.index) == ["0", "1-4", "5-19"] and list(by_k.steps) == [1, 4, 15]
+    assert by_k.loc["1-4", "completion_cpu_s"] == pytest.approx(3.25) and by_k.loc["5-19", "n_points"] == 2200
+    five = sum(3.0 + k / 10 + 2.5 for k in range(5)) + (3.0 + 0.5)  # the 5th record's completion
+    assert by_n.loc[("box", 0, 5), "cpu_s"] == pytest.approx(five)
+    assert by_n.loc[("box", 0, 20), "cpu_s"] == pytest.approx(sum(3.0 + k / 10 + 2.5 for k in range(20)) + 4.0)
+    assert ("box", 0, 50) not in by_n.index  # beyond the episode's touches
