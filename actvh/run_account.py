@@ -148,7 +148,8 @@ def cost_by_touches(results: Path, touches=(5, 20, 50), long_folder: str = "actv
     (``n_points``, episode.json ``points``). ``episodes``: per run and each ``n`` of ``touches`` not beyond
     the episode's, the CPU seconds of an episode of ``n`` touches: its steps ``k < n`` and the completion
     (and grids) after the ``n``-th touch -- the same steps as an ``n``-touch episode's, whose seeds do not
-    depend on the count -- and the share of it spent in completions. Raises ``FileNotFoundError`` without long explorations."""
+    depend on the count -- and the share of it spent in completions. Raises ``FileNotFoundError`` without
+    long explorations."""
     rows, totals = [], []
     for ep in sorted((results / "episodes" / long_folder).glob("*/*/episode.json")):
         run, rep = ep.parts[-3:-1]
