@@ -17,9 +17,9 @@ cleaning:
 Several watertight bodies are allowed (documented multi-body exception: ``022_windex_bottle`` and
 ``028_skillet_lid`` are two closed shells each in YCB); ``bodies`` in the manifest says how many.
 
-Frames: the cleaned mesh stays in metres in its source frame; the normalised frame is
-``x_norm = (x_m - centre_m) * scale`` with ``centre_m`` the bounding-box centre and
-``scale = 2 / longest side``, so the mesh spans [-1, 1] along its longest side.
+Frames: the cleaned mesh stays in metres in its source frame; the normalised frame
+(:class:`actvh.frame.NormFrame`) is ``x_norm = (x_m - centre_m) * scale`` with ``centre_m`` the
+bounding-box centre and ``scale = 2 / longest side``, so the mesh spans [-1, 1] along its longest side.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ import numpy as np
 import trimesh
 
 from actvh.families import family
+from actvh.frame import NormFrame
 from actvh.rotations import rotation_matrix
 from actvh.sample import sample_surface
 
@@ -224,37 +225,11 @@ def clean_mesh(mesh: trimesh.Trimesh, name: str, min_component_faces: int = 20) 
         rep.status, rep.reason = "excluded", size
         return m, rep
     rep.volume_m3 = float(sum(p.volume for p in keep))
-    centre, scale = normalisation(m)
-    rep.centre_m, rep.scale = [float(c) for c in centre], float(scale)
+    frame = NormFrame.from_mesh(m)
+    rep.centre_m, rep.scale = [float(c) for c in frame.centre_m], frame.scale
     return m, rep
 
 
-# --------------------------------------------------------------------------- frames
-def normalisation(mesh: trimesh.Trimesh) -> tuple[np.ndarray, float]:
-    """(centre_m (3,), scale) of the normalised frame: bounding-box centre, 2 / longest side."""
-    lo, hi = mesh.bounds
-    return (lo + hi) / 2.0, 2.0 / float(np.max(hi - lo))
-
-
-def normalisation_matrix(centre_m: np.ndarray, scale: float) -> np.ndarray:
-    """(4, 4) homogeneous transform metres -> normalised frame."""
-    T = np.eye(4)
-    T[:3, :3] *= scale
-    T[:3, 3] = -scale * np.asarray(centre_m, float)
-    return T
-
-
-def to_normalised(points_m: np.ndarray, centre_m: np.ndarray, scale: float) -> np.ndarray:
-    """(n, 3) metres -> (n, 3) normalised coordinates."""
-    return (np.asarray(points_m, float) - centre_m) * scale
-
-
-def to_metres(points_norm: np.ndarray, centre_m: np.ndarray, scale: float) -> np.ndarray:
-    """(n, 3) normalised coordinates -> (n, 3) metres (inverse of :func:`to_normalised`)."""
-    return np.asarray(points_norm, float) / scale + centre_m
-
-
-# --------------------------------------------------------------------------- sampling
 def stable_seed(*parts: object) -> int:
     """A seed from any parts (names, numbers) that is the same on every run and machine
     (:func:`actvh.seeds.dataset_seed`)."""
@@ -313,15 +288,15 @@ def prepare_object(
     mesh, rep = clean_mesh(raw, name, min_component_faces)
     rep.source, rep.file = source, str(path)
     if not rep.centre_m:  # excluded before normalisation: still record a frame
-        centre, scale = normalisation(mesh)
-        rep.centre_m, rep.scale = [float(c) for c in centre], float(scale)
-    centre, scale = np.array(rep.centre_m), rep.scale
+        frame = NormFrame.from_mesh(mesh)
+        rep.centre_m, rep.scale = [float(c) for c in frame.centre_m], frame.scale
+    frame = NormFrame(rep.centre_m, rep.scale)
     norm = mesh.copy()
-    norm.apply_transform(normalisation_matrix(centre, scale))
+    norm.apply_transform(frame.matrix())
     atomic_write(out / "mesh.ply", lambda p: mesh.export(p, file_type="ply"))
     atomic_write(out / "mesh_normalised.ply", lambda p: norm.export(p, file_type="ply"))
     transform = {"centre_m": rep.centre_m, "scale": rep.scale,
-                 "matrix": normalisation_matrix(centre, scale).tolist(),
+                 "matrix": frame.matrix().tolist(),
                  "note": "x_norm = (x_m - centre_m) * scale"}
     atomic_write(out / "transform.json", lambda p: Path(p).write_text(json.dumps(transform, indent=1)))
     atomic_write(out / "info.json", lambda p: Path(p).write_text(json.dumps(asdict(rep), indent=1)))

@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
+from actvh.frame import to_metres
+
 
 def unit(v) -> np.ndarray:
     """``v / ||v||`` for a non-zero finite 3-vector (the simulator's normalisation of an approach)."""
@@ -144,7 +146,7 @@ def voxels_near_paths(mask: np.ndarray, frame, bounds: float, paths: FreePaths |
     if paths is None or len(paths) == 0 or not mask.any():
         return out
     idx = np.argwhere(mask)
-    centres_m = uncertainty.to_metres(uncertainty.voxel_centres(idx, mask.shape[0], bounds), frame)
+    centres_m = to_metres(uncertainty.voxel_centres(idx, mask.shape[0], bounds), frame)
     near = segment_distances(centres_m, paths.segments_m) <= paths.radius_m
     out[tuple(idx[near].T)] = True
     return out

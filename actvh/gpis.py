@@ -39,6 +39,8 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import ConstantKernel, Matern
 
+from actvh.frame import NormFrame, to_metres, to_norm
+
 log = logging.getLogger(__name__)
 
 #: Protocol defaults (protocol.md "Baselines").
@@ -171,13 +173,18 @@ class GPIS:
     train_y: np.ndarray
     params: dict = field(default_factory=dict)
 
+    @property
+    def frame(self) -> NormFrame:
+        """The GPIS frame as a :class:`actvh.frame.NormFrame` (centre: the training points' mean)."""
+        return NormFrame(self.centre_m, self.scale)
+
     def to_frame(self, x_m: np.ndarray) -> np.ndarray:
         """World metres (n, 3) -> GPIS frame (n, 3)."""
-        return (np.asarray(x_m, dtype=float) - self.centre_m) * self.scale
+        return to_norm(x_m, self)
 
     def to_metres(self, x_g: np.ndarray) -> np.ndarray:
         """GPIS frame (n, 3) -> world metres (n, 3)."""
-        return np.asarray(x_g, dtype=float) / self.scale + self.centre_m
+        return to_metres(x_g, self)
 
     @property
     def kernel_(self):
@@ -312,7 +319,7 @@ def fit_gpis(points_m: np.ndarray, normals_m: np.ndarray, seed: int = 0, **param
     if extent <= 0:
         raise GPISError("gpis input points are all identical")
     scale = 2.0 / extent
-    xs = (pts - centre) * scale
+    xs = to_norm(pts, NormFrame(centre, scale))
     d = float(p["offset"])
     train_x = np.concatenate([xs, xs + d * nrm, xs - d * nrm])
     train_y = np.concatenate([np.zeros(len(xs)), np.full(len(xs), d), np.full(len(xs), -d)])

@@ -179,7 +179,7 @@ class CompletionState:
     @classmethod
     def load(cls, path: str | Path) -> "CompletionState":
         """Read a file written by :meth:`save`; a missing file or key raises naming the file."""
-        from actvh.igr import NormFrame
+        from actvh.frame import NormFrame
 
         path = Path(path)
         if not path.is_file():

@@ -38,6 +38,8 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
+from actvh.frame import to_metres
+
 #: Settings of the Act-VH choice (config ``episodes.actvh``), protocol values.
 DEFAULTS = {
     "bandwidth_voxels": 2.0,
@@ -57,16 +59,6 @@ def voxel_centres(indices: np.ndarray, resolution: int, bounds: float) -> np.nda
     """(n, 3) int voxel indices -> (n, 3) float centres in the normalised frame."""
     indices = np.asarray(indices, dtype=float).reshape(-1, 3)
     return -bounds + (indices + 0.5) * voxel_size(resolution, bounds)
-
-
-def to_metres(points_norm: np.ndarray, frame) -> np.ndarray:
-    """(n, 3) normalised -> (n, 3) metres, ``x_m = x_norm / frame.scale + frame.centre_m``."""
-    return np.asarray(points_norm, dtype=float) / float(frame.scale) + np.asarray(frame.centre_m, dtype=float)
-
-
-def to_norm(points_m: np.ndarray, frame) -> np.ndarray:
-    """(n, 3) metres -> (n, 3) normalised, ``x_norm = (x_m - frame.centre_m) * frame.scale``."""
-    return (np.asarray(points_m, dtype=float) - np.asarray(frame.centre_m, dtype=float)) * float(frame.scale)
 
 
 def occupancy_variance(grids: np.ndarray) -> np.ndarray:

@@ -6,6 +6,7 @@ import trimesh
 
 from actvh import dataset as ds
 from actvh.config_check import ConfigError, check_config
+from actvh.frame import NormFrame
 from actvh.sample import sample_points, sample_surface
 
 
@@ -50,12 +51,15 @@ def test_open_surface_is_excluded_with_reason():
 
 
 def test_normalisation_round_trip(box_mesh):
-    centre, scale = ds.normalisation(box_mesh)
-    norm = ds.to_normalised(box_mesh.vertices, centre, scale)
+    frame = NormFrame.from_mesh(box_mesh)
+    norm = frame.to_norm(box_mesh.vertices)
     assert norm.min() == pytest.approx(-1.0) and norm.max() == pytest.approx(1.0)
     np.testing.assert_allclose(np.ptp(norm, axis=0).max(), 2.0)
-    np.testing.assert_allclose(ds.to_metres(norm, centre, scale), box_mesh.vertices, atol=1e-6)
-    T = ds.normalisation_matrix(centre, scale)
+    np.testing.assert_allclose(frame.to_metres(norm), box_mesh.vertices, atol=1e-6)
+    # the same frame as a cloud of the mesh's vertices gets, and the same map as its matrix
+    other = NormFrame.from_points(box_mesh.vertices)
+    assert np.array_equal(other.centre_m, frame.centre_m) and other.scale == frame.scale
+    T = frame.matrix()
     homog = np.c_[box_mesh.vertices, np.ones(len(box_mesh.vertices))] @ T.T
     np.testing.assert_allclose(homog[:, :3], norm, atol=1e-12)
 
@@ -78,9 +82,8 @@ def test_surface_samples_lie_on_mesh_with_outward_normals(sphere_mesh):
 
 
 def test_rotated_samples_stay_normalised_and_rotate(box_mesh):
-    centre, scale = ds.normalisation(box_mesh)
     norm = box_mesh.copy()
-    norm.apply_transform(ds.normalisation_matrix(centre, scale))
+    norm.apply_transform(NormFrame.from_mesh(box_mesh).matrix())
     labels = ["r0", "y90", "x90z90"]
     pts, nrm = ds.rotated_samples(norm, labels, 3000, seed=0)
     assert pts.shape == nrm.shape == (3, 3000, 3) and pts.dtype == nrm.dtype == np.float32
@@ -196,7 +199,7 @@ def test_prepare_and_sample_custom_object(tmp_path, box_mesh):
     tr = json.loads((out / "transform.json").read_text())
     mesh_m = ds.load_clean_mesh(out)
     mesh_n = ds.load_clean_mesh(out, normalised=True)
-    np.testing.assert_allclose(ds.to_metres(mesh_n.vertices, np.array(tr["centre_m"]), tr["scale"]),
+    np.testing.assert_allclose(NormFrame(tr["centre_m"], tr["scale"]).to_metres(mesh_n.vertices),
                                mesh_m.vertices, atol=1e-6)
     ds.write_samples(out, ["r0", "z90"], 500, 0, out / "samples.npz")
     data = np.load(out / "samples.npz")

@@ -7,6 +7,7 @@ import pytest
 import trimesh
 
 from actvh import uncertainty as U
+from actvh.frame import to_metres, to_norm
 from actvh.policies import POLICIES, PolicyState, TouchCandidate, make_policy
 from actvh.policies.gpis_policy import heuristic_candidates
 from actvh.touch_cloud import touch_disc
@@ -27,7 +28,7 @@ def box_mesh():
 
 def box_occupancy():
     c = -B + (np.arange(R) + 0.5) * 2 * B / R
-    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME)
+    x = to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME)
     return np.all(np.abs(x - CENTRE) < EXTENTS / 2, axis=1).reshape(R, R, R)
 
 
@@ -68,7 +69,7 @@ def make_state(points, normals, mask=None, touches=np.zeros((0, 3)), reach=reach
 def centres_z(r):
     """(r, r, r) heights (metres) of the voxel centres."""
     c = -B + (np.arange(r) + 0.5) * 2 * B / r
-    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME)
+    x = to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME)
     return x[:, 2].reshape(r, r, r)
 
 
@@ -155,7 +156,7 @@ def test_actvh_policy_skips_clusters_near_earlier_touches_and_unreachable_ones()
     state = make_state(pts, nrm, reach=lambda t, a: True)
     occ = state.occupied
     c = -B + (np.arange(R) + 0.5) * 2 * B / R
-    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME).reshape(R, R, R, 3)
+    x = to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME).reshape(R, R, R, 3)
     # two uncertain patches: the top face centre and the -y face centre
     top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
     front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
@@ -214,7 +215,7 @@ def test_actvh_policy_falls_back_to_lower_variance_when_the_top_level_is_unusabl
     state = make_state(pts, nrm, reach=lambda t, a: True)
     occ = state.occupied
     c = -B + (np.arange(R) + 0.5) * 2 * B / R
-    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME).reshape(R, R, R, 3)
+    x = to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME).reshape(R, R, R, 3)
     top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
     front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
     state.variance = np.where(top, 0.25, np.where(front, 2 / 9, 0.0))  # the top most uncertain, then the front
@@ -296,10 +297,10 @@ def run_policy_geometry() -> dict:
         assert denormals_survive(), "the policies would run with denormals flushed to zero"
         frame = SimpleNamespace(centre_m=mesh.bounds.mean(axis=0), scale=2.0 / mesh.extents.max())
         c = -B + (np.arange(R) + 0.5) * 2 * B / R
-        x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), frame)
+        x = to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), frame)
         occupied = mesh.contains(x).reshape(R, R, R)
         if not occupied.any():  # thinner than a voxel: the voxel nearest each surface sample
-            near = np.unique(np.rint((U.to_norm(mesh.sample(2000, seed=0), frame) + B) / (2 * B / R) - 0.5)
+            near = np.unique(np.rint((to_norm(mesh.sample(2000, seed=0), frame) + B) / (2 * B / R) - 0.5)
                              .astype(int).clip(0, R - 1), axis=0)
             occupied[tuple(near.T)] = True
         far = (x[:, 0] > frame.centre_m[0]).reshape(R, R, R)
@@ -529,7 +530,7 @@ def test_evidence_candidates_touch_the_surface_farthest_from_the_cloud():
     assert surface.sum() == U.surface_voxels(state.occupied).sum() and not dist[~surface].any()
     voxel_m = U.voxel_size(R, B) / FRAME.scale
     seen = np.argwhere(surface & (dist > 0))
-    centres = U.to_metres(U.voxel_centres(np.argwhere(surface), R, B), FRAME)
+    centres = to_metres(U.voxel_centres(np.argwhere(surface), R, B), FRAME)
     near_cloud = np.linalg.norm(centres[:, None, :] - pts[None, ::10], axis=2).min(axis=1)
     assert len(seen) and np.all(dist[surface] <= near_cloud + 1e-12)  # the nearest point, not a subsample's
     assert dist[surface].min() < voxel_m  # the seen faces are covered by the cloud
@@ -609,7 +610,7 @@ def test_actvh_paper_needs_the_variance_and_touches_the_maximum_variance_cluster
     state = make_state(pts, nrm, reach=lambda t, a: True)
     occ = state.occupied
     c = -B + (np.arange(R) + 0.5) * 2 * B / R
-    x = U.to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME).reshape(R, R, R, 3)
+    x = to_metres(np.stack(np.meshgrid(c, c, c, indexing="ij"), -1).reshape(-1, 3), FRAME).reshape(R, R, R, 3)
     top = occ & (np.linalg.norm(x - (CENTRE + [0, 0, 0.035]), axis=-1) < 0.012)
     front = occ & (np.linalg.norm(x - (CENTRE + [0, -0.025, 0]), axis=-1) < 0.012)
     state.variance = np.where(top, 0.25, np.where(front, 2 / 9, 0.0))

@@ -8,6 +8,7 @@ import trimesh
 from skimage import measure
 
 from actvh import uncertainty as U
+from actvh.frame import to_metres, to_norm
 
 R, B = 40, 1.2
 FRAME = SimpleNamespace(centre_m=np.array([0.3, -0.1, 0.05]), scale=20.0)  # 1 normalised unit = 5 cm
@@ -31,7 +32,7 @@ def _mesh_m(occupied):
     verts = verts - B - 0.5 * h
     mesh = trimesh.Trimesh(verts, faces[:, ::-1], process=True)
     trimesh.repair.fix_normals(mesh)
-    mesh.vertices = U.to_metres(mesh.vertices, FRAME)
+    mesh.vertices = to_metres(mesh.vertices, FRAME)
     return mesh
 
 
@@ -73,7 +74,7 @@ def test_chosen_touch_lies_in_the_uncertain_region():
     clusters = U.rank_clusters(var, recon, FRAME, B, _mesh_m(recon), view_direction=[0, 1, 0])
     assert len(clusters) >= 1
     best = clusters[0]
-    t_norm = U.to_norm(best.target_m[None], FRAME)[0]
+    t_norm = to_norm(best.target_m[None], FRAME)[0]
     # the target is on the bump's surface (x in [0.45, 0.85] normalised, within a voxel)
     assert 0.4 < t_norm[0] < 0.95, t_norm
     assert abs(t_norm[1]) < 0.35 and abs(t_norm[2]) < 0.35
@@ -92,10 +93,10 @@ def test_far_side_cluster_wins_over_equal_near_one():
     clusters = U.rank_clusters(var, recon, FRAME, B, _mesh_m(recon), view)
     assert len(clusters) == 2
     assert clusters[0].far_side and not clusters[1].far_side
-    assert U.to_norm(clusters[0].target_m[None], FRAME)[0][2] > 0.4
+    assert to_norm(clusters[0].target_m[None], FRAME)[0][2] > 0.4
     assert clusters[0].approach[2] < -0.9  # pushes down onto the top face
     flipped = U.rank_clusters(var, recon, FRAME, B, _mesh_m(recon), -view)
-    assert U.to_norm(flipped[0].target_m[None], FRAME)[0][2] < -0.4
+    assert to_norm(flipped[0].target_m[None], FRAME)[0][2] < -0.4
 
 
 def test_meanshift_separates_distant_blobs():
@@ -123,7 +124,7 @@ def test_voxel_centre_convention():
     c = U.voxel_centres(np.array([[0, R - 1, 20]]), R, B)[0]
     h = 2 * B / R
     assert np.allclose(c, [-B + h / 2, B - h / 2, h / 2])
-    back = U.to_norm(U.to_metres(c[None], FRAME), FRAME)[0]
+    back = to_norm(to_metres(c[None], FRAME), FRAME)[0]
     assert np.allclose(back, c)
 
 

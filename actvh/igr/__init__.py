@@ -10,7 +10,6 @@ Public API (``docs/architecture.md``): :func:`load_model`, :func:`complete`, :cl
 from .complete import (
     Completion,
     NoSurfaceError,
-    NormFrame,
     complete,
     completion_config,
     estimate_normals,
@@ -20,6 +19,8 @@ from .complete import (
     reconstruct_mesh,
     sdf_grid,
 )
+from actvh.frame import NormFrame
+
 from . import precision
 from .loss import LossWeights, igr_loss
 from .network import IGRModel, IGRNetwork, build_network, denormals_flushed, gradient, load_model

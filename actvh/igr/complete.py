@@ -29,6 +29,8 @@ from typing import Any
 import numpy as np
 import torch
 
+from actvh.frame import NormFrame
+
 from .adam import Adam
 from .blas import Products
 from .loss import LossWeights, eikonal_points, igr_loss, igr_loss_manual
@@ -72,44 +74,6 @@ GRADIENT_MODES = ("autograd", "explicit", "manual")
 
 class NoSurfaceError(RuntimeError):
     """The SDF of a latent has no zero crossing on the grid: the completion has no surface."""
-
-
-@dataclass
-class NormFrame:
-    """Map between metres and the network frame: ``x_norm = (x_m - centre_m) * scale``.
-
-    centre_m : (3,) float, metres.  scale : float, 1/metres.
-    """
-
-    centre_m: np.ndarray
-    scale: float
-
-    def __post_init__(self) -> None:
-        self.centre_m = np.asarray(self.centre_m, dtype=float).reshape(3)
-        self.scale = float(self.scale)
-        if not (np.isfinite(self.centre_m).all() and np.isfinite(self.scale) and self.scale > 0):
-            raise ValueError(f"invalid NormFrame: centre_m {self.centre_m}, scale {self.scale}")
-
-    @classmethod
-    def from_points(cls, points_m: np.ndarray) -> "NormFrame":
-        """Frame of a cloud (n, 3) metres: bounding-box centre, longest side spanning 2."""
-        pts = np.asarray(points_m, dtype=float)
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        extent = float((hi - lo).max())
-        if extent <= 0:
-            raise ValueError("cannot normalise a cloud whose points all coincide (zero extent)")
-        return cls((lo + hi) / 2.0, 2.0 / extent)
-
-    def to_norm(self, points_m: np.ndarray) -> np.ndarray:
-        """(n, 3) metres -> (n, 3) normalised."""
-        return (np.asarray(points_m, dtype=float) - self.centre_m) * self.scale
-
-    def to_metres(self, points_norm: np.ndarray) -> np.ndarray:
-        """(n, 3) normalised -> (n, 3) metres."""
-        return np.asarray(points_norm, dtype=float) / self.scale + self.centre_m
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"centre_m": self.centre_m.tolist(), "scale": self.scale}
 
 
 @dataclass

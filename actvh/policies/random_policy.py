@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from actvh import uncertainty
+from actvh.frame import to_metres
 from actvh.policies.base import (RETRY_GATHER_FACTOR, PolicyBase, PolicyState, TouchCandidate,
                                  spread_candidates)
 
@@ -61,7 +62,7 @@ class RandomPolicy(PolicyBase):
         wanted = int(p["max_candidates"]) * (RETRY_GATHER_FACTOR if retry > 0 else 1)
         for i in order[: p["max_checks"]]:
             checked += 1
-            centre = uncertainty.to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds),
+            centre = to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds),
                                            state.frame)[0]
             target = faces.closest_point(centre)[0]
             if target[2] < p["min_height_m"]:

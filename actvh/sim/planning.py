@@ -45,6 +45,7 @@ import trimesh
 from scipy.spatial import ConvexHull, cKDTree
 
 from .. import uncertainty
+from ..frame import to_metres
 from .config import resolve_sim_config
 from .robot import TRANSFER_QPOS, ArmIK, wrist_reach
 from .scene import TABLE, _new_spec, add_arm
@@ -106,7 +107,7 @@ class RobotPicture:
             raise ValueError(f"RobotPicture.from_grid: occupied must be an (R, R, R) grid, got shape {occupied.shape}")
         resolution = occupied.shape[0]
         idx = np.argwhere(occupied)
-        centres = uncertainty.to_metres(uncertainty.voxel_centres(idx, resolution, bounds), frame)
+        centres = to_metres(uncertainty.voxel_centres(idx, resolution, bounds), frame)
         return cls(points_m=points_m, occupied_m=centres, voxel_m=2.0 * bounds / resolution / float(frame.scale))
 
     @cached_property
