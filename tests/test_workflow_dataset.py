@@ -118,10 +118,10 @@ def test_slurm_profile_plans_every_job_with_resources(tmp_path, repo):
         assert "mem_mb=" in resources and "runtime=" in resources, block[:300]
     train = next(b for b in blocks if b.startswith("rule train_igr:"))
     assert "gpu=1" in re.search(r"resources: (.*)", train).group(1)
-    # the long exploration (a variant of the episode rule): its own folder, 50 touches, a 10x time limit
+    # the long exploration (a variant of the episode rule): its own folder, 50 touches, its own time limit
     long = next(b for b in blocks if b.startswith("rule long_episode:"))
     assert "policy=actvh_long" in long and "cloud_k50.ply" in long and "cloud_k51.ply" not in long
-    assert "runtime=300" in re.search(r"resources: (.*)", long).group(1)
+    assert "runtime=40" in re.search(r"resources: (.*)", long).group(1)
 
 
 @pytest.mark.slow

@@ -53,10 +53,10 @@ use rule episode as long_episode with:
         igr=igr_episode_params(config["igr"]),
         sim=config["sim"],
         sim_cache=lambda wc, input: str(Path(input.collision).parent),
+    threads: RES["long_episode"]["threads"]
     resources:
-        mem_mb=RES["episode"]["mem_mb"],
-        runtime=RES["episode"]["runtime_min"] * max(1, config["long_exploration"]["touches"]
-                                                    // max(1, config["touches"])),
+        mem_mb=RES["long_episode"]["mem_mb"],
+        runtime=RES["long_episode"]["runtime_min"],
     priority: 10
 
 

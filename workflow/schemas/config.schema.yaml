@@ -946,7 +946,7 @@ properties:
           mem_mb: {type: integer, minimum: 100, default: 500}
           runtime_min: {type: integer, minimum: 1, default: 5}
       episode:
-        description: "Rule episode: one touch episode (the long exploration's runtime is this times long_exploration.touches / touches)."
+        description: "Rule episode: one touch episode of `touches` touches (the oracle's, the slowest, took 3-6 min at 5 touches on one shared core; docs/slurm.md, \"Sizing a run\")."
         type: object
         additionalProperties: false
         default: {}
@@ -954,6 +954,15 @@ properties:
           threads: {type: integer, minimum: 1, default: 1}
           mem_mb: {type: integer, minimum: 100, default: 3000}
           runtime_min: {type: integer, minimum: 1, default: 30}
+      long_episode:
+        description: "Rule long_episode: one long-exploration episode (long_exploration.touches of long_exploration.policy; Act-VH's 50 took 6-7 min of CPU on one core; docs/slurm.md, \"Sizing a run\")."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          threads: {type: integer, minimum: 1, default: 1}
+          mem_mb: {type: integer, minimum: 100, default: 3000}
+          runtime_min: {type: integer, minimum: 1, default: 40}
       reconstruct_episode:
         description: "Rule reconstruct_episode: every method on one episode."
         type: object
