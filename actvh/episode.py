@@ -174,7 +174,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     log.info("episode %s/%s/%s: seed %d, %d camera points, %d points per touch, %d touches",
              policy_name, run, rep, seed, n_cam, n_disc, touches)
     from actvh.igr.blas import DEFAULT, resolve_blas
-    from actvh.igr.complete import grid_method
+    from actvh.igr.grid import grid_method
 
     log.info("network without autograd: %s; SDF grid: igr.grid: %s",
              resolve_blas(str(model.config.get("blas", DEFAULT)), str(model.device))[1], grid_method(model))
@@ -250,7 +250,7 @@ def _completion_record(model) -> dict:
     its ``precision`` (e.g. ``auto``) resolved to on this CPU, ``blas_used``, what ``igr.blas`` resolved to
     (the manual gradient's and the grid's products), and ``grid`` (``igr.grid``)."""
     from actvh import igr
-    from actvh.igr.complete import grid_method
+    from actvh.igr.grid import grid_method
 
     cfg = igr.completion_config(model)
     used, _ = igr.precision.resolve_precision(str(cfg["precision"]), str(model.device), "igr.completion.precision")

@@ -37,7 +37,7 @@ def main(argv=None) -> int:
     from scipy import stats
 
     from actvh.config_check import load_config
-    from actvh.igr.complete import complete, estimate_normals, reconstruct_mesh
+    from actvh.igr import complete, estimate_normals, reconstruct_mesh
     from actvh.igr.network import load_model
     from actvh.metrics import chamfer_mm
 

@@ -7,7 +7,7 @@ For every ``every``-th training latent of the checkpoint: the wall time of the 4
 ``band`` (every second voxel, then the cells near the zero level set; :func:`band_sdf_grid`) in
 torch's and numpy's BLAS, one thread, the fraction of voxels the band evaluated, whether every sign
 (the occupancy) is the dense grid's, and the steepest step of the dense SDF between neighbouring voxels
-(the slope the band's bound of :data:`actvh.igr.complete.GRID_LIPSCHITZ` must cover). Medians at the end.
+(the slope the band's bound of :data:`actvh.igr.grid.GRID_LIPSCHITZ` must cover). Medians at the end.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ def main(argv=None) -> int:
 
     from actvh.config_check import load_config
     from actvh.igr.blas import resolve_blas
-    from actvh.igr.complete import GRID_LIPSCHITZ, band_sdf_grid, sdf_grid
+    from actvh.igr.grid import GRID_LIPSCHITZ, band_sdf_grid, sdf_grid
     from actvh.igr.network import load_model
     from actvh.igr.precision import bf16_is_fast
 

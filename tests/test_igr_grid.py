@@ -7,7 +7,7 @@ import torch
 
 from actvh.igr import IGRModel, NormFrame, build_network, complete, grid_points, mesh_from_sdf, sdf_grid
 from actvh.igr.blas import Products, cpu_vendor, resolve_blas
-from actvh.igr.complete import band_sdf_grid
+from actvh.igr.grid import band_sdf_grid
 
 from conftest import TINY_IGR as CFG  # noqa: E402
 

@@ -7,21 +7,11 @@ Public API (``docs/architecture.md``): :func:`load_model`, :func:`complete`, :cl
 :func:`train`, :class:`IGRModel`, :class:`IGRNetwork`, :func:`gradient`, :func:`igr_loss`.
 """
 
-from .complete import (
-    Completion,
-    NoSurfaceError,
-    complete,
-    completion_config,
-    estimate_normals,
-    grid_points,
-    occupancy_grids,
-    mesh_from_sdf,
-    reconstruct_mesh,
-    sdf_grid,
-)
 from actvh.frame import NormFrame
 
 from . import precision
+from .complete import Completion, complete, completion_config, estimate_normals
+from .grid import NoSurfaceError, grid_points, mesh_from_sdf, occupancy_grids, reconstruct_mesh, sdf_grid
 from .loss import LossWeights, igr_loss
 from .network import IGRModel, IGRNetwork, build_network, denormals_flushed, gradient, load_model
 from .train import load_training_samples, train
