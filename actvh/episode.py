@@ -173,7 +173,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     n_disc = disc_size(n_cam, disc["fraction"], disc["rings"] + 1)
     log.info("episode %s/%s/%s: seed %d, %d camera points, %d points per touch, %d touches",
              policy_name, run, rep, seed, n_cam, n_disc, touches)
-    from actvh.igr.blas import DEFAULT, resolve_blas
+    from actvh.igr.numerics import DEFAULT, resolve_blas
     from actvh.igr.grid import grid_method
 
     log.info("network without autograd: %s; SDF grid: igr.grid: %s",

@@ -34,7 +34,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from actvh.config_check import load_config
-    from actvh.igr.blas import resolve_blas
+    from actvh.igr.numerics import resolve_blas
     from actvh.igr.grid import GRID_LIPSCHITZ, band_sdf_grid, sdf_grid
     from actvh.igr.network import load_model
     from actvh.igr.precision import bf16_is_fast

@@ -64,7 +64,7 @@ def test_igr_network_training_and_completion(schema):
     assert_same(igr_train.TRAIN_DEFAULTS, train, "igr (training)")
     jobs = {"completion", "pretrained", "blas", "grid"}  # not training settings
     assert set(igr) - set(igr_train.TRAIN_DEFAULTS) - set(igr_network.NETWORK_DEFAULTS) == jobs
-    from actvh.igr import blas
+    from actvh.igr import numerics as blas
 
     assert igr["blas"] == blas.DEFAULT and igr["grid"] == igr_grid.GRID_DEFAULT
     assert_same(igr_complete.COMPLETION_DEFAULTS, igr["completion"], "igr.completion")

@@ -1,4 +1,4 @@
-"""Tests of igr.blas (which library does the products without autograd) and igr.grid: band (the SDF grid
+"""Tests of igr.numerics (which library does the products without autograd) and igr.grid: band (the SDF grid
 near its zero level set): the same function, the same signs and the same mesh as the dense grid."""
 
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from actvh.igr import IGRModel, NormFrame, build_network, complete, grid_points, mesh_from_sdf, sdf_grid
-from actvh.igr.blas import Products, cpu_vendor, resolve_blas
+from actvh.igr.numerics import Products, cpu_vendor, resolve_blas
 from actvh.igr.grid import band_sdf_grid
 
 from conftest import TINY_IGR as CFG  # noqa: E402
@@ -27,7 +27,7 @@ def test_auto_blas_is_read_from_the_machine_and_explicit_settings_are_kept():
     amd = "processor\t: 0\nvendor_id\t: AuthenticAMD\nflags\t\t: avx2\n"
     intel = "processor\t: 0\nvendor_id\t: GenuineIntel\nflags\t\t: avx2 amx_bf16\n"
     assert cpu_vendor(amd) == "AuthenticAMD" and cpu_vendor(intel) == "GenuineIntel" and cpu_vendor("") == ""
-    from actvh.igr.blas import numpy_blas
+    from actvh.igr.numerics import numpy_blas
 
     lib = numpy_blas()
     use, why = resolve_blas("auto", cpuinfo=amd)

@@ -128,7 +128,7 @@ def test_the_sdf_chunk_changes_no_value_beyond_rounding():
 def test_network_evaluations_flush_denormals_and_restore():
     """Denormals flushed inside network evaluations (4x faster completion here), not after them
     (scipy's cKDTree.query_pairs segfaults under flush-to-zero)."""
-    from actvh.igr.network import denormals_flushed
+    from actvh.igr.numerics import denormals_flushed
 
     def flushed():
         return float(torch.tensor([1e-40]) * 1.0) == 0.0
@@ -310,7 +310,7 @@ def test_the_first_flushed_block_starts_torch_worker_threads_flushing():
     code = (
         "import torch\n"
         "torch.set_num_threads(2)\n"
-        "from actvh.igr.network import denormals_flushed, pool_flushes_denormals\n"
+        "from actvh.igr.numerics import denormals_flushed, pool_flushes_denormals\n"
         "den = lambda n: torch.full((n,), 0x000AAAAA, dtype=torch.int32).view(torch.float32)\n"
         "with denormals_flushed():\n"
         "    inside = pool_flushes_denormals()\n"

@@ -13,7 +13,8 @@ from . import precision
 from .complete import Completion, complete, completion_config, estimate_normals
 from .grid import NoSurfaceError, grid_points, mesh_from_sdf, occupancy_grids, reconstruct_mesh, sdf_grid
 from .loss import LossWeights, igr_loss
-from .network import IGRModel, IGRNetwork, build_network, denormals_flushed, gradient, load_model
+from .network import IGRModel, IGRNetwork, build_network, gradient, load_model
+from .numerics import denormals_flushed
 from .train import load_training_samples, train
 
 __all__ = [

@@ -32,9 +32,10 @@ import torch
 from actvh.frame import NormFrame
 
 from .adam import Adam
-from .blas import Products
+from .numerics import Products
 from .loss import LossWeights, eikonal_points, igr_loss, igr_loss_manual
-from .network import IGRModel, denormals_flushed
+from .network import IGRModel
+from .numerics import denormals_flushed
 
 #: schema defaults of ``igr.completion``.
 COMPLETION_DEFAULTS: dict[str, Any] = {
@@ -424,7 +425,7 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
         raise ValueError(f"igr.completion.gradient must be one of {', '.join(GRADIENT_MODES)}, got {mode!r}")
     manual = mode == "manual"
     shift = offset.detach() if manual else offset  # manual: the shift's derivative is taken by hand below
-    blas = run.model.blas if manual else "torch"  # igr.blas: the manual gradient's products (actvh.igr.blas)
+    blas = run.model.blas if manual else "torch"  # igr.blas: the manual gradient's products (actvh.igr.numerics)
     try:
         with denormals_flushed(), Products(blas).threads():  # flushed: 4x faster here (denormals_flushed)
             for step in range(steps):

@@ -197,7 +197,7 @@ def igr_loss_manual(
     respect to the latents, the surface points and the free-space points (a frame shift moves both);
     the Eikonal points are samples, not parameters. The same function as :func:`igr_loss` with either
     gradient mode, summed in another order (last bits). ``blas``: the library of the hidden layers'
-    products in fp32 (:mod:`actvh.igr.blas`; bf16 keeps torch's).
+    products in fp32 (:mod:`actvh.igr.numerics`; bf16 keeps torch's).
     """
     b, n = surface.shape[0], surface.shape[1]
     m = eikonal.shape[1]

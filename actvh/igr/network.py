@@ -10,14 +10,14 @@ the untrained network (with ``z = 0``) the SDF of a sphere of radius ``radius_in
 from __future__ import annotations
 
 import math
-import threading
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import torch
 from torch import nn
+
+from .numerics import denormals_flushed
 
 #: the network keys of the ``igr:`` config block; a checkpoint must match them all.
 NETWORK_KEYS = ("latent_size", "width", "depth", "skip_in", "softplus_beta", "geometric_init", "radius_init")
@@ -32,65 +32,6 @@ NETWORK_DEFAULTS = {"latent_size": 128, "width": 192, "depth": 6, "skip_in": [3]
 #: is the memory the activations take (a 40^3 grid of 64,000 points, 192 wide, in one chunk streams about
 #: 50 MB per layer) and so the time: measured in docs/figures/touch_step_avx2.txt.
 SDF_CHUNK = 8192
-
-_FLUSH = threading.local()
-_POOL = {"checked": False, "flushes": None}  # torch's worker threads: checked once per process
-
-
-def pool_flushes_denormals() -> bool:
-    """Whether every thread of torch's intra-op pool (``torch.get_num_threads()``) flushes denormal
-    floats to zero now: one multiplication of 2^16 denormals per thread, split across the pool."""
-    n = max(1, torch.get_num_threads()) * 65536
-    # a denormal float32 from its bits (a float conversion under the flush would already give 0)
-    x = torch.full((n,), 0x000AAAAA, dtype=torch.int32).view(torch.float32)
-    return bool(((x * 1.0) == 0).all())
-
-
-def _flush_pool_once() -> None:
-    """``torch.set_flush_denormal`` sets the calling thread only. Worker threads inherit it when the
-    pool starts, so the first flushed block of a process with more than one torch thread starts the
-    pool under the flush (when it has not started yet) and checks it; a pool started earlier keeps
-    denormals, which is logged once (the network's work there is then slower, not different)."""
-    if _POOL["checked"] or torch.get_num_threads() <= 1:
-        return
-    _POOL["checked"] = True
-    _POOL["flushes"] = pool_flushes_denormals()
-    if not _POOL["flushes"]:
-        import logging
-
-        logging.getLogger(__name__).warning(
-            "torch's %d worker threads keep denormal floats (their pool started before the first "
-            "flushed block of this process): the network's work on them is slower", torch.get_num_threads())
-
-
-@contextmanager
-def denormals_flushed():
-    """While the block runs, the CPU flushes denormal floats to zero in this thread; torch's worker
-    threads flush from the first block on (started under it, :func:`_flush_pool_once`).
-
-    Softplus with beta 100 drives activations and their gradients into the denormal range far from
-    the surface; without flushing, the first 300-step completion of an episode took 26.8 s instead
-    of 6.4 s on one core here (benchmarks/bench_episode.py, 2026-12-15). Values below 1.2e-38
-    become 0, far below any SDF we resolve. Used around network evaluations only (completion,
-    :meth:`IGRModel.sdf`, :meth:`IGRModel.sign_sdf`, the training steps): scipy's
-    ``cKDTree.query_pairs`` crashes under flush-to-zero (seen in trimesh's ``sample_surface_even``);
-    it runs on the calling thread (or threads started from it), whose setting is restored after the
-    block, never on torch's pool. Training steps from a trained network's state (one thread,
-    2026-12-17): fp32 12.6 s per step without, 0.81 s with; bf16 1.4 s and 0.47 s, with the same
-    parameters to the bit (docs/igr.md). Nested blocks are fine.
-    """
-    depth = getattr(_FLUSH, "depth", 0)
-    if depth == 0:
-        torch.set_flush_denormal(True)
-        _flush_pool_once()
-    _FLUSH.depth = depth + 1
-    try:
-        yield
-    finally:
-        _FLUSH.depth = depth
-        if depth == 0:
-            torch.set_flush_denormal(False)
-
 
 class IGRNetwork(nn.Module):
     """MLP ``f(z, x) -> sdf``.
@@ -236,9 +177,9 @@ class IGRNetwork(nn.Module):
     def sdf_split(self, latent: torch.Tensor, points: torch.Tensor, blas: str = "torch") -> torch.Tensor:
         """SDF values (n,) of one latent (d,) at points (n, 3), without autograd: :meth:`forward`'s function with
         the layers that read the input split into latent and point columns (the latent's share once, as
-        in :meth:`sdf_and_gradient`) and the hidden products in ``blas`` (:mod:`actvh.igr.blas`). Sums run
+        in :meth:`sdf_and_gradient`) and the hidden products in ``blas`` (:mod:`actvh.igr.numerics`). Sums run
         in another order than :meth:`forward`'s: values differ in the last bits (about 1e-7 relative)."""
-        from .blas import Products
+        from .numerics import Products
 
         prod, d, r2 = Products(blas), self.latent_size, math.sqrt(2.0)
         beta, threshold = float(self.activation.beta), float(self.activation.threshold)
@@ -275,9 +216,9 @@ class IGRNetwork(nn.Module):
         no second computation of a slope). The network's weights get no gradient (a latent
         optimisation keeps them fixed). The same function as :meth:`sdf_and_gradient` and autograd;
         the sums run in another order, so values differ in the last bits. ``blas``: which library does
-        the products of the hidden layers here and in the tape's backward (:mod:`actvh.igr.blas`).
+        the products of the hidden layers here and in the tape's backward (:mod:`actvh.igr.numerics`).
         """
-        from .blas import Products
+        from .numerics import Products
 
         prod = Products(blas)
         d = self.latent_size
@@ -365,7 +306,7 @@ class GradientTape:
 
     def __init__(self, network: "IGRNetwork", slopes: list, es: list, grad_rows: int, beta: float,
                  batch_shape: torch.Size, products=None):
-        from .blas import Products
+        from .numerics import Products
 
         self.network, self.slopes, self.es = network, slopes, es
         self.grad_rows, self.beta, self.batch_shape = grad_rows, beta, batch_shape
@@ -476,8 +417,8 @@ class IGRModel:
 
     @property
     def blas(self) -> str:
-        """``torch`` or ``numpy``: what ``igr.blas`` (default auto) resolves to here (:mod:`actvh.igr.blas`)."""
-        from .blas import DEFAULT, resolve_blas
+        """``torch`` or ``numpy``: what ``igr.blas`` (default auto) resolves to here (:mod:`actvh.igr.numerics`)."""
+        from .numerics import DEFAULT, resolve_blas
 
         return resolve_blas(str(self.config.get("blas", DEFAULT)), str(self.device))[0]
 
@@ -501,7 +442,7 @@ class IGRModel:
         pts = np.asarray(points_norm, dtype=np.float32)
         out = np.empty(len(pts), dtype=np.float32)
         blas = self.blas
-        from .blas import Products
+        from .numerics import Products
 
         with denormals_flushed(), Products(blas).threads():
             for a in range(0, len(pts), chunk):

@@ -28,7 +28,8 @@ import numpy as np
 import torch
 
 from .loss import LossWeights, eikonal_points, igr_loss
-from .network import NETWORK_KEYS, IGRNetwork, build_network, denormals_flushed, network_config
+from .network import NETWORK_KEYS, IGRNetwork, build_network, network_config
+from .numerics import denormals_flushed
 from .precision import resolve_precision
 
 log = logging.getLogger(__name__)
@@ -291,7 +292,7 @@ def _train_epoch(
     sums: dict[str, float] = {}
     steps = 0
     state.network.train()
-    with denormals_flushed():  # the network's work only (actvh.igr.network.denormals_flushed)
+    with denormals_flushed():  # the network's work only (actvh.igr.numerics.denormals_flushed)
         for a in range(0, n_shapes, b):
             terms = _train_step(state, points_t, normals_t, order[a:a + b].to(device), gen, cfg, weights, epoch,
                                 device)

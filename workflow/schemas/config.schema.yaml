@@ -318,7 +318,7 @@ properties:
         description: >-
           Which library does the network's fp32 matrix products where no autograd graph is needed (the
           completion's manual gradient, the SDF grids). auto (default) - numpy on an AMD CPU whose numpy
-          uses OpenBLAS, else torch (actvh.igr.blas; read from the machine, not timed, and recorded in
+          uses OpenBLAS, else torch (actvh.igr.numerics; read from the machine, not timed, and recorded in
           episode.json); torch - torch's BLAS (MKL in the pip wheels); numpy - numpy's (OpenBLAS),
           faster on AMD EPYC CPUs (docs/igr.md, "The products' library and the banded SDF grid").
           Values differ in the last bits, as between two CPUs.
