@@ -1,7 +1,7 @@
 """One completion step at the paper's network size: the plain IGR formulation against ours, one run.
 
     python benchmarks/bench_step.py [--size paper|default] [--points 1000] [--rounds 7] [--steps 6] [--chains 3]
-        [--variants "plain,ours fp32 expl,ours fp32 man"]
+        [--variants "plain,ours fp32 man"]
 
 Both sides optimise one shape latent of a randomly initialised network (geometric init; the speed does
 not depend on the weights) on the same synthetic cloud (a sphere of radius 0.5, normalised frame,
@@ -21,11 +21,11 @@ N(0, 0.01^2) noise and 1/8 as many uniform in [-1.8, 1.8]^3), with Adam, on one 
 * ``ours fp32`` / ``ours bf16``: :func:`actvh.igr.complete` (one forward pass for surface and
   Eikonal points, network weights frozen, denormals flushed around the network's work), with
   ``precision`` forced. ``ours auto`` is what ``igr.completion.precision: auto`` picks here.
-  ``... expl``: the same with ``igr.completion.gradient: explicit``
-  (:meth:`actvh.igr.network.IGRNetwork.sdf_and_gradient`: the latent's share of the first and skip layers
-  once per chain, the gradient by an explicit reverse pass instead of ``create_graph``); ``... man``
-  with ``gradient: manual`` (:func:`actvh.igr.loss.igr_loss_manual`: that pass and then the loss's
-  derivatives with respect to the latent by hand, :class:`actvh.igr.network.GradientTape`, no graph);
+  ``... man``: the same with ``gradient: manual`` (:func:`actvh.igr.loss.igr_loss_manual`: the
+  latent's share of the first and skip layers once per chain, the gradient by an explicit reverse pass
+  instead of ``create_graph``, and then the loss's derivatives with respect to the latent by hand,
+  :class:`actvh.igr.tape.GradientTape`, no graph; the ``expl`` variants of earlier records were
+  ``gradient: explicit``, retired on 2026-12-24);
   ``... man np`` the same with the hidden layers' products in numpy's BLAS (``igr.blas: numpy``).
 * ``--chains C``: ours optimises C chains batched (``shape_samples: chains``), against C plain
   steps one after the other.
@@ -157,8 +157,6 @@ def main(argv=None) -> int:
                                                    ftz=True),
         "ours fp32": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c),
         "ours bf16": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c),
-        "ours fp32 expl": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c, "explicit"),
-        "ours bf16 expl": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c, "explicit"),
         "ours fp32 man": lambda: ours_steps(model, points, normals, args.points, args.steps, "fp32", c, "manual"),
         "ours fp32 man np": lambda: ours_steps(model_np, points, normals, args.points, args.steps, "fp32", c, "manual"),
         "ours bf16 man": lambda: ours_steps(model, points, normals, args.points, args.steps, "bf16", c, "manual"),

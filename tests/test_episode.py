@@ -95,7 +95,7 @@ def test_episode_writes_every_output(episode):
     # the completion's settings as the episode used them (the model's igr.completion with defaults)
     completion = on_disk["completion"]
     assert completion["steps"] == 40 and completion["steps_after_touch"] == 20
-    assert completion["gradient"] in ("autograd", "explicit", "manual")
+    assert completion["gradient"] in ("autograd", "manual")
     assert completion["precision_used"] in ("fp32", "bf16")
 
     # the clouds grow by one disc per contact, and the masks mark exactly those points

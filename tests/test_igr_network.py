@@ -151,35 +151,28 @@ def test_network_evaluations_flush_denormals_and_restore():
     {"latent_size": 8, "width": 48, "depth": 5, "skip_in": [1, 3], "softplus_beta": 10},
     {"latent_size": 0, "width": 32, "depth": 3, "skip_in": [1], "softplus_beta": 100},
 ])
-def test_sdf_and_gradient_is_forward_and_autograd_gradient_with_the_same_derivatives(size):
-    """The explicit pass (igr.completion.gradient: explicit) gives the SDF, its point gradient and the
-    derivatives of a loss on both with respect to the latent and the points that autograd's
-    create_graph gives (float64: to rounding)."""
+def test_the_tapes_sdf_and_gradient_are_forward_and_autograds(size):
+    """The manual gradient's pass (sdf_gradient_tape: the latent's share once per shape, an explicit
+    reverse pass) gives forward's SDF and autograd's point gradient (float64: to rounding); its
+    derivatives are test_manual_loss_derivatives_are_autograds'."""
     net = build_network(size, seed=1).double()
     for p in net.parameters():
         p.requires_grad_(False)
     gen = torch.Generator().manual_seed(2)
     d = size["latent_size"]
-    z = (torch.randn(2, d, generator=gen, dtype=torch.float64) * 0.3).requires_grad_(True)
+    z = torch.randn(2, d, generator=gen, dtype=torch.float64) * 0.3
     x = (torch.rand(2, 40, 3, generator=gen, dtype=torch.float64) * 2 - 1).requires_grad_(True)
-    n = torch.randn(2, 40, 3, generator=gen, dtype=torch.float64)
-
-    def loss(f, g):
-        return f.abs().mean() + (g - n).norm(dim=-1).mean() + 0.1 * ((g.norm(dim=-1) - 1) ** 2).mean()
-
     f_ref = net(z[:, None, :], x)
     g_ref = gradient(f_ref, x)
-    f_new, g_new = net.sdf_and_gradient(z[:, None, :], x)
+    f_new, g_new, _ = net.sdf_gradient_tape(z[:, None, :], x.detach())
     assert f_new.shape == f_ref.shape and g_new.shape == g_ref.shape
     assert torch.allclose(f_new, f_ref, atol=1e-12) and torch.allclose(g_new, g_ref, atol=1e-10)
-    inputs = [z, x] if d else [x]
-    d_ref = torch.autograd.grad(loss(f_ref, g_ref), inputs)
-    d_new = torch.autograd.grad(loss(f_new, g_new), inputs)
-    for a, b in zip(d_ref, d_new):
-        assert torch.allclose(a, b, atol=1e-10)
+    # the gradient of the first rows only
+    _, g_part, _ = net.sdf_gradient_tape(z[:, None, :], x.detach(), grad_rows=7)
+    assert g_part.shape == (2, 7, 3) and torch.allclose(g_part, g_ref[:, :7], atol=1e-10)
 
 
-def test_igr_loss_explicit_gradient_equals_autograd_and_rejects_another_mode():
+def test_igr_loss_under_bf16_autocast_and_rejects_another_mode():
     from actvh.igr.loss import LossWeights, igr_loss
 
     net = build_network({"latent_size": 8, "width": 48, "depth": 4, "skip_in": [2]}, seed=0)
@@ -189,18 +182,14 @@ def test_igr_loss_explicit_gradient_equals_autograd_and_rejects_another_mode():
     eik = torch.rand(3, 35, 3, generator=gen) * 2 - 1
     w = LossWeights(normal=1.0, eikonal=0.1, latent=0.01)
     total_a, terms_a = igr_loss(net, z, surf, nrm, eik, w, gradient_mode="autograd")
-    total_e, terms_e = igr_loss(net, z, surf, nrm, eik, w, gradient_mode="explicit")
-    assert terms_a.keys() == terms_e.keys()
-    for key in terms_a:
-        assert terms_e[key] == pytest.approx(terms_a[key], rel=1e-5, abs=1e-7)
-    # under bf16 autocast both round differently, but to bf16's precision they agree
+    assert set(terms_a) == {"surface", "normal", "eikonal", "latent", "total"}
+    # under bf16 autocast the terms round differently, but agree to bf16's precision
     bf_a = igr_loss(net, z, surf, nrm, eik, w, "bf16", gradient_mode="autograd")[1]
-    bf_e = igr_loss(net, z, surf, nrm, eik, w, "bf16", gradient_mode="explicit")[1]
     for key in ("surface", "normal", "eikonal", "total"):
-        assert bf_e[key] == pytest.approx(terms_a[key], rel=3e-2, abs=1e-3)
         assert bf_a[key] == pytest.approx(terms_a[key], rel=3e-2, abs=1e-3)
-    with pytest.raises(ValueError, match="igr.completion.gradient"):
-        igr_loss(net, z, surf, nrm, eik, w, gradient_mode="numeric")
+    for mode in ("numeric", "explicit"):  # explicit was retired
+        with pytest.raises(ValueError, match="igr.completion.gradient"):
+            igr_loss(net, z, surf, nrm, eik, w, gradient_mode=mode)
 
 
 @pytest.mark.parametrize("size", [
@@ -210,8 +199,8 @@ def test_igr_loss_explicit_gradient_equals_autograd_and_rejects_another_mode():
 ])
 def test_manual_loss_derivatives_are_autograds(size):
     """igr.completion.gradient: manual (igr_loss_manual) gives the loss and its derivatives with respect
-    to the latents, the surface points and the free-space points that autograd gives through
-    sdf_and_gradient, in float64 to rounding (softplus's linear branch beyond beta * a > threshold
+    to the latents, the surface points and the free-space points that autograd gives (create_graph
+    through the forward pass), in float64 to rounding (softplus's linear branch beyond beta * a > threshold
     switched off: there autograd's slope is 1 and the kept sigmoid's 1 - 2e-9)."""
     from actvh.igr.loss import LossWeights, igr_loss_manual
 
@@ -230,7 +219,12 @@ def test_manual_loss_derivatives_are_autograds(size):
     nw[0] = 0.0
     w = LossWeights(normal=1.0, eikonal=0.1, latent=0.01, free_space=2.0)
     pts = torch.cat([surf, eik, free], dim=1)
-    f, g = net.sdf_and_gradient(z[:, None, :], pts)
+
+    def sdf_and_gradient():
+        f = net(z[:, None, :], pts)
+        return f, gradient(f, pts)
+
+    f, g = sdf_and_gradient()
     total = (f[:, :n].abs().mean() + ((g[:, :n] - nrm).norm(dim=-1) * nw).mean()
              + 0.1 * ((g[:, n:n + m].norm(dim=-1) - 1) ** 2).mean() + 2.0 * torch.relu(0.3 - f[:, n + m:]).mean())
     if d:
@@ -246,7 +240,7 @@ def test_manual_loss_derivatives_are_autograds(size):
         assert torch.allclose(a, b_, rtol=1e-10, atol=1e-13)
     # with softplus's threshold (the network as built): autograd's slope is 1 beyond it, within 2e-9 of ours
     net.activation.threshold = 20.0
-    f, g = net.sdf_and_gradient(z[:, None, :], pts)
+    f, g = sdf_and_gradient()
     total = (f[:, :n].abs().mean() + ((g[:, :n] - nrm).norm(dim=-1) * nw).mean()
              + 0.1 * ((g[:, n:n + m].norm(dim=-1) - 1) ** 2).mean() + 2.0 * torch.relu(0.3 - f[:, n + m:]).mean())
     want_surf = torch.autograd.grad(total, surf)[0]
@@ -254,7 +248,7 @@ def test_manual_loss_derivatives_are_autograds(size):
 
 
 def test_manual_loss_in_fp32_and_under_bf16_autocast():
-    """In fp32 the manual loss and latent derivatives are the explicit mode's to rounding; under bf16
+    """In fp32 the manual loss and latent derivatives are autograd's to rounding; under bf16
     autocast (igr.completion.precision: bf16; the forward pass in bf16, the derivatives' products in
     fp32) to bf16's precision."""
     from actvh.igr.loss import LossWeights, igr_loss, igr_loss_manual
@@ -267,7 +261,7 @@ def test_manual_loss_in_fp32_and_under_bf16_autocast():
     surf, nrm = torch.rand(3, 30, 3, generator=gen) - 0.5, torch.randn(3, 30, 3, generator=gen)
     eik = torch.rand(3, 35, 3, generator=gen) * 2 - 1
     w = LossWeights(normal=1.0, eikonal=0.1, latent=0.01)
-    total, want = igr_loss(net, z, surf, nrm, eik, w, gradient_mode="explicit")
+    total, want = igr_loss(net, z, surf, nrm, eik, w, gradient_mode="autograd")
     want_z = torch.autograd.grad(total, z)[0]
     for precision, rel in (("fp32", 1e-5), ("bf16", 3e-2)):
         terms, z_bar, surf_bar, free_bar = igr_loss_manual(net, z, surf, nrm, eik, w, precision)
@@ -277,9 +271,9 @@ def test_manual_loss_in_fp32_and_under_bf16_autocast():
         assert float((z_bar - want_z).abs().max()) <= 2 * rel * float(want_z.abs().max())
 
 
-def test_manual_completion_follows_the_explicit_one():
-    """complete(gradient="manual") runs the explicit mode's optimisation (frame shift and free space
-    included): fp32 sums in another order, so the latents agree to a few 1e-6, the losses to 1e-5."""
+def test_manual_completion_follows_the_autograd_one():
+    """complete(gradient="manual") runs autograd's optimisation (frame shift and free space included):
+    fp32 sums in another order, so the latents agree to a few 1e-6, the losses to 1e-5."""
     from actvh.igr.complete import complete
 
     net = build_network({"latent_size": 8, "width": 48, "depth": 4, "skip_in": [2]}, seed=0)
@@ -290,17 +284,18 @@ def test_manual_completion_follows_the_explicit_one():
     pts, nrm = p[p[:, 0] < 0.3] * 0.05, p[p[:, 0] < 0.3]
     free = np.array([[[0.2, 0.0, 0.0], [0.06, 0.0, 0.0]]])
     out = {}
-    for mode in ("explicit", "manual"):
+    for mode in ("autograd", "manual"):
         out[mode] = complete(model, pts, nrm, steps=40, seed=1, view_direction=np.array([1.0, 0.0, 0.0]),
                              chains=2, points_per_step=64, free_space=True, free_space_points_per_step=16,
                              free_segments_m=free, free_radius_m=0.01, gradient=mode)
-    e, m = out["explicit"], out["manual"]
+    e, m = out["autograd"], out["manual"]
     assert e.info["free_points_per_step"] == 16 and e.info["offset_optimised"]
     assert np.abs(m.chain_latents - e.chain_latents).max() < 1e-4 * max(1.0, np.abs(e.chain_latents).max())
     assert m.offset_norm == pytest.approx(e.offset_norm, abs=1e-5) and e.offset_norm != 0
     assert np.allclose(m.losses, e.losses, rtol=1e-4, atol=1e-6)
-    with pytest.raises(ValueError, match="igr.completion.gradient"):
-        complete(model, pts, nrm, steps=2, gradient="numeric")
+    for mode in ("numeric", "explicit"):
+        with pytest.raises(ValueError, match="igr.completion.gradient"):
+            complete(model, pts, nrm, steps=2, gradient=mode)
 
 
 def test_the_first_flushed_block_starts_torch_worker_threads_flushing():

@@ -2,6 +2,12 @@
 regularisation network (auto-decoder), its training, and shape completion with shape samples
 by latent optimisation. See ``docs/igr.md``.
 
+One concept per module: ``network`` (the net, :class:`IGRModel`, :func:`load_model`), ``tape`` (the
+manual gradient's pass and :class:`~actvh.igr.tape.GradientTape`), ``loss`` (the IGR loss, by
+autograd and by hand), ``numerics`` (denormal flushing, the products' library), ``precision`` (bf16 or
+fp32), ``adam``, ``complete`` (the latent optimisation), ``grid`` (the SDF grid, meshes, occupancy),
+``train``; the frame is :mod:`actvh.frame`.
+
 Public API (``docs/architecture.md``): :func:`load_model`, :func:`complete`, :class:`Completion`,
 :class:`NormFrame`, :func:`reconstruct_mesh`, :func:`occupancy_grids`, :class:`NoSurfaceError`,
 :func:`train`, :class:`IGRModel`, :class:`IGRNetwork`, :func:`gradient`, :func:`igr_loss`.

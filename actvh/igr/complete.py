@@ -68,9 +68,10 @@ COMPLETION_DEFAULTS: dict[str, Any] = {
 
 
 #: values of ``igr.completion.gradient`` (docs/igr.md): autograd with ``create_graph`` (IGR's own
-#: arithmetic), ``explicit`` (:meth:`IGRNetwork.sdf_and_gradient`, then autograd for the loss's
-#: derivatives), ``manual`` (:func:`actvh.igr.loss.igr_loss_manual`: every derivative by hand, no graph).
-GRADIENT_MODES = ("autograd", "explicit", "manual")
+#: arithmetic), ``manual`` (:func:`actvh.igr.loss.igr_loss_manual`: every derivative by hand, no graph; the
+#: default). ``explicit`` (an explicit reverse pass, then autograd for the loss's derivatives), the default
+#: between commits 7011ef4 and f8d4da7, was retired on 2026-12-24: no config used it since.
+GRADIENT_MODES = ("autograd", "manual")
 
 
 @dataclass

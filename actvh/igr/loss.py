@@ -140,9 +140,8 @@ def igr_loss(
     free_points : (B, P, 3) tensor or None, points known to be at least ``free_clearance`` outside the
         surface (normalised); adds ``weights.free_space * mean relu(free_clearance - f(x))``.
     free_clearance : float, normalised units (the finger radius times the frame's scale).
-    gradient_mode : "autograd" (:func:`gradient` with ``create_graph``) or "explicit"
-        (:meth:`IGRNetwork.sdf_and_gradient`: the latent terms once per shape and an explicit reverse
-        pass; the same function, faster, last bits differ; ``igr.completion.gradient``).
+    gradient_mode : "autograd" (:func:`gradient` with ``create_graph``, IGR's own arithmetic); the
+        default completion's ``manual`` is :func:`igr_loss_manual`.
 
     Returns
     -------
@@ -158,17 +157,13 @@ def igr_loss(
     if free_points is not None:
         parts.append(free_points.to(surface.dtype))
     points = torch.cat(parts, dim=1)
-    if gradient_mode == "explicit":
-        with autocast_context(precision, points.device):
-            f, g = network.sdf_and_gradient(latent[:, None, :], points)
-        f, g = f.float(), g.float()
-    elif gradient_mode == "autograd":
-        with autocast_context(precision, points.device):
-            f = network(latent[:, None, :], points)
-        f = f.float()
-        g = gradient(f, points).float()
-    else:
-        raise ValueError(f"igr.completion.gradient must be 'autograd' or 'explicit', got {gradient_mode!r}")
+    if gradient_mode != "autograd":
+        raise ValueError(f"igr_loss: igr.completion.gradient must be 'autograd' here ('manual' is igr_loss_manual), "
+                         f"got {gradient_mode!r}")
+    with autocast_context(precision, points.device):
+        f = network(latent[:, None, :], points)
+    f = f.float()
+    g = gradient(f, points).float()
     t = _loss_terms(f, g, n, eikonal.shape[1], normals, normal_weights, latent, weights,
                     free_clearance if free_points is not None else None)
     return t.total, t.floats()

@@ -432,9 +432,9 @@ properties:
             enum: [auto, fp32, bf16]
             default: fp32
           gradient:
-            description: How the completion computes the SDF's gradient for the normal and Eikonal terms. autograd (IGR's own arithmetic; config/paper.yaml) differentiates the network with create_graph; explicit splits the layers that read the input into latent and point columns (the latent's share once per chain) and runs an explicit reverse pass (the same function, faster; sums in another order, so results differ in the last bits); manual computes the same pass and then every derivative of the loss by hand, without autograd's graph and without the gradient of the free-space points, which only their SDF enters (the same function again, faster still; the default). docs/igr.md, "The manual gradient".
+            description: How the completion computes the SDF's gradient for the normal and Eikonal terms. autograd (IGR's own arithmetic; config/paper.yaml) differentiates the network with create_graph; manual splits the layers that read the input into latent and point columns (the latent's share once per chain), runs an explicit reverse pass and then every derivative of the loss by hand, without autograd's graph and without the gradient of the free-space points, which only their SDF enters (the same function, faster; sums in another order, so results differ in the last bits; the default). docs/igr.md, "The manual gradient". (explicit, the reverse pass with autograd for the loss's derivatives, was retired on 2026-12-24.)
             type: string
-            enum: [autograd, explicit, manual]
+            enum: [autograd, manual]
             default: manual
           optimise_offset:
             description: For a one-view cloud (view direction given, no fixed frame), optimise a shift of the frame centre along the view axis jointly with the latent.
