@@ -284,7 +284,7 @@ def plot_mesh_grid(rows: list[dict], methods: list[str], out_base: str | Path, k
     n_cols = len(methods) + 1
     fig = plt.figure(figsize=(1.9 * n_cols, 2.0 * len(rows)))
     for r, row in enumerate(rows):
-        from actvh.methods._episode import load_mesh
+        from actvh.methods import load_mesh
 
         gt = load_mesh(Path(row["episode_dir"]) / files.OBJECT_WORLD)
         touches = read_touch_points(row["episode_dir"], k)
@@ -310,7 +310,7 @@ def plot_mesh_grid(rows: list[dict], methods: list[str], out_base: str | Path, k
 def plot_sequence(episode_dir: str | Path, method_dir: str | Path, out_base: str | Path, run: str = "",
                   ks: list[int] | None = None, max_faces: int = 4000) -> list[Path]:
     """Fig. 7: the reconstruction in ``method_dir`` after each touch k (and the truth), touches in green."""
-    from actvh.methods._episode import episode_ks, load_mesh
+    from actvh.methods import episode_ks, load_mesh
 
     ks = list(ks) if ks is not None else episode_ks(episode_dir)
     if not ks:

@@ -74,7 +74,7 @@ def _one(task: dict) -> list[dict]:
     from actvh import episode_files as files
     from actvh import igr
     from actvh import metrics as M
-    from actvh.methods._episode import EpisodeInputs, load_mesh
+    from actvh.methods import EpisodeInputs, load_mesh
 
     torch.set_num_threads(1)
     cfg = _settings(task["config"])

@@ -26,9 +26,10 @@ Adding a baseline: write ``mypkg/mymethod.py`` with ``reconstruct``, then add ``
 
 from actvh.methods._base import (BUILTIN_PACKAGE, Method, MethodError, MethodFailed, available_methods,  # noqa: F401
                                  check_mesh, check_method_config, from_open3d, get_method, open3d_cloud)
-from actvh.methods._episode import (COLUMNS, EpisodeInputs, collect_metrics, evaluate_episode,
-                                    evaluate_episode_methods, read_cloud)
+from actvh.methods._episode import (COLUMNS, EpisodeInputs, collect_metrics, episode_ks, evaluate_episode,
+                                    evaluate_episode_methods, load_mesh, read_cloud)
 
 __all__ = ["Method", "MethodError", "MethodFailed", "available_methods", "get_method", "check_mesh",
            "check_method_config", "open3d_cloud", "from_open3d",
-           "COLUMNS", "EpisodeInputs", "collect_metrics", "evaluate_episode", "evaluate_episode_methods", "read_cloud"]
+           "COLUMNS", "EpisodeInputs", "collect_metrics", "episode_ks", "evaluate_episode", "evaluate_episode_methods",
+           "load_mesh", "read_cloud"]

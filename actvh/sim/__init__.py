@@ -19,8 +19,9 @@ from .collision import cache_is_fresh, load_or_compute
 from .config import DEFAULT_SIM_CONFIG, resolve_sim_config
 from .planning import RobotPicture, TouchPlan, TouchPlanner
 from .robot import HOME_QPOS, READY_QPOS, TRANSFER_QPOS, ArmIK, ArmInfo, IKSolution, load_arm
-from .scene import TABLE_FRICTION, Scene, add_table, build_scene, placement_transform, split_run
+from .scene import Scene, build_scene, placement_transform, split_run
 from .touch import OUTCOMES, TouchResult
+from .world import TABLE_FRICTION, add_table
 
 __all__ = [
     "ArmIK", "ArmInfo", "CameraCloud", "DEFAULT_SIM_CONFIG", "HOME_QPOS", "IKSolution", "OUTCOMES",

@@ -3,7 +3,7 @@
 A real robot knows its kinematics, the table, what it has observed of the object (the camera
 cloud, the touch discs) and its current reconstruction; it does not know the true object.
 :class:`TouchPlanner` owns a MuJoCo model of the arm with the finger and the table only (built by
-the same :func:`actvh.sim.scene._new_spec` and :func:`actvh.sim.scene.add_arm` as the true scene,
+the same :func:`actvh.sim.world.new_spec` and :func:`actvh.sim.world.add_arm` as the true scene,
 no object, no camera) and checks a touch against a :class:`RobotPicture` of the object.
 
 A touch (world metres): the finger tip moves from its home pose to the start ``start = target -
@@ -48,7 +48,7 @@ from .. import uncertainty
 from ..frame import to_metres
 from .config import resolve_sim_config
 from .robot import TRANSFER_QPOS, ArmIK, wrist_reach
-from .scene import TABLE, _new_spec, add_arm
+from .world import TABLE, add_arm, new_spec
 
 #: Spacing (m) of the points sampled on each arm link's collision geometry (surface and inside).
 LINK_SAMPLE_M = 0.01
@@ -230,7 +230,7 @@ class TouchPlanner:
 
     def __init__(self, sim_config: dict | None = None):
         self.config = resolve_sim_config(sim_config)
-        spec = _new_spec("robot_planner", self.config)
+        spec = new_spec("robot_planner", self.config)
         self.arm = add_arm(spec, self.config)
         try:
             self.model = spec.compile()
