@@ -156,8 +156,7 @@ def run_one(task: dict) -> str:
     obj = task["run"].split("@")[0]
     mesh = trimesh.load(REPO / "results/dataset" / obj / "mesh.ply", force="mesh", process=False)
     scene = sim.build_scene(mesh, task["run"], cfg["sim"], cache_dir=REPO / "results/sim" / obj)
-    episodes = dict(cfg["episodes"])
-    episodes["actvh"] = {**episodes.get("actvh", {}), "fallback": True}
+    episodes = dict(cfg["episodes"])  # the config's policies (fallback as it says), then the variant's
     episodes.update(episode_over)
     for key, value in policy_over.items():
         for pol in POLICY_KEYS[key]:
