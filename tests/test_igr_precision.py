@@ -35,7 +35,7 @@ def test_amx_means_bf16_without_timing(monkeypatch):
 
 
 def test_a_timed_decision_keeps_its_times_out_of_the_reason(monkeypatch):
-    """Two runs' episode.json differ only in keys named as times (tests/slurm/compare_runs.py): the reason
+    """Two runs' episode.json differ only in keys named as times (tests/slurm/compare_trees.py): the reason
     text carries no measured time; the times are matmul_*_s; the log line still quotes them."""
     P.bf16_evidence.cache_clear()
     monkeypatch.setattr(P, "cpu_flags", lambda cpuinfo=None: {"avx512_bf16"})

@@ -37,7 +37,7 @@ import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).parent / "slurm"))
-from compare_runs import compare_runs  # noqa: E402
+from compare_trees import compare_trees  # noqa: E402
 
 pytestmark = pytest.mark.slurm
 
@@ -193,7 +193,7 @@ def test_every_job_ran_as_a_slurm_job(runs):
 
 
 def test_slurm_results_equal_the_local_ones(runs):
-    result = compare_runs(runs["local"], runs["slurm"])
+    result = compare_trees(runs["local"], runs["slurm"])
     assert not result["only_a"] and not result["only_b"], (result["only_a"], result["only_b"])
     assert not result["different"], result["different"]
     assert len(result["identical"]) > 250, len(result["identical"])

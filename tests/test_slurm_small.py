@@ -18,7 +18,7 @@ import trimesh
 import yaml
 from test_slurm import CLUSTER, MODE, REPO, SNAKEMAKE, _cluster_mode, _jobs, _run, _slurm_states, _submissions
 
-from compare_runs import compare_runs
+from compare_trees import compare_trees
 
 pytestmark = pytest.mark.slow
 
@@ -64,6 +64,6 @@ def test_three_jobs_run_as_slurm_jobs_and_equal_the_local_ones(small_cluster, tm
     assert set(states.values()) == {"COMPLETED"}, states
     for rule, jobid, _ in slurm_jobs:
         assert f"rule_{rule}" in submitted[jobid][1].parts, submitted[jobid]
-    result = compare_runs(runs["local"][0], runs["slurm"][0])
+    result = compare_trees(runs["local"][0], runs["slurm"][0])
     assert not result["only_a"] and not result["only_b"] and not result["different"], result
     assert set(TARGETS) <= set(result["identical"]) | set(result["equal_without_timing"]), result

@@ -196,7 +196,7 @@ def _repeat_row(k_prev: int, row_prev: dict, k: int, out_dir: Path) -> dict:
 
 #: Files of an episode folder that hold only times (left out of the fingerprint), and the keys of
 #: ``episode.json`` that are times (dropped before it is hashed: ``seconds``, ``*_seconds_*``,
-#: ``elapsed*`` and ``*_s``, as tests/slurm/compare_runs.py reads them): a rerun that changes nothing
+#: ``elapsed*`` and ``*_s``, as tests/slurm/compare_trees.py reads them): a rerun that changes nothing
 #: else keeps every method's results.
 _TIMING_FILES = (files.TIMINGS_CSV,)
 _TIMING_KEY = re.compile(r"(^|_)seconds($|_)|^elapsed|_s$")

@@ -72,7 +72,7 @@ def train_samples(wildcards=None):
 
 
 #: where the run's time went (rule run_cost), made once everything else exists; beside the benchmark files
-#: it is made from (times: tests/slurm/compare_runs.py leaves results/benchmarks/ out)
+#: it is made from (times: tests/slurm/compare_trees.py leaves results/benchmarks/ out)
 RUN_COST = "results/benchmarks/run_cost.md"
 
 

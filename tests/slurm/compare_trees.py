@@ -1,6 +1,6 @@
 """Compare the results/ of two runs of the workflow (a local one and a SLURM one) file by file.
 
-    python tests/slurm/compare_runs.py RUN_A RUN_B     # prints the counts and every difference
+    python tests/slurm/compare_trees.py RUN_A RUN_B     # prints the counts and every difference
 
 Every file under ``results/`` except ``results/logs/`` and ``results/benchmarks/`` (times and memory of
 each job) is compared. Bytes first; a file whose bytes differ is compared again after leaving out what
@@ -91,7 +91,7 @@ def equal_without_timing(path_a: Path, path_b: Path) -> bool:
     return False
 
 
-def compare_runs(run_a: str | Path, run_b: str | Path) -> dict[str, list[str]]:
+def compare_trees(run_a: str | Path, run_b: str | Path) -> dict[str, list[str]]:
     """``identical`` (bytes), ``equal_without_timing``, ``different``, ``only_a``, ``only_b``: sorted paths."""
     run_a, run_b = Path(run_a), Path(run_b)
     files_a, files_b = result_files(run_a), result_files(run_b)
@@ -109,7 +109,7 @@ def compare_runs(run_a: str | Path, run_b: str | Path) -> dict[str, list[str]]:
 
 
 def main(argv: list[str]) -> int:
-    result = compare_runs(argv[0], argv[1])
+    result = compare_trees(argv[0], argv[1])
     for key, paths in result.items():
         print(f"{key}: {len(paths)}")
         if key != "identical":
