@@ -16,45 +16,19 @@ from actvh.episode import (completion_normals, CSV_COLUMNS, TIMING_COLUMNS, Obje
                            episode_settings, run_episode, run_episode_from_files, sub_seed)
 from actvh.sim import build_scene
 from actvh.touch_cloud import read_cloud
+from conftest import TINY_BOX, TINY_BOX_IGR, TINY_SIM
 
-TINY = {
-    "latent_size": 8, "width": 32, "depth": 3, "skip_in": [2], "epochs": 8, "shapes_per_batch": 3,
-    "points_per_shape": 256, "points_pool": 1024, "lr_step_epochs": 50, "precision": "fp32",
-    "checkpoint_every": 100, "seed": 0,
-    "completion": {"steps": 40, "steps_after_touch": 20, "sample_every": 10, "points_per_step": 128},
-}
-BOX = (0.06, 0.08, 0.10)
-SIM = {"camera": {"width": 320, "height": 240}}
+TINY = {**TINY_BOX_IGR,
+        "completion": {"steps": 40, "steps_after_touch": 20, "sample_every": 10, "points_per_step": 128}}
+BOX = TINY_BOX
+SIM = TINY_SIM
 COARSE = {"resolution": 24}  # grids of the secondary episodes (the main one uses the default 40^3)
-
-
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    """One torch thread: the shared 2-core machine is faster without oversubscription."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
-
-
-def _normalised_samples(mesh, n, seed):
-    m = mesh.copy()
-    m.apply_translation(-m.bounds.mean(axis=0))
-    m.apply_scale(2.0 / m.extents.max())
-    pts, fi = trimesh.sample.sample_surface(m, n, seed=seed)
-    return pts.astype(np.float32), m.face_normals[fi].astype(np.float32)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 @pytest.fixture(scope="module")
-def tiny_model_path(tmp_path_factory, one_thread):
-    """A tiny IGR checkpoint trained from scratch on three boxes (a few seconds)."""
-    shapes = [trimesh.creation.box(extents=e) for e in [(1, 1, 1), (0.6, 0.8, 1.0), (0.5, 1.0, 0.7)]]
-    data = [_normalised_samples(s, 1024, i) for i, s in enumerate(shapes)]
-    pts = np.stack([d[0] for d in data])
-    nrm = np.stack([d[1] for d in data])
-    path = tmp_path_factory.mktemp("igr") / "model.pt"
-    igr.train([], TINY, path, data=(pts, nrm, ["a@r0", "b@r0", "c@r0"]))
-    return path
+def tiny_model_path(tiny_box_model_path):
+    return tiny_box_model_path
 
 
 @pytest.fixture(scope="module")
@@ -63,9 +37,8 @@ def tiny_model(tiny_model_path):
 
 
 @pytest.fixture(scope="module")
-def box_scene(tmp_path_factory):
-    return build_scene(trimesh.creation.box(extents=BOX), "tiny_box", SIM,
-                       cache_dir=tmp_path_factory.mktemp("sim"))
+def box_scene(tiny_box_scene):
+    return tiny_box_scene
 
 
 @pytest.fixture(scope="module")

@@ -11,13 +11,7 @@ from actvh.igr.loss import LossWeights
 from actvh.policies import PolicyState, make_policy
 
 
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    """One torch thread: the shared 2-core machine is far faster without oversubscription."""
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def test_free_segment_is_the_tip_sphere_centre_path():

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import torch
 import trimesh
 import yaml
 
@@ -18,49 +17,28 @@ from actvh.cli import main
 from actvh.config_check import ConfigError, load_config
 from actvh.episode import run_episode
 from actvh.next_touch import InputError, read_touches_csv, workspace_reachable
-from actvh.sim import build_scene
 from actvh.touch_cloud import read_cloud
+from conftest import TINY_BOX, TINY_BOX_IGR, TINY_SIM
 
-TINY = {
-    "latent_size": 8, "width": 32, "depth": 3, "skip_in": [2], "epochs": 8, "shapes_per_batch": 3,
-    "points_per_shape": 256, "points_pool": 1024, "lr_step_epochs": 50, "precision": "fp32",
-    "checkpoint_every": 100, "seed": 0,
-    # the default config's gradient and free space, so that one end-to-end path runs them
-    "completion": {"steps": 40, "steps_after_touch": 20, "sample_every": 10, "points_per_step": 128,
-                   "gradient": "manual", "free_space": True},
-}
-BOX = (0.06, 0.08, 0.10)
-SIM = {"camera": {"width": 320, "height": 240}}
+TINY = {**TINY_BOX_IGR,
+        # the default config's gradient and free space, so that one end-to-end path runs them
+        "completion": {"steps": 40, "steps_after_touch": 20, "sample_every": 10, "points_per_step": 128,
+                       "gradient": "manual", "free_space": True}}
+BOX = TINY_BOX
+SIM = TINY_SIM
 TOUCHES = 2
 REPO = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module", autouse=True)
-def one_thread():
-    n = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(n)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 @pytest.fixture(scope="module")
-def tiny_model_path(tmp_path_factory, one_thread):
-    """A tiny IGR checkpoint trained from scratch on three boxes (a few seconds)."""
-    data = []
-    for i, e in enumerate([(1, 1, 1), (0.6, 0.8, 1.0), (0.5, 1.0, 0.7)]):
-        m = trimesh.creation.box(extents=e)
-        m.apply_scale(2.0 / m.extents.max())
-        pts, fi = trimesh.sample.sample_surface(m, 1024, seed=i)
-        data.append((pts.astype(np.float32), m.face_normals[fi].astype(np.float32)))
-    path = tmp_path_factory.mktemp("igr") / "model.pt"
-    igr.train([], TINY, path, data=(np.stack([d[0] for d in data]), np.stack([d[1] for d in data]),
-                                    ["a@r0", "b@r0", "c@r0"]))
-    return path
+def tiny_model_path(tiny_box_model_path):
+    return tiny_box_model_path
 
 
 @pytest.fixture(scope="module")
-def box_scene(tmp_path_factory):
-    return build_scene(trimesh.creation.box(extents=BOX), "tiny_box", SIM, cache_dir=tmp_path_factory.mktemp("sim"))
+def box_scene(tiny_box_scene):
+    return tiny_box_scene
 
 
 def _touch_rows_before(rows, k):

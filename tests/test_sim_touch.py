@@ -12,9 +12,10 @@ BOX_EXTENTS = (0.08, 0.16, 0.20)
 
 
 @pytest.fixture(scope="module")
-def box_scene(tmp_path_factory):
-    box = trimesh.creation.box(extents=BOX_EXTENTS)
-    return build_scene(box, "test_box", {}, cache_dir=tmp_path_factory.mktemp("box"))
+def box_scene(sim_box_scene):
+    """The 0.08 x 0.16 x 0.20 m box of conftest's ``sim_box_scene`` (:data:`BOX_EXTENTS`)."""
+    assert tuple(sim_box_scene.object_mesh_world.extents.round(6)) == BOX_EXTENTS
+    return sim_box_scene
 
 
 def test_touch_straight_at_the_face_facing_the_robot(box_scene):
