@@ -30,9 +30,16 @@ from typing import Any, Callable
 import numpy as np
 
 from actvh import episode_files as files
-from actvh import uncertainty
+from actvh import igr, uncertainty
+from actvh.frame import NormFrame
+from actvh.free_space import free_segment, outside_hull
+from actvh.metrics import chamfer_mm
+from actvh.policies import PolicyState
+from actvh.policies.base import checked_candidates
+from actvh.sample import sample_points
 from actvh.seeds import sub_seed
-from actvh.touch_cloud import touch_disc, write_cloud
+from actvh.sim.planning import RobotPicture
+from actvh.touch_cloud import disc_size, touch_disc, write_cloud
 
 #: format tag of :class:`CompletionState` files
 STATE_FORMAT = "actvh-completion-state-1"
@@ -54,8 +61,6 @@ def completion_normals(points_m: np.ndarray, normals_m: np.ndarray, touch_mask: 
     if touch_normals == "none":
         return normals_m, np.where(mask, 0.0, 1.0)
     if touch_normals == "estimated":
-        from actvh import igr
-
         pts = np.asarray(points_m, dtype=float)
         # orientation is fixed below; any viewpoint keeps Open3D from the slow consistent propagation
         est = igr.estimate_normals(pts, camera_position_m=pts.mean(axis=0) + 10.0, knn=30)
@@ -128,8 +133,6 @@ class Cloud:
     @classmethod
     def from_camera(cls, points_m: np.ndarray, camera_position_m: np.ndarray) -> "Cloud":
         """A camera cloud (n, 3) metres, normals estimated with Open3D and oriented towards the camera."""
-        from actvh import igr
-
         points = np.asarray(points_m, dtype=float)
         normals = igr.estimate_normals(points, camera_position_m)
         return cls(points, normals, np.zeros(len(points), dtype=bool))
@@ -179,8 +182,6 @@ class CompletionState:
     @classmethod
     def load(cls, path: str | Path) -> "CompletionState":
         """Read a file written by :meth:`save`; a missing file or key raises naming the file."""
-        from actvh.frame import NormFrame
-
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"state file {path} does not exist (leave it out on the first call)")
@@ -261,8 +262,6 @@ def _complete(model, cloud: Cloud, normals_c, weights, kwargs: dict, cfg: dict, 
     ``sub_seed(seed, "samples", k)``, merged into one :class:`actvh.igr.Completion` (chain 0 the
     reconstruction). So the reconstruction is the same whether or not the policy asks for shape samples:
     the episodes of one (run, repetition) start from the same first completion, whatever their policy."""
-    from actvh import igr
-
     n_chains = max(1, int(cfg["chains"])) if cfg["shape_samples"] == "chains" else 1
     split = with_variance and n_chains > 1
 
@@ -329,10 +328,6 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     ground_truth_mesh_m : the true object (trimesh, world metres), handed only to a policy with
         ``uses_ground_truth`` (the analysis policy ``oracle``); never to any other.
     """
-    from actvh import igr
-    from actvh.policies import PolicyState
-    from actvh.policies.base import checked_candidates
-
     res, bounds = int(settings["resolution"]), float(settings["bounds"])
     cfg = igr.completion_config(model)
     if k > 0 and previous is None:
@@ -392,8 +387,6 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     contacts = np.zeros((0, 3)) if contacts_m is None else np.asarray(contacts_m, dtype=float).reshape(-1, 3)
     check = reachable
     if planner is not None:
-        from actvh.sim.planning import RobotPicture
-
         out.picture = RobotPicture.from_grid(cloud.points_m, occupied, frame, bounds)
         check = _and_reachable(reachable, planner, out.picture)
     truth = None
@@ -439,8 +432,6 @@ def completion_segments(cfg: dict, segments_m: np.ndarray, cloud: Cloud) -> np.n
     """The free paths (m, 2, 3) metres the completion's hinge uses under ``igr.completion``
     ``free_space_region``: ``all`` of them, or (``outside_camera_hull``) their parts outside the convex
     hull of the cloud's camera points (:func:`actvh.free_space.outside_hull`)."""
-    from actvh.free_space import outside_hull
-
     region = cfg.get("free_space_region", "all")
     if region == "all":
         return segments_m
@@ -468,12 +459,6 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
     (``uses_ground_truth``): it reads the true mesh. The free paths are this step's plus the trial touch's
     own, from its start pose (``sim.touch.start_offset_m`` before the target: the planner's, else 5 cm)
     to the target, as the next step's completion would have them."""
-    from actvh import igr
-    from actvh.free_space import free_segment
-    from actvh.metrics import chamfer_mm
-    from actvh.sample import sample_points
-    from actvh.touch_cloud import disc_size
-
     cfg = igr.completion_config(model)
     res, bounds = int(settings["resolution"]), float(settings["bounds"])
     disc = settings["touch_disc"]
