@@ -55,7 +55,12 @@ from typing import Any
 import numpy as np
 
 from actvh import episode_files as files
+from actvh import igr, sim
+from actvh.dataset import require_usable
+from actvh.files import read_mesh
 from actvh.free_space import FreePaths, free_segment
+from actvh.igr.grid import grid_method
+from actvh.igr.numerics import DEFAULT, resolve_blas
 from actvh.policies import BUILTIN_POLICIES, make_policy
 from actvh.seeds import episode_seed, stable_hash, sub_seed
 from actvh.step import Camera, Cloud, completion_normals, run_step
@@ -173,8 +178,6 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     n_disc = disc_size(n_cam, disc["fraction"], disc["rings"] + 1)
     log.info("episode %s/%s/%s: seed %d, %d camera points, %d points per touch, %d touches",
              policy_name, run, rep, seed, n_cam, n_disc, touches)
-    from actvh.igr.numerics import DEFAULT, resolve_blas
-    from actvh.igr.grid import grid_method
 
     log.info("network without autograd: %s; SDF grid: igr.grid: %s",
              resolve_blas(str(model.config.get("blas", DEFAULT)), str(model.device))[1], grid_method(model))
@@ -215,7 +218,6 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     _write_csv(out_dir / files.TIMINGS_CSV, rows, TIMING_COLUMNS)
     free.save(out_dir / files.FREE_SPACE_NPZ)
     n_contacts = len(contacts)
-    from actvh import igr
 
     status = "ok" if n_contacts == touches else ("partial" if n_contacts else "no_contact")
     info = {
@@ -249,9 +251,6 @@ def _completion_record(model) -> dict:
     """``igr.completion`` with its defaults (steps, gradient, free_space, ...), ``precision_used``, what
     its ``precision`` (e.g. ``auto``) resolved to on this CPU, ``blas_used``, what ``igr.blas`` resolved to
     (the manual gradient's and the grid's products), and ``grid`` (``igr.grid``)."""
-    from actvh import igr
-    from actvh.igr.grid import grid_method
-
     cfg = igr.completion_config(model)
     used, _ = igr.precision.resolve_precision(str(cfg["precision"]), str(model.device), "igr.completion.precision")
     return {**cfg, "precision_used": used, "blas_used": model.blas, "grid": grid_method(model)}
@@ -395,10 +394,6 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     policy's own settings as ``episodes[policy]`` (a built-in's ``episodes.<policy>``, a user policy's
     ``policy_params.<policy>``) and, for a user policy, ``episodes["policy_packages"]``.
     """
-    from actvh import igr, sim
-    from actvh.dataset import require_usable
-    from actvh.files import read_mesh
-
     # the previous run's files go first: a failure below (a bad checkpoint, an unusable mesh)
     # must not leave its igr_k*.ply and clouds looking like this run's
     clear_outputs(out_dir)

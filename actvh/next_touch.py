@@ -63,10 +63,17 @@ from typing import Any
 
 import numpy as np
 
+from actvh import igr
+from actvh.config_check import load_config
+from actvh.dataset import MAX_SIZE_M, SIZE_RTOL
+from actvh.episode import episode_settings
+from actvh.files import DamagedFile, read_cloud, read_npz
 from actvh.free_space import FreePaths, free_segment, unit
-from actvh.seeds import sub_seed
+from actvh.policies import BUILTIN_POLICIES, make_policy, policy_settings
+from actvh.seeds import episode_seed, sub_seed
+from actvh.sim.planning import TouchPlanner
 from actvh.step import Camera, Cloud, CompletionState, StepResult, jsonable as _jsonable, run_step
-from actvh.touch_cloud import disc_size
+from actvh.touch_cloud import disc_size, write_cloud
 
 #: the files one ``next-touch`` call writes into its output folder
 OUTPUT_FILES = {"touch": "next_touch.json", "mesh": "reconstruction.ply", "mesh_failed": "reconstruction.failed.json",
@@ -158,8 +165,6 @@ def read_camera_cloud(path: str | Path) -> np.ndarray:
     """Points (n, 3) metres of a point-cloud PLY, read completely (:func:`actvh.files.read_cloud`: a
     truncated file is an error, not half a cloud); any normals in it are ignored: they are re-estimated
     towards the camera, as the episodes do."""
-    from actvh.files import DamagedFile, read_cloud
-
     path = Path(path)
     if not path.is_file():
         raise InputError(f"cloud file {path} does not exist")
@@ -184,8 +189,6 @@ def cloud_problem(points_m: np.ndarray, camera: Camera) -> str | None:
     when millimetres or centimetres would explain it), points farther than :data:`MAX_CAMERA_DISTANCE_M`
     from the camera or behind it (depth along the view direction <= 0), and a degenerate cloud (fewer
     than three distinct points, or all on one line)."""
-    from actvh.dataset import MAX_SIZE_M, SIZE_RTOL
-
     pts = np.asarray(points_m, dtype=float)
     bad = ~np.isfinite(pts).all(axis=1)
     if bad.any():
@@ -242,8 +245,6 @@ def check_touch_rows(touches: list[TouchRow], points_m: np.ndarray) -> None:
 def read_state(path: str | Path) -> CompletionState:
     """The previous call's ``state.npz`` (:meth:`CompletionState.load`), read completely; a damaged
     or foreign file is an :class:`InputError` naming it."""
-    from actvh.files import DamagedFile, read_npz
-
     try:
         read_npz(path, fix=None)  # complete, every member's CRC
         return CompletionState.load(path)
@@ -437,8 +438,6 @@ def write_outputs(result: NextTouch, out_dir: str | Path, *, start_offset_m: flo
     go without contact), ``score``; ``alternatives`` are the next candidates in rank order (try them when a
     touch meets nothing or cannot be made).
     """
-    from actvh.touch_cloud import write_cloud
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     for name in OUTPUT_FILES.values():
@@ -488,13 +487,6 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     run, rep)`` (the same for every policy). workspace_m : ``(lo (3,), hi (3,))`` metres or None (everything reachable).
     robot : ``"none"`` or ``"kinova_gen3"``: plan each candidate with the simulator's robot (module docstring).
     """
-    from actvh import igr
-    from actvh.config_check import load_config
-    from actvh.episode import episode_settings
-    from actvh.files import DamagedFile
-    from actvh.policies import BUILTIN_POLICIES, make_policy, policy_settings
-    from actvh.seeds import episode_seed
-
     cfg = load_config(config_path, workflow=False)
     points = read_camera_cloud(cloud_path)
     cam_args = {"camera_position_m": camera_position_m, "view_direction": view_direction, "look_at_m": look_at_m}
@@ -532,8 +524,6 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
         reachable = workspace_reachable(workspace_m[0], workspace_m[1], touch_cfg["start_offset_m"])
     planner = None
     if robot == "kinova_gen3":
-        from actvh.sim.planning import TouchPlanner
-
         planner = TouchPlanner(cfg["sim"])
     elif robot != "none":
         raise InputError(f"robot {robot!r}: 'none' or 'kinova_gen3'")
