@@ -34,9 +34,12 @@ import numpy as np
 import trimesh
 
 from actvh.families import family
+from actvh.files import DamagedFile, read_json
+from actvh.files import read_mesh as read_whole_mesh
 from actvh.frame import NormFrame
 from actvh.rotations import rotation_matrix
 from actvh.sample import sample_surface
+from actvh.seeds import dataset_seed
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply")
 
@@ -114,7 +117,6 @@ def read_mesh(path: Path | str, name: str) -> trimesh.Trimesh:
         raise ObjectError(f"object {name!r}: mesh file {str(path)!r} does not exist")
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise ObjectError(f"object {name!r}: mesh file {str(path)!r} must be .stl, .obj or .ply")
-    from actvh.files import DamagedFile, read_mesh as read_whole_mesh
 
     try:  # read completely; non-finite vertices are left for clean_mesh to report
         return read_whole_mesh(path, allow_nonfinite=True, fix=None)
@@ -233,8 +235,6 @@ def clean_mesh(mesh: trimesh.Trimesh, name: str, min_component_faces: int = 20) 
 def stable_seed(*parts: object) -> int:
     """A seed from any parts (names, numbers) that is the same on every run and machine
     (:func:`actvh.seeds.dataset_seed`)."""
-    from actvh.seeds import dataset_seed
-
     return dataset_seed(*parts)
 
 
@@ -308,7 +308,6 @@ def read_info(obj_dir: Path | str) -> dict:
     path = Path(obj_dir) / "info.json"
     if not path.is_file():
         raise ObjectError(f"{str(path)!r} is missing: run the dataset stage for this object first")
-    from actvh.files import read_json
 
     return read_json(path)  # read completely: a damaged info.json is named (actvh.files.DamagedFile)
 
@@ -318,7 +317,6 @@ def load_clean_mesh(obj_dir: Path | str, normalised: bool = False) -> trimesh.Tr
     path = Path(obj_dir) / ("mesh_normalised.ply" if normalised else "mesh.ply")
     if not path.is_file():
         raise ObjectError(f"{str(path)!r} is missing: run the dataset stage for this object first")
-    from actvh.files import read_mesh as read_whole_mesh
 
     return read_whole_mesh(path)
 

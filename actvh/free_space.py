@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from actvh import uncertainty
 from actvh.frame import to_metres
 
 
@@ -139,8 +140,6 @@ def voxels_near_paths(mask: np.ndarray, frame, bounds: float, paths: FreePaths |
     mask : (R, R, R) bool, the voxels to test (e.g. the reconstruction's occupied voxels); frame : the
     grid's normalised frame (``centre_m``, ``scale``); bounds : the grid's half-side, normalised.
     """
-    from actvh import uncertainty
-
     mask = np.asarray(mask, dtype=bool)
     out = np.zeros(mask.shape, dtype=bool)
     if paths is None or len(paths) == 0 or not mask.any():

@@ -19,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from actvh.files import read_cloud as read_whole_cloud
+
 DEFAULTS = {"radius_m": 0.006, "rings": 25, "fraction": 0.075, "noise_m": 0.0005, "min_points": 26}
 
 
@@ -82,8 +84,6 @@ def read_cloud(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Read a PLY written by :func:`write_cloud`: ``points (n, 3)``, ``normals (n, 3)``, completely
     (:func:`actvh.files.read_cloud`: a truncated file or one without normals raises
     :class:`actvh.files.DamagedFile` naming it)."""
-    from actvh.files import read_cloud as read_whole_cloud
-
     if not Path(path).is_file():
         raise FileNotFoundError(f"point cloud {path} does not exist")
     return read_whole_cloud(path)

@@ -17,6 +17,8 @@ from typing import Any, Callable, Protocol, runtime_checkable
 
 import numpy as np
 
+from actvh.free_space import segment_distances, voxels_near_paths
+
 
 @dataclass
 class TouchCandidate:
@@ -146,14 +148,10 @@ class PolicyState:
     def free_voxels(self, mask: np.ndarray) -> np.ndarray:
         """(R, R, R) bool: the voxels of ``mask`` the finger passed through (within its radius of a free
         path; :func:`actvh.free_space.voxels_near_paths`), all False without free paths."""
-        from actvh.free_space import voxels_near_paths
-
         return voxels_near_paths(mask, self.frame, self.bounds, self.free_paths)
 
     def on_free_path(self, target_m: np.ndarray) -> bool:
         """Whether ``target_m`` (3,) metres lies within the finger radius of a free path (the finger was there)."""
-        from actvh.free_space import segment_distances
-
         if self.free_paths is None or len(self.free_paths) == 0:
             return False
         d = segment_distances(np.asarray(target_m, dtype=float)[None], self.free_paths.segments_m)[0]
@@ -257,7 +255,6 @@ def spread_candidates(candidates: list[TouchCandidate], failed_m: np.ndarray, di
     this way; the others follow in their order. ``distance_m <= 0`` keeps the order. Metres."""
     if distance_m <= 0:
         return list(candidates[:max_n])
-    from actvh.free_space import segment_distances
 
     targets = np.array([c.target_m for c in candidates]).reshape(-1, 3)
     off_failed = segment_distances(targets, failed_m) >= distance_m  # all True without failed paths
