@@ -173,11 +173,6 @@ class GPIS:
     train_y: np.ndarray
     params: dict = field(default_factory=dict)
 
-    @property
-    def frame(self) -> NormFrame:
-        """The GPIS frame as a :class:`actvh.frame.NormFrame` (centre: the training points' mean)."""
-        return NormFrame(self.centre_m, self.scale)
-
     def to_frame(self, x_m: np.ndarray) -> np.ndarray:
         """World metres (n, 3) -> GPIS frame (n, 3)."""
         return to_norm(x_m, self)

@@ -211,17 +211,22 @@ def cost_tables(results: Path, long_folder: str = "actvh_long") -> dict[str, pd.
             "rules": rule_summary(read_benchmarks(results, long_folder))}
 
 
-def cost_markdown(tables: dict[str, pd.DataFrame], cpu_flags: str = "") -> str:
-    """:func:`cost_tables` as a Markdown page: the completions' share first, then the three tables."""
-    phases, rules = tables["phases"], tables["rules"]
+def completions_headline(phases: pd.DataFrame) -> str:
+    """``Completions: X CPU s of Y (Z%)``, and with the oracle's trial completions where there are any, of
+    a :func:`phase_account` table: the run's headline."""
     total = float(phases.cpu_s.sum())
     completion = float(phases.cpu_s.get(("episodes", "completion"), 0.0))
     trials = float(phases.cpu_s.get(("episodes", TRIALS_PHASE), 0.0))
     with_trials = (f"; with the oracle's trial completions {completion + trials:.0f} CPU s "
                    f"({(completion + trials) / total:.1%})" if trials else "")
+    return f"Completions: {completion:.0f} CPU s of {total:.0f} ({completion / total:.1%}) in all phases" + with_trials
+
+
+def cost_markdown(tables: dict[str, pd.DataFrame], cpu_flags: str = "") -> str:
+    """:func:`cost_tables` as a Markdown page: the completions' share first, then the three tables."""
+    phases, rules = tables["phases"], tables["rules"]
     lines = ["# Where this run's time went", "",
-             f"Completions: {completion:.0f} CPU s of {total:.0f} ({completion / total:.1%}) in all phases"
-             + with_trials + (f"; CPU flags: {cpu_flags}" if cpu_flags else "") + ".", "",
+             completions_headline(phases) + (f"; CPU flags: {cpu_flags}" if cpu_flags else "") + ".", "",
              f"{int(rules.jobs.sum())} jobs, summed wall {rules.sum_s.sum():.0f} s "
              f"({rules.sum_s.sum() / 3600:.2f} h of one core).", "",
              "## By phase (CPU seconds)", "", _markdown(phases.assign(share=phases.share * 100)

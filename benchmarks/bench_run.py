@@ -49,7 +49,7 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from actvh.run_account import (  # noqa: E402
-    STEP_PHASES, TRIALS_PHASE, cost_by_touches, finished_episodes, phase_account, read_benchmarks,
+    STEP_PHASES, completions_headline, cost_by_touches, finished_episodes, phase_account, read_benchmarks,
     rule_summary)
 
 #: What each kind of job imports before it does any work (its adapter's and the library's imports).
@@ -172,12 +172,7 @@ def main(argv=None) -> None:
         return
     if args.what == "phases":
         out = phase_account(Path(args.results), args.long_folder)
-        total = out.cpu_s.sum()
-        completion = out.loc[("episodes", "completion"), "cpu_s"] if ("episodes", "completion") in out.index else 0.0
-        trials = out.loc[("episodes", TRIALS_PHASE), "cpu_s"] if ("episodes", TRIALS_PHASE) in out.index else 0.0
-        print(f"completions: {completion:.0f} CPU s of {total:.0f} ({completion / total:.1%})"
-              + (f", with the oracle's trial completions {(completion + trials) / total:.1%}" if trials else "")
-              + "; the rest by phase:")
+        print(completions_headline(out) + "; the rest by phase:")
         print(out.round({"cpu_s": 0, "share": 3}).to_string())
         print("\nepisodes: CPU seconds of the phases and of the whole process (episode.json; the rest is the "
               "difference); evaluation: the methods' reconstruction seconds (metrics.csv, wall, one thread) and "

@@ -32,10 +32,9 @@ import torch
 from actvh.frame import NormFrame
 
 from .adam import Adam
-from .numerics import Products
 from .loss import LossWeights, eikonal_points, igr_loss, igr_loss_manual
 from .network import IGRModel
-from .numerics import denormals_flushed
+from .numerics import Products, denormals_flushed
 
 #: schema defaults of ``igr.completion``.
 COMPLETION_DEFAULTS: dict[str, Any] = {

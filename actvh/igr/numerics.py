@@ -10,12 +10,11 @@ gradients into the denormal range, which is many times slower on a CPU; the netw
 run the network without autograd, so their products can go through any BLAS. torch's pip wheels bring
 MKL, numpy's bring OpenBLAS; on the AMD EPYC machines of this project OpenBLAS does the completion's
 products 1.26-1.64x faster on one thread where the CPU has AVX2 only, 2.1-2.8x where it has AVX-512
-(docs/igr.md). ``auto`` picks numpy's OpenBLAS on AMD CPUs
-(``AuthenticAMD`` in ``/proc/cpuinfo``) when numpy's BLAS is OpenBLAS, torch's elsewhere (MKL, and
-oneDNN's AMX kernels on Intel CPUs that have them). The choice is read from the machine and the
-environment, not timed, so one machine always makes the same choice. What it changes: the products'
-sums run in another order, so values differ in the last bits (about 1e-7 relative), as between two
-CPUs; the completion follows the same path otherwise.
+(docs/igr.md). ``auto`` picks numpy's OpenBLAS on AMD CPUs (``AuthenticAMD`` in ``/proc/cpuinfo``) when
+numpy's BLAS is OpenBLAS, torch's elsewhere (MKL, and oneDNN's AMX kernels on Intel CPUs that have them).
+The choice is read from the machine and the environment, not timed, so one machine always makes the same
+choice. What it changes: the products' sums run in another order, so values differ in the last bits
+(about 1e-7 relative), as between two CPUs; the completion follows the same path otherwise.
 """
 
 from __future__ import annotations
