@@ -59,8 +59,6 @@ from actvh import igr, sim
 from actvh.dataset import require_usable
 from actvh.files import read_mesh
 from actvh.free_space import FreePaths, free_segment
-from actvh.igr.grid import grid_method
-from actvh.igr.numerics import DEFAULT, resolve_blas
 from actvh.policies import BUILTIN_POLICIES, make_policy
 from actvh.seeds import episode_seed, stable_hash, sub_seed
 from actvh.step import Camera, Cloud, completion_normals, run_step
@@ -140,7 +138,8 @@ def _vec(v, n=3):
 
 
 def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str, rep: int, touches: int,
-                settings: dict | None = None, policy_params: dict | None = None,
+                completion_settings: igr.CompletionSettings, settings: dict | None = None,
+                policy_params: dict | None = None,
                 policy_packages: list[str] | tuple = ()) -> dict:
     """Run one episode and write every output into ``out_dir``.
 
@@ -148,8 +147,9 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     ----------
     scene : :class:`actvh.sim.Scene` of the test run (capture, touch, reachable, object_mesh_world;
         ``config["robot"]["finger_radius_m"]`` is the finger's radius for the free paths).
-    model : :class:`actvh.igr.IGRModel`; its ``config["completion"]`` gives the completion settings
-        (``steps`` for k = 0, ``steps_after_touch`` after, ``sample_every``, ``free_space``, ...).
+    model : :class:`actvh.igr.IGRModel` (the weights and how to evaluate them).
+    completion_settings : :class:`actvh.igr.CompletionSettings`, ``igr.completion`` (``steps`` for k = 0,
+        ``steps_after_touch`` after, ``sample_every``, ``free_space``, ...).
     policy_name : ``"actvh"``, ``"random"``, ``"gpis"`` or a module of ``policy_packages``
         (:func:`actvh.policies.make_policy`); policy_params : its settings.
     run : test run name (``"021_bleach_cleanser@y90"``), rep : repetition (0, 1, ...).
@@ -179,8 +179,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     log.info("episode %s/%s/%s: seed %d, %d camera points, %d points per touch, %d touches",
              policy_name, run, rep, seed, n_cam, n_disc, touches)
 
-    log.info("network without autograd: %s; SDF grid: igr.grid: %s",
-             resolve_blas(str(model.config.get("blas", DEFAULT)), str(model.device))[1], grid_method(model))
+    log.info("network without autograd: %s; SDF grid: igr.grid: %s", model.blas_why, model.grid)
 
     with_variance = policy_name in s["uncertainty_policies"] or bool(getattr(policy, "needs_variance", False))
     truth = scene.object_mesh_world if getattr(policy, "uses_ground_truth", False) else None
@@ -192,7 +191,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     for k in range(touches + 1):
         last = k == touches
         try:
-            step = run_step(model, cloud, view, k=k, seed=seed, settings=s, previous=previous,
+            step = run_step(model, cloud, view, k=k, seed=seed, settings=s, completion_settings=completion_settings,
+                            previous=previous,
                             with_variance=with_variance, policy=None if last else policy,
                             contacts_m=np.asarray(contacts).reshape(-1, 3), free_paths=free,
                             planner=scene.planner, ground_truth_mesh_m=truth)
@@ -231,7 +231,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         # the whole process's CPU so far (imports, model, scene and the steps): the job's own account
         "cpu_seconds_process": _process_cpu_seconds(),
         "bf16": igr.precision.bf16_evidence(str(model.device)),
-        "completion": _completion_record(model),
+        "completion": _completion_record(model, completion_settings),
     }
     (out_dir / files.EPISODE_JSON).write_text(json.dumps(_jsonable(info), indent=2))
     log.info("episode %s/%s/%s done: %d of %d touches made contact, %.1f s", policy_name, run, rep,
@@ -247,13 +247,13 @@ def _process_cpu_seconds() -> float:
     return float(ru.ru_utime + ru.ru_stime)
 
 
-def _completion_record(model) -> dict:
+def _completion_record(model, completion_settings: igr.CompletionSettings) -> dict:
     """``igr.completion`` with its defaults (steps, gradient, free_space, ...), ``precision_used``, what
     its ``precision`` (e.g. ``auto``) resolved to on this CPU, ``blas_used``, what ``igr.blas`` resolved to
     (the manual gradient's and the grid's products), and ``grid`` (``igr.grid``)."""
-    cfg = igr.completion_config(model)
+    cfg = completion_settings.record()
     used, _ = igr.precision.resolve_precision(str(cfg["precision"]), str(model.device), "igr.completion.precision")
-    return {**cfg, "precision_used": used, "blas_used": model.blas, "grid": grid_method(model)}
+    return {**cfg, "precision_used": used, "blas_used": model.blas_used, "grid": model.grid}
 
 
 def _first_view(scene, s: dict, seed: int, where: str, run: str):
@@ -405,10 +405,12 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     # Denormals are flushed to zero only inside the network's own work (igr.denormals_flushed in
     # complete, sdf, sign_sdf): scipy's KD-trees and the policies' geometry run in the default mode.
     model = igr.load_model(model_path, igr_config)
+    completion_settings = igr.CompletionSettings.from_config(igr_config)
     scene = sim.build_scene(mesh, run, sim_config, cache_dir=sim_cache_dir)
     episodes = dict(episodes or {})
     packages = episodes.pop("policy_packages", [])
     own = episodes.pop(policy, {})
     return run_episode(scene, model, policy, out_dir, run=run, rep=rep, touches=touches,
+                       completion_settings=completion_settings,
                        settings={k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES},
                        policy_params=own, policy_packages=packages)

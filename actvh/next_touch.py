@@ -376,11 +376,13 @@ def build_cloud(points_m: np.ndarray, camera: Camera, touches: list[TouchRow], *
 
 
 def next_touch(model, points_m: np.ndarray, camera: Camera, touches: list[TouchRow] | None, *, seed: int,
-               settings: dict, policy, previous: CompletionState | None = None, finger_radius_m: float = 0.006,
+               settings: dict, completion_settings: igr.CompletionSettings, policy,
+               previous: CompletionState | None = None, finger_radius_m: float = 0.006,
                reachable=None, planner=None) -> NextTouch:
     """One step of Algorithm 1 on a given cloud: the ranked next touches.
 
-    model : :class:`actvh.igr.IGRModel` (its ``config["completion"]``: ``igr.completion``).
+    model : :class:`actvh.igr.IGRModel`. completion_settings : :class:`actvh.igr.CompletionSettings`
+    (``igr.completion``).
     points_m : (n, 3) the camera cloud, metres. camera : :class:`Camera` (position, view direction).
     touches : the attempts so far (:func:`read_touches_csv`), or None.
     seed : the episode seed (:func:`actvh.seeds.episode_seed`). settings : the resolved ``episodes:``
@@ -414,7 +416,8 @@ def next_touch(model, points_m: np.ndarray, camera: Camera, touches: list[TouchR
     cloud, contacts, free, table_hits = build_cloud(pts, camera, list(touches or []), seed=seed, k=k,
                                                     settings=settings, finger_radius_m=finger_radius_m)
     with_variance = policy.name in settings["uncertainty_policies"] or bool(getattr(policy, "needs_variance", False))
-    step = run_step(model, cloud, camera, k=k, seed=seed, settings=settings, previous=previous,
+    step = run_step(model, cloud, camera, k=k, seed=seed, settings=settings,
+                    completion_settings=completion_settings, previous=previous,
                     with_variance=with_variance, policy=policy, contacts_m=contacts, free_paths=free,
                     reachable=reachable, planner=planner)
     return NextTouch(k=k, seed=int(seed), cloud=cloud, step=step, contacts_m=contacts, free_paths=free,
@@ -511,6 +514,7 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     pol = make_policy(policy, policy_settings(policy, episodes, cfg.get("policy_params")),
                       cfg.get("policy_packages", []))
     try:
+        completion_settings = igr.CompletionSettings.from_config(cfg["igr"])
         model = igr.load_model(checkpoint_path, cfg["igr"])
     except DamagedFile as exc:
         raise InputError(f"checkpoint {checkpoint_path} {exc.problem}: copy it again (an IGR model.pt)") from None
@@ -527,7 +531,8 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
         planner = TouchPlanner(cfg["sim"])
     elif robot != "none":
         raise InputError(f"robot {robot!r}: 'none' or 'kinova_gen3'")
-    result = next_touch(model, points, camera, touches, seed=int(seed), settings=settings, policy=pol,
+    result = next_touch(model, points, camera, touches, seed=int(seed), settings=settings,
+                        completion_settings=completion_settings, policy=pol,
                         previous=previous, finger_radius_m=float(cfg["sim"]["robot"]["finger_radius_m"]),
                         reachable=reachable, planner=planner)
     inputs = {"cloud": str(cloud_path), "checkpoint": str(checkpoint_path), "config": str(config_path),

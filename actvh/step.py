@@ -255,33 +255,32 @@ class StepResult:
                             bounds=bounds, n_samples=self.n_samples)
 
 
-def _complete(model, cloud: Cloud, normals_c, weights, kwargs: dict, cfg: dict, previous, warm: bool,
-              with_variance: bool, seed: int, k: int):
+def _complete(model, cfg: igr.CompletionSettings, obs: igr.Observation, start: igr.Start,
+              free: igr.FreeSegments | None, with_variance: bool, seed: int, k: int):
     """The step's completion: the reconstruction's chain alone, then (``with_variance`` and ``shape_samples:
     chains`` with C > 1) the other C - 1 chains in a completion of their own, seeded
     ``sub_seed(seed, "samples", k)``, merged into one :class:`actvh.igr.Completion` (chain 0 the
     reconstruction). So the reconstruction is the same whether or not the policy asks for shape samples:
-    the episodes of one (run, repetition) start from the same first completion, whatever their policy."""
-    n_chains = max(1, int(cfg["chains"])) if cfg["shape_samples"] == "chains" else 1
+    the episodes of one (run, repetition) start from the same first completion, whatever their policy.
+    ``start``'s per-chain rows (warm latents, shifts, centres) go to the chains they belong to."""
+    n_chains = max(1, int(cfg.chains)) if cfg.shape_samples == "chains" else 1
     split = with_variance and n_chains > 1
 
+    def rows_of(a, rows: slice):
+        return None if a is None else np.asarray(a)[rows]
+
     def run(rows: slice, chains: int, chain_seed: int):
-        kw = dict(kwargs, chains=chains, seed=chain_seed)
-        if previous is not None and warm:
-            kw["init_latent"] = np.asarray(previous.chain_latents)[rows]
-            if "init_centres_m" in kw:
-                kw["init_centres_m"] = np.asarray(previous.chain_centres_m)[rows]
-        if "init_offsets" in kw and kw["init_offsets"] is not None:
-            kw["init_offsets"] = np.asarray(kw["init_offsets"])[rows]
-        return igr.complete(model, cloud.points_m, normals_c, normal_weights=weights, **kw)
+        part = igr.Start(latents=rows_of(start.latents, rows), frame=start.frame,
+                         offsets_norm=rows_of(start.offsets_norm, rows), centres_m=rows_of(start.centres_m, rows))
+        return igr.complete(model, obs, cfg.replace(chains=chains), start=part, free=free, seed=chain_seed)
 
     if not split:
         return run(slice(None), n_chains if with_variance else 1, sub_seed(seed, "complete", k))
     main = run(slice(0, 1), 1, sub_seed(seed, "complete", k))
     extra = run(slice(1, None), n_chains - 1, sub_seed(seed, "samples", k))
     frame = main.frame
-    axis = np.zeros(3) if kwargs.get("view_direction") is None else \
-        np.asarray(kwargs["view_direction"], float) / np.linalg.norm(kwargs["view_direction"])
+    axis = np.zeros(3) if obs.view_direction is None else \
+        np.asarray(obs.view_direction, float) / np.linalg.norm(obs.view_direction)
     # each extra chain's frame centre relative to the reconstruction's, normalised (as complete() gives them)
     rel = (np.asarray(extra.chain_centres_m) - frame.centre_m[None]) * float(frame.scale)
     latents = np.vstack([main.chain_latents, extra.chain_latents]).astype(np.float32)
@@ -296,16 +295,15 @@ def _complete(model, cloud: Cloud, normals_c, weights, kwargs: dict, cfg: dict, 
 
 
 def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings: dict,
-             previous: CompletionState | None = None, with_variance: bool = True, policy=None,
-             contacts_m: np.ndarray | None = None, free_paths=None,
+             completion_settings: igr.CompletionSettings, previous: CompletionState | None = None,
+             with_variance: bool = True, policy=None, contacts_m: np.ndarray | None = None, free_paths=None,
              reachable: Callable[[np.ndarray, np.ndarray], bool] | None = None, planner=None,
              ground_truth_mesh_m=None) -> StepResult:
     """One step of Algorithm 1 (see the module docstring).
 
     Parameters
     ----------
-    model : :class:`actvh.igr.IGRModel`; its ``config["completion"]`` (``igr.completion``) gives the
-        completion's settings.
+    model : :class:`actvh.igr.IGRModel` (the weights and how to evaluate them).
     cloud : the current :class:`Cloud`; camera : the :class:`Camera` it was seen from.
     k : the step (touch steps so far): k = 0 completes from random latents with ``steps``, k > 0
         with ``steps_after_touch``, from new random latents (``warm_start: false``) or warm-started
@@ -314,6 +312,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         ``sub_seed(seed, "complete", k)`` (its extra shape-sample chains with ``sub_seed(seed, "samples",
         k)``), the policy with ``sub_seed(seed, "policy", k)``.
     settings : the resolved ``episodes:`` block (:func:`actvh.episode.episode_settings`): resolution, bounds.
+    completion_settings : :class:`actvh.igr.CompletionSettings` (``igr.completion``), built once by the caller.
     previous : the previous step's :class:`CompletionState` (None at k = 0).
     with_variance : run the extra chains and their grids (the policy looks at the variance).
     policy : an :class:`actvh.policies.Policy`, or None to stop after the uncertainty (the last step).
@@ -329,26 +328,25 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         ``uses_ground_truth`` (the analysis policy ``oracle``); never to any other.
     """
     res, bounds = int(settings["resolution"]), float(settings["bounds"])
-    cfg = igr.completion_config(model)
+    cfg = completion_settings
     if k > 0 and previous is None:
         raise ValueError(f"step k = {k}: a step after a touch needs the previous step's completion state")
     t0, c0 = time.perf_counter(), time.process_time()
-    warm = k > 0 and bool(cfg["warm_start"])  # false: each step after a touch starts from fresh latents
-    steps = cfg["steps"] if k == 0 else cfg["steps_after_touch"]
-    normals_c, weights = completion_normals(cloud.points_m, cloud.normals_m, cloud.touch_mask, cfg["touch_normals"])
-    kwargs = dict(steps=int(steps), sample_every=cfg["sample_every"], camera_position_m=camera.camera_position_m)
-    refit = k == 0 or refits_frame(cfg["refit_frame"], previous.frame, cloud)
+    warm = k > 0 and bool(cfg.warm_start)  # false: each step after a touch starts from fresh latents
+    steps = cfg.steps if k == 0 else cfg.steps_after_touch
+    normals_c, weights = completion_normals(cloud.points_m, cloud.normals_m, cloud.touch_mask, cfg.touch_normals)
+    obs = igr.Observation(cloud.points_m, normals_c, normal_weights=weights, view_direction=camera.view_direction,
+                          camera_position_m=camera.camera_position_m)
+    refit = k == 0 or refits_frame(cfg.refit_frame, previous.frame, cloud)
+    latents = previous.chain_latents if previous is not None and warm else None
     if refit:
-        kwargs["view_direction"] = camera.view_direction
-        if previous is not None and warm:
-            kwargs["init_centres_m"] = previous.chain_centres_m
+        start = igr.Start(latents=latents, centres_m=previous.chain_centres_m if latents is not None else None)
     else:
-        kwargs.update(frame=previous.frame, init_offsets=previous.chain_offsets_norm,
-                      view_direction=camera.view_direction)
+        start = igr.Start(latents=latents, frame=previous.frame, offsets_norm=previous.chain_offsets_norm)
+    free = None
     if free_paths is not None and len(free_paths):
-        kwargs.update(free_segments_m=completion_segments(cfg, free_paths.segments_m, cloud),
-                      free_radius_m=free_paths.radius_m)
-    completion = _complete(model, cloud, normals_c, weights, kwargs, cfg, previous, warm, with_variance, seed, k)
+        free = igr.FreeSegments(completion_segments(cfg, free_paths.segments_m, cloud), free_paths.radius_m)
+    completion = _complete(model, cfg.replace(steps=int(steps)), obs, start, free, with_variance, seed, k)
     frame = completion.frame
     mesh, failure = None, None
     vol = igr.sdf_grid(model, completion.latent, res, bounds)  # fp32: the mesh and its occupancy
@@ -395,7 +393,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
             raise ValueError(f"policy {policy.name} reads the true mesh (an analysis policy); only a simulated "
                              "episode can give it")
         truth = ground_truth_mesh_m
-    trial = None if truth is None else _trial_touch(model, cloud, camera, completion, truth, k=k, seed=seed,
+    trial = None if truth is None else _trial_touch(model, cfg, cloud, camera, completion, truth, k=k, seed=seed,
                                                      settings=settings, free_paths=free_paths, planner=planner)
     state = PolicyState(
         k=len(contacts), points_m=cloud.points_m, normals_m=cloud.normals_m, touch_mask=cloud.touch_mask,
@@ -428,11 +426,11 @@ def refits_frame(setting, frame, cloud: Cloud) -> bool:
     raise ValueError(f"igr.completion.refit_frame: {setting!r} is none of true, false, 'outside'")
 
 
-def completion_segments(cfg: dict, segments_m: np.ndarray, cloud: Cloud) -> np.ndarray:
+def completion_segments(cfg: igr.CompletionSettings, segments_m: np.ndarray, cloud: Cloud) -> np.ndarray:
     """The free paths (m, 2, 3) metres the completion's hinge uses under ``igr.completion``
     ``free_space_region``: ``all`` of them, or (``outside_camera_hull``) their parts outside the convex
     hull of the cloud's camera points (:func:`actvh.free_space.outside_hull`)."""
-    region = cfg.get("free_space_region", "all")
+    region = cfg.free_space_region
     if region == "all":
         return segments_m
     if region == "outside_camera_hull":
@@ -451,24 +449,20 @@ def _and_reachable(reachable, planner, picture):
     return check
 
 
-def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: int, seed: int, settings: dict,
-                 free_paths, planner=None, chamfer_samples: int = 10000):
+def _trial_touch(model, cfg: igr.CompletionSettings, cloud: Cloud, camera: Camera, completion, truth, *, k: int,
+                 seed: int, settings: dict, free_paths, planner=None, chamfer_samples: int = 10000):
     """``(target_m, approach) -> Chamfer mm``: the next step's completion (k + 1: ``steps_after_touch``, its
     seed, one chain, warm-started from this step's as the episode would) of this cloud plus a touch disc at
     ``target_m`` along ``approach``, scored against the true mesh ``truth``. For analysis policies only
     (``uses_ground_truth``): it reads the true mesh. The free paths are this step's plus the trial touch's
     own, from its start pose (``sim.touch.start_offset_m`` before the target: the planner's, else 5 cm)
     to the target, as the next step's completion would have them."""
-    cfg = igr.completion_config(model)
     res, bounds = int(settings["resolution"]), float(settings["bounds"])
     disc = settings["touch_disc"]
     n_disc = disc_size(int((~np.asarray(cloud.touch_mask, bool)).sum()), disc["fraction"], disc["rings"] + 1)
     truth_points = sample_points(truth, chamfer_samples, 1)
-    kwargs = dict(steps=int(cfg["steps_after_touch"]), sample_every=cfg["sample_every"], chains=1,
-                  seed=sub_seed(seed, "complete", k + 1), camera_position_m=camera.camera_position_m,
-                  view_direction=camera.view_direction)
-    if bool(cfg["warm_start"]):
-        kwargs["init_latent"] = completion.chain_latents[:1]
+    trial_cfg = cfg.replace(steps=int(cfg.steps_after_touch), chains=1)
+    warm = completion.chain_latents[:1] if bool(cfg.warm_start) else None
     start_offset_m = 0.05 if planner is None else float(planner.config["touch"]["start_offset_m"])
 
     def trial(target_m, approach) -> float:
@@ -482,17 +476,19 @@ def _trial_touch(model, cloud: Cloud, camera: Camera, completion, truth, *, k: i
     def _trial(target_m, approach) -> float:
         target, a = np.asarray(target_m, float), np.asarray(approach, float) / np.linalg.norm(approach)
         c = cloud.with_touch(target, a, n_disc, sub_seed(seed, "disc", k), disc)
-        normals, weights = completion_normals(c.points_m, c.normals_m, c.touch_mask, cfg["touch_normals"])
-        kw = dict(kwargs)
-        if not refits_frame(cfg["refit_frame"], completion.frame, c):  # as the next step would decide
-            kw.update(frame=completion.frame, init_offsets=completion.chain_offsets_norm[:1])
-        elif bool(cfg["warm_start"]):
-            kw["init_centres_m"] = completion.chain_centres_m[:1]
+        normals, weights = completion_normals(c.points_m, c.normals_m, c.touch_mask, cfg.touch_normals)
+        obs = igr.Observation(c.points_m, normals, normal_weights=weights, view_direction=camera.view_direction,
+                              camera_position_m=camera.camera_position_m)
+        if not refits_frame(cfg.refit_frame, completion.frame, c):  # as the next step would decide
+            start = igr.Start(latents=warm, frame=completion.frame, offsets_norm=completion.chain_offsets_norm[:1])
+        else:
+            start = igr.Start(latents=warm, centres_m=completion.chain_centres_m[:1] if warm is not None else None)
+        free = None
         if free_paths is not None:
             paths = free_paths.add(free_segment(target - start_offset_m * a, target, a, free_paths.radius_m),
                                    k, 0, True)
-            kw.update(free_segments_m=completion_segments(cfg, paths.segments_m, cloud), free_radius_m=paths.radius_m)
-        done = igr.complete(model, c.points_m, normals, normal_weights=weights, **kw)
+            free = igr.FreeSegments(completion_segments(cfg, paths.segments_m, cloud), paths.radius_m)
+        done = igr.complete(model, obs, trial_cfg, start=start, free=free, seed=sub_seed(seed, "complete", k + 1))
         try:
             mesh = igr.mesh_from_sdf(igr.sdf_grid(model, done.latent, res, bounds), done.frame, bounds)
         except igr.NoSurfaceError:

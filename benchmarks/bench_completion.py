@@ -39,9 +39,9 @@ def _settings(config: list[str]) -> dict:
     return _config([Path(c) for c in config])
 
 
-def recompletions(model, ep: Path, ks: list[int], info: dict) -> dict[int, tuple]:
+def recompletions(model, settings, ep: Path, ks: list[int], info: dict) -> dict[int, tuple]:
     """{k: (mesh or None, CPU seconds)}: the episode's steps 0..max(ks) run again on its recorded clouds
-    with ``model``'s completion settings (:func:`actvh.step.run_step` without a policy, each step handed
+    with the completion ``settings`` (:class:`actvh.igr.CompletionSettings`) (:func:`actvh.step.run_step` without a policy, each step handed
     the previous one's state, as :func:`actvh.episode.run_episode` does); the mesh is None when the
     completion has no surface. CPU seconds: the completion and its grid."""
     from actvh import episode_files as files
@@ -59,7 +59,7 @@ def recompletions(model, ep: Path, ks: list[int], info: dict) -> dict[int, tuple
         pts, nrm = read_cloud(ep / files.cloud(k))
         cloud = Cloud(pts, nrm, np.load(ep / files.touch_mask(k)))
         step = run_step(model, cloud, camera, k=k, seed=int(info["seed"]), settings=info["settings"],
-                        previous=previous, with_variance=with_variance,
+                        completion_settings=settings, previous=previous, with_variance=with_variance,
                         free_paths=None if free is None else free.before(k))
         previous = step.state()
         if k in ks:
@@ -74,6 +74,7 @@ def _one(task: dict) -> list[dict]:
     from actvh import episode_files as files
     from actvh import igr
     from actvh import metrics as M
+    from actvh.igr.settings import COMPLETION_DEFAULTS
     from actvh.methods import EpisodeInputs, load_mesh
 
     torch.set_num_threads(1)
@@ -81,12 +82,14 @@ def _one(task: dict) -> list[dict]:
     ep = Path(task["episode"])
     info = json.loads((ep / files.EPISODE_JSON).read_text())
     igr_cfg = dict(cfg["igr"])
-    if task.get("episode_settings"):
-        igr_cfg["completion"] = {**igr_cfg["completion"], **info["completion"]}
+    if task.get("episode_settings"):  # the episode's record, less what it adds (precision_used, blas_used, grid)
+        igr_cfg["completion"] = {**igr_cfg["completion"],
+                                 **{k: v for k, v in info["completion"].items() if k in COMPLETION_DEFAULTS}}
     model = igr.load_model(task["model"], igr_cfg)
     truth = EpisodeInputs(ep, cfg.get("metrics"))  # the true mesh and its Chamfer samples, as the evaluation
     rows = []
-    for k, (mesh, seconds) in recompletions(model, ep, task["ks"], info).items():
+    settings = igr.CompletionSettings.from_config(igr_cfg)
+    for k, (mesh, seconds) in recompletions(model, settings, ep, task["ks"], info).items():
         row = {"policy": ep.parts[-3], "run": ep.parts[-2], "rep": int(ep.parts[-1]), "k": k, "cpu_s": seconds}
         old = load_mesh(ep / files.igr_mesh(k)) if (ep / files.igr_mesh(k)).is_file() else None
         for name, m in (("new", mesh), ("episode", old)):

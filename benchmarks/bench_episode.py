@@ -67,7 +67,8 @@ def main(argv=None) -> int:
         model, model_src = igr.load_model(args.model, cfg["igr"]), args.model
     else:
         net = igr.build_network(cfg["igr"])
-        model = igr.IGRModel(network=net, latents=torch.zeros(1, net.latent_size), config=cfg["igr"])
+        model = igr.IGRModel(network=net, latents=torch.zeros(1, net.latent_size), blas=cfg["igr"]["blas"],
+                             grid=cfg["igr"]["grid"])
         model_src = "untrained network of the configured size"
     mesh_path = REPO / "results/dataset" / args.object / "mesh.ply"
     if mesh_path.is_file():
@@ -81,6 +82,7 @@ def main(argv=None) -> int:
     episodes = dict(cfg["episodes"])
     with tempfile.TemporaryDirectory() as tmp:
         info = run_episode(scene, model, args.policy, tmp, run=name, rep=0, touches=args.touches,
+                           completion_settings=igr.CompletionSettings.from_config(cfg["igr"]),
                            settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
                            policy_params=episodes.get(args.policy, {}))
     c = cfg["igr"]["completion"]

@@ -77,6 +77,7 @@ def run_one(task: dict) -> str:
     scene = sim.build_scene(mesh, task["run"], cfg["sim"], cache_dir=results / "sim" / obj)
     t0 = time.perf_counter()
     info = run_episode(scene, model, policy, out, run=task["run"], rep=task["rep"], touches=task["touches"],
+                       completion_settings=igr.CompletionSettings.from_config(igr_cfg),
                        settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
                        policy_params=episodes.get(policy, {}))
     seconds = time.perf_counter() - t0

@@ -30,9 +30,8 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from actvh.igr import (NoSurfaceError, build_network, complete, igr_loss, load_model,  # noqa: E402
-                       reconstruct_mesh)
-from actvh.igr.complete import completion_config  # noqa: E402
+from actvh.igr import (CompletionSettings, NoSurfaceError, Observation, build_network, complete,  # noqa: E402
+                       igr_loss, load_model, reconstruct_mesh)
 from actvh.igr.loss import LossWeights, eikonal_points  # noqa: E402
 from actvh.igr.network import IGRModel  # noqa: E402
 from actvh.igr.synthetic import synthetic_dataset  # noqa: E402
@@ -82,11 +81,13 @@ def training_speed(cfg: dict, steps: int = 5) -> float:
 def completion_speed(cfg: dict, steps: int = 40) -> float:
     """Completion steps/s (one cloud of 3000 points, igr.completion settings)."""
     net = build_network(cfg)
-    model = IGRModel(network=net, latents=torch.zeros(1, net.latent_size), config=cfg)
+    model = IGRModel(network=net, latents=torch.zeros(1, net.latent_size), blas=cfg.get("blas", "auto"))
+    settings = CompletionSettings.from_config(cfg)
     pts, nrm, _ = synthetic_dataset(3000, seed=0)
-    complete(model, pts[2] * 0.05, nrm[2], steps=5, sample_every=5)  # warm-up
+    obs = Observation(pts[2] * 0.05, nrm[2])
+    complete(model, obs, settings.replace(steps=5, sample_every=5))  # warm-up
     t, c = time.perf_counter(), time.process_time()
-    complete(model, pts[2] * 0.05, nrm[2], steps=steps, sample_every=10)
+    complete(model, obs, settings.replace(steps=steps, sample_every=10))
     return steps / (time.perf_counter() - t), steps / (time.process_time() - c)
 
 
@@ -98,7 +99,7 @@ def cmd_speed(args) -> None:
     for name in args.sizes:
         cfg = load_igr_config(sizes[name])
         cfg["device"] = "cpu"
-        tc, cc = training_config(cfg), completion_config(IGRModel(build_network(cfg), torch.zeros(1, 1), config=cfg))
+        tc, cc = training_config(cfg), CompletionSettings.from_config(cfg).record()
         tr = training_speed(cfg, steps=args.train_steps)
         co = completion_speed(cfg, steps=args.completion_steps)
         rows.append((name, f"{cfg['depth']}x{cfg['width']}", cfg["latent_size"],
@@ -159,7 +160,7 @@ def cmd_accuracy(args) -> None:
 
     torch.set_num_threads(args.threads)
     cfg = load_igr_config(args.configfile)
-    model = load_model(args.model, cfg)
+    model, settings = load_model(args.model, cfg), CompletionSettings.from_config(cfg)
     tests = yaml.safe_load(open(ROOT / "config/config.yaml"))["test_objects"]
     for f in args.configfile:
         tests = (yaml.safe_load(open(f)) or {}).get("test_objects", tests)
@@ -173,7 +174,7 @@ def cmd_accuracy(args) -> None:
         front = (pts - centre) @ view <= 0
         for kind, p, n, v in [("complete", pts, nrm, None), ("partial", pts[front], nrm[front], view)]:
             t = time.perf_counter()
-            c = complete(model, p, n, seed=0, view_direction=v)
+            c = complete(model, Observation(p, n, view_direction=v), settings, seed=0)
             secs = time.perf_counter() - t
             try:
                 rec = reconstruct_mesh(model, c.latent, c.frame)

@@ -49,7 +49,7 @@ import torch
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from actvh.igr import build_network, complete  # noqa: E402
+from actvh.igr import CompletionSettings, Observation, build_network, complete  # noqa: E402
 from actvh.igr.loss import eikonal_points  # noqa: E402
 from actvh.igr.network import IGRModel, gradient  # noqa: E402
 from actvh.igr.precision import cpu_flags, resolve_precision  # noqa: E402
@@ -117,12 +117,13 @@ def formulation_steps(net, points: np.ndarray, normals: np.ndarray, batch: int, 
 def ours_steps(model: IGRModel, points: np.ndarray, normals: np.ndarray, batch: int, steps: int,
                precision: str, chains: int, gradient_mode: str = "autograd") -> float:
     """CPU seconds per step of :func:`actvh.igr.complete` (set-up removed, see the module docstring)."""
-    kw = dict(normals_m=normals, points_per_step=batch, precision=precision, chains=chains,
-              shape_samples="chains", seed=0, gradient=gradient_mode)
+    settings = CompletionSettings(points_per_step=batch, precision=precision, chains=chains, shape_samples="chains",
+                                  gradient=gradient_mode)
+    obs = Observation(points, normals)
     t0 = time.process_time()
-    complete(model, points, steps=steps, **kw)
+    complete(model, obs, settings.replace(steps=steps), seed=0)
     t1 = time.process_time()
-    complete(model, points, steps=2 * steps, **kw)
+    complete(model, obs, settings.replace(steps=2 * steps), seed=0)
     t2 = time.process_time()
     return ((t2 - t1) - (t1 - t0)) / steps
 
@@ -146,8 +147,8 @@ def main(argv=None) -> int:
     size = SIZES[args.size]
     net = build_network(size, seed=0)
     net.eval()
-    model = IGRModel(network=net, latents=torch.zeros(1, size["latent_size"]), config={"completion": {}})
-    model_np = IGRModel(network=net, latents=model.latents, config={"completion": {}, "blas": "numpy"})
+    model = IGRModel(network=net, latents=torch.zeros(1, size["latent_size"]))
+    model_np = IGRModel(network=net, latents=model.latents, blas="numpy")
     points, normals = sphere_cloud(max(4 * args.points, 4000))
     c = args.chains
     variants = {

@@ -163,6 +163,7 @@ def run_one(task: dict) -> str:
             episodes[pol] = {**episodes.get(pol, {}), key: value}
     t0 = time.perf_counter()
     info = run_episode(scene, model, task["policy"], out, run=task["run"], rep=task["rep"], touches=task["touches"],
+                       completion_settings=igr.CompletionSettings.from_config(igr_cfg),
                        settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
                        policy_params=episodes.get(task["policy"], {}))
     seconds = time.perf_counter() - t0

@@ -13,7 +13,7 @@ from actvh.policies import actvh as actvh_policy
 from actvh.policies import gpis_policy, oracle, random_policy
 
 # (actvh.igr exports functions called complete and train, so import the modules by name)
-igr_complete = importlib.import_module("actvh.igr.complete")
+igr_settings = importlib.import_module("actvh.igr.settings")
 igr_grid = importlib.import_module("actvh.igr.grid")
 igr_network = importlib.import_module("actvh.igr.network")
 igr_train = importlib.import_module("actvh.igr.train")
@@ -67,7 +67,7 @@ def test_igr_network_training_and_completion(schema):
     from actvh.igr import numerics as blas
 
     assert igr["blas"] == blas.DEFAULT and igr["grid"] == igr_grid.GRID_DEFAULT
-    assert_same(igr_complete.COMPLETION_DEFAULTS, igr["completion"], "igr.completion")
+    assert_same(igr_settings.COMPLETION_DEFAULTS, igr["completion"], "igr.completion")
 
 
 def test_episodes_and_policies(schema):

@@ -22,6 +22,7 @@ TINY = {**TINY_BOX_IGR,
         "completion": {"steps": 40, "steps_after_touch": 20, "sample_every": 10, "points_per_step": 128}}
 BOX = TINY_BOX
 SIM = TINY_SIM
+SETTINGS = igr.CompletionSettings.from_config(TINY)
 COARSE = {"resolution": 24}  # grids of the secondary episodes (the main one uses the default 40^3)
 pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
@@ -46,6 +47,7 @@ def episode(tiny_model, box_scene, tmp_path_factory):
     out = tmp_path_factory.mktemp("episode") / "actvh" / "tiny_box" / "0"
     # the default Act-VH (evidence candidates), listed so that its episode makes the shape samples too
     info = run_episode(box_scene, tiny_model, "actvh", out, run="tiny_box", rep=0, touches=2,
+                       completion_settings=SETTINGS,
                        settings={"uncertainty_policies": ["actvh"]})
     return out, info
 
@@ -142,7 +144,8 @@ def test_rerunning_gives_the_same_files(tiny_model, box_scene, episode, tmp_path
     """The same episode again (the fixture's settings): its touches table, clouds and touch masks
     are byte-identical (timings live in timings.csv and episode.json only)."""
     out, _ = episode
-    again = run_episode(box_scene, tiny_model, "actvh", tmp_path / "again", run="tiny_box", rep=0, touches=2)
+    again = run_episode(box_scene, tiny_model, "actvh", tmp_path / "again", run="tiny_box", rep=0, touches=2,
+                        completion_settings=SETTINGS)
     assert again["seed"] == episode_seed(0, "tiny_box", 0)
     names = ["touches.csv"] + [f"{stem}_k{k}.{ext}" for k in range(3)
                                for stem, ext in (("cloud", "ply"), ("touch_points", "npy"))]
@@ -167,7 +170,7 @@ class _MissEverything:
 
 def test_a_step_without_contact_is_recorded_and_the_episode_goes_on(tiny_model, box_scene, tmp_path):
     info = run_episode(_MissEverything(box_scene), tiny_model, "random", tmp_path, run="tiny_box", rep=1,
-                       touches=1, settings={"max_attempts": 3, **COARSE})
+                       touches=1, completion_settings=SETTINGS, settings={"max_attempts": 3, **COARSE})
     assert info["contacts"] == 0 and info["status"] == "no_contact"
     assert "no_contact" in info["steps"][0]["reason"]
     # random does not look at the variance: only the reconstruction's chain runs
@@ -186,7 +189,8 @@ def test_an_object_the_camera_does_not_see_fails_naming_it(tiny_model, tmp_path)
                         {"camera": {"width": 160, "height": 120, "look_at_m": [0.5, 3.0, 2.0]}},
                         cache_dir=tmp_path / "sim")
     with pytest.raises(ObjectNotSeenError, match="hidden_box"):
-        run_episode(scene, tiny_model, "actvh", tmp_path / "ep", run="hidden_box", rep=0, touches=1)
+        run_episode(scene, tiny_model, "actvh", tmp_path / "ep", run="hidden_box", rep=0, touches=1,
+                    completion_settings=SETTINGS)
 
 
 def test_seeds_are_stable_across_processes_and_differ_per_run_and_repetition_not_per_policy():
@@ -308,7 +312,8 @@ def test_variance_only_for_the_policies_that_use_it(tiny_model, box_scene, tmp_p
     no samples) unless it is listed; the reconstruction and its occupancy are written either way."""
     settings = {"uncertainty_policies": ["actvh", "random"] if listed else ["actvh"]}
     out = tmp_path / "random" / "tiny_box" / "0"
-    info = run_episode(box_scene, tiny_model, "random", out, run="tiny_box", rep=0, touches=1, settings=settings)
+    info = run_episode(box_scene, tiny_model, "random", out, run="tiny_box", rep=0, touches=1,
+                       completion_settings=SETTINGS, settings=settings)
     u = np.load(out / "uncertainty_k0.npz")
     assert u["occupied"].any() and u["variance"].shape == (40, 40, 40)
     if listed:
@@ -325,7 +330,7 @@ def test_a_pair_starts_from_the_same_first_view_and_first_completion(tiny_model,
     three chains) and random (one chain) complete differently otherwise; after it the touches differ."""
     out_a, _ = episode
     out_r = tmp_path / "random" / "tiny_box" / "0"
-    run_episode(box_scene, tiny_model, "random", out_r, run="tiny_box", rep=0, touches=1)
+    run_episode(box_scene, tiny_model, "random", out_r, run="tiny_box", rep=0, touches=1, completion_settings=SETTINGS)
     assert (out_a / "cloud_k0.ply").read_bytes() == (out_r / "cloud_k0.ply").read_bytes()
     assert (out_a / "igr_k0.ply").read_bytes() == (out_r / "igr_k0.ply").read_bytes()
     ua, ur = np.load(out_a / "uncertainty_k0.npz"), np.load(out_r / "uncertainty_k0.npz")
@@ -333,7 +338,7 @@ def test_a_pair_starts_from_the_same_first_view_and_first_completion(tiny_model,
     assert int(ua["n_samples"]) == 3 and int(ur["n_samples"]) == 0  # the samples were made apart from it
     # another repetition is another draw: a different first completion
     out_1 = tmp_path / "random" / "tiny_box" / "1"
-    run_episode(box_scene, tiny_model, "random", out_1, run="tiny_box", rep=1, touches=0)
+    run_episode(box_scene, tiny_model, "random", out_1, run="tiny_box", rep=1, touches=0, completion_settings=SETTINGS)
     assert (out_1 / "igr_k0.ply").read_bytes() != (out_r / "igr_k0.ply").read_bytes()
 
 
@@ -362,7 +367,8 @@ def test_the_oracle_gets_the_truth_and_tries_its_touches(tiny_model, box_scene, 
     """Only an analysis policy (uses_ground_truth) sees the true mesh; the greedy oracle re-completes the
     cloud with each of its first candidates and ranks them by the Chamfer each would give."""
     out = tmp_path / "oracle" / "tiny_box" / "0"
-    info = run_episode(box_scene, tiny_model, "oracle", out, run="tiny_box", rep=0, touches=1, settings=COARSE,
+    info = run_episode(box_scene, tiny_model, "oracle", out, run="tiny_box", rep=0, touches=1,
+                       completion_settings=SETTINGS, settings=COARSE,
                        policy_params={"greedy_candidates": 2, "greedy_random": 1, "n_samples": 500,
                                       "reconstruction_samples": 2000})
     assert info["uses_ground_truth"] is True

@@ -6,7 +6,7 @@ import torch
 import trimesh
 
 from actvh.free_space import FreePaths, free_segment, outside_hull, segment_distances, unit, voxels_near_paths
-from actvh.igr import IGRModel, IGRNetwork, NormFrame, complete, igr_loss
+from actvh.igr import CompletionSettings, FreeSegments, IGRModel, IGRNetwork, NormFrame, Observation, complete, igr_loss
 from actvh.igr.loss import LossWeights
 from actvh.policies import PolicyState, make_policy
 
@@ -116,7 +116,10 @@ def test_the_hinge_term_is_mean_relu_clearance_minus_sdf():
 def sphere_model():
     torch.manual_seed(0)
     net = IGRNetwork(latent_size=8, width=64, depth=4, skip_in=[2])
-    return IGRModel(network=net, latents=torch.zeros(1, 8), config={"completion": {"points_per_step": 64}})
+    return IGRModel(network=net, latents=torch.zeros(1, 8))
+
+
+SPHERE = CompletionSettings(points_per_step=64)
 
 
 def _half_sphere(n=400, radius=0.05, centre=(0.6, 0.0, 0.1)):
@@ -130,11 +133,11 @@ def _half_sphere(n=400, radius=0.05, centre=(0.6, 0.0, 0.1)):
 def test_free_space_pushes_the_sdf_up_along_the_paths_and_only_when_on(sphere_model):
     pts, nrm = _half_sphere()
     seg = np.array([[[0.6, -0.08, 0.1], [0.6, 0.08, 0.1]]])  # through the sphere's centre, behind the seen half
-    kw = dict(steps=40, seed=3, chains=1, free_segments_m=seg, free_radius_m=0.006)
-    off = complete(sphere_model, pts, nrm, free_space=False, **kw)  # free space off: the paths are ignored
-    plain = complete(sphere_model, pts, nrm, steps=40, seed=3, chains=1)  # on by default, but no paths
+    obs, free, run = Observation(pts, nrm), FreeSegments(seg, 0.006), SPHERE.replace(steps=40, chains=1)
+    off = complete(sphere_model, obs, run.replace(free_space=False), free=free, seed=3)  # off: the paths are ignored
+    plain = complete(sphere_model, obs, run, seed=3)  # on by default, but no paths
     assert np.array_equal(off.latent, plain.latent) and "free_points_per_step" not in off.info
-    on = complete(sphere_model, pts, nrm, free_space=True, free_space_weight=5.0, **kw)
+    on = complete(sphere_model, obs, run.replace(free_space=True, free_space_weight=5.0), free=free, seed=3)
     assert on.info["free_points_per_step"] == 128 and on.info["free_paths"] == 1
     assert on.info["free_clearance_norm"] == pytest.approx(0.006 * on.frame.scale)
     line = np.linspace(seg[0, 0], seg[0, 1], 50)
@@ -144,8 +147,8 @@ def test_free_space_pushes_the_sdf_up_along_the_paths_and_only_when_on(sphere_mo
 
     assert hinge(plain) > 0.05  # the completion without free space fills the path
     assert hinge(on) < 0.5 * hinge(plain)
-    with pytest.raises(ValueError, match="free_segments_m"):
-        complete(sphere_model, pts, nrm, steps=2, free_space=True, free_segments_m=np.zeros((2, 3)))
+    with pytest.raises(ValueError, match="free segments must be finite"):
+        complete(sphere_model, obs, run.replace(steps=2), free=FreeSegments(np.zeros((2, 3))))
 
 
 def _box_state(free_paths):
@@ -192,7 +195,7 @@ def test_schema_defaults_match_the_library(repo):
     """One source of every default: the schema's igr.completion and policy blocks equal the library's."""
     import yaml
 
-    from actvh.igr.complete import COMPLETION_DEFAULTS
+    from actvh.igr.settings import COMPLETION_DEFAULTS
     from actvh.policies import POLICIES
 
     schema = yaml.safe_load((repo / "workflow/schemas/config.schema.yaml").read_text())
@@ -211,9 +214,9 @@ def test_the_completion_clips_its_paths_at_the_camera_points_only(rng):
     touch = np.array([[0.3, 0.0, 0.0]])  # a touch far out: not part of the camera's hull
     cloud = Cloud(np.vstack([camera, touch]), np.tile([1.0, 0, 0], (301, 1)), np.r_[np.zeros(300, bool), True])
     seg = np.array([[[0.0, 0.0, 0.0], [0.25, 0.0, 0.0]]])
-    assert np.array_equal(completion_segments({"free_space_region": "all"}, seg, cloud), seg)
-    assert np.array_equal(completion_segments({}, seg, cloud), seg)  # the default: every path
-    clipped = completion_segments({"free_space_region": "outside_camera_hull"}, seg, cloud)
+    assert np.array_equal(completion_segments(CompletionSettings(free_space_region="all"), seg, cloud), seg)
+    assert np.array_equal(completion_segments(CompletionSettings(), seg, cloud), seg)  # the default: every path
+    clipped = completion_segments(CompletionSettings(free_space_region="outside_camera_hull"), seg, cloud)
     assert len(clipped) == 1 and 0.04 < clipped[0, 0, 0] <= 0.05 and clipped[0, 1, 0] == 0.25
     with pytest.raises(ValueError, match="free_space_region: 'inside' is not one of"):
-        completion_segments({"free_space_region": "inside"}, seg, cloud)
+        completion_segments(CompletionSettings(free_space_region="inside"), seg, cloud)

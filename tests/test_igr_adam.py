@@ -68,12 +68,13 @@ def test_a_completion_does_not_import_torch_dynamo():
     # torch.optim's first optimiser imports torch._dynamo (about 1 s); the completion must not
     code = (
         "import sys, numpy as np, torch\n"
-        "from actvh.igr import IGRModel, build_network, complete\n"
+        "from actvh.igr import CompletionSettings, IGRModel, Observation, build_network, complete\n"
         "cfg = {'latent_size': 4, 'width': 16, 'depth': 2, 'skip_in': [], 'completion': {'points_per_step': 32}}\n"
         "net = build_network(cfg)\n"
-        "model = IGRModel(network=net, latents=torch.zeros(1, 4), config=cfg)\n"
+        "model = IGRModel(network=net, latents=torch.zeros(1, 4))\n"
         "pts = np.random.default_rng(0).normal(size=(64, 3)) * 0.05\n"
-        "c = complete(model, pts, pts / np.linalg.norm(pts, axis=1, keepdims=True), steps=3, seed=0)\n"
+        "obs = Observation(pts, pts / np.linalg.norm(pts, axis=1, keepdims=True))\n"
+        "c = complete(model, obs, CompletionSettings.from_config(cfg).replace(steps=3), seed=0)\n"
         "assert np.isfinite(c.losses).all()\n"
         "print('torch._dynamo' in sys.modules)\n"
     )

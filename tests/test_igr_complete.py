@@ -4,12 +4,20 @@ import numpy as np
 import pytest
 import torch
 
-from actvh.igr import (IGRModel, IGRNetwork, NoSurfaceError, NormFrame, complete, estimate_normals, grid_points,
-                       load_model, occupancy_grids, reconstruct_mesh, sdf_grid)
+from actvh.igr import (CompletionSettings, IGRModel, IGRNetwork, NoSurfaceError, NormFrame, Observation, Start,
+                       complete, estimate_normals, grid_points, load_model, occupancy_grids, reconstruct_mesh,
+                       sdf_grid)
 from actvh.igr.synthetic import sphere_samples
 
 from conftest import TINY_IGR as CFG  # noqa: E402
 SIZE_M = 0.05  # the synthetic shapes are scaled to metres by this factor (longest side about 0.1 m)
+SETTINGS = CompletionSettings.from_config(CFG)
+
+
+def fit(model, pts, nrm=None, *, seed=0, start=None, view_direction=None, normal_weights=None, **changes):
+    """complete() of one observation with SETTINGS changed by ``changes``."""
+    obs = Observation(pts, nrm, normal_weights=normal_weights, view_direction=view_direction)
+    return complete(model, obs, SETTINGS.replace(**changes), start=start, seed=seed)
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +34,7 @@ def cube_cloud_m(data, offset=(0.3, -0.2, 0.1)):
 def test_latent_optimisation_reduces_the_loss_on_a_training_shape(trained):
     model, data = trained
     pts, nrm = cube_cloud_m(data)
-    c = complete(model, pts, nrm, steps=150, sample_every=50, seed=0)
+    c = fit(model, pts, nrm, steps=150, sample_every=50, seed=0)
     assert c.losses.shape == (150,)
     assert c.losses[-20:].mean() < 0.7 * c.losses[:5].mean()
     assert c.latent.shape == (8,) and c.latent.dtype == np.float32
@@ -39,21 +47,21 @@ def test_latent_optimisation_reduces_the_loss_on_a_training_shape(trained):
 def test_shape_samples_are_kept_every_L_steps_and_the_last_is_the_latent(trained):
     model, data = trained
     pts, nrm = cube_cloud_m(data)
-    c = complete(model, pts, nrm, steps=60, sample_every=20, seed=1, shape_samples="trajectory")
+    c = fit(model, pts, nrm, steps=60, sample_every=20, seed=1, shape_samples="trajectory")
     assert c.shape_samples.shape == (3, 8)
     assert list(c.sample_steps) == [20, 40, 60]
     assert np.array_equal(c.shape_samples[-1], c.latent)
     assert not np.array_equal(c.shape_samples[0], c.shape_samples[1])
-    c2 = complete(model, pts, nrm, steps=50, sample_every=20, seed=1, shape_samples="trajectory")
+    c2 = fit(model, pts, nrm, steps=50, sample_every=20, seed=1, shape_samples="trajectory")
     assert c2.shape_samples.shape == (2, 8) and list(c2.sample_steps) == [20, 40]
 
 
 def test_same_seed_same_completion_other_seed_differs(trained):
     model, data = trained
     pts, nrm = cube_cloud_m(data)
-    a = complete(model, pts, nrm, steps=30, sample_every=10, seed=5)
-    b = complete(model, pts, nrm, steps=30, sample_every=10, seed=5)
-    c = complete(model, pts, nrm, steps=30, sample_every=10, seed=6)
+    a = fit(model, pts, nrm, steps=30, sample_every=10, seed=5)
+    b = fit(model, pts, nrm, steps=30, sample_every=10, seed=5)
+    c = fit(model, pts, nrm, steps=30, sample_every=10, seed=6)
     assert np.array_equal(a.latent, b.latent) and np.array_equal(a.shape_samples, b.shape_samples)
     assert np.array_equal(a.losses, b.losses)
     assert not np.array_equal(a.latent, c.latent)
@@ -62,17 +70,17 @@ def test_same_seed_same_completion_other_seed_differs(trained):
 def test_fixed_frame_and_warm_start_are_used(trained):
     model, data = trained
     pts, nrm = cube_cloud_m(data)
-    first = complete(model, pts, nrm, steps=40, sample_every=20, seed=0, view_direction=[0, 0, 1.0])
+    first = fit(model, pts, nrm, steps=40, sample_every=20, seed=0, view_direction=[0, 0, 1.0])
     frame = NormFrame(np.array([0.3, -0.2, 0.1]), 1 / SIZE_M)
-    later = complete(model, pts, nrm, steps=1, sample_every=1, seed=0, init_latent=first.latent, frame=frame,
-                     view_direction=[0, 0, 1.0], warm_start_std=0.0, lr=1e-12)
+    later = fit(model, pts, nrm, steps=1, sample_every=1, seed=0, start=Start(latents=first.latent, frame=frame),
+                view_direction=[0, 0, 1.0], warm_start_std=0.0, lr=1e-12)
     assert later.frame is frame and later.offset_norm == 0.0
     assert np.allclose(later.latent, first.latent, atol=1e-6)  # warm start, no noise, no step to speak of
-    noisy = complete(model, pts, nrm, steps=1, sample_every=1, seed=0, init_latent=first.latent, frame=frame,
-                     lr=1e-12, warm_start_std=0.01)
+    noisy = fit(model, pts, nrm, steps=1, sample_every=1, seed=0, start=Start(latents=first.latent, frame=frame),
+                lr=1e-12, warm_start_std=0.01)
     assert 0 < np.abs(noisy.latent - first.latent).max() < 0.1
-    with pytest.raises(ValueError, match="init_latent has 3 values"):
-        complete(model, pts, nrm, steps=1, init_latent=np.zeros(3))
+    with pytest.raises(ValueError, match="warm-start latent has 3 values"):
+        fit(model, pts, nrm, steps=1, start=Start(latents=np.zeros(3)))
 
 
 def test_offset_along_the_view_axis_moves_the_frame_only_along_it(trained):
@@ -80,7 +88,7 @@ def test_offset_along_the_view_axis_moves_the_frame_only_along_it(trained):
     pts, nrm = cube_cloud_m(data, offset=(0, 0, 0))
     keep = pts[:, 0] <= 0  # camera on the -x side: the far half is missing
     v = np.array([1.0, 0.0, 0.0])
-    c = complete(model, pts[keep], nrm[keep], steps=150, sample_every=50, seed=0, view_direction=v, offset_lr=0.01)
+    c = fit(model, pts[keep], nrm[keep], steps=150, sample_every=50, seed=0, view_direction=v, offset_lr=0.01)
     base = NormFrame.from_points(pts[keep])
     shift = c.frame.centre_m - base.centre_m
     assert c.info["offset_optimised"]
@@ -93,7 +101,7 @@ def test_offset_along_the_view_axis_moves_the_frame_only_along_it(trained):
 def test_reconstruct_mesh_is_in_metres_around_the_cloud(trained):
     model, data = trained
     pts, nrm = cube_cloud_m(data)
-    c = complete(model, pts, nrm, steps=200, sample_every=50, seed=0)
+    c = fit(model, pts, nrm, steps=200, sample_every=50, seed=0)
     mesh = reconstruct_mesh(model, c.latent, c.frame)
     assert len(mesh.faces) > 100 and mesh.volume > 0
     assert np.all(np.abs(mesh.bounds - np.array([pts.min(0), pts.max(0)])) < 0.3 * SIZE_M * 2)
@@ -130,15 +138,15 @@ def test_bad_clouds_give_clear_errors(trained):
     model, data = trained
     pts, nrm = cube_cloud_m(data)
     with pytest.raises(ValueError, match="empty"):
-        complete(model, np.zeros((0, 3)), steps=1)
+        fit(model, np.zeros((0, 3)), steps=1)
     bad = pts.copy()
     bad[3] = np.nan
     with pytest.raises(ValueError, match="1 points with NaN"):
-        complete(model, bad, nrm, steps=1)
+        fit(model, bad, nrm, steps=1)
     with pytest.raises(ValueError, match="fewer than a mini-batch"):
-        complete(model, pts[:100], nrm[:100], steps=1)
+        fit(model, pts[:100], nrm[:100], steps=1)
     with pytest.raises(ValueError, match=r"must be \(n, 3\)"):
-        complete(model, pts[:, :2], steps=1)
+        fit(model, pts[:, :2], steps=1)
 
 
 def test_estimated_normals_are_oriented_outward_or_towards_the_camera():
@@ -155,7 +163,7 @@ def test_estimated_normals_are_oriented_outward_or_towards_the_camera():
 def test_completion_without_normals_estimates_them(trained):
     model, data = trained
     pts, _ = cube_cloud_m(data)
-    c = complete(model, pts, None, steps=20, sample_every=10, seed=0, chains=2)
+    c = fit(model, pts, None, steps=20, sample_every=10, seed=0, chains=2)
     assert np.isfinite(c.losses).all() and c.shape_samples.shape == (2, 8)
 
 
@@ -163,7 +171,7 @@ def test_chains_are_independent_samples_and_chain_zero_is_the_reconstruction(tra
     model, data = trained
     pts, nrm = cube_cloud_m(data)
     view = np.array([1.0, 0.0, 0.0])
-    c = complete(model, pts, nrm, steps=30, seed=3, shape_samples="chains", chains=3, view_direction=view)
+    c = fit(model, pts, nrm, steps=30, seed=3, shape_samples="chains", chains=3, view_direction=view)
     assert c.shape_samples.shape == (3, 8) and list(c.sample_steps) == [30, 30, 30]
     assert np.array_equal(c.shape_samples[0], c.latent) and np.array_equal(c.chain_latents, c.shape_samples)
     # different random starts: the chains do not collapse onto one latent
@@ -173,8 +181,9 @@ def test_chains_are_independent_samples_and_chain_zero_is_the_reconstruction(tra
     assert np.allclose(c.sample_offsets_norm, c.chain_offsets_norm[:, None] * view[None])
     assert np.allclose(c.chain_centres_m[0], c.frame.centre_m)
     # a warm start per chain keeps each chain near its own latent
-    w = complete(model, pts, nrm, steps=5, seed=4, shape_samples="chains", chains=3, init_latent=c.chain_latents,
-                 view_direction=view, init_centres_m=c.chain_centres_m, lr=1e-6, offset_lr=1e-6)
+    w = fit(model, pts, nrm, steps=5, seed=4, shape_samples="chains", chains=3,
+            start=Start(latents=c.chain_latents, centres_m=c.chain_centres_m), view_direction=view, lr=1e-6,
+            offset_lr=1e-6)
     assert np.allclose(w.chain_latents, c.chain_latents, atol=0.01)
     assert np.allclose(w.chain_centres_m, c.chain_centres_m, atol=1e-3)
 
@@ -194,12 +203,12 @@ def test_zero_normal_weight_leaves_the_normals_unconstrained(trained):
     model, data = trained
     pts, nrm = cube_cloud_m(data)
     wrong = -nrm  # inward normals: the loss pulls towards a different surface unless weighted out
-    a = complete(model, pts, wrong, steps=20, seed=2, chains=1, normal_weights=np.zeros(len(pts)))
-    b = complete(model, pts, nrm, steps=20, seed=2, chains=1, normal_weights=np.zeros(len(pts)))
-    c = complete(model, pts, wrong, steps=20, seed=2, chains=1)
+    a = fit(model, pts, wrong, steps=20, seed=2, chains=1, normal_weights=np.zeros(len(pts)))
+    b = fit(model, pts, nrm, steps=20, seed=2, chains=1, normal_weights=np.zeros(len(pts)))
+    c = fit(model, pts, wrong, steps=20, seed=2, chains=1)
     assert np.allclose(a.latent, b.latent) and not np.allclose(a.latent, c.latent)
     with pytest.raises(ValueError, match="normal_weights"):
-        complete(model, pts, nrm, steps=2, normal_weights=np.ones(3))
+        fit(model, pts, nrm, steps=2, normal_weights=np.ones(3))
 
 
 def test_completion_is_bit_identical_with_torch_optim_adam(trained, monkeypatch):
@@ -210,15 +219,43 @@ def test_completion_is_bit_identical_with_torch_optim_adam(trained, monkeypatch)
     model, data = trained
     pts, nrm = cube_cloud_m(data)
     kwargs = dict(steps=60, seed=3, chains=2, view_direction=np.array([0.0, 0.6, -0.8]))
-    ours = complete(model, pts, nrm, **kwargs)
+    ours = fit(model, pts, nrm, **kwargs)
 
     class TorchAdam(torch.optim.Adam):
         def zero_grad(self):
             super().zero_grad(set_to_none=True)
 
     monkeypatch.setattr(complete_mod, "Adam", TorchAdam)
-    ref = complete(model, pts, nrm, **kwargs)
+    ref = fit(model, pts, nrm, **kwargs)
     assert np.array_equal(ours.chain_latents, ref.chain_latents)
     assert np.array_equal(ours.chain_offsets_norm, ref.chain_offsets_norm)
     assert np.array_equal(ours.losses, ref.losses)
     assert ours.offset_norm != 0.0  # the frame shift was optimised too (the second parameter group)
+
+
+def test_completion_settings_come_from_the_igr_block_and_name_a_bad_key():
+    s = CompletionSettings.from_config({"completion": {"steps": 7, "chains": 1}, "local_sigma": 0.02, "width": 8})
+    assert s.steps == 7 and s.chains == 1 and s.steps_after_touch == CompletionSettings().steps_after_touch
+    # the Eikonal samples: the block's value, else the checkpoint's training value, else the schema default
+    assert s.sampling({"local_sigma": 0.5, "global_extent": 1.5}) == (0.02, 1.5, 0.125)
+    record = s.record()
+    assert list(record)[:2] == ["steps", "steps_after_touch"] and "local_sigma" not in record
+    assert record["steps"] == 7 and s.replace(steps=9).steps == 9 and s.steps == 7  # frozen: a copy
+    with pytest.raises(ValueError, match=r"igr.completion: unknown setting\(s\) \['stepz'\]"):
+        CompletionSettings.from_config({"completion": {"stepz": 3}})
+    with pytest.raises(ValueError, match="stepz"):
+        s.replace(stepz=3)
+
+
+def test_the_model_carries_no_completion_settings(trained, tiny_igr):
+    """One road for a completion setting: a changed igr.completion in the block that loads the model does
+    not change a completion; the settings passed to it do."""
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    assert not hasattr(model, "config")
+    other = load_model(tiny_igr[0], {**CFG, "completion": {"points_per_step": 64}})
+    a = fit(model, pts, nrm, steps=10, seed=0, chains=1)
+    b = fit(other, pts, nrm, steps=10, seed=0, chains=1)
+    assert np.array_equal(a.latent, b.latent)
+    c = complete(model, Observation(pts, nrm), SETTINGS.replace(steps=10, chains=1, points_per_step=64), seed=0)
+    assert not np.array_equal(a.latent, c.latent)

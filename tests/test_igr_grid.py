@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 import torch
 
-from actvh.igr import IGRModel, NormFrame, build_network, complete, grid_points, mesh_from_sdf, sdf_grid
+from actvh.igr import (CompletionSettings, IGRModel, NormFrame, Observation, build_network, complete, grid_points,
+                       mesh_from_sdf, sdf_grid)
 from actvh.igr.numerics import Products, cpu_vendor, resolve_blas
 from actvh.igr.grid import band_sdf_grid
 
@@ -74,7 +75,8 @@ def test_band_grid_has_the_dense_grids_signs_values_and_mesh(trained, monkeypatc
     path, data = trained
     dense, band = _model(path, grid="dense"), _model(path, grid="band", blas="numpy")
     latents = list(dense.latents.numpy())
-    c = complete(dense, data[0][2] * 0.05, data[1][2], steps=60, seed=0, chains=1)
+    c = complete(dense, Observation(data[0][2] * 0.05, data[1][2]),
+                 CompletionSettings.from_config(CFG).replace(steps=60, chains=1), seed=0)
     latents.append(c.latent)
     calls = []
     orig = type(band).sdf_split
@@ -125,7 +127,7 @@ def test_band_grid_finds_a_surface_between_coarse_samples():
     assert np.array_equal(vd < 0, vb < 0) and np.array_equal(vb[vd < 0], vd[vd < 0])
     net = build_network({"latent_size": 0, "width": 16, "depth": 2, "skip_in": []}, seed=0)
     with pytest.raises(ValueError, match="igr.grid"):
-        sdf_grid(IGRModel(network=net, latents=torch.zeros(1, 0), config={"grid": "sparse"}), np.zeros(0), 8)
+        IGRModel(network=net, latents=torch.zeros(1, 0), grid="sparse")
 
 
 def test_manual_completion_with_numpy_products_follows_torchs(trained):
@@ -133,7 +135,8 @@ def test_manual_completion_with_numpy_products_follows_torchs(trained):
     out = {}
     for blas in ("torch", "numpy"):
         model = _model(path, blas=blas)
-        out[blas] = complete(model, data[0][2] * 0.05, data[1][2], steps=40, seed=1, chains=2, gradient="manual")
+        settings = CompletionSettings.from_config(CFG).replace(steps=40, chains=2, gradient="manual")
+        out[blas] = complete(model, Observation(data[0][2] * 0.05, data[1][2]), settings, seed=1)
     t, n = out["torch"], out["numpy"]
     assert n.info["blas"] == "numpy" and t.info["blas"] == "torch"
     assert np.abs(n.chain_latents - t.chain_latents).max() < 1e-4 * max(1.0, np.abs(t.chain_latents).max())

@@ -141,7 +141,7 @@ def test_network_evaluations_flush_denormals_and_restore():
         assert flushed()  # the inner block leaves the outer one's setting
     assert not flushed()
     net = build_network({"latent_size": 4, "width": 16, "depth": 2, "skip_in": []})
-    model = IGRModel(network=net, latents=torch.zeros((1, 4)), shape_names=["a"], config={})
+    model = IGRModel(network=net, latents=torch.zeros((1, 4)), shape_names=["a"])
     model.sdf(np.zeros(4), np.zeros((3, 3)))
     assert not flushed()
 
@@ -274,20 +274,21 @@ def test_manual_loss_in_fp32_and_under_bf16_autocast():
 def test_manual_completion_follows_the_autograd_one():
     """complete(gradient="manual") runs autograd's optimisation (frame shift and free space included):
     fp32 sums in another order, so the latents agree to a few 1e-6, the losses to 1e-5."""
-    from actvh.igr.complete import complete
+    from actvh.igr import CompletionSettings, FreeSegments, Observation, complete
 
     net = build_network({"latent_size": 8, "width": 48, "depth": 4, "skip_in": [2]}, seed=0)
-    model = IGRModel(network=net, latents=torch.zeros((1, 8)), shape_names=["a"], config={})
+    model = IGRModel(network=net, latents=torch.zeros((1, 8)), shape_names=["a"])
     rng = np.random.default_rng(0)
     p = rng.normal(size=(400, 3))
     p /= np.linalg.norm(p, axis=1, keepdims=True)
     pts, nrm = p[p[:, 0] < 0.3] * 0.05, p[p[:, 0] < 0.3]
     free = np.array([[[0.2, 0.0, 0.0], [0.06, 0.0, 0.0]]])
     out = {}
+    obs = Observation(pts, nrm, view_direction=np.array([1.0, 0.0, 0.0]))
+    settings = CompletionSettings(steps=40, chains=2, points_per_step=64, free_space=True,
+                                  free_space_points_per_step=16)
     for mode in ("autograd", "manual"):
-        out[mode] = complete(model, pts, nrm, steps=40, seed=1, view_direction=np.array([1.0, 0.0, 0.0]),
-                             chains=2, points_per_step=64, free_space=True, free_space_points_per_step=16,
-                             free_segments_m=free, free_radius_m=0.01, gradient=mode)
+        out[mode] = complete(model, obs, settings.replace(gradient=mode), free=FreeSegments(free, 0.01), seed=1)
     e, m = out["autograd"], out["manual"]
     assert e.info["free_points_per_step"] == 16 and e.info["offset_optimised"]
     assert np.abs(m.chain_latents - e.chain_latents).max() < 1e-4 * max(1.0, np.abs(e.chain_latents).max())
@@ -295,7 +296,7 @@ def test_manual_completion_follows_the_autograd_one():
     assert np.allclose(m.losses, e.losses, rtol=1e-4, atol=1e-6)
     for mode in ("numeric", "explicit"):
         with pytest.raises(ValueError, match="igr.completion.gradient"):
-            complete(model, pts, nrm, steps=2, gradient=mode)
+            complete(model, obs, settings.replace(steps=2, gradient=mode))
 
 
 def test_the_first_flushed_block_starts_torch_worker_threads_flushing():

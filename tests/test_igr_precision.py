@@ -54,7 +54,7 @@ def test_sign_sdf_has_the_fp32_sign_on_either_kind_of_cpu(monkeypatch):
     torch.manual_seed(0)
     net = IGRNetwork(latent_size=4, width=32, depth=3, skip_in=(2,), softplus_beta=100, geometric_init=True,
                      radius_init=0.5)
-    model = IGRModel(network=net, latents=torch.zeros(1, 4), config={})
+    model = IGRModel(network=net, latents=torch.zeros(1, 4))
     pts = np.random.default_rng(0).uniform(-1, 1, (4000, 3)).astype(np.float32)
     z = np.zeros(4, np.float32)
     ref = np.sign(model.sdf(z, pts))

@@ -77,6 +77,7 @@ def test_a_replayed_episode_gives_the_same_touches_and_meshes(free, tiny_model_p
     model = igr.load_model(tiny_model_path, igr_cfg)
     ep = tmp_path / "episode"
     info = run_episode(box_scene, model, "actvh", ep, run="tiny_box", rep=0, touches=TOUCHES,
+                       completion_settings=igr.CompletionSettings.from_config(igr_cfg),
                        settings={"resolution": 24}, policy_params=episodes["actvh"])
     assert info["contacts"] >= 1, info["steps"]  # the replay adds touch discs
     with open(ep / "touches.csv") as f:

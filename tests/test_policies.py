@@ -372,7 +372,8 @@ def test_denormals_are_kept_again_after_the_network_s_work():
     assert denormals_survive()
     model.sign_sdf(z, pts.astype(np.float32))
     assert denormals_survive()
-    igr.complete(model, pts * 0.05 + [0.6, 0, 0.05], steps=3, sample_every=1, seed=0)
+    igr.complete(model, igr.Observation(pts * 0.05 + [0.6, 0, 0.05]), igr.CompletionSettings(steps=3, sample_every=1),
+                 seed=0)
     assert denormals_survive()
     with pytest.raises(Exception):
         model.sdf(z, np.zeros((5, 7), np.float32))  # a wrong shape raises inside the flushed block

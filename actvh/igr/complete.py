@@ -11,10 +11,13 @@ One-view clouds: the bounding box of the visible half lies nearer the camera tha
 (10-43 mm on the YCB objects). When ``view_direction`` is given and no frame is fixed, a shift
 ``t`` of the frame centre along the view direction (normalised units, kept in
 ``[offset_min, offset_max]``) is optimised jointly with the latent; the returned frame includes
-it. Later completions of the same object pass ``frame=`` to reuse that frame (no shift is then
-optimised) and ``init_latent=`` to warm-start.
+it. Later completions of the same object pass a :class:`Start` with its ``frame`` to reuse that frame
+(no shift is then optimised) and its ``latents`` to warm-start.
 
-Free space (``free_space: true`` and ``free_segments_m`` given): every step also draws
+The settings are one :class:`actvh.igr.settings.CompletionSettings` (``igr.completion``), built where
+the config is read and passed in.
+
+Free space (``free_space: true`` and :class:`FreeSegments` given): every step also draws
 ``free_space_points_per_step`` points uniformly along the finger's free paths
 (:mod:`actvh.free_space`) and adds ``free_space_weight * mean relu(r - f(x))``, ``r`` the finger
 radius in normalised units, to the loss: the finger swept those points, so the surface is at least
@@ -35,36 +38,7 @@ from .adam import Adam
 from .loss import LossWeights, eikonal_points, igr_loss, igr_loss_manual
 from .network import IGRModel
 from .numerics import Products, denormals_flushed
-
-#: schema defaults of ``igr.completion``.
-COMPLETION_DEFAULTS: dict[str, Any] = {
-    "steps": 300,
-    "steps_after_touch": 150,
-    "warm_start": False,
-    "sample_every": 50,
-    "points_per_step": 256,
-    "lr": 0.005,
-    "latent_weight": 0.01,
-    "normal_weight": 1.0,
-    "eikonal_weight": 0.1,
-    "init_std": None,
-    "warm_start_std": 0.001,
-    "precision": "fp32",
-    "gradient": "manual",
-    "optimise_offset": True,
-    "offset_lr": 0.005,
-    "offset_min": -0.1,
-    "offset_max": 0.8,
-    "touch_normals": "none",
-    "refit_frame": True,
-    "shape_samples": "chains",
-    "chains": 3,
-    "free_space": True,
-    "free_space_weight": 1.0,
-    "free_space_points_per_step": 128,
-    "free_space_region": "all",
-}
-
+from .settings import CompletionSettings
 
 #: values of ``igr.completion.gradient`` (docs/igr.md): autograd with ``create_graph`` (IGR's own
 #: arithmetic), ``manual`` (:func:`actvh.igr.loss.igr_loss_manual`: every derivative by hand, no graph; the
@@ -103,18 +77,6 @@ class Completion:
     chain_offsets_norm: np.ndarray | None = None
     chain_centres_m: np.ndarray | None = None
     info: dict[str, Any] = field(default_factory=dict)
-
-
-def completion_config(model: IGRModel, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    """``igr.completion`` of the model's config with defaults and ``overrides`` (non-None values) applied."""
-    cfg = dict(COMPLETION_DEFAULTS)
-    cfg.update(model.config.get("completion", {}) or {})
-    for k, v in (overrides or {}).items():
-        if v is not None:
-            if k not in COMPLETION_DEFAULTS:
-                raise ValueError(f"unknown completion setting {k!r}")
-            cfg[k] = v
-    return cfg
 
 
 def estimate_normals(points_m: np.ndarray, camera_position_m: np.ndarray | None = None, knn: int = 20) -> np.ndarray:
@@ -161,20 +123,21 @@ def _check_cloud(points_m: np.ndarray, normals_m: np.ndarray | None,
     return pts, nrm
 
 
-def _initial_latents(cfg: dict, d: int, chains: int, init_latent, gen: torch.Generator) -> torch.Tensor:
+def _initial_latents(cfg: CompletionSettings, d: int, chains: int, init_latent, gen: torch.Generator) -> torch.Tensor:
     """(chains, d) starting latents: chain c warm-starts from row c of ``init_latent`` (plus
     N(0, warm_start_std^2) noise) where it has one, else from N(0, init_std^2)."""
-    std = cfg["init_std"] if cfg["init_std"] is not None else 1.0 / max(1, d)
+    std = cfg.init_std if cfg.init_std is not None else 1.0 / max(1, d)
     warm = np.zeros((0, d), dtype=np.float32)
     if init_latent is not None:
         warm = np.asarray(init_latent, dtype=np.float32)
         warm = warm.reshape(1, -1) if warm.ndim == 1 else warm
         if warm.shape[1] != d:
-            raise ValueError(f"complete: init_latent has {warm.shape[1]} values per latent, the model's latent has {d}")
+            raise ValueError(f"complete: the warm-start latent has {warm.shape[1]} values per latent, "
+                             f"the model's latent has {d}")
     rows = []
     for c in range(chains):
         if c < len(warm):
-            rows.append(torch.as_tensor(warm[c]) + torch.randn(d, generator=gen) * float(cfg["warm_start_std"]))
+            rows.append(torch.as_tensor(warm[c]) + torch.randn(d, generator=gen) * float(cfg.warm_start_std))
         else:
             rows.append(torch.randn(d, generator=gen) * float(std))
     return torch.stack(rows)
@@ -202,18 +165,18 @@ class _FreeSampler:
         return self.a[j] + t.to(torch.float32)[:, None] * self.d[j]
 
 
-def _free_sampler(cfg: dict, segments_m, radius_m: float, base: NormFrame) -> _FreeSampler | None:
+def _free_sampler(cfg: CompletionSettings, free: FreeSegments | None, base: NormFrame) -> _FreeSampler | None:
     """The free-space sampler of a completion, or None (``free_space`` off, no paths, or all of length 0)."""
-    if not bool(cfg["free_space"]) or segments_m is None:
+    if not bool(cfg.free_space) or free is None or free.segments_m is None:
         return None
-    seg = np.asarray(segments_m, dtype=float)
+    seg, radius_m = np.asarray(free.segments_m, dtype=float), float(free.radius_m)
     if seg.size == 0:
         return None
     if seg.ndim != 3 or seg.shape[1:] != (2, 3) or not np.isfinite(seg).all():
-        raise ValueError(f"complete: free_segments_m must be finite (m, 2, 3) metres, got shape {seg.shape}")
+        raise ValueError(f"complete: the free segments must be finite (m, 2, 3) metres, got shape {seg.shape}")
     if not (np.isfinite(radius_m) and radius_m >= 0):
-        raise ValueError(f"complete: free_radius_m must be a finite value >= 0 (metres), got {radius_m}")
-    points = int(cfg["free_space_points_per_step"])
+        raise ValueError(f"complete: the free radius must be a finite value >= 0 (metres), got {radius_m}")
+    points = int(cfg.free_space_points_per_step)
     if points < 1:
         raise ValueError(f"igr.completion.free_space_points_per_step must be >= 1, got {points}")
     seg_n = base.to_norm(seg.reshape(-1, 3)).reshape(-1, 2, 3)
@@ -222,50 +185,69 @@ def _free_sampler(cfg: dict, segments_m, radius_m: float, base: NormFrame) -> _F
     return _FreeSampler(seg_n, points, float(radius_m) * base.scale)
 
 
-def complete(
-    model: IGRModel,
-    points_m: np.ndarray,
-    normals_m: np.ndarray | None = None,
-    steps: int | None = None,
-    sample_every: int | None = None,
-    init_latent: np.ndarray | None = None,
-    frame: NormFrame | None = None,
-    seed: int = 0,
-    view_direction: np.ndarray | None = None,
-    camera_position_m: np.ndarray | None = None,
-    normal_weights: np.ndarray | None = None,
-    init_offsets: np.ndarray | None = None,
-    init_centres_m: np.ndarray | None = None,
-    free_segments_m: np.ndarray | None = None,
-    free_radius_m: float = 0.0,
-    **overrides: Any,
-) -> Completion:
-    """Complete a cloud by optimising a latent; keep shape samples along the way.
+@dataclass(frozen=True)
+class Observation:
+    """What the completion fits: a cloud and what is known about how it was seen.
 
-    Parameters
-    ----------
-    model : a loaded :class:`IGRModel`.
     points_m : (n, 3) cloud, metres (any frame; the result maps back to it).
     normals_m : (n, 3) unit outward normals, or None to estimate them (:func:`estimate_normals`).
-    steps : optimisation steps G (default ``igr.completion.steps``, 300).
-    sample_every : L, a shape sample is kept after every L steps (default 50; ``shape_samples: trajectory``).
-    init_latent : (d,) or (C', d) warm start (plus N(0, warm_start_std^2) noise), row c for chain c;
-        chains without a row, or all with None, start from N(0, init_std^2).
-    frame : a fixed :class:`NormFrame` (e.g. the first completion's); None: from the cloud's bounding box,
-        plus an optimised shift along ``view_direction`` when that is given.
-    seed : seed of the latent init, the noise and the mini-batches.
-    view_direction : (3,) unit vector from the camera towards the object (one-view clouds).
-    camera_position_m : (3,) camera position, used to orient estimated normals.
     normal_weights : (n,) per-point weights of the normal term (None: all 1), e.g. 0 on touch points.
-    init_offsets : (C',) shifts along ``view_direction`` (normalised) of each chain's frame relative to a
-        fixed ``frame`` (the previous step's ``chain_offsets_norm``); ignored when the frame is estimated.
-    init_centres_m : (C', 3) metres, the previous step's frame centre of each chain
-        (``chain_centres_m``): when the frame is estimated anew, chain c's shift along the view axis
-        starts where it puts the centre nearest that point (clamped to [offset_min, offset_max]).
-    free_segments_m : (m, 2, 3) metres, the finger's free paths (tip-sphere centres,
-        :class:`actvh.free_space.FreePaths` ``segments_m``), used when ``free_space`` is true.
-    free_radius_m : the finger tip's radius, metres: the clearance the hinge asks for along the paths.
-    overrides : any ``igr.completion`` key (points_per_step, lr, latent_weight, precision, chains, ...).
+    view_direction : (3,) unit vector from the camera towards the object (one-view clouds): with no kept
+        frame, the frame's centre is shifted along it by an optimised amount (``optimise_offset``).
+    camera_position_m : (3,) camera position, used to orient estimated normals.
+    """
+
+    points_m: np.ndarray
+    normals_m: np.ndarray | None = None
+    normal_weights: np.ndarray | None = None
+    view_direction: np.ndarray | None = None
+    camera_position_m: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class Start:
+    """Where the optimisation starts (all None: random latents in a frame estimated from the cloud).
+
+    latents : (d,) or (C', d) warm start (plus N(0, warm_start_std^2) noise), row c for chain c; chains
+        without a row start from N(0, init_std^2).
+    frame : a kept :class:`NormFrame` (e.g. the previous completion's); None: from the cloud's bounding
+        box, plus the optimised shift along the view direction.
+    offsets_norm : (C',) shifts along the view direction (normalised) of each chain's frame relative to a
+        kept ``frame`` (the previous step's ``chain_offsets_norm``); ignored when the frame is estimated.
+    centres_m : (C', 3) metres, the previous step's frame centre of each chain (``chain_centres_m``): when
+        the frame is estimated anew, chain c's shift starts where it puts the centre nearest that point
+        (clamped to [offset_min, offset_max]).
+    """
+
+    latents: np.ndarray | None = None
+    frame: NormFrame | None = None
+    offsets_norm: np.ndarray | None = None
+    centres_m: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class FreeSegments:
+    """The finger's free paths for the free-space hinge (used when ``free_space`` is on).
+
+    segments_m : (m, 2, 3) metres, tip-sphere centres (:class:`actvh.free_space.FreePaths` ``segments_m``).
+    radius_m : the finger tip's radius, metres: the clearance the hinge asks for along the paths.
+    """
+
+    segments_m: np.ndarray
+    radius_m: float = 0.0
+
+
+def complete(model: IGRModel, observation: Observation, settings: CompletionSettings | None = None, *,
+             start: Start | None = None, free: FreeSegments | None = None, seed: int = 0) -> Completion:
+    """Complete a cloud by optimising a latent; keep shape samples along the way.
+
+    model : a loaded :class:`IGRModel` (its weights, latents and how to evaluate them).
+    observation : the :class:`Observation` (cloud, normals, weights, view).
+    settings : :class:`CompletionSettings` (``igr.completion``; None: the schema's defaults). ``steps``
+        optimisation steps G; a shape sample is kept every ``sample_every`` (``shape_samples: trajectory``).
+    start : :class:`Start`, a warm start and/or a kept frame; None: a fresh start.
+    free : :class:`FreeSegments`, the finger's free paths, or None.
+    seed : seed of the latent init, the noise and the mini-batches.
 
     With ``shape_samples: chains`` (``chains`` = C > 1) C latents (and frame shifts) are optimised
     side by side in one batch from independent starts, on the same mini-batches; chain 0 is the
@@ -274,35 +256,37 @@ def complete(
 
     Raises ``ValueError`` for an empty cloud, NaN coordinates or fewer points than a mini-batch.
     """
-    cfg = completion_config(model, {"steps": steps, "sample_every": sample_every, **overrides})
-    steps, every, batch = int(cfg["steps"]), int(cfg["sample_every"]), int(cfg["points_per_step"])
+    cfg = CompletionSettings() if settings is None else settings
+    start = Start() if start is None else start
+    obs = observation
+    steps, every, batch = int(cfg.steps), int(cfg.sample_every), int(cfg.points_per_step)
     if steps < 1 or every < 1:
         raise ValueError(f"complete: steps ({steps}) and sample_every ({every}) must be positive")
-    mode = str(cfg["shape_samples"])
+    mode = str(cfg.shape_samples)
     if mode not in ("chains", "trajectory"):
         raise ValueError(f"igr.completion.shape_samples must be 'chains' or 'trajectory', got {mode!r}")
-    chains = max(1, int(cfg["chains"])) if mode == "chains" else 1
+    chains = max(1, int(cfg.chains)) if mode == "chains" else 1
     from .precision import resolve_precision
 
-    precision, _ = resolve_precision(str(cfg["precision"]), str(model.device), "igr.completion.precision")
-    pts_m, nrm = _check_cloud(points_m, normals_m, batch)
+    precision, _ = resolve_precision(str(cfg.precision), str(model.device), "igr.completion.precision")
+    pts_m, nrm = _check_cloud(obs.points_m, obs.normals_m, batch)
     if nrm is None:
-        nrm = estimate_normals(pts_m, camera_position_m)
+        nrm = estimate_normals(pts_m, obs.camera_position_m)
     d = model.latent_size
     gen = torch.Generator().manual_seed(int(seed))
 
-    fixed = frame is not None
-    base = frame if fixed else NormFrame.from_points(pts_m)
-    w_t = _normal_weights(normal_weights, len(pts_m))
-    optimise_offset = (not fixed) and view_direction is not None and bool(cfg["optimise_offset"])
-    v = _unit(view_direction)
-    z = _initial_latents(cfg, d, chains, init_latent, gen).to(model.device).requires_grad_(True)
-    offset0 = _initial_offsets(cfg, chains, fixed, optimise_offset, init_offsets, init_centres_m, base, v)
+    fixed = start.frame is not None
+    base = start.frame if fixed else NormFrame.from_points(pts_m)
+    w_t = _normal_weights(obs.normal_weights, len(pts_m))
+    optimise_offset = (not fixed) and obs.view_direction is not None and bool(cfg.optimise_offset)
+    v = _unit(obs.view_direction)
+    z = _initial_latents(cfg, d, chains, start.latents, gen).to(model.device).requires_grad_(True)
+    offset0 = _initial_offsets(cfg, chains, fixed, optimise_offset, start.offsets_norm, start.centres_m, base, v)
     run = _Run(model=model, cfg=cfg, chains=chains, batch=batch, precision=precision, gen=gen,
                pts_n=torch.as_tensor(base.to_norm(pts_m), dtype=torch.float32),
                nrm_t=torch.as_tensor(nrm, dtype=torch.float32), w_t=w_t,
                v_t=torch.as_tensor(v if v is not None else np.zeros(3), dtype=torch.float32),
-               free=_free_sampler(cfg, free_segments_m, free_radius_m, base))
+               free=_free_sampler(cfg, free, base))
     offset = torch.as_tensor(offset0).requires_grad_(optimise_offset)
     samples, sample_steps, losses, free_final = _optimise(run, z, offset, optimise_offset, bool(offset0.any()),
                                                           steps, every if mode == "trajectory" else 0)
@@ -331,7 +315,7 @@ def complete(
         chain_centres_m=base.centre_m[None] + (offsets[:, None] * axis[None]) / base.scale,
         info={"points": len(pts_m), "points_per_step": batch, "offset_optimised": optimise_offset, "chains": chains,
               "shape_samples": mode, "precision": precision,
-              **({"blas": model.blas} if str(cfg["gradient"]) == "manual" else {}),
+              **({"blas": model.blas_used} if str(cfg.gradient) == "manual" else {}),
               **({} if free is None else {"free_paths": free.paths, "free_points_per_step": free.points,
                                           "free_clearance_norm": free.clearance,
                                           "free_space_final": float(free_final)})},
@@ -358,8 +342,8 @@ def _unit(view_direction) -> np.ndarray | None:
     return v / np.linalg.norm(v)
 
 
-def _initial_offsets(cfg: dict, chains: int, fixed: bool, optimise_offset: bool, init_offsets, init_centres_m,
-                     base: NormFrame, v: np.ndarray | None) -> np.ndarray:
+def _initial_offsets(cfg: CompletionSettings, chains: int, fixed: bool, optimise_offset: bool, init_offsets,
+                     init_centres_m, base: NormFrame, v: np.ndarray | None) -> np.ndarray:
     """(chains,) float32 starting shifts along the view axis: a fixed frame's previous shifts, or where the
     previous centres lie along the axis of a new frame (clamped to [offset_min, offset_max]), else 0."""
     offset0 = np.zeros(chains, dtype=np.float32)
@@ -369,7 +353,7 @@ def _initial_offsets(cfg: dict, chains: int, fixed: bool, optimise_offset: bool,
     elif optimise_offset and init_centres_m is not None:
         prev_c = np.asarray(init_centres_m, dtype=float).reshape(-1, 3)
         t_prev = ((prev_c - base.centre_m) @ v) * base.scale
-        t_prev = np.clip(t_prev, float(cfg["offset_min"]), float(cfg["offset_max"]))
+        t_prev = np.clip(t_prev, float(cfg.offset_min), float(cfg.offset_max))
         m = min(chains, len(t_prev))
         offset0[:m] = t_prev[:m]
     return offset0
@@ -381,7 +365,7 @@ class _Run:
     normalised frame (points, normals, normal weights), the view axis, the free-space sampler."""
 
     model: IGRModel
-    cfg: dict
+    cfg: CompletionSettings
     chains: int
     batch: int
     precision: str
@@ -399,18 +383,16 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
     loss on random mini-batches; with ``every`` > 0, chain 0's latent is kept after every ``every`` steps.
     Returns (kept latents, their steps, the loss of each step, the last free-space term or NaN)."""
     cfg, net, device, gen, chains = run.cfg, run.model.network, run.model.device, run.gen, run.chains
-    params = [{"params": [z], "lr": float(cfg["lr"])}]
+    params = [{"params": [z], "lr": float(cfg.lr)}]
     if optimise_offset:
-        params.append({"params": [offset], "lr": float(cfg["offset_lr"])})
+        params.append({"params": [offset], "lr": float(cfg.offset_lr)})
     opt = Adam(params)  # torch.optim.Adam's update, bit for bit, without importing torch._dynamo (actvh.igr.adam)
-    weights = LossWeights(normal=float(cfg["normal_weight"]), eikonal=float(cfg["eikonal_weight"]),
-                          latent=float(cfg["latent_weight"]),
-                          free_space=float(cfg["free_space_weight"]) if run.free is not None else 0.0)
+    weights = LossWeights(normal=float(cfg.normal_weight), eikonal=float(cfg.eikonal_weight),
+                          latent=float(cfg.latent_weight),
+                          free_space=float(cfg.free_space_weight) if run.free is not None else 0.0)
     # Eikonal samples as in training (igr.local_sigma, global_extent, uniform_fraction)
     model = run.model
-    sigma = float(model.config.get("local_sigma", model.train_config.get("local_sigma", 0.01)))
-    extent = float(model.config.get("global_extent", model.train_config.get("global_extent", 1.8)))
-    fraction = float(model.config.get("uniform_fraction", model.train_config.get("uniform_fraction", 0.125)))
+    sigma, extent, fraction = cfg.sampling(model.train_config)
     net.eval()
     for p in net.parameters():
         p.requires_grad_(False)
@@ -420,12 +402,12 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
     n = len(run.pts_n)
     shifted = optimise_offset or shifted0
     v_t = run.v_t
-    mode = str(cfg["gradient"])
+    mode = str(cfg.gradient)
     if mode not in GRADIENT_MODES:
         raise ValueError(f"igr.completion.gradient must be one of {', '.join(GRADIENT_MODES)}, got {mode!r}")
     manual = mode == "manual"
     shift = offset.detach() if manual else offset  # manual: the shift's derivative is taken by hand below
-    blas = run.model.blas if manual else "torch"  # igr.blas: the manual gradient's products (actvh.igr.numerics)
+    blas = run.model.blas_used if manual else "torch"  # igr.blas: the manual gradient's products (actvh.igr.numerics)
     try:
         with denormals_flushed(), Products(blas).threads():  # flushed: 4x faster here (denormals_flushed)
             for step in range(steps):
@@ -460,7 +442,7 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
                 opt.step()
                 if optimise_offset:
                     with torch.no_grad():
-                        offset.clamp_(float(cfg["offset_min"]), float(cfg["offset_max"]))
+                        offset.clamp_(float(cfg.offset_min), float(cfg.offset_max))
                 losses[step] = terms["total"]
                 free_final = terms.get("free_space", free_final)
                 if every and (step + 1) % every == 0:

@@ -14,7 +14,7 @@ import numpy as np
 
 from actvh.frame import NormFrame
 
-from .network import IGRModel
+from .network import GRID_DEFAULT, GRID_METHODS, IGRModel  # noqa: F401  (igr.grid's values, re-exported)
 
 
 class NoSurfaceError(RuntimeError):
@@ -30,10 +30,6 @@ def grid_points(resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
     return np.stack([gx, gy, gz], axis=-1).reshape(-1, 3).astype(np.float32)
 
 
-#: ``igr.grid``: ``dense`` evaluates every voxel centre with :meth:`IGRModel.sdf`; ``band`` evaluates a
-#: coarse grid and the voxels near its zero level set with :meth:`IGRModel.sdf_split` (:func:`sdf_grid`).
-GRID_METHODS = ("dense", "band")
-GRID_DEFAULT = "band"  # igr.grid's schema default
 #: ``igr.grid: band``'s bound on the SDF's slope (normalised units per normalised unit). An SDF has slope
 #: 1 and IGR's Eikonal term holds the network near it; on the 40^3 grids of 131 training latents of the
 #: default checkpoint the steepest step between neighbouring voxel centres was 1.52 (benchmarks/bench_grid.py).
@@ -41,16 +37,13 @@ GRID_LIPSCHITZ = 2.0
 
 
 def grid_method(model: IGRModel) -> str:
-    """``igr.grid`` of the model's config (default :data:`GRID_DEFAULT`), checked against :data:`GRID_METHODS`."""
-    method = str(model.config.get("grid", GRID_DEFAULT))
-    if method not in GRID_METHODS:
-        raise ValueError(f"igr.grid must be one of {', '.join(GRID_METHODS)}, got {method!r}")
-    return method
+    """``igr.grid`` of the model (:data:`GRID_METHODS`; checked when the model is made)."""
+    return model.grid
 
 
 def sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
     """SDF (R, R, R) float32 of a latent (d,) at the voxel centres of :func:`grid_points`, by ``igr.grid``
-    (model.config; default ``band``: :func:`band_sdf_grid`)."""
+    (``model.grid``; default ``band``: :func:`band_sdf_grid`)."""
     if grid_method(model) == "band":
         return band_sdf_grid(model, latent, resolution, bounds)
     return model.sdf(latent, grid_points(resolution, bounds)).reshape(resolution, resolution, resolution)

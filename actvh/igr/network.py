@@ -33,6 +33,11 @@ NETWORK_DEFAULTS = {"latent_size": 128, "width": 192, "depth": 6, "skip_in": [3]
 #: is the memory the activations take (a 40^3 grid of 64,000 points, 192 wide, in one chunk streams about
 #: 50 MB per layer) and so the time: measured in docs/figures/touch_step_avx2.txt.
 SDF_CHUNK = 8192
+#: ``igr.grid``: ``dense`` evaluates every voxel centre with :meth:`IGRModel.sdf`; ``band`` evaluates a
+#: coarse grid and the voxels near its zero level set with :meth:`IGRModel.sdf_split`
+#: (:func:`actvh.igr.grid.sdf_grid`).
+GRID_METHODS = ("dense", "band")
+GRID_DEFAULT = "band"  # igr.grid's schema default
 
 class IGRNetwork(nn.Module):
     """MLP ``f(z, x) -> sdf``.
@@ -203,28 +208,36 @@ class IGRModel:
     network : IGRNetwork
     latents : (n_shapes, d) tensor, the learned training-shape latents.
     shape_names : list of str, ``"<object>@<rotation>"`` per row of ``latents``.
-    config : dict, the ``igr:`` block in use (its ``completion`` settings drive :func:`complete`).
     train_config : dict, the ``igr:`` block that trained the checkpoint.
     epoch : int, epochs trained.
     device : torch.device
+    blas : ``igr.blas`` as set (``auto``, ``torch``, ``numpy``): the library of the manual gradient's and
+        the banded grid's products; :attr:`blas_used` is what it resolves to here, :attr:`blas_why` why.
+    grid : ``igr.grid`` (:data:`GRID_METHODS`): how :func:`actvh.igr.sdf_grid` evaluates a grid.
+
+    How the network is evaluated lives here; how a cloud is completed is a
+    :class:`actvh.igr.settings.CompletionSettings`, passed to :func:`actvh.igr.complete`.
     """
 
     network: IGRNetwork
     latents: torch.Tensor
     shape_names: list[str] = field(default_factory=list)
-    config: dict[str, Any] = field(default_factory=dict)
     train_config: dict[str, Any] = field(default_factory=dict)
     epoch: int = 0
     device: torch.device = torch.device("cpu")
+    blas: str = DEFAULT
+    grid: str = GRID_DEFAULT
+    blas_used: str = field(init=False)
+    blas_why: str = field(init=False)
+
+    def __post_init__(self):
+        self.blas_used, self.blas_why = resolve_blas(str(self.blas), str(self.device))
+        if self.grid not in GRID_METHODS:
+            raise ValueError(f"igr.grid must be one of {', '.join(GRID_METHODS)}, got {self.grid!r}")
 
     @property
     def latent_size(self) -> int:
         return self.network.latent_size
-
-    @property
-    def blas(self) -> str:
-        """``torch`` or ``numpy``: what ``igr.blas`` (default auto) resolves to here (:mod:`actvh.igr.numerics`)."""
-        return resolve_blas(str(self.config.get("blas", DEFAULT)), str(self.device))[0]
 
     def sdf(self, latent: np.ndarray | torch.Tensor, points_norm: np.ndarray, chunk: int = SDF_CHUNK) -> np.ndarray:
         """SDF (n,) float32 of one latent (d,) at points (n, 3), normalised frame, no gradients."""
@@ -245,7 +258,7 @@ class IGRModel:
         z = torch.as_tensor(np.asarray(latent, dtype=np.float32), device=self.device)
         pts = np.asarray(points_norm, dtype=np.float32)
         out = np.empty(len(pts), dtype=np.float32)
-        blas = self.blas
+        blas = self.blas_used
         with denormals_flushed(), Products(blas).threads():
             for a in range(0, len(pts), chunk):
                 p = torch.as_tensor(pts[a:a + chunk], device=self.device)
@@ -283,7 +296,9 @@ class IGRModel:
 
 
 def load_model(path, igr_config: dict[str, Any], device: str = "cpu") -> IGRModel:
-    """Load a checkpoint written by :func:`actvh.igr.train.train` (``results/igr/model.pt``).
+    """Load a checkpoint written by :func:`actvh.igr.train.train` (``results/igr/model.pt``): its weights and
+    latents, evaluated as ``igr_config``'s ``blas`` and ``grid`` say. The completion's settings are not the
+    model's: build them from the same block (:meth:`actvh.igr.settings.CompletionSettings.from_config`).
 
     Raises ``ValueError`` naming the key when the checkpoint's network does not match the
     network keys of ``igr_config`` (latent_size, width, depth, skip_in, softplus_beta, ...),
@@ -317,5 +332,6 @@ def load_model(path, igr_config: dict[str, Any], device: str = "cpu") -> IGRMode
     net.to(device).eval()
     latents = torch.as_tensor(ckpt["latents"]).to(device)
     return IGRModel(network=net, latents=latents, shape_names=list(ckpt.get("shape_names", [])),
-                    config=dict(igr_config), train_config=dict(ckpt.get("config", {})), epoch=int(ckpt.get("epoch", 0)),
-                    device=torch.device(device))
+                    train_config=dict(ckpt.get("config", {})), epoch=int(ckpt.get("epoch", 0)),
+                    device=torch.device(device), blas=str(igr_config.get("blas", DEFAULT)),
+                    grid=str(igr_config.get("grid", GRID_DEFAULT)))
