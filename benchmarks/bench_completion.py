@@ -41,9 +41,9 @@ def _settings(config: list[str]) -> dict:
 
 def recompletions(model, settings, ep: Path, ks: list[int], info: dict) -> dict[int, tuple]:
     """{k: (mesh or None, CPU seconds)}: the episode's steps 0..max(ks) run again on its recorded clouds
-    with the completion ``settings`` (:class:`actvh.igr.CompletionSettings`) (:func:`actvh.step.run_step` without a policy, each step handed
-    the previous one's state, as :func:`actvh.episode.run_episode` does); the mesh is None when the
-    completion has no surface. CPU seconds: the completion and its grid."""
+    with the completion ``settings`` (:class:`actvh.igr.CompletionSettings`; :func:`actvh.step.run_step`
+    without a policy, each step handed the previous one's state, as :func:`actvh.episode.run_episode`
+    does); the mesh is None when the completion has no surface. CPU seconds: the completion and its grid."""
     from actvh import episode_files as files
     from actvh.free_space import FreePaths
     from actvh.step import Camera, Cloud, run_step
