@@ -182,37 +182,10 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     log.info("network without autograd: %s; SDF grid: igr.grid: %s", model.blas_why, model.grid)
 
     with_variance = policy_name in s["uncertainty_policies"] or bool(getattr(policy, "needs_variance", False))
-    truth = scene.object_mesh_world if getattr(policy, "uses_ground_truth", False) else None
-    free = FreePaths(_finger_radius_m(scene))
-    rows: list[dict] = []
-    steps: list[dict] = []
-    contacts: list[np.ndarray] = []
-    previous = None
-    for k in range(touches + 1):
-        last = k == touches
-        try:
-            step = run_step(model, cloud, view, k=k, seed=seed, settings=s, completion_settings=completion_settings,
-                            previous=previous,
-                            with_variance=with_variance, policy=None if last else policy,
-                            contacts_m=np.asarray(contacts).reshape(-1, 3), free_paths=free,
-                            planner=scene.planner, ground_truth_mesh_m=truth)
-        except ValueError as exc:  # e.g. a cloud smaller than a completion mini-batch
-            raise ValueError(f"episode {where}, step k = {k}: {exc}") from exc
-        previous = step.state()
-        frame = step.frame
-        step.write(out_dir, cloud, bounds)
-        record = _step_record(step, len(cloud.points_m), with_variance, len(free))
-        if last:
-            steps.append(record)
-            break
-        log.info("touch %d of %d (%s, %s rep %s)", k + 1, touches, policy_name, run, rep)
-        added, free = _touch_step(scene, step, record, rows, free, k=k, seed=seed, settings=s)
-        if added is not None:
-            cloud = cloud.with_touch(added.perceived_m, added.approach, n_disc, sub_seed(seed, "disc", k), disc)
-            contacts.append(np.asarray(added.perceived_m, dtype=float))
-        else:
-            log.warning("touch %d of %d: no contact: %s", k + 1, touches, record["reason"])
-        steps.append(record)
+    steps, rows, contacts, free, frame = _episode_steps(
+        scene, model, policy, cloud, view, out_dir, completion_settings=completion_settings, settings=s,
+        touches=touches, seed=seed, with_variance=with_variance, n_disc=n_disc, policy_name=policy_name, run=run,
+        rep=rep)
 
     _write_csv(out_dir / files.TOUCHES_CSV, rows, CSV_COLUMNS)
     _write_csv(out_dir / files.TIMINGS_CSV, rows, TIMING_COLUMNS)
@@ -237,6 +210,46 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     log.info("episode %s/%s/%s done: %d of %d touches made contact, %.1f s", policy_name, run, rep,
              n_contacts, touches, info["seconds"])
     return info
+
+
+def _episode_steps(scene, model, policy, cloud: Cloud, view: Camera, out_dir: Path, *,
+                   completion_settings: igr.CompletionSettings, settings: dict, touches: int, seed: int,
+                   with_variance: bool, n_disc: int, policy_name: str, run: str, rep: int):
+    """Steps k = 0..N of an episode (each written into ``out_dir``), the touch after every step but the
+    last. Returns (the steps' records, the touch rows, the contacts, the free paths, the last frame)."""
+    s, bounds, disc = settings, float(settings["bounds"]), settings["touch_disc"]
+    where = f"{policy_name}/{run}/{rep}"
+    truth = scene.object_mesh_world if getattr(policy, "uses_ground_truth", False) else None
+    free = FreePaths(_finger_radius_m(scene))
+    rows: list[dict] = []
+    steps: list[dict] = []
+    contacts: list[np.ndarray] = []
+    previous = None
+    for k in range(touches + 1):
+        last = k == touches
+        try:
+            step = run_step(model, cloud, view, k=k, seed=seed, settings=s, completion_settings=completion_settings,
+                            previous=previous, with_variance=with_variance, policy=None if last else policy,
+                            contacts_m=np.asarray(contacts).reshape(-1, 3), free_paths=free,
+                            planner=scene.planner, ground_truth_mesh_m=truth)
+        except ValueError as exc:  # e.g. a cloud smaller than a completion mini-batch
+            raise ValueError(f"episode {where}, step k = {k}: {exc}") from exc
+        previous = step.state()
+        frame = step.frame
+        step.write(out_dir, cloud, bounds)
+        record = _step_record(step, len(cloud.points_m), with_variance, len(free))
+        if last:
+            steps.append(record)
+            break
+        log.info("touch %d of %d (%s, %s rep %s)", k + 1, touches, policy_name, run, rep)
+        added, free = _touch_step(scene, step, record, rows, free, k=k, seed=seed, settings=s)
+        if added is not None:
+            cloud = cloud.with_touch(added.perceived_m, added.approach, n_disc, sub_seed(seed, "disc", k), disc)
+            contacts.append(np.asarray(added.perceived_m, dtype=float))
+        else:
+            log.warning("touch %d of %d: no contact: %s", k + 1, touches, record["reason"])
+        steps.append(record)
+    return steps, rows, contacts, free, frame
 
 
 def _process_cpu_seconds() -> float:

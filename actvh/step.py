@@ -332,8 +332,38 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     if k > 0 and previous is None:
         raise ValueError(f"step k = {k}: a step after a touch needs the previous step's completion state")
     t0, c0 = time.perf_counter(), time.process_time()
-    warm = k > 0 and bool(cfg.warm_start)  # false: each step after a touch starts from fresh latents
     steps = cfg.steps if k == 0 else cfg.steps_after_touch
+    obs, start, free = _completion_inputs(cfg, cloud, camera, k, previous, free_paths)
+    completion = _complete(model, cfg.replace(steps=int(steps)), obs, start, free, with_variance, seed, k)
+    mesh, failure = None, None
+    vol = igr.sdf_grid(model, completion.latent, res, bounds)  # fp32: the mesh and its occupancy
+    try:
+        mesh = igr.mesh_from_sdf(vol, completion.frame, bounds)
+    except igr.NoSurfaceError as exc:
+        failure = str(exc)
+    seconds_completion = time.perf_counter() - t0
+    cpu_seconds_completion = time.process_time() - c0
+
+    t0, c0 = time.perf_counter(), time.process_time()
+    occupied = vol < 0
+    variance, n_samples = _variance(model, completion, occupied, with_variance, res, bounds)
+    out = StepResult(k=int(k), completion=completion, mesh=mesh, failure=failure, occupied=occupied,
+                     variance=variance, n_samples=n_samples, seconds_completion=seconds_completion,
+                     cpu_seconds_completion=cpu_seconds_completion,
+                     seconds_uncertainty=time.perf_counter() - t0, cpu_seconds_uncertainty=time.process_time() - c0)
+    if policy is not None:
+        _decide(out, model, cfg, cloud, camera, policy, k=k, seed=seed, settings=settings,
+                with_variance=with_variance, contacts_m=contacts_m, free_paths=free_paths, reachable=reachable,
+                planner=planner, ground_truth_mesh_m=ground_truth_mesh_m)
+    return out
+
+
+def _completion_inputs(cfg: igr.CompletionSettings, cloud: Cloud, camera: Camera, k: int,
+                       previous: CompletionState | None, free_paths):
+    """(observation, start, free segments) of step k's completion: the cloud with the normals and weights of
+    ``touch_normals``; the previous frame kept or a new one (``refit_frame``), with the previous latents
+    under ``warm_start``; the free paths in ``free_space_region``."""
+    warm = k > 0 and bool(cfg.warm_start)  # false: each step after a touch starts from fresh latents
     normals_c, weights = completion_normals(cloud.points_m, cloud.normals_m, cloud.touch_mask, cfg.touch_normals)
     obs = igr.Observation(cloud.points_m, normals_c, normal_weights=weights, view_direction=camera.view_direction,
                           camera_position_m=camera.camera_position_m)
@@ -346,46 +376,41 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     free = None
     if free_paths is not None and len(free_paths):
         free = igr.FreeSegments(completion_segments(cfg, free_paths.segments_m, cloud), free_paths.radius_m)
-    completion = _complete(model, cfg.replace(steps=int(steps)), obs, start, free, with_variance, seed, k)
-    frame = completion.frame
-    mesh, failure = None, None
-    vol = igr.sdf_grid(model, completion.latent, res, bounds)  # fp32: the mesh and its occupancy
-    try:
-        mesh = igr.mesh_from_sdf(vol, frame, bounds)
-    except igr.NoSurfaceError as exc:
-        failure = str(exc)
-    seconds_completion = time.perf_counter() - t0
-    cpu_seconds_completion = time.process_time() - c0
+    return obs, start, free
 
-    t0, c0 = time.perf_counter(), time.process_time()
-    occupied = vol < 0
+
+def _variance(model, completion, occupied: np.ndarray, with_variance: bool, res: int,
+              bounds: float) -> tuple[np.ndarray, int]:
+    """(the shape samples' occupancy variance on the grid, the number of samples); without variance, NaN
+    and 0. A sample equal to the reconstruction's latent in its frame reuses its grid, ``occupied``."""
     samples = completion.shape_samples
     offsets = completion.sample_offsets_norm
     if len(samples) == 0:
         samples, offsets = completion.latent[None], np.zeros((1, 3))
     if not with_variance:  # a policy that does not look at the variance (episodes.uncertainty_policies)
         samples, offsets = samples[:0], offsets[:0]
-    # a sample equal to the final latent in the same frame has the reconstruction's grid already
     same = [bool(np.array_equal(z, completion.latent) and not np.any(o)) for z, o in zip(samples, offsets)]
     others = [i for i, s_ in enumerate(same) if not s_]
     grids = (igr.occupancy_grids(model, samples[others], res, bounds, offsets_norm=offsets[others]) if others
-             else np.zeros((0,) + vol.shape, dtype=bool))
+             else np.zeros((0,) + occupied.shape, dtype=bool))
     if len(others) < len(samples):
         grids = np.concatenate([grids, np.repeat(occupied[None], len(samples) - len(others), axis=0)])
     variance = (uncertainty.occupancy_variance(grids) if len(grids)
-                else np.full(vol.shape, np.nan, dtype=np.float32))
-    out = StepResult(k=int(k), completion=completion, mesh=mesh, failure=failure, occupied=occupied,
-                     variance=variance, n_samples=len(samples), seconds_completion=seconds_completion,
-                     cpu_seconds_completion=cpu_seconds_completion,
-                     seconds_uncertainty=time.perf_counter() - t0, cpu_seconds_uncertainty=time.process_time() - c0)
-    if policy is None:
-        return out
+                else np.full(occupied.shape, np.nan, dtype=np.float32))
+    return variance, len(samples)
 
+
+def _decide(out: StepResult, model, cfg: igr.CompletionSettings, cloud: Cloud, camera: Camera, policy, *, k: int,
+            seed: int, settings: dict, with_variance: bool, contacts_m, free_paths, reachable, planner,
+            ground_truth_mesh_m) -> None:
+    """The policy's part of the step, into ``out``: its ranked candidates, info and seconds (the oracle's
+    trial completions apart), and the robot's picture when a planner checks reachability."""
     t0, c0 = time.perf_counter(), time.process_time()
+    bounds = float(settings["bounds"])
     contacts = np.zeros((0, 3)) if contacts_m is None else np.asarray(contacts_m, dtype=float).reshape(-1, 3)
     check = reachable
     if planner is not None:
-        out.picture = RobotPicture.from_grid(cloud.points_m, occupied, frame, bounds)
+        out.picture = RobotPicture.from_grid(cloud.points_m, out.occupied, out.frame, bounds)
         check = _and_reachable(reachable, planner, out.picture)
     truth = None
     if getattr(policy, "uses_ground_truth", False):
@@ -393,13 +418,13 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
             raise ValueError(f"policy {policy.name} reads the true mesh (an analysis policy); only a simulated "
                              "episode can give it")
         truth = ground_truth_mesh_m
-    trial = None if truth is None else _trial_touch(model, cfg, cloud, camera, completion, truth, k=k, seed=seed,
+    trial = None if truth is None else _trial_touch(model, cfg, cloud, camera, out.completion, truth, k=k, seed=seed,
                                                      settings=settings, free_paths=free_paths, planner=planner)
     state = PolicyState(
         k=len(contacts), points_m=cloud.points_m, normals_m=cloud.normals_m, touch_mask=cloud.touch_mask,
         camera_position_m=np.asarray(camera.camera_position_m, float),
-        view_direction=np.asarray(camera.view_direction, float), frame=frame, bounds=bounds,
-        mesh_m=mesh, occupied=occupied, variance=variance if with_variance else None,
+        view_direction=np.asarray(camera.view_direction, float), frame=out.frame, bounds=bounds,
+        mesh_m=out.mesh, occupied=out.occupied, variance=out.variance if with_variance else None,
         touches_m=contacts, reachable=check, free_paths=free_paths, ground_truth_mesh_m=truth,
         trial_touch=trial)
     # checked where they leave the policy, whatever class it is: finite targets, approaches and scores
@@ -410,7 +435,6 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     out.cpu_seconds_policy = time.process_time() - c0
     if trial is not None:
         out.seconds_trials, out.cpu_seconds_trials = trial.seconds, trial.cpu_seconds
-    return out
 
 
 def refits_frame(setting, frame, cloud: Cloud) -> bool:

@@ -290,18 +290,35 @@ def complete(model: IGRModel, observation: Observation, settings: CompletionSett
     offset = torch.as_tensor(offset0).requires_grad_(optimise_offset)
     samples, sample_steps, losses, free_final = _optimise(run, z, offset, optimise_offset, bool(offset0.any()),
                                                           steps, every if mode == "trajectory" else 0)
+    info = {"points": len(pts_m), "points_per_step": batch, "offset_optimised": optimise_offset, "chains": chains,
+            "shape_samples": mode, "precision": precision,
+            **({"blas": model.blas_used} if str(cfg.gradient) == "manual" else {})}
+    if run.free is not None:
+        info.update(free_paths=run.free.paths, free_points_per_step=run.free.points,
+                    free_clearance_norm=run.free.clearance, free_space_final=float(free_final))
+    return _result(z, offset, optimise_offset, base, v, samples if mode == "trajectory" else None,
+                   sample_steps, steps, losses, info)
+
+
+def _result(z: torch.Tensor, offset: torch.Tensor, optimise_offset: bool, base: NormFrame, v: np.ndarray | None,
+            trajectory: list | None, trajectory_steps: list, steps: int, losses: np.ndarray,
+            info: dict) -> Completion:
+    """The :class:`Completion` of the optimised latents ``z`` (C, d) and frame shifts ``offset`` (C,):
+    chain 0's latent and frame, and the shape samples (the kept ``trajectory`` latents, or with None the
+    C final latents, each in its own chain's frame)."""
     offsets = offset.detach().cpu().numpy().astype(float)
     latents = z.detach().cpu().numpy().astype(np.float32)
+    d = latents.shape[1]
     t = float(offsets[0]) if optimise_offset else 0.0
     out_frame = base if not optimise_offset else NormFrame(base.centre_m + v * t / base.scale, base.scale)
     axis = v if v is not None else np.zeros(3)
-    if mode == "chains":
-        samples, sample_steps = list(latents), [steps] * chains
+    if trajectory is None:
+        samples, sample_steps = list(latents), [steps] * len(latents)
         rel = offsets - offsets[0]  # each chain's frame centre relative to chain 0's, along v
         sample_offsets = rel[:, None] * axis[None]
     else:
+        samples, sample_steps = trajectory, trajectory_steps
         sample_offsets = np.zeros((len(samples), 3))
-    free = run.free
     return Completion(
         latent=latents[0],
         shape_samples=np.asarray(samples, dtype=np.float32).reshape(len(samples), d),
@@ -313,12 +330,7 @@ def complete(model: IGRModel, observation: Observation, settings: CompletionSett
         chain_latents=latents,
         chain_offsets_norm=(offsets - (offsets[0] if optimise_offset else 0.0)),
         chain_centres_m=base.centre_m[None] + (offsets[:, None] * axis[None]) / base.scale,
-        info={"points": len(pts_m), "points_per_step": batch, "offset_optimised": optimise_offset, "chains": chains,
-              "shape_samples": mode, "precision": precision,
-              **({"blas": model.blas_used} if str(cfg.gradient) == "manual" else {}),
-              **({} if free is None else {"free_paths": free.paths, "free_points_per_step": free.points,
-                                          "free_clearance_norm": free.clearance,
-                                          "free_space_final": float(free_final)})},
+        info=info,
     )
 
 
