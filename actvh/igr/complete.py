@@ -394,7 +394,7 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
     """Adam on the latents (and the frame shifts when ``optimise_offset``) for ``steps`` steps of the IGR
     loss on random mini-batches; with ``every`` > 0, chain 0's latent is kept after every ``every`` steps.
     Returns (kept latents, their steps, the loss of each step, the last free-space term or NaN)."""
-    cfg, net, device, gen, chains = run.cfg, run.model.network, run.model.device, run.gen, run.chains
+    cfg, net, device = run.cfg, run.model.network, run.model.device
     params = [{"params": [z], "lr": float(cfg.lr)}]
     if optimise_offset:
         params.append({"params": [offset], "lr": float(cfg.offset_lr)})
@@ -402,16 +402,13 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
     weights = LossWeights(normal=float(cfg.normal_weight), eikonal=float(cfg.eikonal_weight),
                           latent=float(cfg.latent_weight),
                           free_space=float(cfg.free_space_weight) if run.free is not None else 0.0)
-    # Eikonal samples as in training (igr.local_sigma, global_extent, uniform_fraction)
-    model = run.model
-    sigma, extent, fraction = cfg.sampling(model.train_config)
+    sampling = cfg.sampling(run.model.train_config)  # Eikonal samples as in training (igr.local_sigma, ...)
     net.eval()
     for p in net.parameters():
         p.requires_grad_(False)
     losses = np.empty(steps)
     free_final = float("nan")  # the free-space term of the last step (unweighted)
     samples, sample_steps = [], []
-    n = len(run.pts_n)
     shifted = optimise_offset or shifted0
     v_t = run.v_t
     mode = str(cfg.gradient)
@@ -423,23 +420,11 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
     try:
         with denormals_flushed(), Products(blas).threads():  # flushed: 4x faster here (denormals_flushed)
             for step in range(steps):
-                idx = torch.randperm(n, generator=gen)[:run.batch]
-                surf = run.pts_n[idx][None].expand(chains, -1, -1)
-                if shifted:
-                    surf = surf - shift[:, None, None] * v_t
-                eik = eikonal_points(surf.detach(), sigma, extent, fraction, generator=gen)
-                nw = None if run.w_t is None else run.w_t[idx][None].expand(chains, -1)
-                fp, clearance = None, 0.0
-                if run.free is not None:  # points along the free paths, in each chain's frame
-                    fp = run.free.sample(gen)[None].expand(chains, -1, -1)
-                    if shifted:
-                        fp = fp - shift[:, None, None] * v_t
-                    fp, clearance = fp.to(device), run.free.clearance
-                nrm = run.nrm_t[idx][None].expand(chains, -1, -1).to(device)
+                surf, nrm, eik, nw, fp, clearance = _mini_batch(run, shift if shifted else None, sampling)
                 opt.zero_grad()
                 if manual:  # the loss's derivatives by hand (actvh.igr.loss.igr_loss_manual), no graph
                     terms, z.grad, surf_grad, free_grad = igr_loss_manual(
-                        net, z, surf.to(device), nrm, eik.to(device), weights, run.precision, normal_weights=nw,
+                        net, z, surf.to(device), nrm, eik, weights, run.precision, normal_weights=nw,
                         free_points=fp, free_clearance=clearance, blas=blas)
                     if optimise_offset:  # the surface (and free-space) points move by -offset * v
                         o_grad = -(surf_grad @ v_t.to(surf_grad)).sum(dim=-1)
@@ -447,7 +432,7 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
                             o_grad -= (free_grad @ v_t.to(free_grad)).sum(dim=-1)
                         offset.grad = o_grad.to(offset.dtype)
                 else:
-                    loss, terms = igr_loss(net, z, surf.to(device), nrm, eik.to(device), weights, run.precision,
+                    loss, terms = igr_loss(net, z, surf.to(device), nrm, eik, weights, run.precision,
                                            normal_weights=nw, free_points=fp, free_clearance=clearance,
                                            gradient_mode=mode)
                     loss.backward()
@@ -464,3 +449,24 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
         for p in net.parameters():
             p.requires_grad_(True)
     return samples, sample_steps, losses, free_final
+
+
+def _mini_batch(run: _Run, shift: torch.Tensor | None, sampling: tuple[float, float, float]):
+    """One step's points, drawn from ``run.gen`` in a fixed order: ``points_per_step`` cloud points (C, b, 3)
+    and their normals and normal weights, the Eikonal samples around them, and the points along the free
+    paths (or None) with the clearance; each chain's points moved by ``-shift * v`` into its frame."""
+    chains, device = run.chains, run.model.device
+    idx = torch.randperm(len(run.pts_n), generator=run.gen)[:run.batch]
+    surf = run.pts_n[idx][None].expand(chains, -1, -1)
+    if shift is not None:
+        surf = surf - shift[:, None, None] * run.v_t
+    eik = eikonal_points(surf.detach(), *sampling, generator=run.gen)
+    nw = None if run.w_t is None else run.w_t[idx][None].expand(chains, -1)
+    fp, clearance = None, 0.0
+    if run.free is not None:  # points along the free paths, in each chain's frame
+        fp = run.free.sample(run.gen)[None].expand(chains, -1, -1)
+        if shift is not None:
+            fp = fp - shift[:, None, None] * run.v_t
+        fp, clearance = fp.to(device), run.free.clearance
+    nrm = run.nrm_t[idx][None].expand(chains, -1, -1).to(device)
+    return surf, nrm, eik.to(device), nw, fp, clearance

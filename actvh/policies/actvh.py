@@ -104,30 +104,64 @@ class ActVHPolicy(PolicyBase):
             passed = state.free_voxels(occupied)
             excluded = int(passed.sum())
             occupied = occupied & ~passed
-        grid, weights = state.variance, None
-        if evidence:  # distance to the observed cloud over the surface voxels, thresholds by quantile
-            grid, occupied = uncertainty.evidence_distance(occupied, state.frame, state.bounds, state.points_m,
-                                                           table_z_m=0.0 if p["evidence_table"] else None)
-            levels = _evidence_levels(grid, occupied, p["evidence_quantiles"], p["fallback"])
-            weights = grid / (uncertainty.voxel_size(grid.shape[0], state.bounds) / float(state.frame.scale))
-        else:
-            levels = [None]
-            if p["fallback"]:
-                levels += uncertainty.variance_levels(state.variance, occupied)[1:] + [0.0]
-        faces = uncertainty.MeshFaces(state.mesh_m)
+        grid, occupied, weights, levels = self._scores(state, occupied, evidence)
         # the spacing from earlier touches: the protocol's 5 cm, then (fallback) halved while it stays
         # at least min_touch_distance_floor_m, so a small object does not run out of places to touch
         spacings = [float(p["min_touch_distance_m"])]
         while p["fallback"] and spacings[-1] / 2 >= float(p["min_touch_distance_floor_m"]):
             spacings.append(spacings[-1] / 2)
-        near = unreachable = low = n_clusters = on_path = 0
-        out: list[TouchCandidate] = []
-        used_level = used_spacing = None
-        ranked = {}
         retry = float(p["retry_distance_m"])
         # with retry_distance_m, more candidates than returned are gathered (the same order, then the
         # lower levels and spacings) and spread: a retry goes elsewhere than the failed attempts
         wanted = int(p["max_candidates"]) * (RETRY_GATHER_FACTOR if retry > 0 else 1)
+        out, n, used_level, used_spacing = self._gather(state, grid, occupied, weights, levels, spacings, wanted,
+                                                        stop_at_first=retry <= 0)
+        gathered = len(out)
+        failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
+        out = spread_candidates(out, failed, retry, int(p["max_candidates"]))
+        self.last_info = {"clusters": n["clusters"], "skipped_near_touch": n["near"],
+                          "skipped_unreachable": n["unreachable"], "skipped_low": n["low"],
+                          "levels_tried": levels.index(used_level) + 1 if out else len(levels),
+                          "fallback_level": used_level, "touch_spacing_m": used_spacing,
+                          **({"gathered": gathered, "failed_paths": int(len(failed))} if retry > 0 else {}),
+                          **({"candidates": "evidence"} if evidence else {})}
+        if p["exclude_free_space"]:
+            self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=n["on_path"])
+        if not out:
+            self.last_info["reason"] = (
+                f"no usable cluster: {n['clusters']} clusters over {len(levels)} variance level(s) and "
+                f"{len(spacings)} spacing(s) down to {spacings[-1]} m, {n['near']} too near earlier touches, "
+                f"{n['low']} below {p['min_height_m']} m, {n['unreachable']} unreachable"
+                + (f", {n['on_path']} on free paths" if p["exclude_free_space"] else ""))
+        return out
+
+    def _scores(self, state: PolicyState, occupied: np.ndarray, evidence: bool):
+        """(score grid, surface voxels it scores, per-voxel cluster weights or None, the levels to try): the
+        distance to the observed cloud over the surface voxels with thresholds by quantile (``evidence``),
+        or the shape samples' variance with its lower levels (``fallback``)."""
+        p = self.params
+        if evidence:
+            grid, occupied = uncertainty.evidence_distance(occupied, state.frame, state.bounds, state.points_m,
+                                                           table_z_m=0.0 if p["evidence_table"] else None)
+            levels = _evidence_levels(grid, occupied, p["evidence_quantiles"], p["fallback"])
+            weights = grid / (uncertainty.voxel_size(grid.shape[0], state.bounds) / float(state.frame.scale))
+            return grid, occupied, weights, levels
+        levels = [None]
+        if p["fallback"]:
+            levels += uncertainty.variance_levels(state.variance, occupied)[1:] + [0.0]
+        return state.variance, occupied, None, levels
+
+    def _gather(self, state: PolicyState, grid, occupied, weights, levels: list, spacings: list[float], wanted: int,
+                stop_at_first: bool):
+        """Up to ``wanted`` usable candidates from the clusters ranked at each level, spacing by spacing (with
+        ``stop_at_first``, the first level and spacing that give any). Returns (candidates, the counts of
+        clusters seen and skipped, the level and spacing the first candidate came from)."""
+        p = self.params
+        faces = uncertainty.MeshFaces(state.mesh_m)
+        n = {"clusters": 0, "near": 0, "unreachable": 0, "low": 0, "on_path": 0}
+        out: list[TouchCandidate] = []
+        used_level = used_spacing = None
+        ranked = {}
         for spacing in spacings:
             for level in levels:
                 if level not in ranked:
@@ -136,19 +170,11 @@ class ActVHPolicy(PolicyBase):
                         state.view_direction, params={k: p[k] for k in uncertainty.DEFAULTS}, faces=faces,
                         level=level, weights=weights)
                 clusters = ranked[level]
-                n_clusters += len(clusters)
+                n["clusters"] += len(clusters)
                 for c in clusters:
-                    if c.target_m[2] < p["min_height_m"]:
-                        low += 1
-                        continue
-                    if not far_from_touches(c.target_m, state.touches_m, spacing):
-                        near += 1
-                        continue
-                    if p["exclude_free_space"] and state.on_free_path(c.target_m):
-                        on_path += 1
-                        continue
-                    if not state.is_reachable(c.target_m, c.approach):
-                        unreachable += 1
+                    why = self._skip(state, c, spacing)
+                    if why:
+                        n[why] += 1
                         continue
                     if any(np.array_equal(c.target_m, o.target_m) for o in out):
                         continue  # the same cluster again, at a lower level
@@ -157,28 +183,23 @@ class ActVHPolicy(PolicyBase):
                         break
                 if out and used_level is None:
                     used_level, used_spacing = level, spacing
-                if len(out) >= wanted or (out and retry <= 0):
-                    break
-            if len(out) >= wanted or (out and retry <= 0):
-                break
-        gathered = len(out)
-        failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
-        out = spread_candidates(out, failed, retry, int(p["max_candidates"]))
-        self.last_info = {"clusters": n_clusters, "skipped_near_touch": near,
-                          "skipped_unreachable": unreachable, "skipped_low": low,
-                          "levels_tried": levels.index(used_level) + 1 if out else len(levels),
-                          "fallback_level": used_level, "touch_spacing_m": used_spacing,
-                          **({"gathered": gathered, "failed_paths": int(len(failed))} if retry > 0 else {}),
-                          **({"candidates": "evidence"} if evidence else {})}
-        if p["exclude_free_space"]:
-            self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=on_path)
-        if not out:
-            self.last_info["reason"] = (
-                f"no usable cluster: {n_clusters} clusters over {len(levels)} variance level(s) and "
-                f"{len(spacings)} spacing(s) down to {spacings[-1]} m, {near} too near earlier touches, "
-                f"{low} below {p['min_height_m']} m, {unreachable} unreachable"
-                + (f", {on_path} on free paths" if p["exclude_free_space"] else ""))
-        return out
+                if len(out) >= wanted or (out and stop_at_first):
+                    return out, n, used_level, used_spacing
+        return out, n, used_level, used_spacing
+
+    def _skip(self, state: PolicyState, c, spacing: float) -> str:
+        """Why cluster ``c`` is no candidate ('' when it is one): below ``min_height_m``, nearer than
+        ``spacing`` to an earlier touch, on a free path (``exclude_free_space``), or unreachable."""
+        p = self.params
+        if c.target_m[2] < p["min_height_m"]:
+            return "low"
+        if not far_from_touches(c.target_m, state.touches_m, spacing):
+            return "near"
+        if p["exclude_free_space"] and state.on_free_path(c.target_m):
+            return "on_path"
+        if not state.is_reachable(c.target_m, c.approach):
+            return "unreachable"
+        return ""
 
 
 class ActVHPaperPolicy(ActVHPolicy):
