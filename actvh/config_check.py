@@ -209,6 +209,16 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     if methods and "igr" not in methods:
         problems.append(f"methods: {methods} lack 'igr': Fig. 7 (fig7_igr_sequence) and the grasps on IGR need "
                         f"its scores (it costs little: the episodes already made its meshes); add igr")
+    problems += _figure_problems(config, policies, tests, touches, reps)
+    problems += _repetition_problems(config, policies, reps)
+    problems += _grasping_problems(config, policies, tests, methods, touches)
+    problems += _long_exploration_problems(config, tests, known)
+    return problems
+
+
+def _figure_problems(config: dict, policies: list, tests: list, touches: int, reps: int) -> list[str]:
+    """The figures block against the policies, test runs, touches and repetitions."""
+    problems = []
     figures = config.get("figures", {})
     if policies and figures.get("mesh_policy", "actvh") not in policies:
         problems.append(f"figures.mesh_policy: {figures.get('mesh_policy', 'actvh')!r} is not in policies {policies} "
@@ -225,6 +235,14 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     if late:
         problems.append(f"figures.summary_touches: {late} exceed touches = {touches} (no episode has them); "
                         f"set figures.summary_touches")
+    return problems
+
+
+def _repetition_problems(config: dict, policies: list, reps: int) -> list[str]:
+    """``policy_repetitions`` against the policies and repetitions, and the mesh figures' repetition."""
+    problems = []
+    figures = config.get("figures", {})
+    rep = str(figures.get("mesh_rep", "0"))
     policy_reps = config.get("policy_repetitions", {}) or {}
     for policy, n in policy_reps.items():
         if policy not in policies and policy not in POLICY_BLOCKS:  # a built-in not run here: nothing to do
@@ -237,6 +255,13 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     if name in policy_reps and rep.isdigit() and int(rep) >= int(policy_reps[name]):
         problems.append(f"figures.mesh_rep: {rep!r} is not a repetition folder of figures.mesh_policy {name!r} "
                         f"(policy_repetitions.{name} = {policy_reps[name]})")
+    return problems
+
+
+def _grasping_problems(config: dict, policies: list, tests: list, methods: list, touches: int) -> list[str]:
+    """The grasping block against the policies, methods, touches, repetitions and test runs."""
+    problems = []
+    policy_reps = config.get("policy_repetitions", {}) or {}
     grasping = config.get("grasping", {})
     if policies and grasping.get("policy", "actvh") not in policies:
         problems.append(f"grasping.policy: {grasping.get('policy', 'actvh')!r} is not in policies {policies}")
@@ -256,6 +281,12 @@ def check_lists(config: dict, known: set[str] | None = None) -> list[str]:
     stray = [r for r in grasping.get("objects", []) if r not in tests]
     if tests and stray:
         problems.append(f"grasping.objects: {stray} are not in test_objects {tests} (grasps use their episodes)")
+    return problems
+
+
+def _long_exploration_problems(config: dict, tests: list, known: set[str] | None) -> list[str]:
+    """The long exploration's folder and runs (known objects, none of a training family)."""
+    problems = []
     long = config.get("long_exploration", {})
     if long.get("runs") and int(long.get("touches", 50)) > 0:
         folder = long.get("folder", "actvh_long")
