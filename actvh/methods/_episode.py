@@ -117,7 +117,6 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     p = M.metric_params(metric_params)
     if inputs is None:
         inputs = EpisodeInputs(episode_dir, p)
-    gt, gt_points = inputs.mesh, inputs.points
     ks = episode_ks(episode_dir) if ks is None else list(ks)
     if not ks:
         raise EpisodeError(f"episode {episode_dir} has no cloud_k{{k}}.ply")
@@ -130,45 +129,15 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     previous = None  # (k, points, normals, row) of the last cloud, for a method whose mesh depends on it alone
     for k in ks:
         points, normals = inputs.cloud(k)
-        ply, failed = out_dir / files.method_mesh(k), out_dir / files.method_failed(k)
         if reuse and previous is not None and np.array_equal(points, previous[1]) \
                 and np.array_equal(normals, previous[2]):
             row = _repeat_row(previous[0], previous[3], k, out_dir)
             log.info("%s k=%d: the cloud of k=%d again (no contact): its result reused", method.name, k, previous[0])
             rows.append(row)
             continue
-        row = dict(ids or {}, method=method.name, touches=k, chamfer_mm=np.nan, jaccard=np.nan,
-                   status="ok", reason="", n_points=len(points), n_faces=0, mesh="")
-        t0 = time.perf_counter()
-        mesh = None
-        try:
-            mesh = method(points, normals, {"episode_dir": episode_dir, "k": k, "seed": seed + k})
-            why = check_mesh(mesh)
-            if why:
-                row.update(status="degenerate", reason=why)
-        except MethodFailed as err:
-            row.update(status="failed", reason=str(err))
-        except DamagedFile:  # a damaged input is no method's failure: the job stops, naming the file
-            raise
-        except Exception as err:  # a crash of a third-party method must not stop the run
-            row.update(status="failed", reason=f"{type(err).__name__}: {err}")
-        row["seconds"] = time.perf_counter() - t0
-        if row["status"] == "ok":
-            row["n_faces"] = len(mesh.faces)
-            mesh.export(ply)
-            failed.unlink(missing_ok=True)
-            row["mesh"] = ply.name
-            try:
-                row.update({key: float(v) for key, v in M.evaluate(mesh, gt, p, gt_points, inputs.voxels).items()})
-            except M.MetricError as err:
-                row.update(status="metric_failed", reason=str(err))
-        else:
-            ply.unlink(missing_ok=True)
-            failed.write_text(json.dumps({"status": row["status"], "reason": row["reason"],
-                                          "seconds": row["seconds"], "k": k}, indent=1))
-            row["mesh"] = failed.name
-        log.info("%s k=%d: %s %s (%.2f s) chamfer %.2f mm jaccard %.3f", method.name, k, row["status"],
-                 row["reason"], row["seconds"], row["chamfer_mm"], row["jaccard"])
+        row = _score_cloud(method, points, normals, k, out_dir, inputs, p,
+                           {**(ids or {}), "method": method.name, "touches": k},
+                           {"episode_dir": episode_dir, "k": k, "seed": seed + k})
         rows.append(row)
         previous = (k, *inputs.cloud(k), row)  # fresh copies: the method may have changed its input
     table = pd.DataFrame(rows).reindex(columns=COLUMNS)
@@ -258,6 +227,47 @@ def _kept(method_dir: Path, fingerprint: str) -> pd.DataFrame | None:
         return None
     shutil.copyfile(kept, method_dir / files.METRICS_CSV)
     return table
+
+
+def _score_cloud(method: Method, points: np.ndarray, normals: np.ndarray, k: int, out_dir: Path,
+                 inputs: EpisodeInputs, p: dict, ids: dict, context: dict) -> dict:
+    """One cloud's row: ``method``'s mesh (written as ``k{k}.ply``, or ``k{k}.failed.json`` with the
+    reason: a failure or a degenerate mesh), its seconds and its Chamfer and Jaccard against the truth."""
+    ply, failed = out_dir / files.method_mesh(k), out_dir / files.method_failed(k)
+    row = dict(ids, chamfer_mm=np.nan, jaccard=np.nan, status="ok", reason="", n_points=len(points), n_faces=0,
+               mesh="")
+    t0 = time.perf_counter()
+    mesh = None
+    try:
+        mesh = method(points, normals, context)
+        why = check_mesh(mesh)
+        if why:
+            row.update(status="degenerate", reason=why)
+    except MethodFailed as err:
+        row.update(status="failed", reason=str(err))
+    except DamagedFile:  # a damaged input is no method's failure: the job stops, naming the file
+        raise
+    except Exception as err:  # a crash of a third-party method must not stop the run
+        row.update(status="failed", reason=f"{type(err).__name__}: {err}")
+    row["seconds"] = time.perf_counter() - t0
+    if row["status"] == "ok":
+        row["n_faces"] = len(mesh.faces)
+        mesh.export(ply)
+        failed.unlink(missing_ok=True)
+        row["mesh"] = ply.name
+        try:
+            row.update({key: float(v) for key, v in M.evaluate(mesh, inputs.mesh, p, inputs.points,
+                                                                inputs.voxels).items()})
+        except M.MetricError as err:
+            row.update(status="metric_failed", reason=str(err))
+    else:
+        ply.unlink(missing_ok=True)
+        failed.write_text(json.dumps({"status": row["status"], "reason": row["reason"],
+                                      "seconds": row["seconds"], "k": k}, indent=1))
+        row["mesh"] = failed.name
+    log.info("%s k=%d: %s %s (%.2f s) chamfer %.2f mm jaccard %.3f", method.name, k, row["status"],
+             row["reason"], row["seconds"], row["chamfer_mm"], row["jaccard"])
+    return row
 
 
 def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out_root: str | Path,
