@@ -19,10 +19,10 @@ folder). It prints, for harmful touches (delta above ``--harm`` mm) against the 
 feature, and each feature's Spearman correlation with delta, with the objects each group spans (touches of one
 object are not independent). Nothing here feeds back into a decision: it is a diagnosis.
 
-``--keep 1,2,3`` also replays, offline, the rule "a touch that lands within MM of the reconstruction in
-effect confirms it: keep that reconstruction instead of the new completion" on the recorded meshes (the same
-clouds and touches; in closed loop the policy would then choose from the kept mesh): each episode's IGR
-Chamfer after its last step and whether it ends worse than at k = 0, against the episode as recorded.
+``--keep 1,2,3`` also replays, offline, the rule "when the reconstruction in effect explains every contact
+and free path so far within MM (mismatch_m), keep it instead of the new completion" on the recorded
+meshes (the same clouds and touches; in closed loop the policy would then choose from the kept mesh): each
+episode's IGR Chamfer after its last step and whether it ends worse than at k = 0, against the recording.
 """
 import argparse
 import sys
@@ -33,6 +33,7 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from actvh import episode_files as files  # noqa: E402
+from actvh.free_space import FreePaths  # noqa: E402
 from actvh.methods import load_mesh  # noqa: E402
 from actvh.touch_cloud import read_cloud  # noqa: E402
 
@@ -71,21 +72,40 @@ def touch_rows(ep: Path, metrics: pd.DataFrame) -> list[dict]:
     return rows
 
 
+def mismatch_m(mesh_m, contacts_m: np.ndarray, segments_m: np.ndarray, samples: int = 50) -> tuple[float, float]:
+    """How far a reconstruction (a trimesh, metres) is from explaining the touches: (the largest distance of a
+    contact from its surface, the deepest a free path's tip centre runs inside it), metres; 0 where there is
+    none. Robot-knowable: the reconstruction, the perceived contacts and the finger's free paths."""
+    contacts = np.asarray(contacts_m, dtype=float).reshape(-1, 3)
+    seg = np.asarray(segments_m, dtype=float).reshape(-1, 2, 3)
+    contact = float(np.abs(mesh_m.nearest.signed_distance(contacts)).max()) if len(contacts) else 0.0
+    depth = 0.0
+    if len(seg):
+        t = np.linspace(0.0, 1.0, samples)[None, :, None]
+        line = (seg[:, :1] + t * (seg[:, 1:] - seg[:, :1])).reshape(-1, 3)
+        depth = max(0.0, float(mesh_m.nearest.signed_distance(line).max()))  # trimesh: positive inside
+    return contact, depth
+
+
 def keep_rule(ep: Path, metrics: pd.DataFrame, keep_mm: float) -> dict[int, float]:
-    """{k: IGR Chamfer mm of the reconstruction in effect at step k} under the keep rule (module docstring)."""
+    """{k: IGR Chamfer mm of the reconstruction in effect at step k} under the keep rule (module docstring):
+    step k + 1 keeps the reconstruction in effect when it explains every contact and free path so far within
+    ``keep_mm`` (:func:`mismatch_m`), else it is the episode's new completion."""
     touches = pd.read_csv(ep / "touches.csv")
+    added = touches[touches["added"].astype(str).str.lower() == "true"]
+    free = FreePaths.load(ep / "free_space.npz")
     chamfer = dict(zip(metrics["touches"], metrics["chamfer_mm"]))
     ks = sorted(chamfer)
     effect, out, meshes = ks[0], {ks[0]: chamfer[ks[0]]}, {}
     for k in ks[:-1]:
-        added = touches[(touches["k"] == k) & (touches["added"].astype(str).str.lower() == "true")]
         keep = False
-        if len(added) and (ep / files.igr_mesh(effect)).is_file():
-            t = added.iloc[-1]
-            contact = np.array([t["perceived_x_m"], t["perceived_y_m"], t["perceived_z_m"]], float)
+        if (ep / files.igr_mesh(effect)).is_file():
             if effect not in meshes:
                 meshes[effect] = load_mesh(ep / files.igr_mesh(effect))
-            keep = abs(float(meshes[effect].nearest.signed_distance(contact[None])[0])) * 1000 <= keep_mm
+            so_far = added[added["k"] <= k]
+            contacts = so_far[["perceived_x_m", "perceived_y_m", "perceived_z_m"]].to_numpy(float)
+            contact, depth = mismatch_m(meshes[effect], contacts, free.before(k + 1).segments_m)
+            keep = max(contact, depth) * 1000 <= keep_mm
         effect = effect if keep else k + 1
         out[k + 1] = chamfer[effect]
     return out

@@ -26,3 +26,16 @@ def test_each_benchmark_prints_its_usage(script, monkeypatch):
         runpy.run_path(str(script), run_name="__main__")
     assert done.value.code == 0, f"{script.name} --help exited {done.value.code}"
     assert "usage:" in out.getvalue()
+
+
+def test_the_touch_harm_mismatch_measures_contacts_off_the_surface_and_paths_inside():
+    import numpy as np
+    import trimesh
+
+    mismatch_m = runpy.run_path(str(REPO / "benchmarks" / "touch_harm.py"))["mismatch_m"]
+    box = trimesh.creation.box(extents=(0.1, 0.1, 0.1))  # faces at +-0.05 m
+    contact, depth = mismatch_m(box, np.array([[0.05, 0.0, 0.0], [0.0, 0.0, 0.07]]), np.zeros((0, 2, 3)))
+    assert contact == pytest.approx(0.02) and depth == 0.0
+    path = np.array([[[0.2, 0.0, 0.0], [0.03, 0.0, 0.0]]])  # ends 2 cm inside the +x face
+    assert mismatch_m(box, np.zeros((0, 3)), path)[1] == pytest.approx(0.02, abs=1e-3)
+    assert mismatch_m(box, np.zeros((0, 3)), np.zeros((0, 2, 3))) == (0.0, 0.0)
