@@ -39,11 +39,29 @@ def _settings(config: list[str]) -> dict:
     return _config([Path(c) for c in config])
 
 
-def recompletions(model, settings, ep: Path, ks: list[int], info: dict) -> dict[int, tuple]:
-    """{k: (mesh or None, CPU seconds)}: the episode's steps 0..max(ks) run again on its recorded clouds
+def ensemble_mesh(model, completion, res: int, bounds: float):
+    """The mesh of the mean SDF of a completion's chains (each evaluated in its own frame: chain c at
+    ``x - sample_offsets_norm[c]``; dense grids), in chain 0's frame; None without a surface."""
+    from actvh import igr
+
+    pts = igr.grid_points(res, bounds)
+    vols = [model.sdf(z, (pts - o).astype(np.float32)) for z, o in zip(completion.chain_latents,
+                                                                     completion.sample_offsets_norm)]
+    try:
+        return igr.mesh_from_sdf(np.mean(vols, axis=0).reshape(res, res, res), completion.frame, bounds)
+    except igr.NoSurfaceError:
+        return None
+
+
+def recompletions(model, settings, ep: Path, ks: list[int], info: dict,
+                  ensemble: bool = False) -> dict[int, tuple]:
+    """{k: (mesh or None, CPU seconds, ensemble mesh or None)}: the episode's steps 0..max(ks) run again on its
+    recorded clouds
     with the completion ``settings`` (:class:`actvh.igr.CompletionSettings`; :func:`actvh.step.run_step`
     without a policy, each step handed the previous one's state, as :func:`actvh.episode.run_episode`
-    does); the mesh is None when the completion has no surface. CPU seconds: the completion and its grid."""
+    does); the mesh is None when the completion has no surface. CPU seconds: the completion and its grid.
+    With ``ensemble`` every step also runs the other chains (as for a policy that reads the variance; chain 0,
+    the reconstruction, stays the same) and the ensemble mesh is :func:`ensemble_mesh`'s."""
     from actvh import episode_files as files
     from actvh.free_space import FreePaths
     from actvh.step import Camera, Cloud, run_step
@@ -51,7 +69,7 @@ def recompletions(model, settings, ep: Path, ks: list[int], info: dict) -> dict[
 
     camera = Camera(info["camera_position_m"], info["view_direction"])
     free = FreePaths.load(ep / files.FREE_SPACE_NPZ) if (ep / files.FREE_SPACE_NPZ).is_file() else None
-    with_variance = info["policy"] in info["settings"].get("uncertainty_policies", [])
+    with_variance = ensemble or info["policy"] in info["settings"].get("uncertainty_policies", [])
     out, previous = {}, None
     for k in range(max(ks) + 1):
         if not (ep / files.cloud(k)).is_file():
@@ -63,7 +81,9 @@ def recompletions(model, settings, ep: Path, ks: list[int], info: dict) -> dict[
                         free_paths=None if free is None else free.before(k))
         previous = step.state()
         if k in ks:
-            out[k] = (step.mesh, step.cpu_seconds_completion)
+            res, bounds = int(info["settings"]["resolution"]), float(info["settings"]["bounds"])
+            out[k] = (step.mesh, step.cpu_seconds_completion,
+                      ensemble_mesh(model, step.completion, res, bounds) if ensemble else None)
     return out
 
 
@@ -89,10 +109,11 @@ def _one(task: dict) -> list[dict]:
     truth = EpisodeInputs(ep, cfg.get("metrics"))  # the true mesh and its Chamfer samples, as the evaluation
     rows = []
     settings = igr.CompletionSettings.from_config(igr_cfg)
-    for k, (mesh, seconds) in recompletions(model, settings, ep, task["ks"], info).items():
+    ensemble = bool(task.get("ensemble"))
+    for k, (mesh, seconds, ens) in recompletions(model, settings, ep, task["ks"], info, ensemble).items():
         row = {"policy": ep.parts[-3], "run": ep.parts[-2], "rep": int(ep.parts[-1]), "k": k, "cpu_s": seconds}
         old = load_mesh(ep / files.igr_mesh(k)) if (ep / files.igr_mesh(k)).is_file() else None
-        for name, m in (("new", mesh), ("episode", old)):
+        for name, m in (("new", mesh), ("episode", old)) + ((("ensemble", ens),) if ensemble else ()):
             if m is None:
                 row[f"chamfer_{name}"] = row[f"jaccard_{name}"] = np.nan
                 continue
@@ -119,6 +140,8 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--check", action="store_true", help="first reproduce one episode with its own settings")
     ap.add_argument("--csv", default=None, help="write the per-(episode, k) rows here")
+    ap.add_argument("--ensemble", action="store_true",
+                    help="also score the mean SDF of the completion's chains (ensemble_mesh) as column *_ensemble")
     args = ap.parse_args(argv)
 
     import pandas as pd
@@ -144,7 +167,7 @@ def main(argv=None) -> int:
           f"per job, {args.jobs} jobs; {len(eps)} episodes x k in {ks}")
     print(f"# new: {' + '.join(args.config)}: {c['steps']}/{c['steps_after_touch']} steps x {c['points_per_step']} "
           f"points, {c['free_space_points_per_step']} free-space points; episode: each episode's own igr_k meshes")
-    base = {"model": args.model, "config": args.config, "ks": ks}
+    base = {"model": args.model, "config": args.config, "ks": ks, "ensemble": args.ensemble}
     if args.check:
         rows = _one({**base, "episode": str(eps[0]), "episode_settings": True})
         offs = [r.get("max_vertex_offset_mm", float("nan")) for r in rows]
