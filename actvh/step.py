@@ -486,7 +486,7 @@ def _trial_touch(model, cfg: igr.CompletionSettings, cloud: Cloud, camera: Camer
     n_disc = disc_size(int((~np.asarray(cloud.touch_mask, bool)).sum()), disc["fraction"], disc["rings"] + 1)
     truth_points = sample_points(truth, chamfer_samples, 1)
     trial_cfg = cfg.replace(steps=int(cfg.steps_after_touch), chains=1)
-    warm = completion.chain_latents[:1] if bool(cfg.warm_start) else None
+    state = CompletionState.from_completion(completion, k)  # what step k + 1 would start from
     start_offset_m = 0.05 if planner is None else float(planner.config["touch"]["start_offset_m"])
 
     def trial(target_m, approach) -> float:
@@ -500,18 +500,9 @@ def _trial_touch(model, cfg: igr.CompletionSettings, cloud: Cloud, camera: Camer
     def _trial(target_m, approach) -> float:
         target, a = np.asarray(target_m, float), np.asarray(approach, float) / np.linalg.norm(approach)
         c = cloud.with_touch(target, a, n_disc, sub_seed(seed, "disc", k), disc)
-        normals, weights = completion_normals(c.points_m, c.normals_m, c.touch_mask, cfg.touch_normals)
-        obs = igr.Observation(c.points_m, normals, normal_weights=weights, view_direction=camera.view_direction,
-                              camera_position_m=camera.camera_position_m)
-        if not refits_frame(cfg.refit_frame, completion.frame, c):  # as the next step would decide
-            start = igr.Start(latents=warm, frame=completion.frame, offsets_norm=completion.chain_offsets_norm[:1])
-        else:
-            start = igr.Start(latents=warm, centres_m=completion.chain_centres_m[:1] if warm is not None else None)
-        free = None
-        if free_paths is not None:
-            paths = free_paths.add(free_segment(target - start_offset_m * a, target, a, free_paths.radius_m),
-                                   k, 0, True)
-            free = igr.FreeSegments(completion_segments(cfg, paths.segments_m, cloud), paths.radius_m)
+        paths = None if free_paths is None else free_paths.add(
+            free_segment(target - start_offset_m * a, target, a, free_paths.radius_m), k, 0, True)
+        obs, start, free = _completion_inputs(cfg, c, camera, k + 1, state, paths)  # as step k + 1 would
         done = igr.complete(model, obs, trial_cfg, start=start, free=free, seed=sub_seed(seed, "complete", k + 1))
         try:
             mesh = igr.mesh_from_sdf(igr.sdf_grid(model, done.latent, res, bounds), done.frame, bounds)

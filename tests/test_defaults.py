@@ -14,7 +14,6 @@ from actvh.policies import gpis_policy, oracle, random_policy
 
 # (actvh.igr exports functions called complete and train, so import the modules by name)
 igr_settings = importlib.import_module("actvh.igr.settings")
-igr_grid = importlib.import_module("actvh.igr.grid")
 igr_network = importlib.import_module("actvh.igr.network")
 igr_train = importlib.import_module("actvh.igr.train")
 
@@ -66,7 +65,7 @@ def test_igr_network_training_and_completion(schema):
     assert set(igr) - set(igr_train.TRAIN_DEFAULTS) - set(igr_network.NETWORK_DEFAULTS) == jobs
     from actvh.igr import numerics as blas
 
-    assert igr["blas"] == blas.DEFAULT and igr["grid"] == igr_grid.GRID_DEFAULT
+    assert igr["blas"] == blas.DEFAULT and igr["grid"] == igr_network.GRID_DEFAULT
     assert_same(igr_settings.COMPLETION_DEFAULTS, igr["completion"], "igr.completion")
 
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from actvh.frame import NormFrame
 
-from .network import GRID_DEFAULT, GRID_METHODS, IGRModel  # noqa: F401  (igr.grid's values, re-exported)
+from .network import IGRModel
 
 
 class NoSurfaceError(RuntimeError):
@@ -36,15 +36,10 @@ def grid_points(resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
 GRID_LIPSCHITZ = 2.0
 
 
-def grid_method(model: IGRModel) -> str:
-    """``igr.grid`` of the model (:data:`GRID_METHODS`; checked when the model is made)."""
-    return model.grid
-
-
 def sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
     """SDF (R, R, R) float32 of a latent (d,) at the voxel centres of :func:`grid_points`, by ``igr.grid``
     (``model.grid``; default ``band``: :func:`band_sdf_grid`)."""
-    if grid_method(model) == "band":
+    if model.grid == "band":
         return band_sdf_grid(model, latent, resolution, bounds)
     return model.sdf(latent, grid_points(resolution, bounds)).reshape(resolution, resolution, resolution)
 
@@ -162,7 +157,7 @@ def occupancy_grids(model: IGRModel, latents: np.ndarray, resolution: int = 40, 
         raise ValueError(f"occupancy_grids: {len(offs)} offsets for {len(lat)} latents")
     from .precision import bf16_is_fast
 
-    if grid_method(model) == "band" and not bf16_is_fast(str(model.device))[0]:
+    if model.grid == "band" and not bf16_is_fast(str(model.device))[0]:
         return np.stack([band_sdf_grid(model, z, resolution, bounds, offset_norm=o) < 0 for z, o in zip(lat, offs)])
     return np.stack([model.sign_sdf(z, (pts - o).astype(np.float32)).reshape(resolution, resolution, resolution) < 0
                      for z, o in zip(lat, offs)])
