@@ -334,9 +334,10 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     t0, c0 = time.perf_counter(), time.process_time()
     steps = cfg.steps if k == 0 else cfg.steps_after_touch
     obs, start, free = _completion_inputs(cfg, cloud, camera, k, previous, free_paths)
-    completion = _complete(model, cfg.replace(steps=int(steps)), obs, start, free, with_variance, seed, k)
+    all_chains = with_variance or cfg.reconstruction == "mean"
+    completion = _complete(model, cfg.replace(steps=int(steps)), obs, start, free, all_chains, seed, k)
     mesh, failure = None, None
-    vol = igr.sdf_grid(model, completion.latent, res, bounds)  # fp32: the mesh and its occupancy
+    vol, chain_grids = _reconstruction_sdf(model, cfg, completion, res, bounds)  # fp32: the mesh and its occupancy
     try:
         mesh = igr.mesh_from_sdf(vol, completion.frame, bounds)
     except igr.NoSurfaceError as exc:
@@ -346,7 +347,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
 
     t0, c0 = time.perf_counter(), time.process_time()
     occupied = vol < 0
-    variance, n_samples = _variance(model, completion, occupied, with_variance, res, bounds)
+    variance, n_samples = _variance(model, completion, occupied, with_variance, res, bounds, chain_grids)
     out = StepResult(k=int(k), completion=completion, mesh=mesh, failure=failure, occupied=occupied,
                      variance=variance, n_samples=n_samples, seconds_completion=seconds_completion,
                      cpu_seconds_completion=cpu_seconds_completion,
@@ -379,16 +380,45 @@ def _completion_inputs(cfg: igr.CompletionSettings, cloud: Cloud, camera: Camera
     return obs, start, free
 
 
+def chain_offsets(completion) -> np.ndarray:
+    """(C, 3) each chain's frame centre relative to the completion's frame (chain 0's), normalised: chain c
+    is evaluated at ``x_norm - offset[c]`` (chain 0 at zero)."""
+    frame = completion.frame
+    return (np.asarray(completion.chain_centres_m, float) - frame.centre_m[None]) * float(frame.scale)
+
+
+def _reconstruction_sdf(model, cfg: igr.CompletionSettings, completion, res: int,
+                        bounds: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """(the reconstruction's SDF grid (R, R, R) float32, the chains' dense grids (C, R, R, R) or None).
+
+    ``igr.completion.reconstruction``: ``chain`` -- chain 0's grid by ``igr.grid`` (:func:`actvh.igr.sdf_grid`),
+    no chain grids; ``mean`` -- every chain's SDF at every voxel centre in its own frame
+    (:func:`chain_offsets`), and their mean."""
+    if cfg.reconstruction == "chain":
+        return igr.sdf_grid(model, completion.latent, res, bounds), None
+    if cfg.reconstruction != "mean":
+        raise ValueError(f"igr.completion.reconstruction: {cfg.reconstruction!r} is not one of chain, mean")
+    pts = igr.grid_points(res, bounds)
+    grids = np.stack([model.sdf(z, (pts - o).astype(np.float32)).reshape(res, res, res)
+                      for z, o in zip(completion.chain_latents, chain_offsets(completion))])
+    return grids.mean(axis=0).astype(np.float32), grids
+
+
 def _variance(model, completion, occupied: np.ndarray, with_variance: bool, res: int,
-              bounds: float) -> tuple[np.ndarray, int]:
+              bounds: float, chain_grids: np.ndarray | None = None) -> tuple[np.ndarray, int]:
     """(the shape samples' occupancy variance on the grid, the number of samples); without variance, NaN
-    and 0. A sample equal to the reconstruction's latent in its frame reuses its grid, ``occupied``."""
+    and 0. A sample equal to the reconstruction's latent in its frame reuses its grid, ``occupied``; with
+    ``chain_grids`` (the chains' SDF grids of ``reconstruction: mean``) and chain shape samples, their signs
+    are the samples' occupancy."""
     samples = completion.shape_samples
     offsets = completion.sample_offsets_norm
     if len(samples) == 0:
         samples, offsets = completion.latent[None], np.zeros((1, 3))
     if not with_variance:  # a policy that does not look at the variance (episodes.uncertainty_policies)
         samples, offsets = samples[:0], offsets[:0]
+    elif chain_grids is not None and len(chain_grids) == len(samples) and \
+            np.array_equal(samples, completion.chain_latents):
+        return uncertainty.occupancy_variance(chain_grids < 0), len(samples)
     same = [bool(np.array_equal(z, completion.latent) and not np.any(o)) for z, o in zip(samples, offsets)]
     others = [i for i, s_ in enumerate(same) if not s_]
     grids = (igr.occupancy_grids(model, samples[others], res, bounds, offsets_norm=offsets[others]) if others

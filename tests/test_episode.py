@@ -349,6 +349,40 @@ def test_actvh_runs_independent_chains_and_other_policies_one(episode):
     assert steps[0]["completion"]["shape_samples"] == "chains"
 
 
+def test_the_mean_reconstruction_runs_every_chain_and_meshes_their_mean_sdf(tiny_model, box_scene, tmp_path):
+    """igr.completion.reconstruction mean: a random episode (no variance) runs all three chains, chain 0 the
+    same as under chain; the k = 0 occupancy is the sign of the mean of the chains' SDFs, each evaluated
+    in its own frame; the mean differs from chain 0's own surface."""
+    from actvh.step import Camera, Cloud, chain_offsets, run_step
+
+    out = tmp_path / "random" / "tiny_box" / "0"
+    mean = SETTINGS.replace(reconstruction="mean")
+    info = run_episode(box_scene, tiny_model, "random", out, run="tiny_box", rep=0, touches=0,
+                       completion_settings=mean, settings=COARSE)
+    assert info["steps"][0]["completion"]["chains"] == 3
+    assert info["steps"][0]["shape_samples"] == 0  # random reads no variance
+    points, normals = read_cloud(out / "cloud_k0.ply")
+    cloud = Cloud(points, normals, np.zeros(len(points), dtype=bool))
+    camera, seed = Camera(info["camera_position_m"], info["view_direction"]), info["seed"]
+    res, bounds = COARSE["resolution"], 1.2
+    step = run_step(tiny_model, cloud, camera, k=0, seed=seed, settings={"resolution": res, "bounds": bounds},
+                    completion_settings=mean, with_variance=False)
+    one = run_step(tiny_model, cloud, camera, k=0, seed=seed, settings={"resolution": res, "bounds": bounds},
+                   completion_settings=SETTINGS, with_variance=False)
+    c = step.completion
+    assert len(c.chain_latents) == 3 and np.array_equal(c.chain_latents[0], one.completion.latent)
+    offsets = chain_offsets(c)
+    assert np.allclose(offsets[0], 0) and np.abs(offsets[1:]).max() > 0
+    pts = igr.grid_points(res, bounds)
+    sdf = np.mean([tiny_model.sdf(z, (pts - o).astype(np.float32)) for z, o in zip(c.chain_latents, offsets)], axis=0)
+    assert np.array_equal(step.occupied, sdf.reshape(res, res, res) < 0)
+    assert np.array_equal(np.load(out / "uncertainty_k0.npz")["occupied"], step.occupied)
+    assert not np.array_equal(step.occupied, one.occupied)
+    with pytest.raises(ValueError, match="igr.completion.reconstruction: 'median'"):
+        run_step(tiny_model, cloud, camera, k=0, seed=seed, settings={"resolution": res, "bounds": bounds},
+                 completion_settings=SETTINGS.replace(reconstruction="median"), with_variance=False)
+
+
 def test_completion_normals_of_touch_points():
     pts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0.5, 0.5, 0.001]])
     nrm = np.tile([0.0, 0.0, 1.0], (4, 1))

@@ -45,6 +45,7 @@ class CompletionSettings:
     refit_frame: bool | str = True
     shape_samples: str = "chains"
     chains: int = 3
+    reconstruction: str = "chain"
     free_space: bool = True
     free_space_weight: float = 1.0
     free_space_points_per_step: int = 128

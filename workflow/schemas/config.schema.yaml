@@ -484,11 +484,23 @@ properties:
             default: chains
           chains:
             description: >-
-              Independent chains with shape_samples chains (chain 0 is the reconstruction); only the
-              episodes of policies in episodes.uncertainty_policies run more than one.
+              Independent chains with shape_samples chains (chain 0 is the reconstruction under
+              reconstruction chain); only the episodes of policies in episodes.uncertainty_policies run
+              more than one, and every episode with reconstruction mean.
             type: integer
             minimum: 1
             default: 3
+          reconstruction:
+            description: >-
+              Which surface a step reconstructs (beyond the paper). chain - chain 0's zero level set (the
+              paper: one optimisation); mean - the zero level set of the mean SDF of all `chains` chains
+              (shape_samples chains), each evaluated on the dense grid in its own frame, so every policy's
+              episode runs all chains (less restart noise per completion; measured offline in
+              docs/studies/2026-12-24_replication_outside_ycb.md, "Less noise per completion"). The
+              oracle's trial completions stay one chain.
+            type: string
+            enum: [chain, mean]
+            default: chain
           free_space:
             description: >-
               Free space from the finger's path (beyond the paper; actvh.free_space): every touch attempt
