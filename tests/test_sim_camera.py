@@ -118,3 +118,82 @@ def test_egl_renderer_agrees_with_raycast(tmp_path):
     ray_n = len(build_scene(box, "b", {}, cache_dir=tmp_path).capture().points_m)
     assert abs(int(n) - ray_n) < 0.1 * ray_n
     assert float(dmax) < 0.004  # float32 depth buffer: a little coarser than the rays
+
+
+def test_the_depth_noise_has_the_d4xx_formula_s_spread():
+    """add_depth_noise: sigma_z = z^2 * subpixel / (focal * baseline) at each depth, unbiased; quantised to the
+    depth unit; dropout and grazing incidence drop the stated shares."""
+    intr = cam.realsense_intrinsics(640, 480)
+    params = {"subpixel_px": 0.08, "baseline_m": 0.05, "depth_unit_m": 0.0, "grazing_cos": 0.0, "dropout": 0.0}
+    rng = np.random.default_rng(0)
+    for z in (0.5, 1.0):
+        depth = np.full(200_000, z)
+        noisy, keep = cam.add_depth_noise(depth, np.ones_like(depth), intr, params, rng)
+        sigma = z ** 2 * 0.08 / (intr.fx * 0.05)
+        assert keep.all()
+        assert abs(np.std(noisy - z) / sigma - 1) < 0.01
+        assert abs(np.mean(noisy - z)) < 4 * sigma / np.sqrt(len(depth))
+    depth = np.full(100_000, 0.7)
+    cos = np.where(np.arange(len(depth)) % 4 == 0, 0.05, 0.9)  # a quarter at grazing incidence
+    noisy, keep = cam.add_depth_noise(depth, cos, intr, {**params, "depth_unit_m": 0.001, "grazing_cos": 0.1,
+                                                         "dropout": 0.1}, rng)
+    assert np.allclose(noisy / 0.001, np.round(noisy / 0.001))
+    assert not keep[cos < 0.1].any()
+    assert abs(keep[cos >= 0.1].mean() - 0.9) < 0.005
+
+
+def test_flying_pixels_mix_the_depths_at_an_edge_only():
+    depth = np.full((20, 30), 0.5)
+    depth[:, 15:] = 1.0  # a step at column 15
+    depth[0, :] = np.inf  # no return: no neighbour, and stays without one
+    rng = np.random.default_rng(0)
+    out = cam.flying_pixels(depth, 1.0, 0.02, rng)
+    changed = out != depth
+    assert changed[1:, 14].all() and changed[1:, 15].all() and changed.sum() == 2 * 19
+    assert np.all((out[1:, 14] >= 0.5) & (out[1:, 14] <= 1.0)) and np.all((out[1:, 15] >= 0.5) & (out[1:, 15] <= 1.0))
+    assert np.isinf(out[0]).all()
+    assert np.array_equal(cam.flying_pixels(depth, 0.0, 0.02, rng), depth)
+    assert np.array_equal(cam.flying_pixels(depth, 1.0, 0.6, rng), depth)  # no jump that large
+    half = cam.flying_pixels(depth, 0.5, 0.02, np.random.default_rng(1))
+    assert 0 < (half != depth).sum() < 2 * 19
+
+
+def test_segmentation_errors_lose_thin_parts_and_leak_next_to_the_object():
+    mask = np.zeros((40, 60), bool)
+    mask[5:25, 5:25] = True  # a thick part
+    mask[14:16, 25:55] = True  # a handle two pixels wide
+    valid = np.ones_like(mask)
+    valid[:, 0:3] = False  # no return there
+    rng = np.random.default_rng(0)
+    opened = cam.segmentation_mask(mask, valid, 0, 0.5, 2, rng)
+    assert not opened[14:16, 30:55].any() and opened[10:20, 10:20].all() and not (opened & ~mask).any()
+    leaked = cam.segmentation_mask(mask, valid, 3, 1.0, 0, rng)
+    ring = leaked & ~mask
+    assert ring.any() and (leaked & mask).sum() == mask.sum()
+    assert not ring[:, 0:3].any() and not ring[30:].any()  # only where a ray returned, within 3 px
+    half = cam.segmentation_mask(mask, valid, 3, 0.5, 0, np.random.default_rng(1))
+    assert 0.4 < (half & ~mask).sum() / ring.sum() < 0.6
+    assert np.array_equal(cam.segmentation_mask(mask, valid, 0, 1.0, 0, rng), mask)
+
+
+def test_a_leaking_segmentation_and_flying_pixels_reach_the_cloud(box_scene, tmp_path):
+    """The box scene with the segmentation leaking 3 px: table points (z about 0, outside the box) join the
+    cloud; with flying pixels on every edge pixel, points float off the box; the same seed, the same cloud."""
+    box = box_scene.object_mesh_world
+    leak = build_scene(trimesh.creation.box(extents=BOX_EXTENTS), "test_box",
+                       {"segmentation": {"leak_px": 3, "leak_probability": 1.0}}, cache_dir=tmp_path)
+    a, b = leak.capture(seed=0), leak.capture(seed=0)
+    np.testing.assert_array_equal(a.points_m, b.points_m)
+    exact = box_scene.capture(seed=0)
+    assert a.raw_points > exact.raw_points
+    _, dist, _ = trimesh.proximity.closest_point(box, a.points_m)
+    table = (np.abs(a.points_m[:, 2]) < 0.003) & (dist > 0.005)
+    assert table.sum() > 10
+    fly = build_scene(trimesh.creation.box(extents=BOX_EXTENTS), "test_box",
+                      {"noise": {"enabled": True, "flying_pixels": 1.0, "dropout": 0.0},
+                       "cloud": {"outlier_neighbours": 0}}, cache_dir=tmp_path)
+    plain = build_scene(trimesh.creation.box(extents=BOX_EXTENTS), "test_box",
+                        {"noise": {"enabled": True, "dropout": 0.0}, "cloud": {"outlier_neighbours": 0}},
+                        cache_dir=tmp_path)
+    far = [np.mean(trimesh.proximity.closest_point(box, s.capture(seed=0).points_m)[1] > 0.01) for s in (fly, plain)]
+    assert far[0] > far[1] + 0.01

@@ -97,16 +97,31 @@ def project(intr: Intrinsics, position_m, rotation, points_m) -> tuple[np.ndarra
     return u, v, z
 
 
-def raycast_depth(model, data, intr: Intrinsics, position_m, rotation, target_geom: int,
-                  bbox_world: np.ndarray, geomgroup=(1, 1, 1, 0, 0, 0), margin_px: int = 2,
-                  max_depth_m: float = 10.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Cast one ray per pixel inside the projection of ``bbox_world`` ((2, 3) min/max corners).
+@dataclass
+class DepthWindow:
+    """One ray per pixel of a window of the image, whatever each ray hit first.
 
-    Returns:
-        (u, v, depth_m, cos_incidence) of the pixels whose ray hits ``target_geom`` first:
-        integer pixel coordinates (n,), z-depth (n,) metres, and |cos| of the angle between
-        the ray and the surface normal (n,).
+    u0, v0: the window's first pixel. depth_m: (h, w) z-depth, metres, inf where no ray hit within the
+    maximum depth. geom: (h, w) int, the geom each ray hit (-1: none). cos_incidence: (h, w) |cos| of the
+    angle between the ray and the surface normal (0 where nothing was hit).
     """
+
+    u0: int
+    v0: int
+    depth_m: np.ndarray
+    geom: np.ndarray
+    cos_incidence: np.ndarray
+
+    def pixels(self, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(u, v, depth_m, cos_incidence) of the window's pixels in ``mask`` (h, w), row by row."""
+        vv, uu = np.nonzero(mask)
+        return uu + self.u0, vv + self.v0, self.depth_m[vv, uu], self.cos_incidence[vv, uu]
+
+
+def raycast_window(model, data, intr: Intrinsics, position_m, rotation, bbox_world: np.ndarray,
+                   geomgroup=(1, 1, 1, 0, 0, 0), margin_px: int = 2, max_depth_m: float = 10.0) -> DepthWindow:
+    """Cast one ray per pixel inside the projection of ``bbox_world`` ((2, 3) min/max corners), widened by
+    ``margin_px`` pixels (the whole image when the box straddles the image plane): a :class:`DepthWindow`."""
     corners = np.array([[bbox_world[i, 0], bbox_world[j, 1], bbox_world[k, 2]]
                         for i in (0, 1) for j in (0, 1) for k in (0, 1)])
     u, v, z = project(intr, position_m, rotation, corners)
@@ -117,9 +132,9 @@ def raycast_depth(model, data, intr: Intrinsics, position_m, rotation, target_ge
         u1 = min(int(np.ceil(u.max())) + margin_px, intr.width)
         v0 = max(int(np.floor(v.min())) - margin_px, 0)
         v1 = min(int(np.ceil(v.max())) + margin_px, intr.height)
-    if u1 <= u0 or v1 <= v0:
-        empty = np.zeros(0)
-        return empty.astype(int), empty.astype(int), empty, empty
+    h, w = max(v1 - v0, 0), max(u1 - u0, 0)
+    if h == 0 or w == 0:
+        return DepthWindow(u0, v0, np.zeros((h, w)), np.zeros((h, w), dtype=np.int32), np.zeros((h, w)))
     uu, vv = np.meshgrid(np.arange(u0, u1), np.arange(v0, v1))
     uu, vv = uu.ravel(), vv.ravel()
     dirs, cos = pixel_rays(intr, rotation, uu, vv)
@@ -129,10 +144,96 @@ def raycast_depth(model, data, intr: Intrinsics, position_m, rotation, target_ge
     normal = np.zeros(3 * n, dtype=np.float64)
     mujoco.mj_multiRay(model, data, np.asarray(position_m, float), dirs.ravel(),
                        np.asarray(geomgroup, dtype=np.uint8), 1, -1, geomid, dist, normal, n, max_depth_m)
-    hit = (geomid == target_geom) & (dist > 0)
-    normal = normal.reshape(n, 3)[hit]
-    cos_inc = np.abs(np.einsum("ij,ij->i", normal, dirs[hit]))
-    return uu[hit], vv[hit], dist[hit] * cos[hit], cos_inc
+    hit = dist > 0
+    geomid = np.where(hit, geomid, -1)
+    depth = np.where(hit, dist * cos, np.inf)
+    cos_inc = np.where(hit, np.abs(np.einsum("ij,ij->i", normal.reshape(n, 3), dirs)), 0.0)
+    return DepthWindow(u0, v0, depth.reshape(h, w), geomid.reshape(h, w), cos_inc.reshape(h, w))
+
+
+def raycast_depth(model, data, intr: Intrinsics, position_m, rotation, target_geom: int,
+                  bbox_world: np.ndarray, geomgroup=(1, 1, 1, 0, 0, 0), margin_px: int = 2,
+                  max_depth_m: float = 10.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Cast one ray per pixel inside the projection of ``bbox_world`` ((2, 3) min/max corners).
+
+    Returns:
+        (u, v, depth_m, cos_incidence) of the pixels whose ray hits ``target_geom`` first:
+        integer pixel coordinates (n,), z-depth (n,) metres, and |cos| of the angle between
+        the ray and the surface normal (n,).
+    """
+    win = raycast_window(model, data, intr, position_m, rotation, bbox_world, geomgroup, margin_px, max_depth_m)
+    return win.pixels(win.geom == target_geom)
+
+
+def _disc(radius_px: int) -> np.ndarray:
+    r = int(radius_px)
+    y, x = np.mgrid[-r:r + 1, -r:r + 1]
+    return x * x + y * y <= r * r
+
+
+def flying_pixels(depth_m: np.ndarray, probability: float, jump_m: float, rng: np.random.Generator) -> np.ndarray:
+    """Depth (h, w) with flying pixels at depth edges: a pixel whose 4-neighbour lies more than ``jump_m``
+    farther or nearer (a depth discontinuity) takes, with ``probability``, a depth drawn uniformly between
+    its own and that neighbour's (the one with the largest jump): the mixed depths a stereo camera's
+    matching window gives where it straddles foreground and background. Pixels without a return (inf) stay so
+    and are no neighbour."""
+    z = np.asarray(depth_m, dtype=float)
+    if probability <= 0 or z.size == 0:
+        return z.copy()
+    best = np.zeros_like(z)  # signed jump to the neighbour with the largest |jump|
+    for axis in (0, 1):
+        for step in (1, -1):
+            other = np.roll(z, step, axis=axis)
+            edge = [slice(None), slice(None)]
+            edge[axis] = 0 if step == 1 else -1
+            other[tuple(edge)] = np.inf  # np.roll wraps around: the window's border has no neighbour there
+            both = np.isfinite(z) & np.isfinite(other)
+            jump = np.where(both, np.where(both, other, 0.0) - np.where(both, z, 0.0), 0.0)
+            best = np.where(np.abs(jump) > np.abs(best), jump, best)
+    fly = (np.abs(best) > float(jump_m)) & (rng.random(z.shape) < float(probability))
+    out = z.copy()
+    out[fly] = z[fly] + rng.random(int(fly.sum())) * best[fly]
+    return out
+
+
+def segmentation_mask(object_mask: np.ndarray, valid: np.ndarray, leak_px: int, leak_probability: float,
+                      thin_px: int, rng: np.random.Generator) -> np.ndarray:
+    """The object mask (h, w) an imperfect segmentation gives from the true one, ``object_mask``.
+
+    ``thin_px`` > 0: parts of the object narrower than about 2 * thin_px + 1 pixels are lost (a binary
+    opening with a disc of that radius, as a segmentation that misses thin handles and rims). ``leak_px``
+    > 0: pixels within that many pixels of the true object with a return (``valid``) -- the table, the
+    background -- join the mask, each with ``leak_probability``."""
+    from scipy import ndimage
+
+    mask = np.asarray(object_mask, dtype=bool)
+    out = ndimage.binary_opening(mask, structure=_disc(thin_px)) if thin_px > 0 else mask.copy()
+    if leak_px > 0 and leak_probability > 0:
+        ring = ndimage.binary_dilation(mask, structure=_disc(leak_px)) & ~mask & np.asarray(valid, bool)
+        out |= ring & (rng.random(mask.shape) < float(leak_probability))
+    return out
+
+
+def imperfect_pixels(win: DepthWindow, target_geom: int, noise: dict, segmentation: dict,
+                     rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(u, v, depth_m, cos_incidence) of the pixels a real camera and segmentation would keep as the
+    object's, before the D4xx noise (:func:`add_depth_noise`): flying pixels at depth edges
+    (``noise.flying_pixels``, ``noise.edge_jump_m``; with ``noise.enabled``), then the segmentation's
+    errors (``segmentation.leak_px``, ``leak_probability``, ``thin_px``)."""
+    depth = win.depth_m
+    if noise["enabled"]:
+        depth = flying_pixels(depth, float(noise["flying_pixels"]), float(noise["edge_jump_m"]), rng)
+    mask = segmentation_mask(win.geom == target_geom, np.isfinite(win.depth_m), int(segmentation["leak_px"]),
+                             float(segmentation["leak_probability"]), int(segmentation["thin_px"]), rng)
+    vv, uu = np.nonzero(mask)
+    return uu + win.u0, vv + win.v0, depth[vv, uu], win.cos_incidence[vv, uu]
+
+
+def imperfections_on(noise: dict, segmentation: dict) -> bool:
+    """Whether a capture needs the whole window (:func:`imperfect_pixels`): flying pixels or a
+    segmentation error switched on."""
+    return bool((noise["enabled"] and noise["flying_pixels"] > 0) or segmentation["thin_px"] > 0
+                or (segmentation["leak_px"] > 0 and segmentation["leak_probability"] > 0))
 
 
 def egl_depth(model, data, intr: Intrinsics, camera_name: str, target_geom: int,

@@ -29,7 +29,10 @@ DEFAULT_SIM_CONFIG: dict = {
         "depth_unit_m": 0.001,
         "grazing_cos": 0.1,
         "dropout": 0.01,
+        "flying_pixels": 0.0,
+        "edge_jump_m": 0.02,
     },
+    "segmentation": {"leak_px": 0, "leak_probability": 0.5, "thin_px": 0},
     "cloud": {"voxel_m": 0.003, "outlier_neighbours": 20, "outlier_std": 2.0},
     "touch": {
         "start_offset_m": 0.05,

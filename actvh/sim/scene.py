@@ -124,7 +124,7 @@ class Scene:
         """Render the depth camera with the arm at home and return the object's cloud.
 
         Args:
-            seed: seeds the depth noise (used only when ``sim.noise.enabled``).
+            seed: seeds the depth noise (``sim.noise.enabled``) and the segmentation errors (``sim.segmentation``).
 
         Returns:
             :class:`actvh.sim.camera.CameraCloud` (world frame, metres).
@@ -133,7 +133,17 @@ class Scene:
         c = self.config["camera"]
         self.set_arm(self.arm.home_qpos)
         bbox = self.object_mesh_world.bounds
-        if c["render"] == "egl":
+        noise, seg = self.config["noise"], self.config["segmentation"]
+        if cam.imperfections_on(noise, seg):
+            if c["render"] == "egl":
+                raise ValueError("sim.noise.flying_pixels and sim.segmentation need sim.camera.render: raycast "
+                                 "(the egl renderer gives no background depth to mix or leak)")
+            win = cam.raycast_window(self.model, self.data, self.intrinsics, self.camera_position_m,
+                                     self.camera_rotation, bbox, margin_px=2 + int(seg["leak_px"]),
+                                     max_depth_m=c["max_depth_m"] + 0.5)
+            u, v, z, cos_inc = cam.imperfect_pixels(win, self.object_geom, noise, seg,
+                                                    np.random.default_rng([seed, 2]))
+        elif c["render"] == "egl":
             u, v, z, cos_inc = cam.egl_depth(self.model, self.data, self.intrinsics, CAMERA,
                                              self.object_geom, self._cache)
         else:
@@ -142,7 +152,6 @@ class Scene:
                                                  self.object_geom, bbox, max_depth_m=c["max_depth_m"] + 0.5)
         keep = (z >= c["min_depth_m"]) & (z <= c["max_depth_m"])
         u, v, z, cos_inc = u[keep], v[keep], z[keep], cos_inc[keep]
-        noise = self.config["noise"]
         if noise["enabled"]:
             rng = np.random.default_rng(seed)
             z, keep = cam.add_depth_noise(z, cos_inc, self.intrinsics, noise, rng)

@@ -134,6 +134,20 @@ properties:
           depth_unit_m: {description: "Depth quantisation step, metres (0 = none).", type: number, minimum: 0, default: 0.001}
           grazing_cos: {description: "Pixels whose |cos| of incidence is below this are dropped.", type: number, minimum: 0, maximum: 1, default: 0.1}
           dropout: {description: "Fraction of pixels dropped at random.", type: number, minimum: 0, maximum: 1, default: 0.01}
+          flying_pixels: {description: "Probability that a pixel at a depth edge (a 4-neighbour more than edge_jump_m nearer or farther) takes a depth drawn uniformly between its own and that neighbour's: the mixed depths of a stereo matching window that straddles an edge (0 = none; with enabled true). An assumed model, not a measured D4xx figure; actvh.sim.camera.flying_pixels.", type: number, minimum: 0, maximum: 1, default: 0.0}
+          edge_jump_m: {description: "Depth jump between 4-neighbours that makes a depth edge for flying_pixels, metres.", type: number, exclusiveMinimum: 0, default: 0.02}
+      segmentation:
+        description: >-
+          Errors of the object's segmentation (beyond the paper; off by default: the simulator's mask is
+          exact). Applied to the depth window of the raycast renderer (actvh.sim.camera.segmentation_mask),
+          before the depth noise. Assumed models of a learned or colour segmentation, not measured figures.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          leak_px: {description: "Pixels around the true object whose return (table, background) can join the mask (0 = none).", type: integer, minimum: 0, default: 0}
+          leak_probability: {description: "Probability that each pixel within leak_px joins the mask.", type: number, minimum: 0, maximum: 1, default: 0.5}
+          thin_px: {description: "Parts of the object narrower than about 2 * thin_px + 1 pixels are lost (a binary opening of the mask with a disc of this radius; 0 = none).", type: integer, minimum: 0, default: 0}
       cloud:
         description: Post-processing of the object cloud.
         type: object
