@@ -259,3 +259,27 @@ def test_the_model_carries_no_completion_settings(trained, tiny_igr):
     assert np.array_equal(a.latent, b.latent)
     c = complete(model, Observation(pts, nrm), SETTINGS.replace(steps=10, chains=1, points_per_step=64), seed=0)
     assert not np.array_equal(a.latent, c.latent)
+
+
+def test_a_cool_end_lowers_the_learning_rates_and_settles_the_latent(trained):
+    """cool_fraction / cool_lr_factor: constant rates up to the last fraction of the steps, then a linear fall
+    to the factor; the same draws, so the completions agree until the cool end begins and the cooled latent
+    moves less over its last steps (sample_every keeps the trajectory)."""
+    from actvh.igr.complete import learning_rates
+
+    assert learning_rates(SETTINGS, 100) is None
+    r = learning_rates(SETTINGS.replace(cool_fraction=0.25, cool_lr_factor=0.1), 100)
+    assert np.all(r[:75] == 1) and r[-1] == pytest.approx(0.1) and np.all(np.diff(r[75:]) < 0)
+    assert learning_rates(SETTINGS.replace(cool_fraction=0.001), 100) is None  # under one step: constant
+    model, data = trained
+    pts, nrm = cube_cloud_m(data)
+    hot = fit(model, pts, nrm, steps=120, sample_every=10, seed=5, shape_samples="trajectory")
+    cool = fit(model, pts, nrm, steps=120, sample_every=10, seed=5, shape_samples="trajectory",
+               cool_fraction=0.5, cool_lr_factor=0.05)
+    assert np.array_equal(hot.shape_samples[:6], cool.shape_samples[:6])  # steps 1..60 are the same
+    assert not np.array_equal(hot.latent, cool.latent)
+
+    def late_motion(c):
+        return float(np.linalg.norm(np.diff(c.shape_samples[-4:], axis=0), axis=1).sum())
+
+    assert late_motion(cool) < 0.5 * late_motion(hot)

@@ -389,6 +389,19 @@ class _Run:
     free: "_FreeSampler | None"
 
 
+def learning_rates(cfg: CompletionSettings, steps: int) -> np.ndarray | None:
+    """(steps,) the factor of each step's learning rates under ``cool_fraction`` / ``cool_lr_factor``: 1 up
+    to the cool end, then falling linearly to ``cool_lr_factor`` at the last step; None for constant rates
+    (``cool_fraction`` 0, or too few steps to cool)."""
+    n_cool = int(round(float(cfg.cool_fraction) * steps))
+    if n_cool < 1:
+        return None
+    factors = np.ones(steps)
+    end = float(cfg.cool_lr_factor)
+    factors[steps - n_cool:] = 1.0 - (1.0 - end) * np.arange(1, n_cool + 1) / n_cool
+    return factors
+
+
 def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset: bool, shifted0: bool,
               steps: int, every: int) -> tuple[list, list, np.ndarray, float]:
     """Adam on the latents (and the frame shifts when ``optimise_offset``) for ``steps`` steps of the IGR
@@ -417,9 +430,13 @@ def _optimise(run: _Run, z: torch.Tensor, offset: torch.Tensor, optimise_offset:
     manual = mode == "manual"
     shift = offset.detach() if manual else offset  # manual: the shift's derivative is taken by hand below
     blas = run.model.blas_used if manual else "torch"  # igr.blas: the manual gradient's products (actvh.igr.numerics)
+    rates = learning_rates(cfg, steps)
     try:
         with denormals_flushed(), Products(blas).threads():  # flushed: 4x faster here (denormals_flushed)
             for step in range(steps):
+                if rates is not None:
+                    for group, base in zip(opt.groups, (float(cfg.lr), float(cfg.offset_lr))):
+                        group["lr"] = base * float(rates[step])
                 surf, nrm, eik, nw, fp, clearance = _mini_batch(run, shift if shifted else None, sampling)
                 opt.zero_grad()
                 if manual:  # the loss's derivatives by hand (actvh.igr.loss.igr_loss_manual), no graph

@@ -30,6 +30,8 @@ class CompletionSettings:
     sample_every: int = 50
     points_per_step: int = 256
     lr: float = 0.005
+    cool_fraction: float = 0.0
+    cool_lr_factor: float = 0.1
     latent_weight: float = 0.01
     normal_weight: float = 1.0
     eikonal_weight: float = 0.1

@@ -416,6 +416,22 @@ properties:
             type: number
             exclusiveMinimum: 0
             default: 0.005
+          cool_fraction:
+            description: >-
+              The last fraction of a completion's steps over which the learning rates (lr, offset_lr)
+              fall linearly to cool_lr_factor times their value (beyond the paper; 0 = constant rates, the
+              paper). Adam's steps keep the latent jittering by about lr per coordinate under mini-batch
+              noise; a cool end lets it settle.
+            type: number
+            minimum: 0
+            maximum: 1
+            default: 0.0
+          cool_lr_factor:
+            description: The learning rates' factor at the last step of the cool end (with cool_fraction > 0).
+            type: number
+            minimum: 0
+            maximum: 1
+            default: 0.1
           latent_weight:
             description: gamma of the latent penalty gamma * ||z|| (paper 0.01).
             type: number
