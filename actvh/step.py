@@ -389,19 +389,16 @@ def chain_offsets(completion) -> np.ndarray:
 
 def _reconstruction_sdf(model, cfg: igr.CompletionSettings, completion, res: int,
                         bounds: float) -> tuple[np.ndarray, np.ndarray | None]:
-    """(the reconstruction's SDF grid (R, R, R) float32, the chains' dense grids (C, R, R, R) or None).
+    """(the reconstruction's SDF grid (R, R, R) float32, the chains' grids (C, R, R, R) or None).
 
     ``igr.completion.reconstruction``: ``chain`` -- chain 0's grid by ``igr.grid`` (:func:`actvh.igr.sdf_grid`),
-    no chain grids; ``mean`` -- every chain's SDF at every voxel centre in its own frame
-    (:func:`chain_offsets`), and their mean."""
+    no chain grids; ``mean`` -- the mean of every chain's SDF, each in its own frame (:func:`chain_offsets`), by
+    ``igr.grid`` (:func:`actvh.igr.mean_sdf_grid`: ``dense`` also gives the chains' grids)."""
     if cfg.reconstruction == "chain":
         return igr.sdf_grid(model, completion.latent, res, bounds), None
     if cfg.reconstruction != "mean":
         raise ValueError(f"igr.completion.reconstruction: {cfg.reconstruction!r} is not one of chain, mean")
-    pts = igr.grid_points(res, bounds)
-    grids = np.stack([model.sdf(z, (pts - o).astype(np.float32)).reshape(res, res, res)
-                      for z, o in zip(completion.chain_latents, chain_offsets(completion))])
-    return grids.mean(axis=0).astype(np.float32), grids
+    return igr.mean_sdf_grid(model, completion.chain_latents, chain_offsets(completion), res, bounds)
 
 
 def _variance(model, completion, occupied: np.ndarray, with_variance: bool, res: int,

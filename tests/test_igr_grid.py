@@ -157,3 +157,36 @@ def test_occupancy_grids_of_shape_samples_are_the_same_with_the_band(trained):
     assert occ_d.shape == occ_b.shape == (len(offsets), 40, 40, 40) and occ_d.any()
     assert np.array_equal(occ_d, occ_b)
     assert not np.array_equal(occ_b[0], occupancy_grids(band, latents[:1], 40, 1.2, offsets_norm=offsets[1:2])[0])
+
+
+def test_the_mean_of_shape_samples_has_the_same_signs_and_cut_cells_with_the_band(trained):
+    """mean_sdf_grid (igr.completion.reconstruction: mean): with igr.grid: band, the dense mean's signs and,
+    on every voxel of a cell that marching cubes cuts, its values (last bits aside): the same mesh; dense
+    also returns each latent's grid, whose mean it is."""
+    from actvh.igr import mean_sdf_grid
+
+    path, _ = trained
+    dense, band = _model(path, grid="dense"), _model(path, grid="band", blas="numpy")
+    latents = dense.latents.numpy()[:3]
+    offsets = np.array([[0.0, 0.0, 0.0], [0.05, -0.1, 0.0], [0.0, 0.0, 0.13]])[: len(latents)]
+    vol_d, grids = mean_sdf_grid(dense, latents, offsets, 40, 1.2)
+    vol_b, none = mean_sdf_grid(band, latents, offsets, 40, 1.2)
+    assert none is None and grids.shape == (len(latents), 40, 40, 40)
+    assert np.allclose(vol_d, grids.mean(axis=0), atol=1e-6)
+    pts = grid_points(40, 1.2)
+    assert np.allclose(grids[1].ravel(), dense.sdf(latents[1], (pts - offsets[1]).astype(np.float32)))
+    assert (vol_d < 0).any() and np.array_equal(vol_d < 0, vol_b < 0)
+    assert not np.array_equal(vol_d < 0, grids[0] < 0)  # the mean is not the first sample
+    cut = np.zeros_like(vol_d, dtype=bool)
+    s = vol_d < 0
+    for axis in range(3):  # both ends of every grid edge whose sign changes
+        change = np.diff(s, axis=axis)
+        lo = [slice(None)] * 3
+        hi = [slice(None)] * 3
+        lo[axis], hi[axis] = slice(0, -1), slice(1, None)
+        cut[tuple(lo)] |= change
+        cut[tuple(hi)] |= change
+    assert np.allclose(vol_b[cut], vol_d[cut], atol=1e-5)
+    frame = NormFrame(np.zeros(3), 10.0)
+    a, b = mesh_from_sdf(vol_d, frame, 1.2), mesh_from_sdf(vol_b, frame, 1.2)
+    assert len(a.vertices) == len(b.vertices) and np.allclose(a.vertices, b.vertices, atol=1e-6)

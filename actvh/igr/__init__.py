@@ -19,7 +19,8 @@ from actvh.frame import NormFrame
 
 from . import precision
 from .complete import Completion, FreeSegments, Observation, Start, complete, estimate_normals
-from .grid import NoSurfaceError, grid_points, mesh_from_sdf, occupancy_grids, reconstruct_mesh, sdf_grid
+from .grid import (NoSurfaceError, grid_points, mean_sdf_grid, mesh_from_sdf, occupancy_grids, reconstruct_mesh,
+                   sdf_grid)
 from .loss import LossWeights, igr_loss
 from .network import IGRModel, IGRNetwork, build_network, gradient, load_model
 from .numerics import denormals_flushed
@@ -29,6 +30,6 @@ from .train import load_training_samples, train
 __all__ = [
     "Completion", "CompletionSettings", "FreeSegments", "NoSurfaceError", "NormFrame", "Observation", "Start",
     "complete", "estimate_normals", "grid_points",
-    "occupancy_grids", "mesh_from_sdf", "reconstruct_mesh", "sdf_grid", "LossWeights", "igr_loss", "IGRModel",
+    "mean_sdf_grid", "occupancy_grids", "mesh_from_sdf", "reconstruct_mesh", "sdf_grid", "LossWeights", "igr_loss", "IGRModel",
     "IGRNetwork", "build_network", "denormals_flushed", "gradient", "load_model", "load_training_samples", "train",
 ]

@@ -71,11 +71,41 @@ def band_sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bou
     pts = grid_points(r, bounds).reshape(r, r, r, 3)
     if offset_norm is not None:
         pts = (pts - np.asarray(offset_norm, dtype=np.float64).reshape(3)).astype(np.float32)
+    return _banded(lambda p: model.sdf_split(latent, p), pts, bounds, lipschitz)
+
+
+def mean_sdf_grid(model: IGRModel, latents: np.ndarray, offsets_norm: np.ndarray, resolution: int = 40,
+                  bounds: float = 1.2) -> tuple[np.ndarray, np.ndarray | None]:
+    """(the mean SDF (R, R, R) float32 of latents (C, d), latent c evaluated at ``x - offsets_norm[c]`` (C, 3),
+    the latents' own grids (C, R, R, R) or None) at the voxel centres of :func:`grid_points`.
+
+    ``igr.grid: dense``: every latent at every voxel (:meth:`IGRModel.sdf`), and their grids. ``band``: the
+    mean where its zero level set can be, as :func:`band_sdf_grid` does for one latent (a mean of functions
+    of slope under ``lipschitz`` has a slope under it too: the same signs, the same values in every cut
+    cell, last bits aside), no per-latent grids."""
+    r = int(resolution)
+    pts = grid_points(r, bounds)
+    offs = np.asarray(offsets_norm, dtype=np.float64).reshape(-1, 3)
+    if model.grid != "band":
+        grids = np.stack([model.sdf(z, (pts - o).astype(np.float32)).reshape(r, r, r) for z, o in zip(latents, offs)])
+        return grids.mean(axis=0).astype(np.float32), grids
+
+    def mean(p: np.ndarray) -> np.ndarray:
+        return np.mean([model.sdf_split(z, (p - o).astype(np.float32)) for z, o in zip(latents, offs)],
+                       axis=0).astype(np.float32)
+
+    return _banded(mean, pts.reshape(r, r, r, 3), bounds), None
+
+
+def _banded(evaluate, pts: np.ndarray, bounds: float, lipschitz: float = GRID_LIPSCHITZ) -> np.ndarray:
+    """:func:`band_sdf_grid`'s grid of the function ``evaluate`` ((n, 3) float32 -> (n,)) at the voxel centres
+    ``pts`` (R, R, R, 3)."""
+    r = pts.shape[0]
     ci = _coarse_index(r)
     if len(ci) < 3:  # too small a grid to coarsen
-        return model.sdf_split(latent, pts.reshape(-1, 3)).reshape(r, r, r)
+        return evaluate(pts.reshape(-1, 3)).reshape(r, r, r)
     n = len(ci)
-    coarse = model.sdf_split(latent, pts[np.ix_(ci, ci, ci)].reshape(-1, 3)).reshape(n, n, n)
+    coarse = evaluate(pts[np.ix_(ci, ci, ci)].reshape(-1, 3)).reshape(n, n, n)
     corners = np.stack([coarse[a:n - 1 + a, b:n - 1 + b, c:n - 1 + c]
                         for a in (0, 1) for b in (0, 1) for c in (0, 1)])
     margin = float(lipschitz) * math.sqrt(3.0) * (2.0 * bounds / r)
@@ -97,7 +127,7 @@ def band_sdf_grid(model: IGRModel, latent: np.ndarray, resolution: int = 40, bou
     is_corner[ci] = True
     todo = need & ~(is_corner[:, None, None] & is_corner[None, :, None] & is_corner[None, None, :])
     if todo.any():
-        vol[todo] = model.sdf_split(latent, pts[todo])
+        vol[todo] = evaluate(pts[todo])
     return vol
 
 
