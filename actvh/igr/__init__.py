@@ -29,7 +29,7 @@ from .train import load_training_samples, train
 
 __all__ = [
     "Completion", "CompletionSettings", "FreeSegments", "NoSurfaceError", "NormFrame", "Observation", "Start",
-    "complete", "estimate_normals", "grid_points",
-    "mean_sdf_grid", "occupancy_grids", "mesh_from_sdf", "reconstruct_mesh", "sdf_grid", "LossWeights", "igr_loss", "IGRModel",
+    "complete", "estimate_normals", "grid_points", "mean_sdf_grid",
+    "occupancy_grids", "mesh_from_sdf", "reconstruct_mesh", "sdf_grid", "LossWeights", "igr_loss", "IGRModel",
     "IGRNetwork", "build_network", "denormals_flushed", "gradient", "load_model", "load_training_samples", "train",
 ]
