@@ -18,6 +18,20 @@ def trained(tiny_igr):
     return tiny_igr
 
 
+def _cut_voxels(vol: np.ndarray) -> np.ndarray:
+    """(R, R, R) bool: both ends of every grid edge of ``vol`` whose sign changes (the voxels marching cubes reads)."""
+    s = vol < 0
+    cut = np.zeros_like(s)
+    for ax in range(3):
+        edge = np.diff(s, axis=ax)
+        lo = [slice(None)] * 3
+        hi = [slice(None)] * 3
+        lo[ax], hi[ax] = slice(0, -1), slice(1, None)
+        cut[tuple(lo)] |= edge
+        cut[tuple(hi)] |= edge
+    return cut
+
+
 def _model(path, **igr):
     from actvh.igr import load_model
 
@@ -92,15 +106,7 @@ def test_band_grid_has_the_dense_grids_signs_values_and_mesh(trained, monkeypatc
             vd, vb = sdf_grid(dense, z, res, 1.2), sdf_grid(band, z, res, 1.2)
             assert vb.shape == vd.shape == (res, res, res) and vb.dtype == np.float32
             assert np.array_equal(vd < 0, vb < 0)
-            s = vd < 0
-            cut = np.zeros_like(s)  # both ends of every edge where the sign changes
-            for ax in range(3):
-                edge = np.diff(s, axis=ax)
-                lo = [slice(None)] * 3
-                hi = [slice(None)] * 3
-                lo[ax], hi[ax] = slice(0, -1), slice(1, None)
-                cut[tuple(lo)] |= edge
-                cut[tuple(hi)] |= edge
+            cut = _cut_voxels(vd)
             assert cut.any() and np.allclose(vb[cut], vd[cut], rtol=1e-5, atol=1e-6)
             assert res < 40 or sum(calls) < 0.75 * res ** 3  # at 17^3 the band is the whole grid
             frame = NormFrame(np.zeros(3), 10.0)
@@ -177,15 +183,7 @@ def test_the_mean_of_shape_samples_has_the_same_signs_and_cut_cells_with_the_ban
     assert np.allclose(grids[1].ravel(), dense.sdf(latents[1], (pts - offsets[1]).astype(np.float32)))
     assert (vol_d < 0).any() and np.array_equal(vol_d < 0, vol_b < 0)
     assert not np.array_equal(vol_d < 0, grids[0] < 0)  # the mean is not the first sample
-    cut = np.zeros_like(vol_d, dtype=bool)
-    s = vol_d < 0
-    for axis in range(3):  # both ends of every grid edge whose sign changes
-        change = np.diff(s, axis=axis)
-        lo = [slice(None)] * 3
-        hi = [slice(None)] * 3
-        lo[axis], hi[axis] = slice(0, -1), slice(1, None)
-        cut[tuple(lo)] |= change
-        cut[tuple(hi)] |= change
+    cut = _cut_voxels(vol_d)
     assert np.allclose(vol_b[cut], vol_d[cut], atol=1e-5)
     frame = NormFrame(np.zeros(3), 10.0)
     a, b = mesh_from_sdf(vol_d, frame, 1.2), mesh_from_sdf(vol_b, frame, 1.2)
