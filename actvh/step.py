@@ -413,8 +413,7 @@ def _variance(model, completion, occupied: np.ndarray, with_variance: bool, res:
         samples, offsets = completion.latent[None], np.zeros((1, 3))
     if not with_variance:  # a policy that does not look at the variance (episodes.uncertainty_policies)
         samples, offsets = samples[:0], offsets[:0]
-    elif chain_grids is not None and len(chain_grids) == len(samples) and \
-            np.array_equal(samples, completion.chain_latents):
+    elif chain_grids is not None and np.array_equal(samples, completion.chain_latents):
         return uncertainty.occupancy_variance(chain_grids < 0), len(samples)
     same = [bool(np.array_equal(z, completion.latent) and not np.any(o)) for z, o in zip(samples, offsets)]
     others = [i for i, s_ in enumerate(same) if not s_]

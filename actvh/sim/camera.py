@@ -24,6 +24,7 @@ dropped pixels at grazing incidence and at random.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import mujoco
@@ -188,7 +189,8 @@ def flying_pixels(depth_m: np.ndarray, probability: float, jump_m: float, rng: n
             edge[axis] = 0 if step == 1 else -1
             other[tuple(edge)] = np.inf  # np.roll wraps around: the window's border has no neighbour there
             both = np.isfinite(z) & np.isfinite(other)
-            jump = np.where(both, np.where(both, other, 0.0) - np.where(both, z, 0.0), 0.0)
+            jump = np.zeros_like(z)
+            jump[both] = other[both] - z[both]
             best = np.where(np.abs(jump) > np.abs(best), jump, best)
     fly = (np.abs(best) > float(jump_m)) & (rng.random(z.shape) < float(probability))
     out = z.copy()
@@ -225,8 +227,7 @@ def imperfect_pixels(win: DepthWindow, target_geom: int, noise: dict, segmentati
         depth = flying_pixels(depth, float(noise["flying_pixels"]), float(noise["edge_jump_m"]), rng)
     mask = segmentation_mask(win.geom == target_geom, np.isfinite(win.depth_m), int(segmentation["leak_px"]),
                              float(segmentation["leak_probability"]), int(segmentation["thin_px"]), rng)
-    vv, uu = np.nonzero(mask)
-    return uu + win.u0, vv + win.v0, depth[vv, uu], win.cos_incidence[vv, uu]
+    return dataclasses.replace(win, depth_m=depth).pixels(mask)
 
 
 def imperfections_on(noise: dict, segmentation: dict) -> bool:
