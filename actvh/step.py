@@ -255,6 +255,14 @@ class StepResult:
                             bounds=bounds, n_samples=self.n_samples)
 
 
+def completion_seed(cfg: igr.CompletionSettings, seed: int, name: str, k: int) -> int:
+    """The seed of step ``k``'s completion (``name`` "complete": the reconstruction's chain, "samples": the
+    other chains): ``sub_seed(seed, name, k)``, or with ``common_seed`` step 0's for every step (common
+    random numbers: the completions of one episode start from the same latents and draw the same noise,
+    so a touch that adds little changes little)."""
+    return sub_seed(seed, name, 0 if bool(cfg.common_seed) else int(k))
+
+
 def _complete(model, cfg: igr.CompletionSettings, obs: igr.Observation, start: igr.Start,
               free: igr.FreeSegments | None, with_variance: bool, seed: int, k: int):
     """The step's completion: the reconstruction's chain alone, then (``with_variance`` and ``shape_samples:
@@ -275,9 +283,9 @@ def _complete(model, cfg: igr.CompletionSettings, obs: igr.Observation, start: i
         return igr.complete(model, obs, cfg.replace(chains=chains), start=part, free=free, seed=chain_seed)
 
     if not split:
-        return run(slice(None), n_chains if with_variance else 1, sub_seed(seed, "complete", k))
-    main = run(slice(0, 1), 1, sub_seed(seed, "complete", k))
-    extra = run(slice(1, None), n_chains - 1, sub_seed(seed, "samples", k))
+        return run(slice(None), n_chains if with_variance else 1, completion_seed(cfg, seed, "complete", k))
+    main = run(slice(0, 1), 1, completion_seed(cfg, seed, "complete", k))
+    extra = run(slice(1, None), n_chains - 1, completion_seed(cfg, seed, "samples", k))
     frame = main.frame
     axis = np.zeros(3) if obs.view_direction is None else \
         np.asarray(obs.view_direction, float) / np.linalg.norm(obs.view_direction)
@@ -310,7 +318,8 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         from ``previous``.
     seed : the episode's seed (:func:`actvh.seeds.episode_seed`); the completion draws with
         ``sub_seed(seed, "complete", k)`` (its extra shape-sample chains with ``sub_seed(seed, "samples",
-        k)``), the policy with ``sub_seed(seed, "policy", k)``.
+        k)``; with ``common_seed`` step 0's, :func:`completion_seed`), the policy with ``sub_seed(seed,
+        "policy", k)``.
     settings : the resolved ``episodes:`` block (:func:`actvh.episode.episode_settings`): resolution, bounds.
     completion_settings : :class:`actvh.igr.CompletionSettings` (``igr.completion``), built once by the caller.
     previous : the previous step's :class:`CompletionState` (None at k = 0).
@@ -529,7 +538,8 @@ def _trial_touch(model, cfg: igr.CompletionSettings, cloud: Cloud, camera: Camer
         paths = None if free_paths is None else free_paths.add(
             free_segment(target - start_offset_m * a, target, a, free_paths.radius_m), k, 0, True)
         obs, start, free = _completion_inputs(cfg, c, camera, k + 1, state, paths)  # as step k + 1 would
-        done = igr.complete(model, obs, trial_cfg, start=start, free=free, seed=sub_seed(seed, "complete", k + 1))
+        done = igr.complete(model, obs, trial_cfg, start=start, free=free,
+                            seed=completion_seed(cfg, seed, "complete", k + 1))
         try:
             mesh = igr.mesh_from_sdf(igr.sdf_grid(model, done.latent, res, bounds), done.frame, bounds)
         except igr.NoSurfaceError:

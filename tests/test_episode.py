@@ -383,6 +383,33 @@ def test_the_mean_reconstruction_runs_every_chain_and_meshes_their_mean_sdf(tiny
                  completion_settings=SETTINGS.replace(reconstruction="median"), with_variance=False)
 
 
+def test_common_seed_completes_the_same_cloud_alike_at_every_step(tiny_model, box_scene, tmp_path):
+    """igr.completion.common_seed: step k's completion draws with step 0's seed, so the same cloud completed
+    at k = 1 and k = 2 from the same previous state gives the same latents; without it the two steps draw
+    their own seeds and differ."""
+    from actvh.step import Camera, Cloud, CompletionState, completion_seed, run_step
+
+    out = tmp_path / "random" / "tiny_box" / "0"
+    info = run_episode(box_scene, tiny_model, "random", out, run="tiny_box", rep=0, touches=0,
+                       completion_settings=SETTINGS, settings=COARSE)
+    points, normals = read_cloud(out / "cloud_k0.ply")
+    cloud = Cloud(points, normals, np.zeros(len(points), dtype=bool))
+    camera, seed = Camera(info["camera_position_m"], info["view_direction"]), info["seed"]
+    grid = {"resolution": COARSE["resolution"], "bounds": 1.2}
+
+    def latent(cfg, k, previous=None):
+        return run_step(tiny_model, cloud, camera, k=k, seed=seed, settings=grid, completion_settings=cfg,
+                        previous=previous, with_variance=False).completion
+
+    common = SETTINGS.replace(common_seed=True)
+    assert completion_seed(common, seed, "complete", 2) == sub_seed(seed, "complete", 0)
+    assert completion_seed(SETTINGS, seed, "complete", 2) == sub_seed(seed, "complete", 2)
+    for cfg, same in ((common, True), (SETTINGS, False)):
+        previous = CompletionState.from_completion(latent(cfg, 0), 0)
+        z1, z2 = latent(cfg, 1, previous).latent, latent(cfg, 2, previous).latent
+        assert np.array_equal(z1, z2) is same
+
+
 def test_completion_normals_of_touch_points():
     pts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0.5, 0.5, 0.001]])
     nrm = np.tile([0.0, 0.0, 1.0], (4, 1))

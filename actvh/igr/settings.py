@@ -48,6 +48,7 @@ class CompletionSettings:
     shape_samples: str = "chains"
     chains: int = 3
     reconstruction: str = "chain"
+    common_seed: bool = False
     free_space: bool = True
     free_space_weight: float = 1.0
     free_space_points_per_step: int = 128

@@ -531,6 +531,15 @@ properties:
             type: string
             enum: [chain, mean]
             default: chain
+          common_seed:
+            description: >-
+              Every step's completion draws with step 0's seed (beyond the paper; false - a seed per step,
+              sub_seed(seed, "complete", k)). Common random numbers: the completions of one episode start
+              from the same random latents and draw the same mini-batch noise, so a touch that tells the
+              completion little moves its unobserved parts little (the restart noise of
+              docs/studies/2026-12-24_replication_outside_ycb.md, "Which touches hurt").
+            type: boolean
+            default: false
           free_space:
             description: >-
               Free space from the finger's path (beyond the paper; actvh.free_space): every touch attempt
