@@ -46,6 +46,7 @@ reconstruction) and draw the same random numbers after it.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import logging
 import time
@@ -59,6 +60,8 @@ from actvh import igr, sim
 from actvh.dataset import require_usable
 from actvh.files import read_mesh
 from actvh.free_space import FreePaths, free_segment
+from actvh.object_motion import DEFAULTS as MOTION_DEFAULTS
+from actvh.object_motion import ObjectFrame, PosedPlanner, check_settings, displacement_mm
 from actvh.policies import BUILTIN_POLICIES, make_policy
 from actvh.seeds import episode_seed, stable_hash, sub_seed
 from actvh.step import Camera, Cloud, completion_normals, run_step
@@ -82,6 +85,8 @@ DEFAULTS: dict[str, Any] = {
     "touch_disc": {k: DISC_DEFAULTS[k] for k in ("radius_m", "rings", "fraction", "noise_m")},
     # policies whose episodes compute the shape samples' occupancy variance (the others record NaN)
     "uncertainty_policies": [],
+    # a touch may move a free object (sim.object.free): whether the robot looks again, and what it does
+    "object_motion": dict(MOTION_DEFAULTS),
 }
 
 #: Columns of ``touches.csv``: one row per attempt, what was tried and what happened (no timings).
@@ -121,6 +126,7 @@ def episode_settings(params: dict | None) -> dict:
         raise ValueError(f"episodes.touch_disc: unknown setting(s) {sorted(bad)}; known: {sorted(disc)}")
     disc.update(params.get("touch_disc", {}))
     out["touch_disc"] = disc
+    out["object_motion"] = check_settings(params.get("object_motion", {}))
     return out
 
 
@@ -170,6 +176,7 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     disc = s["touch_disc"]
     where = f"{policy_name}/{run}/{rep}"
 
+    scene.reset_object()  # a free object starts where it first came to rest (frame 0)
     scene.object_mesh_world.export(out_dir / files.OBJECT_WORLD)
     camera = _first_view(scene, s, seed, where, run)
     n_cam = len(camera.points_m)
@@ -182,10 +189,11 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     log.info("network without autograd: %s; SDF grid: igr.grid: %s", model.blas_why, model.grid)
 
     with_variance = policy_name in s["uncertainty_policies"] or bool(getattr(policy, "needs_variance", False))
+    motion = ObjectFrame(np.asarray(camera.points_m, dtype=float), s["object_motion"])
     steps, rows, contacts, free, frame = _episode_steps(
         scene, model, policy, cloud, view, out_dir, completion_settings=completion_settings, settings=s,
         touches=touches, seed=seed, with_variance=with_variance, n_disc=n_disc, policy_name=policy_name, run=run,
-        rep=rep)
+        rep=rep, motion=motion)
 
     _write_csv(out_dir / files.TOUCHES_CSV, rows, CSV_COLUMNS)
     _write_csv(out_dir / files.TIMINGS_CSV, rows, TIMING_COLUMNS)
@@ -193,6 +201,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     n_contacts = len(contacts)
 
     status = "ok" if n_contacts == touches else ("partial" if n_contacts else "no_contact")
+    if motion.stopped:
+        status = "object_moved"
     info = {
         "policy": policy_name, "run": run, "rep": int(rep), "seed": seed, "touches": int(touches),
         "contacts": n_contacts, "status": status, "camera_points": n_cam, "points_per_touch": n_disc,
@@ -200,7 +210,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
         "uses_ground_truth": bool(getattr(policy, "uses_ground_truth", False)),
         "frame": {"centre_m": frame.centre_m, "scale": frame.scale}, "resolution": int(s["resolution"]),
         "bounds": bounds, "settings": s, "policy_params": policy.params, "steps": steps,
-        "free_space": free.summary(), "seconds": time.perf_counter() - t_start,
+        "free_space": free.summary(), "object_motion": _motion_summary(scene, motion, steps),
+        "seconds": time.perf_counter() - t_start,
         # the whole process's CPU so far (imports, model, scene and the steps): the job's own account
         "cpu_seconds_process": _process_cpu_seconds(),
         "bf16": igr.precision.bf16_evidence(str(model.device)),
@@ -214,9 +225,12 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
 
 def _episode_steps(scene, model, policy, cloud: Cloud, view: Camera, out_dir: Path, *,
                    completion_settings: igr.CompletionSettings, settings: dict, touches: int, seed: int,
-                   with_variance: bool, n_disc: int, policy_name: str, run: str, rep: int):
+                   with_variance: bool, n_disc: int, policy_name: str, run: str, rep: int, motion: ObjectFrame):
     """Steps k = 0..N of an episode (each written into ``out_dir``), the touch after every step but the
-    last. Returns (the steps' records, the touch rows, the contacts, the free paths, the last frame)."""
+    last (none after ``motion`` stopped the episode). Everything is kept in frame 0 (the first look):
+    with an estimate of the object's motion the planner and the touch work in the world through it
+    (:mod:`actvh.object_motion`). Returns (the steps' records, the touch rows, the contacts, the free
+    paths, the last frame)."""
     s, bounds, disc = settings, float(settings["bounds"]), settings["touch_disc"]
     where = f"{policy_name}/{run}/{rep}"
     truth = scene.object_mesh_world if getattr(policy, "uses_ground_truth", False) else None
@@ -227,11 +241,13 @@ def _episode_steps(scene, model, policy, cloud: Cloud, view: Camera, out_dir: Pa
     previous = None
     for k in range(touches + 1):
         last = k == touches
+        touching = not last and not motion.stopped
+        planner = PosedPlanner(scene.planner, motion.pose) if motion.moved_estimate else scene.planner
         try:
             step = run_step(model, cloud, view, k=k, seed=seed, settings=s, completion_settings=completion_settings,
-                            previous=previous, with_variance=with_variance, policy=None if last else policy,
+                            previous=previous, with_variance=with_variance, policy=policy if touching else None,
                             contacts_m=np.asarray(contacts).reshape(-1, 3), free_paths=free,
-                            planner=scene.planner, ground_truth_mesh_m=truth)
+                            planner=planner, ground_truth_mesh_m=truth)
         except ValueError as exc:  # e.g. a cloud smaller than a completion mini-batch
             raise ValueError(f"episode {where}, step k = {k}: {exc}") from exc
         previous = step.state()
@@ -241,8 +257,16 @@ def _episode_steps(scene, model, policy, cloud: Cloud, view: Camera, out_dir: Pa
         if last:
             steps.append(record)
             break
+        if not touching:
+            record.update(outcome="stopped", reason="the object moved: no more touches (episodes.object_motion)",
+                          attempts=0)
+            steps.append(record)
+            continue
         log.info("touch %d of %d (%s, %s rep %s)", k + 1, touches, policy_name, run, rep)
-        added, free = _touch_step(scene, step, record, rows, free, k=k, seed=seed, settings=s)
+        added, free = _touch_step(scene, step, record, rows, free, k=k, seed=seed, settings=s, motion=motion,
+                                  planner=planner)
+        if scene.free or motion.checks:
+            record["object_motion"] = _look_again(scene, motion, record, seed=seed, k=k)
         if added is not None:
             cloud = cloud.with_touch(added.perceived_m, added.approach, n_disc, sub_seed(seed, "disc", k), disc)
             contacts.append(np.asarray(added.perceived_m, dtype=float))
@@ -296,11 +320,58 @@ def _step_record(step, n_points: int, with_variance: bool, n_free_paths: int) ->
             "free_paths": n_free_paths}
 
 
+def _look_again(scene, motion: ObjectFrame, record: dict, *, seed: int, k: int) -> dict:
+    """After touch k: the simulator's record of how far the object moved (``true_shift_mm``, the touch's
+    attempts summed; ``true_offset_mm``, from frame 0; for scoring only) and, when the robot checks
+    (``episodes.object_motion.handling``), its second look (:meth:`actvh.object_motion.ObjectFrame.look`)
+    and how far its estimate then lies from the truth (``estimate_error_mm``)."""
+    out = {"true_shift_mm": float(record.pop("_object_shift_mm", 0.0)),
+           "true_offset_mm": displacement_mm(scene.object_pose(), np.eye(4), motion.reference_m)}
+    if motion.checks:
+        look = scene.capture(seed=sub_seed(seed, "look", k))
+        out.update(motion.look(look.points_m), look_points=len(look.points_m))
+        out["estimate_error_mm"] = displacement_mm(scene.object_pose(), motion.pose, motion.reference_m)
+        if out["moved"]:
+            log.info("  the second look: the object moved %.1f mm (%s)", out["look_shift_mm"], out["action"])
+    return out
+
+
+def _motion_summary(scene, motion: ObjectFrame, steps: list[dict]) -> dict:
+    """episode.json's ``object_motion``: the handling, whether the object is free, the touches after which
+    it truly moved by more than the threshold (the simulator's) and those after which the robot saw it move."""
+    looked = [(st["k"], st["object_motion"]) for st in steps if st.get("object_motion")]
+    looks = [m for _, m in looked]
+    thr = float(motion.settings["threshold_mm"])
+    return {"handling": motion.settings["handling"], "free_object": bool(scene.free),
+            "moved_after": [k + 1 for k, m in looked if m["true_shift_mm"] > thr],
+            "seen_moving_after": [k + 1 for k, m in looked if m.get("moved")],
+            "stopped": bool(motion.stopped), "final_offset_mm": looks[-1]["true_offset_mm"] if looks else 0.0,
+            "final_estimate_error_mm": looks[-1].get("estimate_error_mm") if looks else None}
+
+
+def _in_frame0(res, motion: ObjectFrame, pose: np.ndarray):
+    """A touch result made with the object believed at ``pose`` (world now from frame 0), with its points
+    (perceived, true, the free path) and approach moved into frame 0 (the same result when ``pose`` is the
+    identity)."""
+    if np.allclose(pose, np.eye(4)):
+        return res
+
+    def pt(v):
+        return None if v is None else motion.to_frame0(v, pose)[0]
+
+    return dataclasses.replace(res, perceived_m=pt(res.perceived_m), true_m=pt(res.true_m),
+                               target_m=pt(res.target_m), start_m=pt(res.start_m), path_end_m=pt(res.path_end_m),
+                               approach=None if res.approach is None
+                               else motion.direction_to_frame0(res.approach, pose))
+
+
 def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *, k: int, seed: int,
-                settings: dict):
+                settings: dict, motion: ObjectFrame | None = None, planner=None):
     """Try the step's candidates in order (at most ``episodes.max_attempts``) until one makes contact
     above the table; append one ``touches.csv`` row per attempt to ``rows`` (a ``no_candidate`` row when
-    the policy proposed none) and the step's outcome, attempts and touch times to ``record``.
+    the policy proposed none) and the step's outcome, attempts and touch times to ``record``. With
+    ``motion``'s estimate other than the identity the candidates (frame 0) are executed through ``planner``
+    (a :class:`actvh.object_motion.PosedPlanner`) and the results moved back into frame 0.
 
     Returns ``(result, free)``: the touch result that made contact (None when none did) and the free
     paths with every attempt's motion added."""
@@ -314,10 +385,18 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
         record.update(seconds_trials=step.seconds_trials, cpu_seconds_trials=step.cpu_seconds_trials)
     added = None
     reasons = []
-    seconds_touch = cpu_touch = 0.0
+    seconds_touch = cpu_touch = shift_mm = 0.0
     for attempt, cand in enumerate(cands[: int(s["max_attempts"])]):
         t0, c0 = time.perf_counter(), time.process_time()
-        res = scene.touch(cand.target_m, cand.approach, seed=sub_seed(seed, "touch", k, attempt), picture=step.picture)
+        if isinstance(planner, PosedPlanner):
+            target, approach = planner.world_request(cand.target_m, cand.approach)
+            res = scene.touch(target, approach, seed=sub_seed(seed, "touch", k, attempt),
+                              picture=planner.world_picture(step.picture))
+            res = _in_frame0(res, motion, planner.pose)
+        else:
+            res = scene.touch(cand.target_m, cand.approach, seed=sub_seed(seed, "touch", k, attempt),
+                              picture=step.picture)
+        shift_mm += float(res.extras.get("object_shift_mm", 0.0))
         seconds_touch += time.perf_counter() - t0
         cpu_touch += time.process_time() - c0
         ok, reason = _usable_contact(res, float(s["table_margin_m"]))
@@ -352,6 +431,8 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
         record.update(outcome="no_contact", reason="; ".join(reasons))
     record["attempts"] = sum(1 for r in rows if r["k"] == k and r["attempt"] >= 0)
     record.update(seconds_touch=seconds_touch, cpu_seconds_touch=cpu_touch)
+    if scene.free:
+        record["_object_shift_mm"] = shift_mm  # the simulator's; _look_again files it under object_motion
     return added, free
 
 

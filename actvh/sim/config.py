@@ -11,7 +11,8 @@ from .collision import DEFAULT_COLLISION
 DEFAULT_SIM_CONFIG: dict = {
     "table": {"centre_xy_m": [0.45, 0.0], "size_xy_m": [1.4, 1.2], "thickness_m": 0.05},
     "robot": {"base_xy_m": [0.0, 0.0], "finger_length_m": 0.18, "finger_radius_m": 0.006},
-    "object": {"xy_m": [0.62, 0.0], "yaw_deg": 0.0},
+    "object": {"xy_m": [0.62, 0.0], "yaw_deg": 0.0, "free": False, "density_kg_m3": 500.0, "friction": 0.8,
+               "settle_s": 1.0},
     "camera": {
         "position_m": [1.25, 0.0, 0.45],
         "look_at_m": None,

@@ -30,6 +30,8 @@ from actvh.assets import robosuite_root
 
 #: Arm joint names in the robosuite model, base to wrist.
 JOINT_NAMES: tuple[str, ...] = tuple(f"Actuator{i}" for i in range(1, 8))
+#: The arm's joints: the first ARM_DOF of every model that holds the arm (qpos and qvel alike).
+ARM_DOF = 7
 #: Home posture (rad): the arm folded back, the finger behind the base, clear of the
 #: workspace and of the camera's view. The arm waits here for captures and between touches.
 HOME_QPOS: tuple[float, ...] = (0.0, -0.35, 0.0, -2.3, 0.0, -0.9, 1.5708)
@@ -51,6 +53,8 @@ GROUP_COLLISION = 3
 CONTYPE_ARM = 1
 CONTYPE_TOOL = 2
 CONAFFINITY_ENV = CONTYPE_ARM | CONTYPE_TOOL
+#: A free object's collision parts (``sim.object.free``): they rest on the table, whose affinity then has this bit.
+CONTYPE_OBJECT = 4
 
 
 def kinova3_dir() -> Path:

@@ -42,6 +42,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .planning import RobotPicture, TouchPlan, validate_request
+from .robot import ARM_DOF
 
 OUTCOMES = ("contact", "no_contact", "blocked", "unreachable", "timeout")
 #: Seconds of each cosine ramp (speeding up, slowing down) of a transfer leg.
@@ -155,21 +156,26 @@ class _Controller:
         self.kp, self.kd = gain ** 2, 2 * gain
         self.noise_nm, self.rng = noise_nm, rng
         self.lo, self.hi = m.actuator_ctrlrange[:, 0].copy(), m.actuator_ctrlrange[:, 1].copy()
-        self._tmp = np.zeros(m.nv)
+        self._tmp, self._fb = np.zeros(m.nv), np.zeros(m.nv)
 
     def step(self, data, q_ref, qd_ref, qdd_ref) -> tuple[np.ndarray, np.ndarray]:
-        """Command torques into data.ctrl; return (measured torque, deviation) (7,) N m."""
-        e = q_ref - data.qpos
-        ed = qd_ref - data.qvel
-        fb = self.kp * e + self.kd * ed
+        """Command torques into data.ctrl; return (measured torque, deviation) (7,) N m.
+
+        The arm's joints are the model's first :data:`ARM_DOF` (a free object's joint, when the scene has
+        one, comes after them: a tree of its own, so the arm's inverse dynamics do not depend on it)."""
+        n = ARM_DOF
+        e = q_ref - data.qpos[:n]
+        ed = qd_ref - data.qvel[:n]
+        self._fb[:n] = self.kp * e + self.kd * ed
         df = self.df
         df.qpos[:] = data.qpos
         df.qvel[:] = data.qvel
-        df.qacc[:] = qdd_ref
+        df.qacc[:] = 0.0
+        df.qacc[:n] = qdd_ref
         mujoco.mj_inverse(self.mf, df)
-        tau_free = df.qfrc_inverse.copy()
-        mujoco.mj_mulM(self.mf, df, self._tmp, fb)
-        tau = np.clip(tau_free + self._tmp, self.lo, self.hi)
+        tau_free = df.qfrc_inverse[:n].copy()
+        mujoco.mj_mulM(self.mf, df, self._tmp, self._fb)
+        tau = np.clip(tau_free + self._tmp[:n], self.lo, self.hi)
         data.ctrl[:] = tau
         measured = tau + self.rng.normal(0.0, self.noise_nm, tau.shape) if self.noise_nm > 0 else tau
         return measured, measured - tau_free
@@ -318,7 +324,7 @@ def _transfer(scene, corners: np.ndarray, ctrl: "_Controller", det: _Detector) -
             u, ud, udd = prof(d.time - t0)
             _, dev = ctrl.step(d, qa + delta * (u / span), delta * (ud / span), delta * (udd / span))
             if det.step(scene, dev, out):
-                out.alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), delta)
+                out.alarm = (d.time, d.site_xpos[tip].copy(), d.qpos[:ARM_DOF].copy(), delta)
             mujoco.mj_step(m, d)
             if det.after(scene, out) or out.alarm is not None:
                 return out
@@ -338,7 +344,7 @@ def _move_and_detect(scene, path: _JointPath, ctrl: "_Controller", det: _Detecto
         s, sd, sdd = prof(d.time - t0 - settle)
         _, dev = ctrl.step(d, *path.reference(s, sd, sdd))
         if det.step(scene, dev, out):
-            out.alarm = (d.time, d.site_xpos[tip].copy(), d.qpos.copy(), s)
+            out.alarm = (d.time, d.site_xpos[tip].copy(), d.qpos[:ARM_DOF].copy(), s)
         mujoco.mj_step(m, d)
         if det.after(scene, out) or out.alarm is not None:
             break
@@ -351,13 +357,13 @@ def _move_back(scene, path: _JointPath, ctrl: "_Controller", s_alarm: float) -> 
     back_len = max(float(s_alarm), 1e-3)
     back_dur, back = _profile(back_len, scene.config["touch"]["return_speed_m_s"], ramp_s=0.1)
     t_back = d.time
-    hold_q = d.qpos.copy()
+    hold_q = d.qpos[:ARM_DOF].copy()
     while d.time - t_back < back_dur + 0.05:
         sb, sbd, sbdd = back(d.time - t_back)
         sb_path = s_alarm - sb
         # blend from the held pose (the finger against the surface) into the path
         q_ref = path.q(sb_path) + (hold_q - path.q(s_alarm)) * max(0.0, 1 - sb / back_len)
-        ctrl.step(d, q_ref, -path.dq(sb_path) * sbd, np.zeros(m.nv))
+        ctrl.step(d, q_ref, -path.dq(sb_path) * sbd, np.zeros(ARM_DOF))
         mujoco.mj_step(m, d)
     return float(d.time - t_back)
 
@@ -391,7 +397,7 @@ def _with_alarm(scene, plan: TouchPlan, path: _JointPath, ctrl: "_Controller", f
     if phase == "transfer":  # the disc is oriented by the motion: the tip's velocity on the joint line
         jac = np.zeros((3, scene.model.nv))
         mujoco.mj_jacSite(scene.model, scene.data, jac, None, scene.model.site(scene.arm.tip_site).id)
-        v = jac @ along
+        v = jac[:, :ARM_DOF] @ along
         if np.linalg.norm(v) > 1e-9:
             approach = v / np.linalg.norm(v)
     else:

@@ -101,13 +101,42 @@ properties:
       object:
         description: >
           Placement of the object: its (rotated) bounding-box centre over xy_m, lowest point on the table,
-          welded to the world (taped down).
+          welded to the world (taped down, the paper), or with free a body that rests on the table and that
+          a touch can push (beyond the paper; docs/simulator.md, "Objects that can move").
         type: object
         additionalProperties: false
         default: {}
         properties:
           xy_m: {description: "Object bounding-box centre (x, y), metres, in front of the robot and within its reach.", type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [0.62, 0.0]}
           yaw_deg: {description: "Extra turn about the vertical axis after the test-run rotation, degrees.", type: number, default: 0.0}
+          free:
+            description: >-
+              A free body instead of a welded one (beyond the paper): it settles on the table before the
+              camera looks, and after every touch, and a touch may push or tip it. The robot is not told:
+              episodes.object_motion says how it notices and what it does.
+            type: boolean
+            default: false
+          density_kg_m3:
+            description: >-
+              Density of the free object, kg/m^3 (mass = density x the volume of its convex collision parts);
+              500 is the grasping experiment's (grasping.execution.density_kg_m3), between wood and solid plastic.
+            type: number
+            exclusiveMinimum: 0
+            default: 500.0
+          friction:
+            description: >-
+              Sliding friction of the free object's collision parts (MuJoCo takes the larger of the two
+              geoms' values in a contact: the table's and the finger's are 1); the grasping experiment's 0.8.
+            type: number
+            minimum: 0
+            default: 0.8
+          settle_s:
+            description: >-
+              Simulated seconds the free object is given to come to rest (the arm held at home) after it is
+              placed and after every touch; it stops earlier once it moves slower than 1 mm/s.
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0
       camera:
         description: The depth camera (Intel RealSense D4xx intrinsics), in front of the robot facing it.
         type: object
@@ -624,6 +653,37 @@ properties:
       min_camera_points: {description: "An episode fails, naming the object, when the camera sees fewer object points.", type: integer, minimum: 1, default: 50}
       uncertainty_policies: {description: "Policies whose episodes compute the shape samples' occupancy variance (uncertainty_k{k}.npz 'variance'); the others skip it (NaN, n_samples 0), since they never look at it. Add your own policy here when it uses state.variance. A built-in policy that reads the variance (actvh with candidates variance, actvh_paper) computes it without being listed; config/paper.yaml lists actvh.", type: array, items: {type: string}, default: []}
       table_margin_m: {description: "Contacts perceived lower than this above the table top are table hits (the finger tip is 6 mm in radius): recorded, not added to the cloud.", type: number, minimum: 0, default: 0.008}
+      object_motion:
+        description: >-
+          What the robot does about an object a touch may have moved (sim.object.free; beyond the paper;
+          actvh.object_motion, docs/simulator.md "Objects that can move"). After each touch it looks again
+          with the camera and registers its first cloud to the new look (ICP); over threshold_mm the object
+          counts as moved. Everything the episode keeps stays in the frame of the first look, where it is
+          scored. The simulator's own record of the motion is written beside it, for scoring only.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          handling:
+            description: >-
+              none - no second look (the paper; nothing moves a welded object); ignore - look and record,
+              but keep every touch where it was met; stop - stop touching once the object moved (the
+              episode's status object_moved; the later steps complete the cloud it had); reregister - move
+              the estimate of the object's pose to the registration: the policy keeps choosing in the first
+              frame, its touches are planned and made through the estimate, and each contact, approach and
+              free path is moved back into the first frame.
+            type: string
+            enum: [none, ignore, stop, reregister]
+            default: none
+          threshold_mm:
+            description: >-
+              The object counts as moved when the registration moves the first cloud's points by more than
+              this on average (mm) from where the current estimate puts them.
+            type: number
+            exclusiveMinimum: 0
+            default: 2.0
+          icp_max_distance_m: {description: "ICP pairs farther apart than this (metres) are left out.", type: number, exclusiveMinimum: 0, default: 0.01}
+          icp_iterations: {description: "At most this many ICP iterations.", type: integer, minimum: 1, default: 40}
       touch_disc:
         description: The points a touch adds (protocol "Uncertainty and the next touch").
         type: object

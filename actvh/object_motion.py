@@ -1,0 +1,198 @@
+"""Noticing that a touch moved the object, and keeping the observations in one frame (robot side).
+
+With ``sim.object.free`` a touch may push or tip the object. The robot is not told; after a touch it
+looks again with the camera (``episodes.object_motion.handling`` other than ``none``) and registers its
+first camera cloud to the new look (:func:`register`, point-to-point ICP from the current estimate). The
+object counts as moved when the registration moves the first cloud's points by more than
+``threshold_mm`` on average (:func:`displacement_mm`) from where the current estimate put them.
+
+Every observation is kept in the frame of the first look ("frame 0", where the object stood when the
+camera first saw it, and where it is scored). :class:`ObjectFrame` holds the estimate ``P``, world now
+from frame 0. The handling says what the robot does once it sees a move:
+
+- ``ignore``: nothing; the estimate stays the identity, so later touches land in the cloud where the
+  moved object was met (what a robot that never checks would do; the look is only recorded).
+- ``stop``: the episode stops touching and keeps what it had (its status ``object_moved``).
+- ``reregister``: the estimate becomes the registration; the policy keeps choosing in frame 0, its
+  targets and the robot's picture are moved by ``P`` to be planned and executed (:class:`PosedPlanner`),
+  and each touch's contact, approach and free path are moved back by the estimate of the pose the touch
+  was made in.
+
+Only the camera's clouds and the robot's own estimate enter: the simulator's object pose is for scoring
+(the episode records it beside the estimate).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from actvh.sim.planning import RobotPicture
+
+HANDLINGS = ("none", "ignore", "stop", "reregister")
+
+#: ``episodes.object_motion`` and its schema defaults.
+DEFAULTS = {"handling": "none", "threshold_mm": 2.0, "icp_max_distance_m": 0.01, "icp_iterations": 40}
+
+
+def check_settings(block: dict) -> dict:
+    """``episodes.object_motion`` over :data:`DEFAULTS`; an unknown key or handling raises ValueError naming it."""
+    block = dict(block or {})
+    unknown = sorted(set(block) - set(DEFAULTS))
+    if unknown:
+        raise ValueError(f"episodes.object_motion: unknown setting(s) {unknown}; known: {sorted(DEFAULTS)}")
+    out = {**DEFAULTS, **block}
+    if out["handling"] not in HANDLINGS:
+        raise ValueError(f"episodes.object_motion.handling: {out['handling']!r} is not one of {list(HANDLINGS)}")
+    return out
+
+
+def transform_points(T: np.ndarray, points_m: np.ndarray) -> np.ndarray:
+    """(n, 3) points moved by the (4, 4) rigid transform ``T``."""
+    p = np.asarray(points_m, dtype=float).reshape(-1, 3)
+    return p @ T[:3, :3].T + T[:3, 3]
+
+
+def _kabsch(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(4, 4) the rigid transform that best maps the points ``a`` onto their partners ``b`` (least squares)."""
+    ca, cb = a.mean(axis=0), b.mean(axis=0)
+    u, _, vt = np.linalg.svd((a - ca).T @ (b - cb))
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    R = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, cb - R @ ca
+    return T
+
+
+@dataclass
+class Registration:
+    """The result of :func:`register`: ``transform`` (4, 4) maps the reference onto the observation;
+    ``rmse_m`` of the matched pairs, ``fitness`` the share of reference points matched within the
+    distance, ``iterations`` run."""
+
+    transform: np.ndarray
+    rmse_m: float
+    fitness: float
+    iterations: int
+
+
+def register(reference_m: np.ndarray, observed_m: np.ndarray, init: np.ndarray | None = None, *,
+             max_distance_m: float = 0.01, iterations: int = 40, tolerance_m: float = 1e-6) -> Registration:
+    """Point-to-point ICP of ``reference_m`` (n, 3) onto ``observed_m`` (m, 3), metres, from ``init``
+    (4, 4; None: the identity): each reference point is paired with its nearest observed point, pairs
+    farther apart than ``max_distance_m`` are left out, and the rigid transform of the rest is solved in
+    closed form, until it changes by less than ``tolerance_m`` or after ``iterations``."""
+    ref = np.asarray(reference_m, dtype=float).reshape(-1, 3)
+    obs = np.asarray(observed_m, dtype=float).reshape(-1, 3)
+    if len(ref) < 3 or len(obs) < 3:
+        raise ValueError(f"register: needs at least 3 points in each cloud, got {len(ref)} and {len(obs)}")
+    tree = cKDTree(obs)
+    T = np.eye(4) if init is None else np.asarray(init, dtype=float).copy()
+    rmse, fitness, it = float("nan"), 0.0, 0
+    for it in range(1, int(iterations) + 1):
+        moved = transform_points(T, ref)
+        dist, idx = tree.query(moved)
+        keep = dist <= max_distance_m
+        fitness = float(keep.mean())
+        if keep.sum() < 3:
+            break
+        rmse = float(np.sqrt(np.mean(dist[keep] ** 2)))
+        step = _kabsch(moved[keep], obs[idx[keep]])
+        T = step @ T
+        if np.linalg.norm(transform_points(step, moved[keep]) - moved[keep], axis=1).max() < tolerance_m:
+            break
+    return Registration(T, rmse, fitness, it)
+
+
+def displacement_mm(T_a: np.ndarray, T_b: np.ndarray, points_m: np.ndarray) -> float:
+    """Mean distance, mm, between ``points_m`` (n, 3) moved by ``T_a`` and by ``T_b``."""
+    return float(np.linalg.norm(transform_points(T_a, points_m) - transform_points(T_b, points_m), axis=1).mean()
+                 * 1000.0)
+
+
+@dataclass
+class ObjectFrame:
+    """The robot's estimate of where the object is: ``pose`` (4, 4), world now from frame 0 (the first
+    look), with the first look's cloud it registers against and the ``episodes.object_motion`` settings."""
+
+    reference_m: np.ndarray
+    settings: dict
+    pose: np.ndarray = field(default_factory=lambda: np.eye(4))
+    stopped: bool = False
+
+    @property
+    def checks(self) -> bool:
+        """Whether the robot looks again after each touch (``handling`` other than ``none``)."""
+        return self.settings["handling"] != "none"
+
+    @property
+    def moved_estimate(self) -> bool:
+        """Whether the estimate is other than the identity (observations need moving)."""
+        return not np.allclose(self.pose, np.eye(4))
+
+    def to_world(self, points_m: np.ndarray) -> np.ndarray:
+        return transform_points(self.pose, points_m)
+
+    def to_frame0(self, points_m: np.ndarray, pose: np.ndarray | None = None) -> np.ndarray:
+        """Points seen in the world with the object at ``pose`` (None: the current estimate), in frame 0."""
+        return transform_points(np.linalg.inv(self.pose if pose is None else pose), points_m)
+
+    def direction_to_frame0(self, v: np.ndarray, pose: np.ndarray | None = None) -> np.ndarray:
+        R = (self.pose if pose is None else pose)[:3, :3]
+        return np.asarray(v, dtype=float) @ R  # R^T v
+
+    def look(self, observed_m: np.ndarray) -> dict:
+        """After a touch: register the first cloud to the new look ``observed_m`` and apply the handling.
+        Returns the record: ``look_shift_mm`` (how far the registration moves the first cloud from the
+        current estimate), ``moved`` (over ``threshold_mm``), the registration's ``rmse_mm`` and
+        ``fitness``, and ``action`` (what the handling did)."""
+        s = self.settings
+        reg = register(self.reference_m, observed_m, self.pose, max_distance_m=float(s["icp_max_distance_m"]),
+                       iterations=int(s["icp_iterations"]))
+        shift = displacement_mm(reg.transform, self.pose, self.reference_m)
+        moved = bool(shift > float(s["threshold_mm"]))
+        action = "none"
+        if moved and s["handling"] == "reregister":
+            self.pose, action = reg.transform, "reregistered"
+        elif moved and s["handling"] == "stop":
+            self.stopped, action = True, "stopped"
+        return {"look_shift_mm": shift, "moved": moved, "rmse_mm": reg.rmse_m * 1000.0, "fitness": reg.fitness,
+                "icp_iterations": reg.iterations, "action": action}
+
+
+class PosedPlanner:
+    """The robot's planner for an object it believes moved by ``pose`` (world now from frame 0): a
+    request and a picture in frame 0 are moved into the world and planned there, so the policy's
+    reachability and the touch's execution use the same plan (one moved picture per frame-0 picture).
+    Everything else is the wrapped planner's."""
+
+    def __init__(self, planner, pose: np.ndarray):
+        self._planner, self.pose = planner, np.asarray(pose, dtype=float)
+        self._pictures: dict[int, tuple[RobotPicture, RobotPicture]] = {}
+
+    def __getattr__(self, name):
+        return getattr(self._planner, name)
+
+    def world_request(self, target_m, approach) -> tuple[np.ndarray, np.ndarray]:
+        t = transform_points(self.pose, np.asarray(target_m, dtype=float))[0]
+        return t, self.pose[:3, :3] @ np.asarray(approach, dtype=float)
+
+    def world_picture(self, picture: RobotPicture | None) -> RobotPicture | None:
+        if picture is None:
+            return None
+        hit = self._pictures.get(id(picture))
+        if hit is None or hit[0] is not picture:
+            occupied = None if picture.occupied_m is None else transform_points(self.pose, picture.occupied_m)
+            hit = (picture, RobotPicture(transform_points(self.pose, picture.points_m), occupied, picture.voxel_m))
+            self._pictures[id(picture)] = hit
+        return hit[1]
+
+    def reachable(self, target_m, approach, picture: RobotPicture | None = None) -> bool:
+        t, a = self.world_request(target_m, approach)
+        return self._planner.reachable(t, a, self.world_picture(picture))
+
+    def planned(self, target_m, approach, picture: RobotPicture | None = None):
+        t, a = self.world_request(target_m, approach)
+        return self._planner.planned(t, a, self.world_picture(picture))
