@@ -47,6 +47,9 @@ def _add_next_touch(sub) -> None:
                    help="kinova_gen3: keep only touches the simulator's Kinova Gen3 with its finger (the config's "
                         "sim.robot and sim.table) can plan against the cloud and the reconstruction, as the "
                         "simulated episodes do (default none: every target reachable, or --workspace)")
+    p.add_argument("--filter-cloud", action="store_true",
+                   help="give the cloud the simulated camera's cloud stage first (the config's sim.cloud: voxel "
+                        "downsampling, statistical outlier removal), for a raw camera cloud")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1)")
 
@@ -65,7 +68,7 @@ def _next_touch(args) -> int:
             args.cloud, args.checkpoint, args.out, config_path=args.config, camera_path=args.camera,
             camera_position_m=args.camera_position, view_direction=args.view_direction, look_at_m=args.look_at,
             touches_path=args.touches, state_path=args.state, policy=args.policy, run=args.run, rep=args.rep,
-            seed=args.seed, workspace_m=ws, robot=args.robot)
+            seed=args.seed, workspace_m=ws, robot=args.robot, filter_cloud=args.filter_cloud)
     except (InputError, ConfigError, PolicyError, FileNotFoundError) as exc:
         print(f"actvh next-touch: error: {exc}", file=sys.stderr)
         return 2

@@ -71,6 +71,7 @@ from actvh.files import DamagedFile, read_cloud, read_npz
 from actvh.free_space import FreePaths, free_segment, unit
 from actvh.policies import BUILTIN_POLICIES, make_policy, policy_settings
 from actvh.seeds import episode_seed, sub_seed
+from actvh.sim.camera import filter_cloud as filter_camera_cloud
 from actvh.sim.planning import TouchPlanner
 from actvh.step import Camera, Cloud, CompletionState, StepResult, jsonable as _jsonable, run_step
 from actvh.touch_cloud import disc_size, write_cloud
@@ -479,7 +480,8 @@ def write_outputs(result: NextTouch, out_dir: str | Path, *, start_offset_m: flo
 def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=None, camera_path=None,
                           camera_position_m=None, view_direction=None, look_at_m=None, touches_path=None,
                           state_path=None, policy: str = "actvh", run: str | None = None, rep: int = 0,
-                          seed: int | None = None, workspace_m=None, robot: str = "none") -> dict:
+                          seed: int | None = None, workspace_m=None, robot: str = "none",
+                          filter_cloud: bool = False) -> dict:
     """:func:`next_touch` from files, writing :func:`write_outputs` into ``out_dir``; returns the JSON record.
 
     cloud_path : PLY, metres. checkpoint_path : an IGR ``model.pt``. config_path : a config YAML
@@ -489,9 +491,15 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
     ``state.npz`` (None: the first call, k = 0). The seed: ``seed``, else ``episode_seed(episodes.seed,
     run, rep)`` (the same for every policy). workspace_m : ``(lo (3,), hi (3,))`` metres or None (everything reachable).
     robot : ``"none"`` or ``"kinova_gen3"``: plan each candidate with the simulator's robot (module docstring).
+    filter_cloud : first give the cloud the simulated camera's cloud stage (the config's ``sim.cloud``:
+    voxel downsampling, then statistical outlier removal; :func:`actvh.sim.camera.filter_cloud`), for a raw
+    camera cloud; the simulated episodes' clouds have had it already.
     """
     cfg = load_config(config_path, workflow=False)
     points = read_camera_cloud(cloud_path)
+    raw_points = len(points)
+    if filter_cloud:
+        points = filter_camera_cloud(points, cfg["sim"]["cloud"])
     cam_args = {"camera_position_m": camera_position_m, "view_direction": view_direction, "look_at_m": look_at_m}
     if camera_path is not None:
         if camera_position_m is not None:
@@ -540,6 +548,6 @@ def next_touch_from_files(cloud_path, checkpoint_path, out_dir, *, config_path=N
               "state": None if state_path is None else str(state_path), "run": run, "rep": rep,
               "camera_position_m": camera.camera_position_m, "view_direction": camera.view_direction,
               "workspace_m": None if workspace_m is None else [list(map(float, w)) for w in workspace_m],
-              "robot": robot}
+              "robot": robot, "filter_cloud": bool(filter_cloud), "raw_cloud_points": raw_points}
     return write_outputs(result, out_dir, start_offset_m=float(touch_cfg["start_offset_m"]),
                          beyond_m=float(touch_cfg["beyond_m"]), inputs=inputs)

@@ -215,3 +215,29 @@ def sphere_cloud(tmp_path):
     pts = np.array([0.6, 0.0, 0.05]) + 0.05 * d
     write_cloud(tmp_path / "sphere.ply", pts, d)
     return tmp_path / "sphere.ply"
+
+
+def test_filter_cloud_gives_a_raw_cloud_the_simulated_cloud_stage(tiny_model_path, tmp_path, sphere_cloud):
+    """--filter-cloud: a raw cloud (the sphere's points twice over, plus a stray cluster 10 cm off it) goes
+    through the simulated camera's sim.cloud stage (actvh.sim.camera.filter_cloud) before anything else:
+    the duplicates merge in the voxels, the strays go, and the record says how many points came in."""
+    from actvh.sim.camera import filter_cloud
+    from actvh.sim.config import resolve_sim_config
+    from actvh.touch_cloud import write_cloud
+
+    pts, nrm = read_cloud(sphere_cloud)
+    stray = np.array([0.6, 0.0, 0.05]) + np.array([[0.0, 0.1, 0.05]]) + np.random.default_rng(2).normal(0, 1e-3, (5, 3))
+    raw = np.vstack([pts, pts + 1e-4, stray])
+    write_cloud(tmp_path / "raw.ply", raw, np.vstack([nrm, nrm, np.tile([0.0, 0.0, 1.0], (5, 1))]))
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump({"igr": TINY}))
+    base = ["next-touch", "--cloud", str(tmp_path / "raw.ply"), "--camera-position", "1.2", "0", "0.4",
+            "--checkpoint", str(tiny_model_path), "--run", "x", "--config", str(tmp_path / "c.yaml")]
+    assert main(base + ["--out", str(tmp_path / "f"), "--filter-cloud"]) == 0
+    rec = json.loads((tmp_path / "f" / "next_touch.json").read_text())
+    expected = filter_cloud(raw, resolve_sim_config({})["cloud"])
+    assert rec["inputs"]["filter_cloud"] and rec["inputs"]["raw_cloud_points"] == len(raw)
+    assert rec["camera_points"] == len(expected) < len(pts) + 5
+    kept, _ = read_cloud(tmp_path / "f" / "cloud.ply")
+    assert np.linalg.norm(kept - stray.mean(axis=0), axis=1).min() > 0.05  # the stray cluster is gone
+    assert main(base + ["--out", str(tmp_path / "u")]) == 0
+    assert json.loads((tmp_path / "u" / "next_touch.json").read_text())["camera_points"] == len(raw)

@@ -292,6 +292,15 @@ def backproject(intr: Intrinsics, position_m, rotation, u, v, depth_m) -> np.nda
     return np.asarray(position_m, float) + dirs * (depth_m / cos)[:, None]
 
 
+def filter_cloud(points_m: np.ndarray, cloud: dict) -> np.ndarray:
+    """The simulated camera's cloud stage on (n, 3) points, metres: :func:`voxel_downsample` to
+    ``cloud["voxel_m"]``, then :func:`remove_statistical_outliers` (``outlier_neighbours``,
+    ``outlier_std``): the ``sim.cloud`` block. ``next-touch --filter-cloud`` gives a real camera's
+    cloud the same treatment."""
+    points = voxel_downsample(np.asarray(points_m, dtype=float).reshape(-1, 3), float(cloud["voxel_m"]))
+    return remove_statistical_outliers(points, int(cloud["outlier_neighbours"]), float(cloud["outlier_std"]))
+
+
 def voxel_downsample(points_m: np.ndarray, voxel_m: float) -> np.ndarray:
     """One point per occupied voxel of size ``voxel_m``: the input point nearest the voxel's
     mean (so every kept point is a measured point). (n, 3) -> (k, 3); ``voxel_m <= 0`` keeps all."""

@@ -238,9 +238,7 @@ class Scene:
             u, v, z = u[keep], v[keep], z[keep]
         points = cam.backproject(self.intrinsics, self.camera_position_m, self.camera_rotation, u, v, z)
         raw = len(points)
-        cl = self.config["cloud"]
-        points = cam.voxel_downsample(points, cl["voxel_m"])
-        points = cam.remove_statistical_outliers(points, cl["outlier_neighbours"], cl["outlier_std"])
+        points = cam.filter_cloud(points, self.config["cloud"])
         view = self.look_at_m - self.camera_position_m
         return cam.CameraCloud(points_m=points, camera_position_m=self.camera_position_m.copy(),
                                view_direction=view / np.linalg.norm(view), raw_points=raw,
