@@ -39,3 +39,15 @@ def test_the_touch_harm_mismatch_measures_contacts_off_the_surface_and_paths_ins
     path = np.array([[[0.2, 0.0, 0.0], [0.03, 0.0, 0.0]]])  # ends 2 cm inside the +x face
     assert mismatch_m(box, np.zeros((0, 3)), path)[1] == pytest.approx(0.02, abs=1e-3)
     assert mismatch_m(box, np.zeros((0, 3)), np.zeros((0, 2, 3))) == (0.0, 0.0)
+
+
+def test_the_object_motion_summary_counts_hits_misses_and_false_alarms():
+    import pandas as pd
+
+    summary = runpy.run_path(str(REPO / "benchmarks" / "object_motion.py"))["summary"]
+    rows = pd.DataFrame({"policy": ["actvh"] * 4, "run": ["a", "a", "b", "b@y90"],
+                         "true_shift_mm": [5.0, 3.0, 0.5, 0.1], "moved": [True, False, True, False],
+                         "estimate_error_mm": [1.0, 2.0, 3.0, 4.0]})
+    s = summary(rows, 2.0).iloc[0]
+    assert (s["seen (hits)"], s["missed"], s["false alarms"]) == (1, 1, 1)
+    assert s["moved > thr"] == "2 (50 %)" and s["objects"] == 2 and s["push max mm"] == 5.0
