@@ -18,6 +18,10 @@ from frame 0. The handling says what the robot does once it sees a move:
   and each touch's contact, approach and free path are moved back by the estimate of the pose the touch
   was made in.
 
+A look that finds the object lost (fewer than 3 points, or an ICP that matches under ``min_fitness`` of
+the first cloud's points: it rolled away or fell) counts as moved; ``reregister`` cannot follow it
+then and stops like ``stop``.
+
 Only the camera's clouds and the robot's own estimate enter: the simulator's object pose is for scoring
 (the episode records it beside the estimate).
 """
@@ -34,7 +38,8 @@ from actvh.sim.planning import RobotPicture
 HANDLINGS = ("none", "ignore", "stop", "reregister")
 
 #: ``episodes.object_motion`` and its schema defaults.
-DEFAULTS = {"handling": "none", "threshold_mm": 2.0, "icp_max_distance_m": 0.01, "icp_iterations": 40}
+DEFAULTS = {"handling": "none", "threshold_mm": 2.0, "icp_max_distance_m": 0.01, "icp_iterations": 40,
+            "min_fitness": 0.5}
 
 
 def check_settings(block: dict) -> dict:
@@ -149,17 +154,22 @@ class ObjectFrame:
         current estimate), ``moved`` (over ``threshold_mm``), the registration's ``rmse_mm`` and
         ``fitness``, and ``action`` (what the handling did)."""
         s = self.settings
-        reg = register(self.reference_m, observed_m, self.pose, max_distance_m=float(s["icp_max_distance_m"]),
-                       iterations=int(s["icp_iterations"]))
-        shift = displacement_mm(reg.transform, self.pose, self.reference_m)
-        moved = bool(shift > float(s["threshold_mm"]))
+        observed = np.asarray(observed_m, dtype=float).reshape(-1, 3)
+        if len(observed) < 3:
+            reg, shift = Registration(self.pose.copy(), float("nan"), 0.0, 0), float("nan")
+        else:
+            reg = register(self.reference_m, observed, self.pose, max_distance_m=float(s["icp_max_distance_m"]),
+                           iterations=int(s["icp_iterations"]))
+            shift = displacement_mm(reg.transform, self.pose, self.reference_m)
+        lost = bool(reg.fitness < float(s["min_fitness"]))
+        moved = bool(lost or shift > float(s["threshold_mm"]))
         action = "none"
-        if moved and s["handling"] == "reregister":
+        if moved and s["handling"] == "reregister" and not lost:
             self.pose, action = reg.transform, "reregistered"
-        elif moved and s["handling"] == "stop":
+        elif moved and s["handling"] in ("stop", "reregister"):
             self.stopped, action = True, "stopped"
-        return {"look_shift_mm": shift, "moved": moved, "rmse_mm": reg.rmse_m * 1000.0, "fitness": reg.fitness,
-                "icp_iterations": reg.iterations, "action": action}
+        return {"look_shift_mm": shift, "moved": moved, "lost": lost, "rmse_mm": reg.rmse_m * 1000.0,
+                "fitness": reg.fitness, "icp_iterations": reg.iterations, "action": action}
 
 
 class PosedPlanner:

@@ -154,3 +154,13 @@ def test_an_episode_with_a_free_object_records_and_handles_the_move(tiny_model, 
     else:
         assert info["steps"][1]["object_motion"]["action"] == "none"
         assert off_mm > 4.0  # kept where it was met: off the first look's object by about the push
+
+
+def test_a_lost_object_counts_as_moved_and_stops_a_reregistering_episode():
+    pts = trimesh.sample.sample_surface(trimesh.creation.box(extents=(0.06, 0.08, 0.10)), 500, seed=0)[0]
+    frame = ObjectFrame(pts, check_settings({"handling": "reregister"}))
+    far = frame.look(pts + [0.2, 0.0, 0.0])  # rolled 20 cm away: nothing within the ICP's reach
+    assert far["lost"] and far["moved"] and far["action"] == "stopped" and frame.stopped
+    assert np.allclose(frame.pose, np.eye(4))
+    gone = ObjectFrame(pts, check_settings({"handling": "ignore"})).look(np.zeros((0, 3)))
+    assert gone["lost"] and gone["moved"] and gone["action"] == "none"

@@ -684,6 +684,15 @@ properties:
             default: 2.0
           icp_max_distance_m: {description: "ICP pairs farther apart than this (metres) are left out.", type: number, exclusiveMinimum: 0, default: 0.01}
           icp_iterations: {description: "At most this many ICP iterations.", type: integer, minimum: 1, default: 40}
+          min_fitness:
+            description: >-
+              A look whose ICP matches less than this share of the first cloud's points (or that sees fewer
+              than 3 points) finds the object lost (it rolled away or fell): it counts as moved, and
+              reregister stops the episode's touches as stop does.
+            type: number
+            minimum: 0
+            maximum: 1
+            default: 0.5
       touch_disc:
         description: The points a touch adds (protocol "Uncertainty and the next touch").
         type: object
