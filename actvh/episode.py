@@ -263,10 +263,10 @@ def _episode_steps(scene, model, policy, cloud: Cloud, view: Camera, out_dir: Pa
             steps.append(record)
             continue
         log.info("touch %d of %d (%s, %s rep %s)", k + 1, touches, policy_name, run, rep)
-        added, free = _touch_step(scene, step, record, rows, free, k=k, seed=seed, settings=s, motion=motion,
-                                  planner=planner)
+        added, free, shift_mm = _touch_step(scene, step, record, rows, free, k=k, seed=seed, settings=s,
+                                            motion=motion, planner=planner)
         if scene.free or motion.checks:
-            record["object_motion"] = _look_again(scene, motion, record, seed=seed, k=k)
+            record["object_motion"] = _look_again(scene, motion, shift_mm, seed=seed, k=k)
         if added is not None:
             cloud = cloud.with_touch(added.perceived_m, added.approach, n_disc, sub_seed(seed, "disc", k), disc)
             contacts.append(np.asarray(added.perceived_m, dtype=float))
@@ -320,12 +320,12 @@ def _step_record(step, n_points: int, with_variance: bool, n_free_paths: int) ->
             "free_paths": n_free_paths}
 
 
-def _look_again(scene, motion: ObjectFrame, record: dict, *, seed: int, k: int) -> dict:
-    """After touch k: the simulator's record of how far the object moved (``true_shift_mm``, the touch's
-    attempts summed; ``true_offset_mm``, from frame 0; for scoring only) and, when the robot checks
+def _look_again(scene, motion: ObjectFrame, shift_mm: float, *, seed: int, k: int) -> dict:
+    """After touch k: the simulator's record of how far the object moved (``true_shift_mm``, ``shift_mm``,
+    the touch's attempts summed; ``true_offset_mm``, from frame 0; for scoring only) and, when the robot checks
     (``episodes.object_motion.handling``), its second look (:meth:`actvh.object_motion.ObjectFrame.look`)
     and how far its estimate then lies from the truth (``estimate_error_mm``)."""
-    out = {"true_shift_mm": float(record.pop("_object_shift_mm", 0.0)),
+    out = {"true_shift_mm": float(shift_mm),
            "true_offset_mm": displacement_mm(scene.object_pose(), np.eye(4), motion.reference_m)}
     if motion.checks:
         look = scene.capture(seed=sub_seed(seed, "look", k))
@@ -373,8 +373,9 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
     ``motion``'s estimate other than the identity the candidates (frame 0) are executed through ``planner``
     (a :class:`actvh.object_motion.PosedPlanner`) and the results moved back into frame 0.
 
-    Returns ``(result, free)``: the touch result that made contact (None when none did) and the free
-    paths with every attempt's motion added."""
+    Returns ``(result, free, shift_mm)``: the touch result that made contact (None when none did), the free
+    paths with every attempt's motion added, and how far the attempts moved a free object (the
+    simulator's ``object_shift_mm`` summed, for scoring only; 0 for a welded one)."""
     s = settings
     cands = step.candidates
     per_step = {"seconds_completion": step.seconds_completion, "seconds_uncertainty": step.seconds_uncertainty,
@@ -431,9 +432,7 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
         record.update(outcome="no_contact", reason="; ".join(reasons))
     record["attempts"] = sum(1 for r in rows if r["k"] == k and r["attempt"] >= 0)
     record.update(seconds_touch=seconds_touch, cpu_seconds_touch=cpu_touch)
-    if scene.free:
-        record["_object_shift_mm"] = shift_mm  # the simulator's; _look_again files it under object_motion
-    return added, free
+    return added, free, shift_mm
 
 
 def _usable_contact(res, table_margin_m: float) -> tuple[bool, str]:

@@ -137,9 +137,6 @@ class ObjectFrame:
         """Whether the estimate is other than the identity (observations need moving)."""
         return not np.allclose(self.pose, np.eye(4))
 
-    def to_world(self, points_m: np.ndarray) -> np.ndarray:
-        return transform_points(self.pose, points_m)
-
     def to_frame0(self, points_m: np.ndarray, pose: np.ndarray | None = None) -> np.ndarray:
         """Points seen in the world with the object at ``pose`` (None: the current estimate), in frame 0."""
         return transform_points(np.linalg.inv(self.pose if pose is None else pose), points_m)
