@@ -18,9 +18,10 @@ from frame 0. The handling says what the robot does once it sees a move:
   and each touch's contact, approach and free path are moved back by the estimate of the pose the touch
   was made in.
 
-A look that finds the object lost (fewer than 3 points, or an ICP that matches under ``min_fitness`` of
-the first cloud's points: it rolled away or fell) counts as moved; ``reregister`` cannot follow it
-then and stops like ``stop``.
+A look that finds the object lost (fewer than 3 points, an ICP that matches under ``min_fitness`` of the
+first cloud's points, or one whose matched pairs lie farther apart than ``max_rmse_mm``: it rolled away,
+fell or turned over, so the first cloud no longer fits it) counts as moved; ``reregister`` cannot follow
+it then and stops like ``stop``.
 
 Only the camera's clouds and the robot's own estimate enter: the simulator's object pose is for scoring
 (the episode records it beside the estimate).
@@ -39,7 +40,7 @@ HANDLINGS = ("none", "ignore", "stop", "reregister")
 
 #: ``episodes.object_motion`` and its schema defaults.
 DEFAULTS = {"handling": "none", "threshold_mm": 2.0, "icp_max_distance_m": 0.01, "icp_iterations": 40,
-            "min_fitness": 0.5}
+            "min_fitness": 0.5, "max_rmse_mm": 2.5}
 
 
 def check_settings(block: dict) -> dict:
@@ -158,7 +159,7 @@ class ObjectFrame:
             reg = register(self.reference_m, observed, self.pose, max_distance_m=float(s["icp_max_distance_m"]),
                            iterations=int(s["icp_iterations"]))
             shift = displacement_mm(reg.transform, self.pose, self.reference_m)
-        lost = bool(reg.fitness < float(s["min_fitness"]))
+        lost = bool(reg.fitness < float(s["min_fitness"]) or not reg.rmse_m * 1000.0 <= float(s["max_rmse_mm"]))
         moved = bool(lost or shift > float(s["threshold_mm"]))
         action = "none"
         if moved and s["handling"] == "reregister" and not lost:

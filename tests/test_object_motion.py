@@ -164,3 +164,15 @@ def test_a_lost_object_counts_as_moved_and_stops_a_reregistering_episode():
     assert np.allclose(frame.pose, np.eye(4))
     gone = ObjectFrame(pts, check_settings({"handling": "ignore"})).look(np.zeros((0, 3)))
     assert gone["lost"] and gone["moved"] and gone["action"] == "none"
+
+
+def test_a_registration_that_does_not_fit_counts_as_lost():
+    """max_rmse_mm: an object that turned over matches the first cloud only loosely (pairs 5 mm apart on
+    average): lost, not re-registered."""
+    pts = trimesh.sample.sample_surface(trimesh.creation.box(extents=(0.06, 0.08, 0.10)), 500, seed=0)[0]
+    noisy = pts + np.random.default_rng(3).normal(0.0, 0.005, pts.shape)
+    frame = ObjectFrame(pts, check_settings({"handling": "reregister", "max_rmse_mm": 2.5}))
+    look = frame.look(noisy)
+    assert look["rmse_mm"] > 2.5 and look["lost"] and look["action"] == "stopped"
+    loose = ObjectFrame(pts, check_settings({"handling": "reregister", "max_rmse_mm": 50.0})).look(noisy)
+    assert not loose["lost"]
