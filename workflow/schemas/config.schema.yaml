@@ -698,7 +698,7 @@ properties:
               A look whose ICP pairs lie farther apart than this (root mean square, mm) finds the object lost
               too (it turned over: the first cloud no longer fits it). 2.5 was chosen on the validation
               runs' registrations with a perfect camera (docs/studies/2026-12-24_imperfections_validation.md):
-              the right ones had 1.2-2.1 mm, the three that went wrong 3.6-4.9 mm.
+              the right ones had at most 2.1 mm, the two wrong ones after a turn-over 2.8 and 3.6 mm.
             type: number
             exclusiveMinimum: 0
             default: 2.5
