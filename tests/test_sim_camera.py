@@ -197,3 +197,16 @@ def test_a_leaking_segmentation_and_flying_pixels_reach_the_cloud(box_scene, tmp
                         cache_dir=tmp_path)
     far = [np.mean(trimesh.proximity.closest_point(box, s.capture(seed=0).points_m)[1] > 0.01) for s in (fly, plain)]
     assert far[0] > far[1] + 0.01
+
+
+def test_the_table_crop_drops_the_leaked_table_points(tmp_path):
+    """sim.cloud.table_crop_m: the leaking segmentation's table points (z about 0, off the box) are gone from
+    the cloud, and the box's own points above the crop stay."""
+    box = trimesh.creation.box(extents=BOX_EXTENTS)
+    cfg = {"segmentation": {"leak_px": 3, "leak_probability": 1.0}}
+    leak = build_scene(box, "test_box", cfg, cache_dir=tmp_path)
+    cropped = build_scene(box, "test_box", {**cfg, "cloud": {"table_crop_m": 0.005}}, cache_dir=tmp_path)
+    a, c = leak.capture(seed=0).points_m, cropped.capture(seed=0).points_m
+    table = lambda p: (p[:, 2] < 0.003) & (trimesh.proximity.closest_point(leak.object_mesh_world, p)[1] > 0.005)  # noqa: E731
+    assert table(a).sum() > 10 and table(c).sum() == 0 and c[:, 2].min() >= 0.005
+    assert (c[:, 2] > 0.02).sum() >= 0.95 * (a[:, 2] > 0.02).sum()

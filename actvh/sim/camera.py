@@ -293,11 +293,15 @@ def backproject(intr: Intrinsics, position_m, rotation, u, v, depth_m) -> np.nda
 
 
 def filter_cloud(points_m: np.ndarray, cloud: dict) -> np.ndarray:
-    """The simulated camera's cloud stage on (n, 3) points, metres: :func:`voxel_downsample` to
-    ``cloud["voxel_m"]``, then :func:`remove_statistical_outliers` (``outlier_neighbours``,
-    ``outlier_std``): the ``sim.cloud`` block. ``next-touch --filter-cloud`` gives a real camera's
-    cloud the same treatment."""
-    points = voxel_downsample(np.asarray(points_m, dtype=float).reshape(-1, 3), float(cloud["voxel_m"]))
+    """The simulated camera's cloud stage on (n, 3) points, world metres (z up, the table top at z = 0):
+    the points lower than ``cloud["table_crop_m"]`` dropped (when > 0), :func:`voxel_downsample` to
+    ``voxel_m``, then :func:`remove_statistical_outliers` (``outlier_neighbours``, ``outlier_std``): the
+    ``sim.cloud`` block. ``next-touch --filter-cloud`` gives a real camera's cloud the same treatment."""
+    points = np.asarray(points_m, dtype=float).reshape(-1, 3)
+    crop = float(cloud.get("table_crop_m", 0.0))
+    if crop > 0:
+        points = points[points[:, 2] >= crop]
+    points = voxel_downsample(points, float(cloud["voxel_m"]))
     return remove_statistical_outliers(points, int(cloud["outlier_neighbours"]), float(cloud["outlier_std"]))
 
 

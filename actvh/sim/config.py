@@ -34,7 +34,7 @@ DEFAULT_SIM_CONFIG: dict = {
         "edge_jump_m": 0.02,
     },
     "segmentation": {"leak_px": 0, "leak_probability": 0.5, "thin_px": 0},
-    "cloud": {"voxel_m": 0.003, "outlier_neighbours": 20, "outlier_std": 2.0},
+    "cloud": {"voxel_m": 0.003, "outlier_neighbours": 20, "outlier_std": 2.0, "table_crop_m": 0.0},
     "touch": {
         "start_offset_m": 0.05,
         "beyond_m": 0.10,

@@ -186,6 +186,16 @@ properties:
           voxel_m: {description: "Voxel size of the downsampling, metres (one measured point per voxel; 0 = off).", type: number, minimum: 0, default: 0.003}
           outlier_neighbours: {description: "Neighbours of the statistical outlier removal (0 = off).", type: integer, minimum: 0, default: 20}
           outlier_std: {description: "Standard deviations above the mean neighbour distance that make an outlier.", type: number, exclusiveMinimum: 0, default: 2.0}
+          table_crop_m:
+            description: >-
+              Points lower than this above the table top (world z, metres) are dropped before the downsampling
+              (0 = none, the paper's exact segmentation has no table points). Table pixels that a leaking
+              segmentation (sim.segmentation.leak_px) lets in along the object's top edge lie on the table far
+              behind the object, in dense bands the statistical outlier removal keeps
+              (docs/studies/2026-12-24_imperfections_validation.md, "An imperfect camera").
+            type: number
+            minimum: 0
+            default: 0.0
       touch:
         description: A touch - start 5 cm out along the approach, straight line to the target and 10 cm beyond.
         type: object
