@@ -207,6 +207,8 @@ def test_the_table_crop_drops_the_leaked_table_points(tmp_path):
     leak = build_scene(box, "test_box", cfg, cache_dir=tmp_path)
     cropped = build_scene(box, "test_box", {**cfg, "cloud": {"table_crop_m": 0.005}}, cache_dir=tmp_path)
     a, c = leak.capture(seed=0).points_m, cropped.capture(seed=0).points_m
-    table = lambda p: (p[:, 2] < 0.003) & (trimesh.proximity.closest_point(leak.object_mesh_world, p)[1] > 0.005)  # noqa: E731
+    def table(p):
+        return (p[:, 2] < 0.003) & (trimesh.proximity.closest_point(leak.object_mesh_world, p)[1] > 0.005)
+
     assert table(a).sum() > 10 and table(c).sum() == 0 and c[:, 2].min() >= 0.005
     assert (c[:, 2] > 0.02).sum() >= 0.95 * (a[:, 2] > 0.02).sum()
