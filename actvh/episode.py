@@ -264,7 +264,7 @@ def _episode_steps(scene, model, policy, cloud: Cloud, view: Camera, out_dir: Pa
             continue
         log.info("touch %d of %d (%s, %s rep %s)", k + 1, touches, policy_name, run, rep)
         added, free, shift_mm = _touch_step(scene, step, record, rows, free, k=k, seed=seed, settings=s,
-                                            motion=motion, planner=planner)
+                                            planner=planner)
         if scene.free or motion.checks:
             record["object_motion"] = _look_again(scene, motion, shift_mm, seed=seed, k=k)
         if added is not None:
@@ -349,29 +349,24 @@ def _motion_summary(scene, motion: ObjectFrame, steps: list[dict]) -> dict:
             "final_estimate_error_mm": looks[-1].get("estimate_error_mm") if looks else None}
 
 
-def _in_frame0(res, motion: ObjectFrame, pose: np.ndarray):
-    """A touch result made with the object believed at ``pose`` (world now from frame 0), with its points
-    (perceived, true, the free path) and approach moved into frame 0 (the same result when ``pose`` is the
-    identity)."""
-    if np.allclose(pose, np.eye(4)):
-        return res
-
+def _in_frame0(res, planner: PosedPlanner):
+    """A touch result made through ``planner`` (the object believed at its pose), with its points
+    (perceived, true, the free path) and approach moved into frame 0."""
     def pt(v):
-        return None if v is None else motion.to_frame0(v, pose)[0]
+        return None if v is None else planner.frame0_point(v)
 
     return dataclasses.replace(res, perceived_m=pt(res.perceived_m), true_m=pt(res.true_m),
                                target_m=pt(res.target_m), start_m=pt(res.start_m), path_end_m=pt(res.path_end_m),
-                               approach=None if res.approach is None
-                               else motion.direction_to_frame0(res.approach, pose))
+                               approach=None if res.approach is None else planner.frame0_direction(res.approach))
 
 
 def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *, k: int, seed: int,
-                settings: dict, motion: ObjectFrame | None = None, planner=None):
+                settings: dict, planner=None):
     """Try the step's candidates in order (at most ``episodes.max_attempts``) until one makes contact
     above the table; append one ``touches.csv`` row per attempt to ``rows`` (a ``no_candidate`` row when
-    the policy proposed none) and the step's outcome, attempts and touch times to ``record``. With
-    ``motion``'s estimate other than the identity the candidates (frame 0) are executed through ``planner``
-    (a :class:`actvh.object_motion.PosedPlanner`) and the results moved back into frame 0.
+    the policy proposed none) and the step's outcome, attempts and touch times to ``record``. With a
+    :class:`actvh.object_motion.PosedPlanner` as ``planner`` (an estimate of the object's motion) the
+    candidates (frame 0) are executed through it and the results moved back into frame 0.
 
     Returns ``(result, free, shift_mm)``: the touch result that made contact (None when none did), the free
     paths with every attempt's motion added, and how far the attempts moved a free object (the
@@ -393,7 +388,7 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
             target, approach = planner.world_request(cand.target_m, cand.approach)
             res = scene.touch(target, approach, seed=sub_seed(seed, "touch", k, attempt),
                               picture=planner.world_picture(step.picture))
-            res = _in_frame0(res, motion, planner.pose)
+            res = _in_frame0(res, planner)
         else:
             res = scene.touch(cand.target_m, cand.approach, seed=sub_seed(seed, "touch", k, attempt),
                               picture=step.picture)

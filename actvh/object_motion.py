@@ -33,6 +33,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.spatial import cKDTree
+from trimesh import transform_points
+from trimesh.registration import procrustes
 
 from actvh.sim.planning import RobotPicture
 
@@ -55,23 +57,6 @@ def check_settings(block: dict) -> dict:
     return out
 
 
-def transform_points(T: np.ndarray, points_m: np.ndarray) -> np.ndarray:
-    """(n, 3) points moved by the (4, 4) rigid transform ``T``."""
-    p = np.asarray(points_m, dtype=float).reshape(-1, 3)
-    return p @ T[:3, :3].T + T[:3, 3]
-
-
-def _kabsch(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(4, 4) the rigid transform that best maps the points ``a`` onto their partners ``b`` (least squares)."""
-    ca, cb = a.mean(axis=0), b.mean(axis=0)
-    u, _, vt = np.linalg.svd((a - ca).T @ (b - cb))
-    d = np.sign(np.linalg.det(vt.T @ u.T))
-    R = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, cb - R @ ca
-    return T
-
-
 @dataclass
 class Registration:
     """The result of :func:`register`: ``transform`` (4, 4) maps the reference onto the observation;
@@ -89,7 +74,8 @@ def register(reference_m: np.ndarray, observed_m: np.ndarray, init: np.ndarray |
     """Point-to-point ICP of ``reference_m`` (n, 3) onto ``observed_m`` (m, 3), metres, from ``init``
     (4, 4; None: the identity): each reference point is paired with its nearest observed point, pairs
     farther apart than ``max_distance_m`` are left out, and the rigid transform of the rest is solved in
-    closed form, until it changes by less than ``tolerance_m`` or after ``iterations``."""
+    closed form (trimesh's Procrustes without reflection or scale), until it changes by less than
+    ``tolerance_m`` or after ``iterations``."""
     ref = np.asarray(reference_m, dtype=float).reshape(-1, 3)
     obs = np.asarray(observed_m, dtype=float).reshape(-1, 3)
     if len(ref) < 3 or len(obs) < 3:
@@ -98,24 +84,24 @@ def register(reference_m: np.ndarray, observed_m: np.ndarray, init: np.ndarray |
     T = np.eye(4) if init is None else np.asarray(init, dtype=float).copy()
     rmse, fitness, it = float("nan"), 0.0, 0
     for it in range(1, int(iterations) + 1):
-        moved = transform_points(T, ref)
+        moved = transform_points(ref, T)
         dist, idx = tree.query(moved)
         keep = dist <= max_distance_m
         fitness = float(keep.mean())
         if keep.sum() < 3:
             break
         rmse = float(np.sqrt(np.mean(dist[keep] ** 2)))
-        step = _kabsch(moved[keep], obs[idx[keep]])
+        step = procrustes(moved[keep], obs[idx[keep]], reflection=False, scale=False, return_cost=False)
         T = step @ T
-        if np.linalg.norm(transform_points(step, moved[keep]) - moved[keep], axis=1).max() < tolerance_m:
+        if np.linalg.norm(transform_points(moved[keep], step) - moved[keep], axis=1).max() < tolerance_m:
             break
     return Registration(T, rmse, fitness, it)
 
 
 def displacement_mm(T_a: np.ndarray, T_b: np.ndarray, points_m: np.ndarray) -> float:
     """Mean distance, mm, between ``points_m`` (n, 3) moved by ``T_a`` and by ``T_b``."""
-    return float(np.linalg.norm(transform_points(T_a, points_m) - transform_points(T_b, points_m), axis=1).mean()
-                 * 1000.0)
+    p = np.asarray(points_m, dtype=float).reshape(-1, 3)
+    return float(np.linalg.norm(transform_points(p, T_a) - transform_points(p, T_b), axis=1).mean() * 1000.0)
 
 
 @dataclass
@@ -137,14 +123,6 @@ class ObjectFrame:
     def moved_estimate(self) -> bool:
         """Whether the estimate is other than the identity (observations need moving)."""
         return not np.allclose(self.pose, np.eye(4))
-
-    def to_frame0(self, points_m: np.ndarray, pose: np.ndarray | None = None) -> np.ndarray:
-        """Points seen in the world with the object at ``pose`` (None: the current estimate), in frame 0."""
-        return transform_points(np.linalg.inv(self.pose if pose is None else pose), points_m)
-
-    def direction_to_frame0(self, v: np.ndarray, pose: np.ndarray | None = None) -> np.ndarray:
-        R = (self.pose if pose is None else pose)[:3, :3]
-        return np.asarray(v, dtype=float) @ R  # R^T v
 
     def look(self, observed_m: np.ndarray) -> dict:
         """After a touch: register the first cloud to the new look ``observed_m`` and apply the handling.
@@ -173,8 +151,9 @@ class ObjectFrame:
 class PosedPlanner:
     """The robot's planner for an object it believes moved by ``pose`` (world now from frame 0): a
     request and a picture in frame 0 are moved into the world and planned there, so the policy's
-    reachability and the touch's execution use the same plan (one moved picture per frame-0 picture).
-    Everything else is the wrapped planner's."""
+    reachability and the touch's execution use the same plan (one moved picture per frame-0 picture);
+    what the touch then met is moved back (:meth:`frame0_point`, :meth:`frame0_direction`). Everything
+    else is the wrapped planner's."""
 
     def __init__(self, planner, pose: np.ndarray):
         self._planner, self.pose = planner, np.asarray(pose, dtype=float)
@@ -184,16 +163,24 @@ class PosedPlanner:
         return getattr(self._planner, name)
 
     def world_request(self, target_m, approach) -> tuple[np.ndarray, np.ndarray]:
-        t = transform_points(self.pose, np.asarray(target_m, dtype=float))[0]
+        t = transform_points(np.asarray(target_m, dtype=float).reshape(1, 3), self.pose)[0]
         return t, self.pose[:3, :3] @ np.asarray(approach, dtype=float)
+
+    def frame0_point(self, point_m) -> np.ndarray:
+        """A world point (3,) met under this pose, in frame 0."""
+        return transform_points(np.asarray(point_m, dtype=float).reshape(1, 3), np.linalg.inv(self.pose))[0]
+
+    def frame0_direction(self, v) -> np.ndarray:
+        """A world direction (3,) under this pose, in frame 0 (R^T v)."""
+        return np.asarray(v, dtype=float) @ self.pose[:3, :3]
 
     def world_picture(self, picture: RobotPicture | None) -> RobotPicture | None:
         if picture is None:
             return None
         hit = self._pictures.get(id(picture))
         if hit is None or hit[0] is not picture:
-            occupied = None if picture.occupied_m is None else transform_points(self.pose, picture.occupied_m)
-            hit = (picture, RobotPicture(transform_points(self.pose, picture.points_m), occupied, picture.voxel_m))
+            occupied = None if picture.occupied_m is None else transform_points(picture.occupied_m, self.pose)
+            hit = (picture, RobotPicture(transform_points(picture.points_m, self.pose), occupied, picture.voxel_m))
             self._pictures[id(picture)] = hit
         return hit[1]
 

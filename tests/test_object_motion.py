@@ -90,6 +90,8 @@ def test_the_posed_planner_moves_the_request_and_the_picture(light_scene):
     picture = RobotPicture(np.array([[0.6, 0.0, 0.05], [0.62, 0.01, 0.06]]))
     t, a = planner.world_request([0.6, 0.0, 0.05], [1.0, 0.0, 0.0])
     assert np.allclose(t, pose[:3, :3] @ [0.6, 0.0, 0.05] + pose[:3, 3]) and np.allclose(a, _yaw(10.0)[:, 0])
+    assert np.allclose(planner.frame0_point(t), [0.6, 0.0, 0.05])  # and back into frame 0
+    assert np.allclose(planner.frame0_direction(a), [1, 0, 0])
     world = planner.world_picture(picture)
     assert world is planner.world_picture(picture)  # one moved picture per decision: the plans are shared
     assert np.allclose(world.points_m[0], t)

@@ -298,7 +298,7 @@ def filter_cloud(points_m: np.ndarray, cloud: dict) -> np.ndarray:
     ``voxel_m``, then :func:`remove_statistical_outliers` (``outlier_neighbours``, ``outlier_std``): the
     ``sim.cloud`` block. ``next-touch --filter-cloud`` gives a real camera's cloud the same treatment."""
     points = np.asarray(points_m, dtype=float).reshape(-1, 3)
-    crop = float(cloud.get("table_crop_m", 0.0))
+    crop = float(cloud["table_crop_m"])
     if crop > 0:
         points = points[points[:, 2] >= crop]
     points = voxel_downsample(points, float(cloud["voxel_m"]))
