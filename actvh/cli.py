@@ -5,7 +5,7 @@
     actvh next-touch --cloud cloud.ply --camera camera.json --checkpoint model.pt --run my_object \
         --touches touches.csv --state step0/state.npz --out step1       # after the first touch
 
-See :mod:`actvh.next_touch` for the files and docs/robot.md for a worked example.
+See :mod:`actvh.episode.next_touch` for the files and docs/robot.md for a worked example.
 """
 
 from __future__ import annotations
@@ -57,8 +57,8 @@ def _add_next_touch(sub) -> None:
 def _next_touch(args) -> int:
     import torch
 
-    from actvh.config_check import ConfigError
-    from actvh.next_touch import InputError, next_touch_from_files
+    from actvh.pipeline.config_check import ConfigError
+    from actvh.episode.next_touch import InputError, next_touch_from_files
     from actvh.policies import PolicyError
 
     torch.set_num_threads(max(1, args.threads))

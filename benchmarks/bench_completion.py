@@ -6,7 +6,7 @@
 An episode's touches depend on its completions, so two completion settings run as whole episodes
 differ in where the finger went as well as in how well each cloud is completed. This separates the
 second part. The episode's steps are run again on the clouds it had (``cloud_k{k}.ply``, its touch
-mask and the finger's free paths of the earlier touches) with :func:`actvh.step.run_step` as the
+mask and the finger's free paths of the earlier touches) with :func:`actvh.episode.step.run_step` as the
 episode ran them (its seed, settings and grid, each step handed the previous one's state), with the
 completion settings of ``--config`` (files merged in order, as ``snakemake --configfile`` merges them). Both
 that mesh and the episode's own ``igr_k{k}.ply`` are scored against the true mesh with the config's
@@ -57,15 +57,15 @@ def recompletions(model, settings, ep: Path, ks: list[int], info: dict,
                   ensemble: bool = False) -> dict[int, tuple]:
     """{k: (mesh or None, CPU seconds, ensemble mesh or None)}: the episode's steps 0..max(ks) run again on its
     recorded clouds
-    with the completion ``settings`` (:class:`actvh.igr.CompletionSettings`; :func:`actvh.step.run_step`
-    without a policy, each step handed the previous one's state, as :func:`actvh.episode.run_episode`
+    with the completion ``settings`` (:class:`actvh.igr.CompletionSettings`; :func:`actvh.episode.step.run_step`
+    without a policy, each step handed the previous one's state, as :func:`actvh.episode.run.run_episode`
     does); the mesh is None when the completion has no surface. CPU seconds: the completion and its grid.
     With ``ensemble`` every step also runs the other chains (as for a policy that reads the variance; chain 0,
     the reconstruction, stays the same) and the ensemble mesh is :func:`ensemble_mesh`'s."""
-    from actvh import episode_files as files
-    from actvh.free_space import FreePaths
-    from actvh.step import Camera, Cloud, run_step
-    from actvh.touch_cloud import read_cloud
+    from actvh.data import episode_files as files
+    from actvh.shape.free_space import FreePaths
+    from actvh.episode.step import Camera, Cloud, run_step
+    from actvh.shape.touch_cloud import read_cloud
 
     camera = Camera(info["camera_position_m"], info["view_direction"])
     free = FreePaths.load(ep / files.FREE_SPACE_NPZ) if (ep / files.FREE_SPACE_NPZ).is_file() else None
@@ -91,9 +91,9 @@ def _one(task: dict) -> list[dict]:
     """Every k of one episode: the episode's IGR mesh and the recompletion, scored."""
     import torch
 
-    from actvh import episode_files as files
+    from actvh.data import episode_files as files
     from actvh import igr
-    from actvh import metrics as M
+    from actvh.core import metrics as M
     from actvh.igr.settings import COMPLETION_DEFAULTS
     from actvh.methods import EpisodeInputs, load_mesh
 
@@ -147,9 +147,9 @@ def main(argv=None) -> int:
     import pandas as pd
     import torch
 
-    from actvh import episode_files as files
+    from actvh.data import episode_files as files
     from actvh.igr.precision import cpu_flags
-    from actvh.stats import paired_comparison
+    from actvh.analysis.stats import paired_comparison
 
     ks = [int(k) for k in args.ks.split(",")]
     root = Path(args.episodes)

@@ -61,7 +61,7 @@ def main(argv=None) -> int:
     torch.set_num_threads(args.threads)
     logging.basicConfig(level=logging.WARNING)
     from actvh import igr, sim
-    from actvh.episode import run_episode
+    from actvh.episode.run import run_episode
 
     if Path(args.model).is_file():
         model, model_src = igr.load_model(args.model, cfg["igr"]), args.model

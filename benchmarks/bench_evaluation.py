@@ -35,7 +35,7 @@ def main(argv=None) -> int:
     import yaml
     from snakemake.utils import update_config, validate
 
-    from actvh import metrics as M
+    from actvh.core import metrics as M
     from actvh.methods import EpisodeInputs, evaluate_episode, get_method
 
     cfg: dict = {}

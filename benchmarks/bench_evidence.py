@@ -9,7 +9,7 @@ points are sampled on the IGR reconstruction after k touches (``igr_k{k}.ply``) 
   computed none, episodes.uncertainty_policies);
 - its distance (mm) to the observed cloud (``cloud_k{k}.ply``: camera points and touch discs), at most
   its height above the table top (z = 0): what ``episodes.actvh.candidates: evidence`` ranks by
-  (:func:`actvh.uncertainty.evidence_distance`, which measures it from voxel centres); and without the
+  (:func:`actvh.shape.uncertainty.evidence_distance`, which measures it from voxel centres); and without the
   table rule (``corr_cloud_only``).
 
 Per episode it prints the Spearman correlation of the error with each, and the mean error of the 5 %
@@ -38,8 +38,8 @@ def score_episode(ep: Path, k: int, n_points: int = 4000, top: float = 0.05) -> 
     from scipy.spatial import cKDTree
     from scipy.stats import spearmanr
 
-    from actvh import episode_files as files
-    from actvh.touch_cloud import read_cloud
+    from actvh.data import episode_files as files
+    from actvh.shape.touch_cloud import read_cloud
 
     if not (ep / files.igr_mesh(k)).is_file():
         return None

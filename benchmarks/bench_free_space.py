@@ -7,7 +7,7 @@ adds ``igr.completion.free_space`` and ``episodes.<policy>.exclude_free_space``.
 episodes is then reconstructed and scored with the pipeline's own evaluation
 (:func:`actvh.methods.evaluate_episode_methods`, the config's ``method_params`` and ``metrics``),
 by default for IGR, the convex hull and GPIS; the summary pairs *on* against *off* after every
-k = 1..N touches (:func:`actvh.stats.paired_comparison`: mean difference, bootstrap 95 % CI,
+k = 1..N touches (:func:`actvh.analysis.stats.paired_comparison`: mean difference, bootstrap 95 % CI,
 Wilcoxon p, wins).
 
     python benchmarks/bench_free_space.py run --runs 003_cracker_box,035_power_drill --touches 5
@@ -55,8 +55,8 @@ def run_one(task: dict) -> str:
     import trimesh
 
     from actvh import igr, sim
-    from actvh.dataset import split_run
-    from actvh.episode import run_episode
+    from actvh.data.dataset import split_run
+    from actvh.episode.run import run_episode
     from actvh.methods import evaluate_episode_methods, get_method
 
     logging.basicConfig(level=logging.WARNING)
@@ -113,7 +113,7 @@ def _fmt(r) -> str:
 def summary(df: pd.DataFrame, ks: list[int], baseline: str = "off") -> str:
     """Markdown: mean Chamfer / Jaccard per variant, method and k; each variant minus ``baseline`` on
     the same (policy, run, rep) after each k (paired); the touches and times per variant."""
-    from actvh.stats import paired_table
+    from actvh.analysis.stats import paired_table
 
     methods = list(dict.fromkeys(df["method"]))
     variants = [v for v in VARIANTS if v in set(df["variant"])]
@@ -159,7 +159,7 @@ def summary(df: pd.DataFrame, ks: list[int], baseline: str = "off") -> str:
 
 
 def main(argv=None) -> int:
-    from actvh.config_check import load_config
+    from actvh.pipeline.config_check import load_config
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("action", choices=["run", "summary"])

@@ -33,7 +33,7 @@ def main(argv=None) -> int:
     ap.add_argument("--bounds", type=float, default=1.2)
     args = ap.parse_args(argv)
 
-    from actvh.config_check import load_config
+    from actvh.pipeline.config_check import load_config
     from actvh.igr.numerics import resolve_blas
     from actvh.igr.grid import GRID_LIPSCHITZ, band_sdf_grid, sdf_grid
     from actvh.igr.network import load_model

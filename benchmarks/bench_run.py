@@ -48,24 +48,24 @@ from pathlib import Path
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from actvh.run_account import (  # noqa: E402
+from actvh.analysis.run_account import (  # noqa: E402
     STEP_PHASES, completions_headline, cost_by_touches, finished_episodes, phase_account, read_benchmarks,
     rule_summary)
 
 #: What each kind of job imports before it does any work (its adapter's and the library's imports).
 STARTUP_IMPORTS = {
-    "prepare_object": "import trimesh, actvh.dataset",
-    "sample_object": "import trimesh, actvh.dataset",
-    "dataset_manifest": "import pandas, actvh.dataset",
+    "prepare_object": "import trimesh, actvh.data.dataset",
+    "sample_object": "import trimesh, actvh.data.dataset",
+    "dataset_manifest": "import pandas, actvh.data.dataset",
     "train_igr": "import torch, actvh.igr, actvh.igr.train",
     "sim_collision": "import mujoco, trimesh, coacd, actvh.sim",
     "sim_scene": "import mujoco, trimesh, actvh.sim",
-    "episode": "import torch, open3d, mujoco, mink, actvh.episode, actvh.igr, actvh.sim, actvh.policies",
-    "long_episode": "import torch, open3d, mujoco, mink, actvh.episode, actvh.igr, actvh.sim, actvh.policies",
-    "reconstruct_episode": "import open3d, sklearn.gaussian_process, actvh.methods, actvh.gpis",
+    "episode": "import torch, open3d, mujoco, mink, actvh.episode.run, actvh.igr, actvh.sim, actvh.policies",
+    "long_episode": "import torch, open3d, mujoco, mink, actvh.episode.run, actvh.igr, actvh.sim, actvh.policies",
+    "reconstruct_episode": "import open3d, sklearn.gaussian_process, actvh.methods, actvh.shape.gpis",
     "reconstruct_long_episode": "import open3d, actvh.methods",
     "grasp_episode": "import mujoco, mink, trimesh, actvh.grasping",
-    "figures": "import matplotlib.pyplot, pandas, trimesh, actvh.figures",
+    "figures": "import matplotlib.pyplot, pandas, trimesh, actvh.analysis.figures",
 }
 
 

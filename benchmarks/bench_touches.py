@@ -105,8 +105,8 @@ def variance_error(ep_dir: Path, k: int, truth_world) -> dict:
     """
     from scipy import ndimage
 
-    from actvh import episode_files as files
-    from actvh import uncertainty
+    from actvh.data import episode_files as files
+    from actvh.shape import uncertainty
 
     u = np.load(ep_dir / files.uncertainty(k))
     var, occ = u["variance"].astype(float), u["occupied"]
@@ -136,11 +136,12 @@ def run_one(task: dict) -> str:
 
     import trimesh
 
-    from actvh import episode_files as files
-    from actvh import igr, metrics, sim
-    from actvh.episode import run_episode
-    from actvh.sample import sample_points
-    from actvh.touch_cloud import read_cloud
+    from actvh.data import episode_files as files
+    from actvh import igr, sim
+    from actvh.core import metrics
+    from actvh.episode.run import run_episode
+    from actvh.core.sample import sample_points
+    from actvh.shape.touch_cloud import read_cloud
 
     logging.basicConfig(level=logging.WARNING)
     out = Path(task["out"])
@@ -210,7 +211,7 @@ def collect(out_root: Path) -> pd.DataFrame:
 def summary(df: pd.DataFrame, touches: int, baseline: str = "all") -> str:
     """Markdown tables: per variant, IGR and hull Chamfer / Jaccard at k = 0 and k = N for each policy,
     the paired Act-VH minus random difference at k = N, the variance-error statistics and the times."""
-    from actvh.stats import paired_table
+    from actvh.analysis.stats import paired_table
 
     lines = [f"CPU: {cpu_flags()}; episodes one torch thread each", ""]
     lines.append("| variant | method | policy | Chamfer k=0 (mm) | Chamfer k=N | drop | Jaccard k=0 | Jaccard k=N "
@@ -263,7 +264,7 @@ def summary(df: pd.DataFrame, touches: int, baseline: str = "all") -> str:
 def variant_pairs(df: pd.DataFrame, touches: int, baseline: str = "all") -> list[str]:
     """Markdown: each variant minus ``baseline`` on the same (policy, run, rep), after k = 1..N touches:
     mean difference, bootstrap 95 % CI, Wilcoxon p and wins (Chamfer lower / Jaccard higher)."""
-    from actvh.stats import paired_table
+    from actvh.analysis.stats import paired_table
 
     if baseline not in set(df["variant"]):
         return []

@@ -34,7 +34,7 @@ def main(argv=None) -> int:
 
     import torch
 
-    from actvh.config_check import load_config
+    from actvh.pipeline.config_check import load_config
     from actvh.igr import build_network, igr_loss, precision
     from actvh.igr.loss import LossWeights, eikonal_points
     from actvh.igr.train import load_training_samples, training_config

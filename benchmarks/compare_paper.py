@@ -24,8 +24,8 @@ from pathlib import Path
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from actvh.comparison import ORACLE, POLICIES, RANDOMS, policy_table, table_markdown  # noqa: E402
-from actvh.stats import clustered_table, paired_table, per_run_table, stronger_random  # noqa: E402
+from actvh.analysis.comparison import ORACLE, POLICIES, RANDOMS, policy_table, table_markdown  # noqa: E402
+from actvh.analysis.stats import clustered_table, paired_table, per_run_table, stronger_random  # noqa: E402
 
 PAPER = {
     "actvh_vs_random": ("Act-VH: about 10-20 % higher Jaccard than random touches and over 5 mm lower Chamfer "
@@ -60,7 +60,7 @@ def long_levelling(metrics: pd.DataFrame, folder: str, method: str = "igr", tol_
 
 
 def object_level(metrics: pd.DataFrame, k: int, ref: str | None, methods=("igr", "hull")) -> None:
-    """The object-level table per method (:func:`actvh.comparison.policy_table`): one row per policy
+    """The object-level table per method (:func:`actvh.analysis.comparison.policy_table`): one row per policy
     present, object means after 0 and ``k`` touches, the difference to ``ref`` per object and per pair,
     and the share of the ``ref``-to-oracle gap."""
     absent = [p for p in POLICIES if p not in set(metrics.policy)]

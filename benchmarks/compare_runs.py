@@ -6,7 +6,7 @@
 Both tables are ``results/metrics.csv`` of the workflow. Each (policy, run, repetition, method)
 after k touches is one pair; the printed difference is after minus before (Chamfer in mm: negative
 is better; Jaccard: positive is better), with the bootstrap 95 % interval, the Wilcoxon signed-rank
-p and how many pairs improved (:func:`actvh.stats.paired_comparison`). Failed rows leave their pair
+p and how many pairs improved (:func:`actvh.analysis.stats.paired_comparison`). Failed rows leave their pair
 out; ``n`` counts the pairs used.
 """
 
@@ -21,7 +21,7 @@ import pandas as pd
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from actvh.stats import paired_table  # noqa: E402
+from actvh.analysis.stats import paired_table  # noqa: E402
 
 
 def compare(before: pd.DataFrame, after: pd.DataFrame, policies: list[str], methods: list[str],

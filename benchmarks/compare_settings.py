@@ -1,4 +1,4 @@
-"""Settings compared on the same runs: the paired, object-clustered table of actvh.comparison.settings_table.
+"""Settings compared on the same runs: the paired, object-clustered table of actvh.analysis.comparison.settings_table.
 
     python benchmarks/compare_settings.py --k 5 --method igr \\
         default=/tmp/val/results/metrics.csv clip=/tmp/clip/results/metrics.csv
@@ -13,7 +13,7 @@ from pathlib import Path
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from actvh.comparison import settings_markdown, settings_table  # noqa: E402
+from actvh.analysis.comparison import settings_markdown, settings_table  # noqa: E402
 
 
 def main() -> None:

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from actvh.stats import object_of  # noqa: E402
+from actvh.analysis.stats import object_of  # noqa: E402
 
 
 def touch_rows(results: Path, policies: list[str] | None) -> pd.DataFrame:

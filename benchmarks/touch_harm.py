@@ -32,10 +32,10 @@ import numpy as np
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from actvh import episode_files as files  # noqa: E402
-from actvh.free_space import FreePaths  # noqa: E402
+from actvh.data import episode_files as files  # noqa: E402
+from actvh.shape.free_space import FreePaths  # noqa: E402
 from actvh.methods import load_mesh  # noqa: E402
-from actvh.touch_cloud import read_cloud  # noqa: E402
+from actvh.shape.touch_cloud import read_cloud  # noqa: E402
 
 FEATURES = ["depth_mm", "path_inside_mm", "camera_gap_mm", "outside_box", "scale_ratio"]
 

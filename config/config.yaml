@@ -8,7 +8,7 @@
 # The split (docs/igr.md, "The split"): the paper's YCB test objects (protocol.md) and their rotated
 # variants, looked at once per session by the final study; validation objects, on which settings are
 # chosen (config/validation.yaml runs them); training uses every other YCB object except members of a
-# test or validation object's family (actvh/families.py: the 065-* cups, the clamps 051 and 052).
+# test or validation object's family (actvh/data/families.py: the 065-* cups, the clamps 051 and 052).
 train_objects:
   - 007_tuna_fish_can
   - 009_gelatin_box

@@ -1,4 +1,4 @@
-"""Tests of actvh.assets (robosuite's asset files without robosuite) and of the declared dependencies."""
+"""Tests of actvh.data.assets (robosuite's asset files without robosuite) and of the declared dependencies."""
 
 import ast
 import importlib.metadata
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from actvh import assets
+from actvh.data import assets
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -88,7 +88,7 @@ def test_root_search_order(tmp_path, monkeypatch):
     assert assets.robosuite_root() == cache
     monkeypatch.setattr(assets, "default_cache_dir", lambda: tmp_path / "none")
     monkeypatch.setattr(assets.importlib.util, "find_spec", lambda name: None)
-    with pytest.raises(FileNotFoundError, match=r"-m actvh\.assets"):
+    with pytest.raises(FileNotFoundError, match=r"-m actvh\.data\.assets"):
         assets.robosuite_root()
 
 

@@ -1,7 +1,7 @@
 """Damaged files and bad numbers never pass silently (issue 34): one test per kind of file or value.
 
 Each kind: a whole file reads, a damaged one (truncated, wrong columns, non-finite) raises one line
-naming the file and how to rebuild it, and ``python -m actvh.files verify`` lists it.
+naming the file and how to rebuild it, and ``python -m actvh.core.files verify`` lists it.
 """
 
 import json
@@ -15,8 +15,8 @@ import torch
 import trimesh
 import yaml
 
-from actvh import files
-from actvh.files import DamagedFile
+from actvh.core import files
+from actvh.core.files import DamagedFile
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -29,7 +29,7 @@ def _cut(path: Path, keep: int | float) -> Path:
 
 
 def _cloud(path: Path, n: int = 400) -> tuple[np.ndarray, np.ndarray]:
-    from actvh.touch_cloud import write_cloud
+    from actvh.shape.touch_cloud import write_cloud
 
     g = np.random.default_rng(0)
     pts, nrm = g.normal(size=(n, 3)) * 0.03 + [0.6, 0, 0.05], g.normal(size=(n, 3))
@@ -96,7 +96,7 @@ def test_wrong_shape_columns_and_values_are_named(tmp_path):
         pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.random.default_rng(0).random((50, 3))))
         o3d.io.write_point_cloud(str(tmp_path / "n.ply"), pcd)
         files.read_cloud(tmp_path / "n.ply")
-    from actvh.touch_cloud import write_cloud
+    from actvh.shape.touch_cloud import write_cloud
 
     pts = np.random.default_rng(0).random((50, 3))
     pts[3] = np.nan
@@ -151,7 +151,7 @@ def test_an_episode_cloud_and_a_metrics_table_are_checked_where_read(tmp_path):
 
 
 def test_a_damaged_model_stops_the_workflow_before_any_episode_and_a_checkpoint_starts_over(tmp_path, caplog):
-    from actvh.config_check import ConfigError, check_trained_model
+    from actvh.pipeline.config_check import ConfigError, check_trained_model
     from actvh.igr import load_model
     from actvh.igr.train import _resume
 
@@ -175,7 +175,7 @@ def test_a_damaged_model_stops_the_workflow_before_any_episode_and_a_checkpoint_
 
 # --------------------------------------------------------------------------- meshes at the dataset stage
 def test_a_nan_vertex_and_sizes_outside_the_range_are_excluded_at_the_dataset_stage():
-    from actvh import dataset as ds
+    from actvh.data import dataset as ds
 
     box = trimesh.creation.box(extents=(0.1, 0.08, 0.06))
     v = box.vertices.copy()
@@ -190,7 +190,7 @@ def test_a_nan_vertex_and_sizes_outside_the_range_are_excluded_at_the_dataset_st
 
 
 def test_a_truncated_mesh_file_is_named(tmp_path):
-    from actvh import dataset as ds
+    from actvh.data import dataset as ds
 
     trimesh.creation.icosphere(radius=0.05).export(tmp_path / "ball.stl")
     _cut(tmp_path / "ball.stl", 0.7)
@@ -200,7 +200,7 @@ def test_a_truncated_mesh_file_is_named(tmp_path):
 
 # --------------------------------------------------------------------------- runs and config values
 def test_runs_are_compared_as_runs():
-    from actvh.dataset import check_split
+    from actvh.data.dataset import check_split
 
     known = {"004_sugar_box", "014_lemon"}
     problems = check_split([], ["004_sugar_box", "014_lemon@y90", "004_sugar_box@r0"], known)
@@ -211,8 +211,8 @@ def test_runs_are_compared_as_runs():
 
 
 def test_a_whole_float_of_an_integer_key_is_the_integer():
-    from actvh.config_check import load_config, normalise_integers
-    from actvh.provenance import episode_params
+    from actvh.pipeline.config_check import load_config, normalise_integers
+    from actvh.pipeline.provenance import episode_params
 
     cfg = {"touches": 2.0, "repetitions": 3, "episodes": {"table_margin_m": 1.0}, "figures": {"summary_touches": [2.0]}}
     normalise_integers(cfg)
@@ -281,8 +281,8 @@ def test_candidates_are_finite_where_they_leave_the_policy():
 
 # --------------------------------------------------------------------------- the robot entry point
 def test_clouds_and_contacts_are_checked_in_metres():
-    from actvh.next_touch import InputError, TouchRow, check_touch_rows, cloud_problem
-    from actvh.step import Camera
+    from actvh.episode.next_touch import InputError, TouchRow, check_touch_rows, cloud_problem
+    from actvh.episode.step import Camera
 
     g = np.random.default_rng(0)
     d = g.normal(size=(600, 3))
@@ -308,7 +308,7 @@ def test_next_touch_command_gives_one_line_and_exit_2(tmp_path, capsys, monkeypa
     raises (no traceback, exit 2)."""
     from actvh import igr
     from actvh.cli import main
-    from actvh.touch_cloud import write_cloud
+    from actvh.shape.touch_cloud import write_cloud
 
     tiny = {"latent_size": 4, "width": 16, "depth": 2, "skip_in": [], "epochs": 2, "shapes_per_batch": 1,
             "points_per_shape": 64, "points_pool": 256, "precision": "fp32", "checkpoint_every": 100, "seed": 0,

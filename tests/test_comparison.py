@@ -1,10 +1,10 @@
-"""The study's policy comparison (actvh.comparison): rows, baseline, gap and figure on synthetic metrics."""
+"""The study's policy comparison (actvh.analysis.comparison): rows, baseline, gap and figure on synthetic metrics."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from actvh.comparison import comparison_markdown, policy_curves, policy_curves_figure, policy_table
+from actvh.analysis.comparison import comparison_markdown, policy_curves, policy_curves_figure, policy_table
 
 #: (policy, Chamfer after 5 touches relative to random): the oracle best, random_free a little better
 EFFECT = {"actvh": -1.0, "random": 0.0, "random_free": -0.5, "oracle": -3.0, "gpis": 1.0}
@@ -61,7 +61,7 @@ def test_curves_average_objects_first_and_the_figure_draws_every_policy():
 
 
 def test_settings_are_compared_per_policy_on_the_same_runs_and_per_group():
-    from actvh.comparison import settings_markdown, settings_table
+    from actvh.analysis.comparison import settings_markdown, settings_table
 
     base = _metrics(0)
     worse_ep = (base.policy == "random") & (base.touches == 5) & (base.run == "a")

@@ -1,11 +1,11 @@
-"""Start-up checks of the configuration (actvh.config_check) that the schema cannot express."""
+"""Start-up checks of the configuration (actvh.pipeline.config_check) that the schema cannot express."""
 
 import shutil
 
 import pytest
 import yaml
 
-from actvh.config_check import (
+from actvh.pipeline.config_check import (
     ConfigError, check_config, check_lists, check_pretrained, load_config, resolve_custom_objects, resolve_pretrained,
 )
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import trimesh
 
-from actvh import dataset as ds
-from actvh.config_check import ConfigError, check_config
-from actvh.frame import NormFrame
-from actvh.sample import sample_points, sample_surface
+from actvh.data import dataset as ds
+from actvh.pipeline.config_check import ConfigError, check_config
+from actvh.core.frame import NormFrame
+from actvh.core.sample import sample_points, sample_surface
 
 
 def _unmerged(mesh):
@@ -106,7 +106,7 @@ def test_families_and_runs():
     assert ds.family("065-h_cups") == ds.family("065-a_cups") == "065"
     assert ds.family("036_wood_block") == "036"
     assert ds.family("my_mug") == "my_mug"
-    # the same object at another size or variant, numbered apart by YCB (actvh/families.py)
+    # the same object at another size or variant, numbered apart by YCB (actvh/data/families.py)
     assert ds.family("050_medium_clamp") == ds.family("051_large_clamp") == ds.family("052_extra_large_clamp")
     assert ds.family("043_phillips_screwdriver") == ds.family("044_flat_screwdriver")
     assert ds.family("040_large_marker") == ds.family("041_small_marker")

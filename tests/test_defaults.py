@@ -7,7 +7,9 @@ import inspect
 import pytest
 import yaml
 
-from actvh import episode, gpis, metrics, touch_cloud, uncertainty
+from actvh.episode import run as episode
+from actvh.shape import gpis, touch_cloud, uncertainty
+from actvh.core import metrics
 from actvh.methods import available_methods, get_method
 from actvh.policies import actvh as actvh_policy
 from actvh.policies import gpis_policy, oracle, random_policy
@@ -87,4 +89,4 @@ def test_methods(schema):
     block = schema_defaults(schema["method_params"])
     for name in available_methods():
         assert_same(get_method(name).params, block[name], f"method_params.{name}")
-    assert_same(gpis.DEFAULTS, block["gpis"], "method_params.gpis (actvh.gpis)")
+    assert_same(gpis.DEFAULTS, block["gpis"], "method_params.gpis (actvh.shape.gpis)")

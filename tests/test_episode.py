@@ -12,10 +12,10 @@ import torch
 import trimesh
 
 from actvh import igr
-from actvh.episode import (completion_normals, CSV_COLUMNS, TIMING_COLUMNS, ObjectNotSeenError, episode_seed,
+from actvh.episode.run import (completion_normals, CSV_COLUMNS, TIMING_COLUMNS, ObjectNotSeenError, episode_seed,
                            episode_settings, run_episode, run_episode_from_files, sub_seed)
 from actvh.sim import build_scene
-from actvh.touch_cloud import read_cloud
+from actvh.shape.touch_cloud import read_cloud
 from conftest import TINY_BOX, TINY_BOX_IGR, TINY_SIM
 
 TINY = {**TINY_BOX_IGR,
@@ -116,7 +116,7 @@ def test_a_frame_is_refit_only_when_a_touch_lies_outside_it():
     """refit_frame 'outside': the previous frame (centre 0, the cube [-1, 1]^3 spanning 20 cm) is kept while
     every touch point lies in it, and re-estimated once one lies beyond it; true and false as they say."""
     from actvh.igr import NormFrame
-    from actvh.step import Cloud, refits_frame
+    from actvh.episode.step import Cloud, refits_frame
 
     frame = NormFrame(np.zeros(3), 10.0)
     camera = np.random.default_rng(0).uniform(-0.09, 0.09, (50, 3))
@@ -196,7 +196,7 @@ def test_an_object_the_camera_does_not_see_fails_naming_it(tiny_model, tmp_path)
 def test_seeds_are_stable_across_processes_and_differ_per_run_and_repetition_not_per_policy():
     seeds = {episode_seed(0, r, k) for r in ("a", "a@y90") for k in (0, 1)}
     assert len(seeds) == 4
-    code = "from actvh.episode import episode_seed; print(episode_seed(0, '021_bleach_cleanser@y90', 2))"
+    code = "from actvh.episode.run import episode_seed; print(episode_seed(0, '021_bleach_cleanser@y90', 2))"
     outs = set()
     for hs in ("1", "2"):
         env = {**os.environ, "PYTHONHASHSEED": hs}
@@ -254,7 +254,7 @@ def test_a_failed_episode_leaves_no_files_of_the_previous_run(tiny_model_path, t
 def test_an_excluded_object_is_refused_before_anything_loads(tmp_path):
     """A test object that cleaning excluded (an open bowl) gets no episode: the manifest's reason,
     before the model (missing here) or the mesh is read; the folder holds no episode file."""
-    from actvh.dataset import ObjectError, prepare_object
+    from actvh.data.dataset import ObjectError, prepare_object
 
     open_bowl = trimesh.creation.icosphere(subdivisions=2, radius=0.04)
     open_bowl.update_faces(open_bowl.triangles_center[:, 2] < 0.03)  # the cap off: a hole no filling closes
@@ -279,7 +279,7 @@ def test_the_policies_of_an_episode_run_with_denormals_kept(tiny_model_path, tmp
     """The workflow's entry point flushes denormals to zero only inside the network's work: the
     policy's geometry (scipy KD-trees, MeanShift, trimesh; it crashed under flush-to-zero) and the
     steps between them run in the default floating-point mode, which is restored at the end."""
-    import actvh.episode as E
+    import actvh.episode.run as E
 
     seen = []
     make = E.make_policy
@@ -353,7 +353,7 @@ def test_the_mean_reconstruction_runs_every_chain_and_meshes_their_mean_sdf(tiny
     """igr.completion.reconstruction mean: a random episode (no variance) runs all three chains, chain 0 the
     same as under chain; the k = 0 occupancy is the sign of the mean of the chains' SDFs, each evaluated
     in its own frame; the mean differs from chain 0's own surface."""
-    from actvh.step import Camera, Cloud, chain_offsets, run_step
+    from actvh.episode.step import Camera, Cloud, chain_offsets, run_step
 
     out = tmp_path / "random" / "tiny_box" / "0"
     mean = SETTINGS.replace(reconstruction="mean")
@@ -387,7 +387,7 @@ def test_common_seed_completes_the_same_cloud_alike_at_every_step(tiny_model, bo
     """igr.completion.common_seed: step k's completion draws with step 0's seed, so the same cloud completed
     at k = 1 and k = 2 from the same previous state gives the same latents; without it the two steps draw
     their own seeds and differ."""
-    from actvh.step import Camera, Cloud, CompletionState, completion_seed, run_step
+    from actvh.episode.step import Camera, Cloud, CompletionState, completion_seed, run_step
 
     out = tmp_path / "random" / "tiny_box" / "0"
     info = run_episode(box_scene, tiny_model, "random", out, run="tiny_box", rep=0, touches=0,

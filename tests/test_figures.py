@@ -1,4 +1,4 @@
-"""Tests of actvh.figures: curves and summary numbers, PNG + PDF output, and the figure rules."""
+"""Tests of actvh.analysis.figures: curves and summary numbers, PNG + PDF output, and the figure rules."""
 
 import sys
 from pathlib import Path
@@ -11,7 +11,7 @@ import trimesh
 from workflow_utils import run_snakemake
 from PIL import Image
 
-from actvh import figures as F
+from actvh.analysis import figures as F
 from actvh.methods import evaluate_episode, get_method
 
 sys.path.insert(0, str(Path(__file__).parent))

@@ -5,7 +5,7 @@ import pytest
 import torch
 import trimesh
 
-from actvh.free_space import FreePaths, free_segment, outside_hull, segment_distances, unit, voxels_near_paths
+from actvh.shape.free_space import FreePaths, free_segment, outside_hull, segment_distances, unit, voxels_near_paths
 from actvh.igr import CompletionSettings, FreeSegments, IGRModel, IGRNetwork, NormFrame, Observation, complete, igr_loss
 from actvh.igr.loss import LossWeights
 from actvh.policies import PolicyState, make_policy
@@ -208,7 +208,7 @@ def test_schema_defaults_match_the_library(repo):
 
 
 def test_the_completion_clips_its_paths_at_the_camera_points_only(rng):
-    from actvh.step import Cloud, completion_segments
+    from actvh.episode.step import Cloud, completion_segments
 
     camera = rng.uniform(-0.05, 0.05, size=(300, 3))
     touch = np.array([[0.3, 0.0, 0.0]])  # a touch far out: not part of the camera's hull

@@ -1,10 +1,10 @@
-"""Tests of actvh.gpis: a GPIS fitted to a sphere must reproduce it, with sensible uncertainty."""
+"""Tests of actvh.shape.gpis: a GPIS fitted to a sphere must reproduce it, with sensible uncertainty."""
 
 import numpy as np
 import pytest
 import trimesh
 
-from actvh.gpis import DEFAULTS, GPISError, fit_gpis, subsample_indices
+from actvh.shape.gpis import DEFAULTS, GPISError, fit_gpis, subsample_indices
 
 CENTRE = np.array([0.4, -0.1, 0.06])
 RADIUS = 0.05
@@ -110,7 +110,7 @@ def test_exponential_lml_matches_scikit_learn():
     from sklearn.gaussian_process import GaussianProcessRegressor
     from sklearn.gaussian_process.kernels import ConstantKernel, Matern
 
-    from actvh.gpis import exponential_lml
+    from actvh.shape.gpis import exponential_lml
 
     rng = np.random.default_rng(3)
     x = rng.normal(size=(120, 3))

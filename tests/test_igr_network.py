@@ -90,7 +90,7 @@ SHIPPED = __import__("pathlib").Path(__file__).resolve().parents[1] / "models" /
 def test_shipped_checkpoint_matches_the_default_config():
     import json
 
-    from actvh.config_check import load_config
+    from actvh.pipeline.config_check import load_config
 
     root = SHIPPED.parents[1]
     igr = load_config(root / "config" / "config.yaml")["igr"]

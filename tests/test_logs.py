@@ -8,7 +8,7 @@ from workflow_utils import REPO
 
 def test_an_uncaught_error_prints_its_reason_on_the_console_and_the_traceback_in_the_log(tmp_path):
     log = tmp_path / "job.log"
-    code = ("from actvh.logs import setup_logging\n"
+    code = ("from actvh.pipeline.logs import setup_logging\n"
             f"setup_logging({str(log)!r})\n"
             "raise ValueError('object box: too big\\nsecond line')\n")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=120)

@@ -58,9 +58,9 @@ def write_cloud(path, pts, nrm):
 
 def make_episode(folder: Path, touches: int = 2, igr_fail_k=(1,), seed=0) -> Path:
     """A synthetic episode folder in the layout of docs/architecture.md ("episodes"): every file an
-    episode writes (actvh.episode_files), so that the workflow's rules find all their inputs."""
-    from actvh.episode import CSV_COLUMNS, TIMING_COLUMNS
-    from actvh.free_space import FreePaths
+    episode writes (actvh.data.episode_files), so that the workflow's rules find all their inputs."""
+    from actvh.episode.run import CSV_COLUMNS, TIMING_COLUMNS
+    from actvh.shape.free_space import FreePaths
 
     folder.mkdir(parents=True, exist_ok=True)
     box = true_box()
@@ -101,7 +101,7 @@ def make_episode(folder: Path, touches: int = 2, igr_fail_k=(1,), seed=0) -> Pat
 def test_make_episode_writes_every_file_an_episode_declares(tmp_path):
     """The fabricated episodes of these tests (and of test_figures) hold every file the workflow
     declares for an episode, so the rules that read episodes find all their inputs."""
-    from actvh.episode_files import PATTERNS, declared_files
+    from actvh.data.episode_files import PATTERNS, declared_files
 
     folder = make_episode(tmp_path / "ep", touches=2)
     names = declared_files(2)
@@ -402,7 +402,7 @@ def test_a_shorter_episode_leaves_no_stale_meshes(tmp_path):
 def test_the_reconstruction_folder_of_an_episode_folder():
     from pathlib import Path
 
-    from actvh.episode_files import reconstruction_dir
+    from actvh.data.episode_files import reconstruction_dir
 
     assert reconstruction_dir("results/episodes/actvh/021_bleach_cleanser@y90/2") == \
         Path("results/reconstructions/actvh/021_bleach_cleanser@y90/2")

@@ -1,4 +1,4 @@
-"""Tests of actvh.metrics against point-cloud-utils, brute force and analytic values."""
+"""Tests of actvh.core.metrics against point-cloud-utils, brute force and analytic values."""
 
 import numpy as np
 import point_cloud_utils as pcu
@@ -6,8 +6,8 @@ import pytest
 import trimesh
 from scipy.spatial.distance import cdist
 
-from actvh import metrics as M
-from actvh.sample import sample_points
+from actvh.core import metrics as M
+from actvh.core.sample import sample_points
 
 
 def sphere(r, centre=(0, 0, 0), sub=5):

@@ -14,10 +14,10 @@ import yaml
 
 from actvh import igr
 from actvh.cli import main
-from actvh.config_check import ConfigError, load_config
-from actvh.episode import run_episode
-from actvh.next_touch import InputError, read_touches_csv, workspace_reachable
-from actvh.touch_cloud import read_cloud
+from actvh.pipeline.config_check import ConfigError, load_config
+from actvh.episode.run import run_episode
+from actvh.episode.next_touch import InputError, read_touches_csv, workspace_reachable
+from actvh.shape.touch_cloud import read_cloud
 from conftest import TINY_BOX, TINY_BOX_IGR, TINY_SIM
 
 TINY = {**TINY_BOX_IGR,
@@ -206,7 +206,7 @@ def test_command_errors_are_one_line_naming_the_file(tiny_model_path, tmp_path, 
 @pytest.fixture
 def sphere_cloud(tmp_path):
     """The visible half of a 5 cm sphere on the table, as a PLY (metres), seen from +x."""
-    from actvh.touch_cloud import write_cloud
+    from actvh.shape.touch_cloud import write_cloud
 
     g = np.random.default_rng(1)
     d = g.normal(size=(3000, 3))
@@ -223,7 +223,7 @@ def test_filter_cloud_gives_a_raw_cloud_the_simulated_cloud_stage(tiny_model_pat
     the duplicates merge in the voxels, the strays go, and the record says how many points came in."""
     from actvh.sim.camera import filter_cloud
     from actvh.sim.config import resolve_sim_config
-    from actvh.touch_cloud import write_cloud
+    from actvh.shape.touch_cloud import write_cloud
 
     pts, nrm = read_cloud(sphere_cloud)
     stray = np.array([0.6, 0.0, 0.05]) + np.array([[0.0, 0.1, 0.05]]) + np.random.default_rng(2).normal(0, 1e-3, (5, 3))

@@ -1,4 +1,4 @@
-"""Objects a touch can move (sim.object.free) and how the robot notices (actvh.object_motion)."""
+"""Objects a touch can move (sim.object.free) and how the robot notices (actvh.episode.object_motion)."""
 
 import csv
 import json
@@ -8,8 +8,8 @@ import pytest
 import trimesh
 
 from actvh import igr
-from actvh.episode import episode_settings, run_episode
-from actvh.object_motion import ObjectFrame, PosedPlanner, check_settings, displacement_mm, register
+from actvh.episode.run import episode_settings, run_episode
+from actvh.episode.object_motion import ObjectFrame, PosedPlanner, check_settings, displacement_mm, register
 from actvh.sim import build_scene
 from conftest import TINY_BOX, TINY_BOX_IGR, TINY_SIM
 
@@ -125,7 +125,7 @@ class _Side:
 @pytest.mark.parametrize("handling", ["ignore", "stop", "reregister"])
 def test_an_episode_with_a_free_object_records_and_handles_the_move(tiny_model, light_scene, tmp_path, monkeypatch,
                                                                      handling):
-    import actvh.episode as episode
+    import actvh.episode.run as episode
 
     monkeypatch.setattr(episode, "make_policy", lambda *a, **k: _Side())
     out = tmp_path / handling

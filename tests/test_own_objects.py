@@ -9,8 +9,8 @@ import pytest
 import trimesh
 import yaml
 
-from actvh import dataset as ds
-from actvh.config_check import check_config, check_lists
+from actvh.data import dataset as ds
+from actvh.pipeline.config_check import check_config, check_lists
 
 from conftest import REPO
 

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import trimesh
 
-from actvh import uncertainty as U
-from actvh.frame import to_metres, to_norm
+from actvh.shape import uncertainty as U
+from actvh.core.frame import to_metres, to_norm
 from actvh.policies import POLICIES, PolicyState, TouchCandidate, make_policy
 from actvh.policies.gpis_policy import heuristic_candidates
-from actvh.touch_cloud import touch_disc
+from actvh.shape.touch_cloud import touch_disc
 
 R, B = 40, 1.2
 CENTRE = np.array([0.5, 0.0, 0.04])
@@ -280,7 +280,7 @@ def denormals_survive() -> bool:
 
 
 def run_policy_geometry() -> dict:
-    """Every policy's geometry (MeanShift clustering and KD-trees of actvh.uncertainty, trimesh
+    """Every policy's geometry (MeanShift clustering and KD-trees of actvh.shape.uncertainty, trimesh
     closest-point queries, even surface sampling, the GPIS fit) on each of :func:`_shapes`, in the
     floating-point mode an episode runs its policies in: after the network's work (which flushes
     denormals inside igr.denormals_flushed only). Returns candidates per (shape, policy)."""
@@ -453,7 +453,7 @@ def test_a_user_policy_is_found_built_and_checked(tmp_path, monkeypatch):
 
 
 def test_episode_params_of_a_user_policy_and_unchanged_builtin_blocks():
-    from actvh.provenance import episode_params
+    from actvh.pipeline.provenance import episode_params
 
     eps = {"seed": 0, "threads": 1, "actvh": {"fallback": True}, "random": {}, "uncertainty_policies": ["actvh"]}
     builtin = episode_params(eps, "actvh", {"top_first": {"max_candidates": 2}}, ["mypolicies"])
@@ -516,7 +516,7 @@ def test_workflow_runs_a_user_policy(tmp_path):
 
 def test_the_planning_modules_name_the_registry_s_built_in_policies():
     from actvh.policies import BUILTIN_POLICIES
-    from actvh.provenance import POLICY_BLOCKS
+    from actvh.pipeline.provenance import POLICY_BLOCKS
 
     assert POLICY_BLOCKS == tuple(BUILTIN_POLICIES)
 
@@ -571,7 +571,7 @@ def test_evidence_settings_are_checked():
 # ------------------------------------------------------------------ a fair comparison: random_free, actvh_paper, oracle
 def _free_paths_through_the_front():
     """A free path through the -x face's centre, 3 cm in radius (it covers most of that face)."""
-    from actvh.free_space import FreePaths
+    from actvh.shape.free_space import FreePaths
 
     seg = np.array([[CENTRE + [-0.12, 0, 0], CENTRE + [-0.03, 0, 0]]])
     return FreePaths(0.03, seg, k=[0], attempt=[0], contact=[False])
@@ -765,7 +765,7 @@ def test_a_costly_policy_runs_fewer_repetitions_paired_with_the_first_ones(tmp_p
 
 # ------------------------------------------------------------------ retries go elsewhere than a failed attempt
 def test_failed_paths_are_the_sweeps_without_contact_and_the_table_hits():
-    from actvh.free_space import FreePaths
+    from actvh.shape.free_space import FreePaths
 
     state = make_state(*camera_cloud())
     assert state.failed_paths_m(0.01).shape == (0, 2, 3)
@@ -796,7 +796,7 @@ def test_spread_candidates_puts_a_retry_away_from_failed_paths_and_earlier_candi
 
 @pytest.mark.parametrize("name,settings", [("actvh", {}), ("random_free", {"max_checks": 4000})])
 def test_a_retry_after_a_failed_attempt_goes_elsewhere(name, settings):
-    from actvh.free_space import FreePaths
+    from actvh.shape.free_space import FreePaths
 
     pts, nrm = camera_cloud()
     state = make_state(pts, nrm, reach=lambda t, a: True)
@@ -814,7 +814,7 @@ def test_a_retry_after_a_failed_attempt_goes_elsewhere(name, settings):
                                  contact=[False])
     assert not state.on_free_path(t)
     again_on = on.propose(state, np.random.default_rng(3))
-    from actvh.free_space import segment_distances
+    from actvh.shape.free_space import segment_distances
 
     assert segment_distances(again_on[0].target_m[None], state.free_paths.segments_m)[0] >= 0.05
     assert on.last_info["failed_paths"] == 1 and on.last_info["gathered"] > len(again_on) // 3

@@ -10,7 +10,7 @@ import copy
 import pytest
 import trimesh
 
-from actvh import provenance
+from actvh.pipeline import provenance
 from workflow_utils import fake_finished_run, planned_jobs, run_snakemake
 
 BASE = {
@@ -170,7 +170,7 @@ def test_a_smaller_metrics_table_is_reported_and_the_previous_one_kept(finished,
 
 
 def test_resources_are_their_own_block_and_a_key_that_no_longer_exists_is_named(tmp_path):
-    from actvh.config_check import ConfigError, load_config
+    from actvh.pipeline.config_check import ConfigError, load_config
 
     old = tmp_path / "old.yaml"
     old.write_text("igr: {threads: 2}\n")

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from actvh.rotations import TRAINING_ROTATIONS, rotation_matrix
+from actvh.core.rotations import TRAINING_ROTATIONS, rotation_matrix
 
 
 def test_sixteen_distinct_proper_rotations():

@@ -1,11 +1,11 @@
-"""actvh.run_account: where a run's time went, from a results/ tree written the way the workflow writes it."""
+"""actvh.analysis.run_account: where a run's time went, from a results/ tree written the way the workflow writes it."""
 import json
 
 import pandas as pd
 import pytest
 
-from actvh.run_account import (TRIALS_PHASE, cost_by_touches, cost_markdown, cost_tables, phase_account, policy_costs,
-                                read_benchmarks)
+from actvh.analysis.run_account import (TRIALS_PHASE, cost_by_touches, cost_markdown, cost_tables, phase_account,
+                                         policy_costs, read_benchmarks)
 
 BENCH_HEAD = "s\th:m:s\tmax_rss\tmax_vms\tmax_uss\tmax_pss\tio_in\tio_out\tmean_load\tcpu_time\n"
 

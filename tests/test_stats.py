@@ -2,7 +2,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from actvh.stats import (clustered_comparison, clustered_table, gap_share, object_of, paired_comparison,
+from actvh.analysis.stats import (clustered_comparison, clustered_table, gap_share, object_of, paired_comparison,
                          paired_table, per_run_table, stronger_random)
 
 

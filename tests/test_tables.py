@@ -1,8 +1,8 @@
-"""actvh.tables: a results table is never replaced by a smaller one without a word."""
+"""actvh.analysis.tables: a results table is never replaced by a smaller one without a word."""
 
 import pandas as pd
 
-from actvh.tables import replace_table
+from actvh.analysis.tables import replace_table
 
 
 def _table(policies, methods=("igr", "hull")):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from actvh.touch_cloud import disc_size, read_cloud, touch_disc, write_cloud
+from actvh.shape.touch_cloud import disc_size, read_cloud, touch_disc, write_cloud
 
 
 @pytest.mark.parametrize("approach", [[0, 0, -1.0], [1.0, 2.0, -0.5], [1.0, 0, 0]])

@@ -1,4 +1,4 @@
-"""Tests of actvh.uncertainty on hand-made occupancy grids (no network needed)."""
+"""Tests of actvh.shape.uncertainty on hand-made occupancy grids (no network needed)."""
 
 from types import SimpleNamespace
 
@@ -7,8 +7,8 @@ import pytest
 import trimesh
 from skimage import measure
 
-from actvh import uncertainty as U
-from actvh.frame import to_metres, to_norm
+from actvh.shape import uncertainty as U
+from actvh.core.frame import to_metres, to_norm
 
 R, B = 40, 1.2
 FRAME = SimpleNamespace(centre_m=np.array([0.3, -0.1, 0.05]), scale=20.0)  # 1 normalised unit = 5 cm

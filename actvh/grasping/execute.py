@@ -2,7 +2,7 @@
 
 The scene: a table (top at z = 0), the Kinova Gen3 from :func:`actvh.sim.load_arm`
 (``tool="none"``) with the Robotiq 2F-85 of the robosuite wheel's assets
-(``models/assets/grippers/robotiq_gripper_85.xml``, extracted by :mod:`actvh.assets`; robosuite
+(``models/assets/grippers/robotiq_gripper_85.xml``, extracted by :mod:`actvh.data.assets`; robosuite
 is neither installed nor imported) mounted on the wrist flange, and the
 true object as a free body: its convex parts (:func:`actvh.sim.load_or_compute`, or its
 convex hull) with density ``density_kg_m3`` and friction ``friction``.

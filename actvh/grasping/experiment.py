@@ -24,11 +24,11 @@ import numpy as np
 import pandas as pd
 import trimesh
 
-from actvh import episode_files as files
+from actvh.data import episode_files as files
 from actvh.grasping.execute import ExecutionSettings, GraspScene, execute_grasp
 from actvh.grasping.objects import DEFAULT_OBJECTS  # noqa: F401  (re-exported)
 from actvh.grasping.planner import PlannerSettings, plan_grasps
-from actvh.seeds import trial_seed  # the grasp trials' seeds (re-exported)
+from actvh.core.seeds import trial_seed  # the grasp trials' seeds (re-exported)
 
 log = logging.getLogger(__name__)
 

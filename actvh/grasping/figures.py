@@ -56,7 +56,7 @@ def grasping_figure(table: pd.DataFrame, per_object_touches: int | None = None):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from actvh.figures import METHOD_LABELS, method_colours
+    from actvh.analysis.figures import METHOD_LABELS, method_colours
 
     if table.empty:
         raise ValueError("plot_grasping: the grasping table is empty")

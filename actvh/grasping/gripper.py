@@ -1,7 +1,7 @@
 """The Robotiq 2F-85 of the robosuite wheel's assets: its MjSpec and its geometry for planning.
 
 The model is ``models/assets/grippers/robotiq_gripper_85.xml`` of robosuite's asset files,
-extracted by :mod:`actvh.assets` (robosuite is neither installed nor imported). Frames: the gripper's adapter frame
+extracted by :mod:`actvh.data.assets` (robosuite is neither installed nor imported). Frames: the gripper's adapter frame
 has +z out of the wrist and closes along y. The *grasp frame* of :mod:`actvh.grasping.planner`
 is the adapter frame shifted :data:`PAD_CENTRE_DEPTH_M` along z (the pad centres when open).
 
@@ -18,7 +18,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from actvh.assets import robosuite_root
+from actvh.data.assets import robosuite_root
 
 __all__ = ["robotiq85_xml", "gripper_spec", "finger_geometry", "PAD_CENTRE_DEPTH_M", "CLOSED_CTRL"]
 
@@ -29,7 +29,7 @@ CLOSED_CTRL = 0.8
 
 
 def robotiq85_xml() -> Path:
-    """Path of robosuite's Robotiq 2F-85 model (its asset files, :func:`actvh.assets.robosuite_root`)."""
+    """Path of robosuite's Robotiq 2F-85 model (its asset files, :func:`actvh.data.assets.robosuite_root`)."""
     return robosuite_root() / "models" / "assets" / "grippers" / "robotiq_gripper_85.xml"
 
 

@@ -7,7 +7,7 @@ manual gradient's pass and :class:`~actvh.igr.tape.GradientTape`), ``loss`` (the
 autograd and by hand), ``numerics`` (denormal flushing, the products' library), ``precision`` (bf16 or
 fp32), ``adam``, ``settings`` (the completion's settings, one object), ``complete`` (the latent
 optimisation), ``grid`` (the SDF grid, meshes, occupancy),
-``train``; the frame is :mod:`actvh.frame`.
+``train``; the frame is :mod:`actvh.core.frame`.
 
 Public API (``docs/architecture.md``): :func:`load_model`, :func:`complete` (with :class:`Observation`,
 :class:`Start`, :class:`FreeSegments`, :class:`CompletionSettings`), :class:`Completion`,
@@ -15,7 +15,7 @@ Public API (``docs/architecture.md``): :func:`load_model`, :func:`complete` (wit
 :func:`train`, :class:`IGRModel`, :class:`IGRNetwork`, :func:`gradient`, :func:`igr_loss`.
 """
 
-from actvh.frame import NormFrame
+from actvh.core.frame import NormFrame
 
 from . import precision
 from .complete import Completion, FreeSegments, Observation, Start, complete, estimate_normals

@@ -19,7 +19,7 @@ the config is read and passed in.
 
 Free space (``free_space: true`` and :class:`FreeSegments` given): every step also draws
 ``free_space_points_per_step`` points uniformly along the finger's free paths
-(:mod:`actvh.free_space`) and adds ``free_space_weight * mean relu(r - f(x))``, ``r`` the finger
+(:mod:`actvh.shape.free_space`) and adds ``free_space_weight * mean relu(r - f(x))``, ``r`` the finger
 radius in normalised units, to the loss: the finger swept those points, so the surface is at least
 ``r`` away from them.
 """
@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from actvh.frame import NormFrame
+from actvh.core.frame import NormFrame
 
 from .adam import Adam
 from .loss import LossWeights, eikonal_points, igr_loss, igr_loss_manual
@@ -229,7 +229,7 @@ class Start:
 class FreeSegments:
     """The finger's free paths for the free-space hinge (used when ``free_space`` is on).
 
-    segments_m : (m, 2, 3) metres, tip-sphere centres (:class:`actvh.free_space.FreePaths` ``segments_m``).
+    segments_m : (m, 2, 3) metres, tip-sphere centres (:class:`actvh.shape.free_space.FreePaths` ``segments_m``).
     radius_m : the finger tip's radius, metres: the clearance the hinge asks for along the paths.
     """
 

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from actvh.frame import NormFrame
+from actvh.core.frame import NormFrame
 
 from .network import IGRModel
 

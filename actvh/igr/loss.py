@@ -6,7 +6,7 @@
          + latent_weight  * mean || z ||
          + free_space_weight * mean relu(r - f(x_f))           x_f: points on the finger's free paths
 
-The last term only in completion with ``igr.completion.free_space`` (:mod:`actvh.free_space`): the
+The last term only in completion with ``igr.completion.free_space`` (:mod:`actvh.shape.free_space`): the
 finger swept those points, so the surface is at least its radius ``r`` away. All coordinates, and
 ``r``, are in the normalised frame.
 """

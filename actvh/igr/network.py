@@ -302,12 +302,12 @@ def load_model(path, igr_config: dict[str, Any], device: str = "cpu") -> IGRMode
 
     Raises ``ValueError`` naming the key when the checkpoint's network does not match the
     network keys of ``igr_config`` (latent_size, width, depth, skip_in, softplus_beta, ...),
-    ``FileNotFoundError`` when the file is missing and :class:`actvh.files.DamagedFile` (a ValueError)
+    ``FileNotFoundError`` when the file is missing and :class:`actvh.core.files.DamagedFile` (a ValueError)
     when it is truncated or not a torch checkpoint.
     """
     import os
 
-    from actvh.files import DamagedFile, check_torch_file
+    from actvh.core.files import DamagedFile, check_torch_file
 
     if not os.path.exists(path):
         raise FileNotFoundError(f"IGR checkpoint {path} does not exist")

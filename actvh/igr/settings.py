@@ -4,7 +4,7 @@
 defaults) and the three training keys the completion's Eikonal samples share with training
 (``local_sigma``, ``global_extent``, ``uniform_fraction``; None: the value that trained the checkpoint).
 The episode and ``next-touch`` build it from the ``igr:`` block (:meth:`CompletionSettings.from_config`)
-and pass it down: :func:`actvh.step.run_step`, then :func:`actvh.igr.complete`. The model itself carries
+and pass it down: :func:`actvh.episode.step.run_step`, then :func:`actvh.igr.complete`. The model itself carries
 only its weights, latents and how to evaluate them (device, ``igr.blas``, ``igr.grid``).
 """
 

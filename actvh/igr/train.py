@@ -221,7 +221,7 @@ def _new_state(full_cfg: dict[str, Any], cfg: dict[str, Any], names: list[str], 
 def _resume(state: _TrainingState, checkpoint_path: Path, device: torch.device) -> None:
     """Load the network, latents, optimiser states and history of ``checkpoint_path`` into ``state``
     when it was made with the same resume keys and shapes; else leave ``state`` as it is (and say so)."""
-    from actvh.files import DamagedFile, check_torch_file
+    from actvh.core.files import DamagedFile, check_torch_file
 
     if not checkpoint_path.exists():
         return

@@ -19,13 +19,13 @@ import numpy as np
 import pandas as pd
 import trimesh
 
-from actvh import episode_files as files
-from actvh import metrics as M
-from actvh import provenance
-from actvh.assets import sha256_file
-from actvh.files import DamagedFile, read_cloud as read_whole_cloud, read_mesh, read_table
+from actvh.data import episode_files as files
+from actvh.core import metrics as M
+from actvh.pipeline import provenance
+from actvh.data.assets import sha256_file
+from actvh.core.files import DamagedFile, read_cloud as read_whole_cloud, read_mesh, read_table
 from actvh.methods._base import Method, MethodFailed, check_mesh
-from actvh.sample import sample_points
+from actvh.core.sample import sample_points
 
 log = logging.getLogger(__name__)
 
@@ -39,8 +39,8 @@ class EpisodeError(FileNotFoundError):
 
 def read_cloud(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """points (n, 3) metres and unit normals (n, 3) of a PLY cloud, read completely
-    (:func:`actvh.files.read_cloud`): a truncated file or one without normals raises
-    :class:`actvh.files.DamagedFile` naming it and how to rebuild it."""
+    (:func:`actvh.core.files.read_cloud`): a truncated file or one without normals raises
+    :class:`actvh.core.files.DamagedFile` naming it and how to rebuild it."""
     path = Path(path)
     if not path.exists():
         raise EpisodeError(f"cloud {path} does not exist")
@@ -53,7 +53,7 @@ def episode_ks(episode_dir: str | Path) -> list[int]:
 
 
 def load_mesh(path: str | Path) -> trimesh.Trimesh:
-    """A triangle mesh from a file (metres), read completely (:func:`actvh.files.read_mesh`)."""
+    """A triangle mesh from a file (metres), read completely (:func:`actvh.core.files.read_mesh`)."""
     mesh = read_mesh(path)
     return trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)
 
@@ -201,7 +201,7 @@ def method_fingerprint(method: Method, episode: dict[str, str], metric_params: d
                        seed: int) -> str:
     """A digest of everything one method's results on one episode depend on: the episode's files
     (:func:`episode_digest`), the method's module source and parameters, the metric settings, the
-    seed, the row ids and the evaluation code (this module, ``actvh.methods``, ``actvh.metrics``)."""
+    seed, the row ids and the evaluation code (this module, ``actvh.methods``, ``actvh.core.metrics``)."""
     code = provenance.evaluation_code()
     src = getattr(method.module, "__file__", None)
     code["method"] = sha256_file(Path(src)) if src else method.module.__name__
@@ -315,10 +315,10 @@ STATUSES = ("ok", "failed", "degenerate", "metric_failed")
 
 
 def read_metrics(path: str | Path) -> pd.DataFrame:
-    """One method's ``metrics.csv`` read completely (:func:`actvh.files.read_table`): every column of
+    """One method's ``metrics.csv`` read completely (:func:`actvh.core.files.read_table`): every column of
     :data:`COLUMNS`, whole numbers in :data:`INTEGER_COLUMNS`, :data:`REQUIRED_COLUMNS` filled, a known
     status, touch counts 0, 1, 2, ... and finite scores on every ``ok`` row; else
-    :class:`actvh.files.DamagedFile` naming the file."""
+    :class:`actvh.core.files.DamagedFile` naming the file."""
     table = read_table(path, COLUMNS, INTEGER_COLUMNS, REQUIRED_COLUMNS, dtype={"reason": str, "rep": str})
     bad = ~table["status"].isin(STATUSES)
     if bad.any():
@@ -337,7 +337,7 @@ def collect_metrics(paths: list[str | Path]) -> pd.DataFrame:
     """Concatenate per-(episode, method) ``metrics.csv`` files into the tidy table (sorted).
 
     Each file is read by :func:`read_metrics`; a file with fewer touch counts than the other files of
-    its policy (a table cut at a line's end) is :class:`actvh.files.DamagedFile` too."""
+    its policy (a table cut at a line's end) is :class:`actvh.core.files.DamagedFile` too."""
     frames = [read_metrics(p) for p in paths]
     if not frames:
         return pd.DataFrame(columns=COLUMNS)

@@ -1,12 +1,12 @@
-"""Gaussian-process implicit surface (:mod:`actvh.gpis`): zero level set of the GP mean, 100^3 grid."""
+"""Gaussian-process implicit surface (:mod:`actvh.shape.gpis`): zero level set of the GP mean, 100^3 grid."""
 
 from __future__ import annotations
 
 import numpy as np
 import trimesh
 
-from actvh.gpis import DEFAULTS as GPIS_DEFAULTS
-from actvh.gpis import GPISError, fit_gpis
+from actvh.shape.gpis import DEFAULTS as GPIS_DEFAULTS
+from actvh.shape.gpis import GPISError, fit_gpis
 from actvh.methods import MethodFailed
 
 DEFAULTS = dict(GPIS_DEFAULTS)

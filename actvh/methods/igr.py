@@ -1,5 +1,5 @@
 """IGR: the episode's own reconstruction after k touches (``igr_k{k}.ply`` of the episode folder,
-written by :mod:`actvh.episode` from the latent that chose the touches); nothing is recomputed."""
+written by :mod:`actvh.episode.run` from the latent that chose the touches); nothing is recomputed."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from actvh import episode_files as files
-from actvh.files import read_mesh
+from actvh.data import episode_files as files
+from actvh.core.files import read_mesh
 from actvh.methods import MethodFailed
 
 DEFAULTS: dict = {}
@@ -30,5 +30,5 @@ def reconstruct(points_m: np.ndarray, normals_m: np.ndarray, params: dict, conte
         raise MethodFailed(f"IGR reconstruction failed in the episode: {reason}")
     if not path.exists():
         raise MethodFailed(f"episode has neither {path.name} nor {failed.name}")
-    mesh = read_mesh(path)  # read completely: a damaged file stops the job, naming it (actvh.files)
+    mesh = read_mesh(path)  # read completely: a damaged file stops the job, naming it (actvh.core.files)
     return trimesh.Trimesh(mesh.vertices, mesh.faces, process=True)

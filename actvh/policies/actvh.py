@@ -3,7 +3,7 @@ default, ``candidates: evidence``) or where the IGR shape samples disagree most 
 ``candidates: variance``).
 
 With ``candidates: variance`` the clusters of maximum-variance voxels come scored from
-:func:`actvh.uncertainty.rank_clusters`; this policy drops clusters closer than ``min_touch_distance_m``
+:func:`actvh.shape.uncertainty.rank_clusters`; this policy drops clusters closer than ``min_touch_distance_m``
 (5 cm) to an earlier touch and those without an inverse-kinematics solution (``state.is_reachable``),
 and returns the rest, best first, up to ``max_candidates``. Targets lower than ``min_height_m`` above the table top
 (z = 0) are dropped too: the finger would hit the table.
@@ -17,13 +17,13 @@ cluster 5 cm from earlier touches (a small object after a few touches), the spac
 ``min_touch_distance_floor_m``. ``fallback: false`` is the paper's rule.
 
 With ``exclude_free_space`` (beyond the paper; on by default) the voxels whose centre lies within the
-finger radius of a free path of an earlier attempt (:mod:`actvh.free_space`) are no candidates, and a
+finger radius of a free path of an earlier attempt (:mod:`actvh.shape.free_space`) are no candidates, and a
 cluster whose target lies that close to a free path is skipped: the finger passed through there, so it
 is not the object.
 
 With ``candidates: evidence`` (beyond the paper; the default; see docs/episodes.md) the candidates are not the
 maximum-variance voxels but the reconstruction's surface voxels farthest from the observed cloud
-(camera points and touch discs; :func:`actvh.uncertainty.evidence_distance`): those at or above the
+(camera points and touch discs; :func:`actvh.shape.uncertainty.evidence_distance`): those at or above the
 ``evidence_quantiles[0]`` quantile of that distance over the surface, then (fallback) the lower quantiles
 and the whole surface. With ``evidence_table`` (default) the table top (z = 0) counts as observed: the
 object stands on it, so its bottom is known, and a touch there would end on the table. A cluster's size
@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from actvh import uncertainty
+from actvh.shape import uncertainty
 from actvh.policies.base import (RETRY_GATHER_FACTOR, PolicyBase, PolicyState, TouchCandidate, far_from_touches,
                                  spread_candidates)
 

@@ -1,7 +1,7 @@
 """The interface every touch policy implements, and the state it sees.
 
 A policy looks at the current step of an episode (:class:`PolicyState`) and proposes touches
-(:class:`TouchCandidate`), ranked best first. The episode (:mod:`actvh.episode`) executes them
+(:class:`TouchCandidate`), ranked best first. The episode (:mod:`actvh.episode.run`) executes them
 in that order until one makes contact, recording every attempt.
 
 Frames and units: targets are in the world frame, metres; approach directions are unit vectors
@@ -17,7 +17,7 @@ from typing import Any, Callable, Protocol, runtime_checkable
 
 import numpy as np
 
-from actvh.free_space import segment_distances, voxels_near_paths
+from actvh.shape.free_space import segment_distances, voxels_near_paths
 
 
 @dataclass
@@ -117,7 +117,7 @@ class PolicyState:
     variance : (R, R, R) float or None -- per-voxel variance of the shape samples' occupancy.
     touches_m : (t, 3) float, metres -- contact points of earlier touches (perceived).
     reachable : callable ``(target_m, approach) -> bool`` or None (None: everything is reachable).
-    free_paths : :class:`actvh.free_space.FreePaths` or None -- the finger's free paths of earlier
+    free_paths : :class:`actvh.shape.free_space.FreePaths` or None -- the finger's free paths of earlier
         attempts (metres; a voxel within ``free_paths.radius_m`` of one was passed through).
     ground_truth_mesh_m : trimesh.Trimesh or None -- the true object mesh, metres, world frame: set by
         the simulated episode only for policies with ``uses_ground_truth = True``; for scoring/analysis
@@ -125,7 +125,7 @@ class PolicyState:
     trial_touch : callable ``(target_m, approach) -> float`` or None -- also only for those policies:
         the Chamfer distance (mm, against the true mesh) of the completion the next step would make if
         a touch at ``target_m`` along ``approach`` were added to the cloud (its disc, its seed, its
-        settings; :func:`actvh.step.run_step`), so an analysis policy can pick the touch that helps most.
+        settings; :func:`actvh.episode.step.run_step`), so an analysis policy can pick the touch that helps most.
     """
 
     k: int
@@ -147,7 +147,7 @@ class PolicyState:
 
     def free_voxels(self, mask: np.ndarray) -> np.ndarray:
         """(R, R, R) bool: the voxels of ``mask`` the finger passed through (within its radius of a free
-        path; :func:`actvh.free_space.voxels_near_paths`), all False without free paths."""
+        path; :func:`actvh.shape.free_space.voxels_near_paths`), all False without free paths."""
         return voxels_near_paths(mask, self.frame, self.bounds, self.free_paths)
 
     def on_free_path(self, target_m: np.ndarray) -> bool:

@@ -4,7 +4,7 @@ Paper (after Yi et al. 2016): "a GPIS-driven policy, where the voxel with the la
 deviation was selected"; "GPIS ... does not assume a closed volume. Therefore, we needed to select
 a reasonable first touch point heuristically."
 
-Each step fits :func:`actvh.gpis.fit_gpis` (exponential kernel, protocol settings) on the current
+Each step fits :func:`actvh.shape.gpis.fit_gpis` (exponential kernel, protocol settings) on the current
 cloud, evaluates the predictive mean and std on a ``resolution``^3 grid over the GPIS's own box
 (training points' bounding box grown by ``padding``), and takes the *surface* grid points -- inside
 points (mean < 0) with an outside 6-neighbour, not on the grid border -- ranked by decreasing std.
@@ -97,7 +97,7 @@ class GPISPolicy(PolicyBase):
 
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
         """Candidates ranked by GPIS std on its surface (heuristic ones before the first touch)."""
-        from actvh.gpis import fit_gpis
+        from actvh.shape.gpis import fit_gpis
 
         p = self.params
         self.last_info = {}

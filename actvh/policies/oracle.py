@@ -12,7 +12,7 @@ Each step:
    it). Without a reconstruction every true point is maximally wrong (the error is
    the true mesh's bounding-box diagonal everywhere).
 3. The points at or above the ``error_quantile`` quantile of the error are clustered by MeanShift
-   (:func:`actvh.uncertainty.mean_shift`, bandwidth ``bandwidth_m``); a cluster's score is its summed
+   (:func:`actvh.shape.uncertainty.mean_shift`, bandwidth ``bandwidth_m``); a cluster's score is its summed
    error (mm), so large badly reconstructed regions come first.
 4. A cluster's target is its true surface point of largest error (ties: the one nearest the cluster's
    mean); the approach is minus the area-weighted mean face normal of the true surface within
@@ -44,7 +44,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
-from actvh import uncertainty
+from actvh.shape import uncertainty
 from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate, far_from_touches
 
 DEFAULTS = {"greedy_candidates": 4, "greedy_random": 4, "n_samples": 5000, "reconstruction_samples": 20000,

@@ -8,7 +8,7 @@ nearest faces, like Act-VH. The first ``max_candidates`` reachable ones are retu
 shuffled order, so the first is "the first reachable one" and the rest are fall-backs when a
 touch misses. Targets lower than ``min_height_m`` above the table top are skipped. With
 ``exclude_free_space`` (beyond the paper; off by default) surface voxels within the finger radius of a
-free path of an earlier attempt (:mod:`actvh.free_space`) are left out, and so are targets that close to
+free path of an earlier attempt (:mod:`actvh.shape.free_space`) are left out, and so are targets that close to
 one: the finger passed through there.
 
 ``random_free`` (:class:`RandomFreePolicy`) is the same policy with ``exclude_free_space`` on by default:
@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from actvh import uncertainty
-from actvh.frame import to_metres
+from actvh.shape import uncertainty
+from actvh.core.frame import to_metres
 from actvh.policies.base import (RETRY_GATHER_FACTOR, PolicyBase, PolicyState, TouchCandidate,
                                  spread_candidates)
 

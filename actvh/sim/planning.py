@@ -44,8 +44,8 @@ import numpy as np
 import trimesh
 from scipy.spatial import ConvexHull, cKDTree
 
-from .. import uncertainty
-from ..frame import to_metres
+from ..shape import uncertainty
+from ..core.frame import to_metres
 from .config import resolve_sim_config
 from .robot import TRANSFER_QPOS, ArmIK, wrist_reach
 from .world import TABLE, add_arm, new_spec
@@ -98,7 +98,7 @@ class RobotPicture:
         Args:
             points_m: (n, 3) observed points, world metres.
             occupied: (R, R, R) bool occupancy in the network's normalised frame, spanning
-                ``[-bounds, bounds]^3`` (index order x, y, z, as :func:`actvh.uncertainty.voxel_centres`).
+                ``[-bounds, bounds]^3`` (index order x, y, z, as :func:`actvh.shape.uncertainty.voxel_centres`).
             frame: the :class:`actvh.igr.NormFrame` (``x_norm = (x_m - centre_m) * scale``).
             bounds: half the grid's edge, normalised units.
         """

@@ -2,7 +2,7 @@
 
 The arm model and meshes come from the ``robosuite`` wheel's assets
 (``models/assets/robots/kinova3``, MIT licence, (c) Stanford Vision and Learning Lab and UT
-Robot Perception and Learning Lab), extracted by :mod:`actvh.assets`; robosuite itself is
+Robot Perception and Learning Lab), extracted by :mod:`actvh.data.assets`; robosuite itself is
 neither installed nor imported.
 
 Two public pieces are meant for reuse (the grasping stage mounts a Robotiq 2F-85 on the same
@@ -26,7 +26,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from actvh.assets import robosuite_root
+from actvh.data.assets import robosuite_root
 
 #: Arm joint names in the robosuite model, base to wrist.
 JOINT_NAMES: tuple[str, ...] = tuple(f"Actuator{i}" for i in range(1, 8))
@@ -58,7 +58,7 @@ CONTYPE_OBJECT = 4
 
 
 def kinova3_dir() -> Path:
-    """Folder of the Kinova Gen3 model (robosuite's asset files, :func:`actvh.assets.robosuite_root`)."""
+    """Folder of the Kinova Gen3 model (robosuite's asset files, :func:`actvh.data.assets.robosuite_root`)."""
     return robosuite_root() / "models" / "assets" / "robots" / "kinova3"
 
 

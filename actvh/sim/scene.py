@@ -8,7 +8,7 @@ real setup: on the far side of the object, facing the robot, above the table
 (``sim.camera.position_m``, default (1.25, 0, 0.45)). So the surface the camera cannot see
 faces the robot, which can reach it with the finger.
 
-The object: the real-size mesh is rotated (test-run label, :mod:`actvh.rotations`) about its
+The object: the real-size mesh is rotated (test-run label, :mod:`actvh.core.rotations`) about its
 bounding-box centre, turned by ``sim.object.yaw_deg`` about z, and moved so that its
 bounding-box centre is over ``xy_m`` and its lowest point on the table top. It is welded to the
 world (taped down). The exact mesh is the visual geometry the camera sees; a cached convex
@@ -32,8 +32,8 @@ import mujoco
 import numpy as np
 import trimesh
 
-from ..dataset import size_problem, split_run
-from ..rotations import rotation_matrix
+from ..data.dataset import size_problem, split_run
+from ..core.rotations import rotation_matrix
 from . import camera as cam
 from .collision import load_or_compute
 from .config import resolve_sim_config

@@ -78,7 +78,7 @@ class TouchResult:
             the end of the planned line (``target + beyond_m * approach``, shorter where its end had
             no IK solution) when nothing was met; None with ``start_m``. The segment
             ``start_m -> path_end_m`` is the path the tip swept through empty space
-            (:mod:`actvh.free_space`).
+            (:mod:`actvh.shape.free_space`).
         extras: ``phase`` (``"transfer"`` | ``"line"``), ``transfer_s``, ``transfer_wall_s``,
             ``link``/``geom`` of the first contact, ... (:func:`execute_touch`).
     """

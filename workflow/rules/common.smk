@@ -7,17 +7,17 @@ from snakemake.utils import validate
 
 # The workflow's own package, importable even before `pip install -e .`.
 sys.path.insert(0, str(Path(workflow.basedir).resolve()))
-from actvh.config_check import (  # noqa: E402
+from actvh.pipeline.config_check import (  # noqa: E402
     check_config, check_pretrained, check_trained_model, normalise_integers, resolve_custom_objects, resolve_pretrained,
 )
-from actvh.dataset import catalogue, split_run  # noqa: E402
-from actvh.episode_files import (  # noqa: E402  the layout of episode and reconstruction files
+from actvh.data.dataset import catalogue, split_run  # noqa: E402
+from actvh.data.episode_files import (  # noqa: E402  the layout of episode and reconstruction files
     EPISODE_DIR, EPISODE_JSON, METRICS_CSV, RECONSTRUCTION_DIR, declared_paths,
 )
 
 EPISODE_RECORD = f"{EPISODE_DIR}/{EPISODE_JSON}"  # results/episodes/{policy}/{run}/{rep}/episode.json
 METHOD_METRICS = f"{RECONSTRUCTION_DIR}/{METRICS_CSV}"  # results/reconstructions/{policy}/{run}/{rep}/{method}/..
-from actvh.provenance import (  # noqa: E402
+from actvh.pipeline.provenance import (  # noqa: E402
     custom_object_of,
     episode_params,
     igr_episode_params,
@@ -62,7 +62,7 @@ def object_source(wildcards):
 
 
 def object_custom_entry(wildcards):
-    """custom_objects restricted to this object (params of prepare_object; actvh.provenance)."""
+    """custom_objects restricted to this object (params of prepare_object; actvh.pipeline.provenance)."""
     return custom_object_of(config["custom_objects"], wildcards.object)
 
 
@@ -111,7 +111,7 @@ def policy_reps(policy):
 
 
 def episode_files(touches):
-    """Declared outputs of one episode with N = touches (actvh.episode_files.declared_files): every
+    """Declared outputs of one episode with N = touches (actvh.data.episode_files.declared_files): every
     per-k cloud, touch mask and uncertainty grid, the touches table, its timings, the placed object
     and episode.json. (igr_k{k}.ply or igr_k{k}.failed.json is written too; which of the two is
     known only after the run.)"""

@@ -16,7 +16,7 @@ rule episode:
     wildcard_constraints:
         policy=_POLICY_RE,
     params:
-        # exactly the settings that change an episode (actvh.provenance): its policy's block, the
+        # exactly the settings that change an episode (actvh.pipeline.provenance): its policy's block, the
         # shared episode settings, the network and completion keys, the simulator; no resources
         policy=lambda wc: wc.policy,
         touches=config["touches"],

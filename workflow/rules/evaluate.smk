@@ -76,7 +76,7 @@ rule metrics_table:
         lambda wc: sorted(set(method_metrics_files() + long_metrics_files())),
     output:
         # update: the previous table stays until the job has compared it with the new one (a
-        # table with fewer episodes' rows is reported and the old one kept, actvh.tables)
+        # table with fewer episodes' rows is reported and the old one kept, actvh.analysis.tables)
         update("results/metrics.csv"),
     log:
         "results/logs/metrics_table.log",

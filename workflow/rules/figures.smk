@@ -68,7 +68,7 @@ rule fig_long_exploration:
 
 
 rule compare_policies:
-    """Every policy on the same episodes, clustered by object (actvh.comparison): the table as Markdown
+    """Every policy on the same episodes, clustered by object (actvh.analysis.comparison): the table as Markdown
     and CSV, and IGR's accuracy against touches per policy with the oracle marked."""
     input:
         "results/metrics.csv",
@@ -105,7 +105,7 @@ rule compare_policies:
 
 
 rule run_cost:
-    """Where the run's time went (actvh.run_account), from its own records once everything else is
+    """Where the run's time went (actvh.analysis.run_account), from its own records once everything else is
     made: CPU seconds by phase (the completions' share first), per policy and per rule."""
     input:
         run_targets,

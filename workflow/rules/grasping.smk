@@ -18,7 +18,7 @@ localrules:
 
 rule method_code:
     """results/methods/<method>.json: what the method's meshes depend on besides the episodes
-    (actvh.provenance.method_code); rewritten only when that changes."""
+    (actvh.pipeline.provenance.method_code); rewritten only when that changes."""
     output:
         "results/methods/{method}.json",
     log:
@@ -67,7 +67,7 @@ rule grasping_table:
     input:
         grasp_trial_files,
     output:
-        update("results/grasping.csv"),  # compared with the previous table (actvh.tables)
+        update("results/grasping.csv"),  # compared with the previous table (actvh.analysis.tables)
     log:
         "results/logs/grasping/table.log",
     benchmark:

@@ -36,7 +36,7 @@ rule train_igr:
     resources:
         **IGR_RESOURCES,
     params:
-        # the network and training settings only (actvh.provenance): resources, checkpoint_every and
+        # the network and training settings only (actvh.pipeline.provenance): resources, checkpoint_every and
         # the completion block rerun no training; the script reads checkpoint_every from the config
         igr=igr_training_params(config["igr"]),
     script:

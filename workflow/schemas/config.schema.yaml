@@ -15,7 +15,7 @@ properties:
   test_objects:
     description: >
       Test runs: an object name, optionally '@' and a rotation label (e.g. '021_bleach_cleanser@y90').
-      No training or validation object may share a family (actvh.families: the YCB number, or the
+      No training or validation object may share a family (actvh.data.families: the YCB number, or the
       same object at another size, e.g. the clamps 050-052) with a test object. At least one.
     type: array
     items: {type: string, pattern: "^[A-Za-z0-9_.-]+(@[a-z0-9]+)?$"}
@@ -50,7 +50,7 @@ properties:
         minimum: 100
         default: 100000
       rotations:
-        description: Rotation labels of the training samples (the protocol uses the 16 of actvh.rotations.TRAINING_ROTATIONS).
+        description: Rotation labels of the training samples (the protocol uses the 16 of actvh.core.rotations.TRAINING_ROTATIONS).
         type: array
         items: {type: string}
         minItems: 1
@@ -537,7 +537,7 @@ properties:
               view axis) from the cloud at every step, as the authors' code does (true, the default);
               false keeps the first view's frame for the whole episode (this project's earlier choice);
               outside keeps the previous step's frame unless a touch point lies outside its cube [-1, 1]^3
-              (actvh.step.refits_frame). Every step's grids record their own frame (uncertainty_k*.npz
+              (actvh.episode.step.refits_frame). Every step's grids record their own frame (uncertainty_k*.npz
               centre_m, scale): a kept frame has the previous step's.
             oneOf:
               - {type: boolean}
@@ -581,7 +581,7 @@ properties:
             default: false
           free_space:
             description: >-
-              Free space from the finger's path (beyond the paper; actvh.free_space): every touch attempt
+              Free space from the finger's path (beyond the paper; actvh.shape.free_space): every touch attempt
               swept empty space from its start pose to the perceived contact (an attempt without contact:
               the whole line start -> target + beyond), and the completion adds a hinge
               free_space_weight * mean relu(r - f(x)) on points sampled along those paths, r the finger
@@ -595,7 +595,7 @@ properties:
               Where the free-space hinge applies (with free_space true; beyond the paper): all (every free
               path), or outside_camera_hull (only the parts of the paths outside the convex hull of the
               camera's points: a path into an open cavity, which the network fills, then does not make the
-              completion cut the object elsewhere; actvh.free_space.outside_hull). The policies' free-space
+              completion cut the object elsewhere; actvh.shape.free_space.outside_hull). The policies' free-space
               rules (exclude_free_space) use every path either way.
             type: string
             enum: [all, outside_camera_hull]
@@ -651,7 +651,7 @@ properties:
     additionalProperties: {type: object}
     default: {}
   episodes:
-    description: The touch episodes (actvh.episode, actvh.policies; docs/episodes.md).
+    description: The touch episodes (actvh.episode.run, actvh.policies; docs/episodes.md).
     type: object
     additionalProperties: false
     default: {}
@@ -666,7 +666,7 @@ properties:
       object_motion:
         description: >-
           What the robot does about an object a touch may have moved (sim.object.free; beyond the paper;
-          actvh.object_motion, docs/simulator.md "Objects that can move"). After each touch it looks again
+          actvh.episode.object_motion, docs/simulator.md "Objects that can move"). After each touch it looks again
           with the camera and registers its first cloud to the new look (ICP); over threshold_mm the object
           counts as moved. Everything the episode keeps stays in the frame of the first look, where it is
           scored. The simulator's own record of the motion is written beside it, for scoring only.
@@ -723,7 +723,7 @@ properties:
           fraction: {description: "Points per touch as a fraction of the camera cloud's points (protocol about 7.5 %).", type: number, exclusiveMinimum: 0, default: 0.075}
           noise_m: {description: "Uniform noise on each coordinate of a disc point, +- metres (protocol 0.5 mm).", type: number, minimum: 0, default: 0.0005}
       actvh:
-        description: The Act-VH policy (actvh.policies.actvh, actvh.uncertainty).
+        description: The Act-VH policy (actvh.policies.actvh, actvh.shape.uncertainty).
         type: object
         additionalProperties: false
         default: {}
@@ -738,9 +738,9 @@ properties:
           min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
           fallback: {description: "When every maximum-variance cluster is dropped (near a touch, too low, unreachable), rank the occupied voxels of the next lower variance levels, then the surface, instead of leaving the step without a touch (false is the paper's rule).", type: boolean, default: true}
           min_touch_distance_floor_m: {description: "With fallback, when no cluster of any level is min_touch_distance_m from earlier touches, that spacing is halved while it stays at least this (metres; two finger widths).", type: number, exclusiveMinimum: 0, default: 0.0125}
-          exclude_free_space: {description: "Drop candidate voxels whose centre lies within the finger radius of a free path of an earlier attempt (the finger passed through them: not surface; actvh.free_space). Beyond the paper; on by default (false in config/paper.yaml; docs/episodes.md, \"Free space from the finger's path\").", type: boolean, default: true}
+          exclude_free_space: {description: "Drop candidate voxels whose centre lies within the finger radius of a free path of an earlier attempt (the finger passed through them: not surface; actvh.shape.free_space). Beyond the paper; on by default (false in config/paper.yaml; docs/episodes.md, \"Free space from the finger's path\").", type: boolean, default: true}
           retry_distance_m: {description: "After an attempt that found nothing to add (swept without contact, or stopped on the table), a retry goes elsewhere: the candidates (three times max_candidates, over the levels and spacings) are reordered so that those at least this far (metres) from every failed path of the episode and from the candidates before them come first, the others after (nothing is dropped). Beyond the paper; chosen on the validation split (docs/episodes.md, \"Retries go elsewhere\"); 0 keeps the plain order.", type: number, minimum: 0, default: 0.05}
-          candidates: {description: "evidence (beyond the paper; the default): the reconstruction's surface voxels farthest from the observed cloud and the table top, a cluster's size weighted by that distance (actvh.uncertainty.evidence_distance; docs/episodes.md, \"Evidence candidates\"); variance (the paper, config/paper.yaml): the maximum-variance occupied voxels of the shape samples.", type: string, enum: [variance, evidence], default: evidence}
+          candidates: {description: "evidence (beyond the paper; the default): the reconstruction's surface voxels farthest from the observed cloud and the table top, a cluster's size weighted by that distance (actvh.shape.uncertainty.evidence_distance; docs/episodes.md, \"Evidence candidates\"); variance (the paper, config/paper.yaml): the maximum-variance occupied voxels of the shape samples.", type: string, enum: [variance, evidence], default: evidence}
           evidence_quantiles: {description: "With candidates evidence: the surface voxels at or above the first quantile of the distance to the observed cloud are candidates; with fallback the next quantiles, then the whole surface.", type: array, items: {type: number, minimum: 0, maximum: 1}, minItems: 1, default: [0.9, 0.75, 0.5]}
           evidence_table: {description: "With candidates evidence: the table top (z = 0) counts as observed, so a voxel's distance is at most its height above the table (the object stands on it; a touch near it ends on the table).", type: boolean, default: true}
       random:
@@ -756,7 +756,7 @@ properties:
           exclude_free_space: {description: "Drop surface voxels whose centre lies within the finger radius of a free path of an earlier attempt (as episodes.actvh.exclude_free_space). Off by default.", type: boolean, default: false}
           retry_distance_m: {description: "After an attempt that found nothing to add (swept without contact, or stopped on the table), a retry goes elsewhere: the candidates (three times max_candidates reachable ones) are reordered so that those at least this far (metres) from every failed path of the episode and from the candidates before them come first, the others after (nothing is dropped). Beyond the paper; chosen on the validation split (docs/episodes.md, \"Retries go elsewhere\"); 0 keeps the plain order. Off for the paper's random; on in random_free.", type: number, minimum: 0, default: 0.0}
       gpis:
-        description: The GPIS policy (actvh.policies.gpis_policy, actvh.gpis).
+        description: The GPIS policy (actvh.policies.gpis_policy, actvh.shape.gpis).
         type: object
         additionalProperties: false
         default: {}
@@ -767,7 +767,7 @@ properties:
           spacing_m: {description: "Candidates are at least this far apart, metres.", type: number, minimum: 0, default: 0.01}
           max_checks: {description: "Candidates checked for reachability per step at most.", type: integer, minimum: 1, default: 200}
           min_height_m: {description: "Targets lower than this above the table top are skipped (the finger would hit the table).", type: number, default: 0.01}
-          gpis: {description: "Settings passed to actvh.gpis.fit_gpis (max_points, offset, noise, length_scale, signal_std, optimise, subsample).", type: object, default: {}}
+          gpis: {description: "Settings passed to actvh.shape.gpis.fit_gpis (max_points, offset, noise, length_scale, signal_std, optimise, subsample).", type: object, default: {}}
       random_free:
         description: The random policy skipping swept space as Act-VH does (actvh.policies.random_policy.RandomFreePolicy; exclude_free_space on by default).
         type: object
@@ -894,7 +894,7 @@ properties:
         properties:
           alpha: {description: "Alpha in metres (protocol 1.0, in effect the hull).", type: number, exclusiveMinimum: 0, default: 1.0}
       gpis:
-        description: Gaussian-process implicit surface (actvh.gpis.DEFAULTS).
+        description: Gaussian-process implicit surface (actvh.shape.gpis.DEFAULTS).
         type: object
         additionalProperties: false
         default: {}
@@ -917,7 +917,7 @@ properties:
         default: {}
         properties: {}
   metrics:
-    description: Chamfer distance and Jaccard similarity (actvh.metrics).
+    description: Chamfer distance and Jaccard similarity (actvh.core.metrics).
     type: object
     additionalProperties: false
     default: {}
@@ -929,7 +929,7 @@ properties:
       jaccard_fill_fraction: {description: "A voxel is occupied when this fraction of it is solid; 0 means any part (binvox: surface voxels count).", type: number, minimum: 0, maximum: 1, default: 0.0}
       seed: {description: "Seed of the Chamfer surface sampling (reconstruction seed, ground truth seed + 1).", type: integer, default: 0}
   figures:
-    description: The paper's figures and the summary table (actvh.figures).
+    description: The paper's figures and the summary table (actvh.analysis.figures).
     type: object
     additionalProperties: false
     default: {}

@@ -1,13 +1,13 @@
-"""Snakemake adapter: the policy comparison (actvh.comparison) from results/metrics.csv."""
+"""Snakemake adapter: the policy comparison (actvh.analysis.comparison) from results/metrics.csv."""
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 import pandas as pd  # noqa: E402
 
-from actvh.comparison import comparison_markdown, policy_curves_figure, policy_table  # noqa: E402
-from actvh.figures import save_figure  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.analysis.comparison import comparison_markdown, policy_curves_figure, policy_table  # noqa: E402
+from actvh.analysis.figures import save_figure  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 metrics = pd.read_csv(snakemake.input[0])

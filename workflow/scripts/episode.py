@@ -1,4 +1,4 @@
-"""Snakemake adapter: one touch episode (actvh.episode.run_episode_from_files)."""
+"""Snakemake adapter: one touch episode (actvh.episode.run.run_episode_from_files)."""
 import os
 import sys
 from pathlib import Path
@@ -8,8 +8,8 @@ if os.getcwd() not in sys.path:  # user policy packages (policy_packages) live i
     sys.path.insert(1, os.getcwd())
 import torch  # noqa: E402
 
-from actvh.episode import run_episode_from_files  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.episode.run import run_episode_from_files  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 
 setup_logging(snakemake.log[0])
 torch.set_num_threads(snakemake.threads)

@@ -6,7 +6,7 @@ sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 import pandas as pd  # noqa: E402
 
 from actvh.grasping.figures import plot_grasping, success_summary  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 table = pd.read_csv(snakemake.input[0])

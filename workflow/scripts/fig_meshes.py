@@ -1,11 +1,11 @@
-"""Snakemake adapter: Fig. 6, every method's reconstruction for three objects (actvh.figures.plot_mesh_grid)."""
+"""Snakemake adapter: Fig. 6, every method's reconstruction for three objects (figures.plot_mesh_grid)."""
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
-from actvh.episode_files import reconstruction_dir  # noqa: E402
-from actvh.figures import plot_mesh_grid  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.data.episode_files import reconstruction_dir  # noqa: E402
+from actvh.analysis.figures import plot_mesh_grid  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 episodes = [Path(p).parent for p in snakemake.input.episodes]

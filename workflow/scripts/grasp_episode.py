@@ -7,10 +7,10 @@ os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 import trimesh  # noqa: E402
 
-from actvh import episode_files as files  # noqa: E402
-from actvh.dataset import split_run  # noqa: E402
+from actvh.data import episode_files as files  # noqa: E402
+from actvh.data.dataset import split_run  # noqa: E402
 from actvh.grasping.experiment import collision_parts_for, grasp_episode  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 wc = snakemake.wildcards

@@ -5,8 +5,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 import pandas as pd  # noqa: E402
 
-from actvh.logs import setup_logging  # noqa: E402
-from actvh.tables import replace_table  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
+from actvh.analysis.tables import replace_table  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 table = pd.concat([pd.read_csv(f) for f in snakemake.input], ignore_index=True)

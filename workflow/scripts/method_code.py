@@ -1,4 +1,4 @@
-"""Snakemake adapter: results/methods/<method>.json, what a method's meshes depend on (actvh.provenance.method_code)."""
+"""Snakemake adapter: results/methods/<method>.json, what a method's meshes depend on (provenance.method_code)."""
 import json
 from pathlib import Path
 

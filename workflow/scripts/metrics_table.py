@@ -3,9 +3,9 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 from actvh.methods import collect_metrics  # noqa: E402
-from actvh.tables import replace_table  # noqa: E402
+from actvh.analysis.tables import replace_table  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 table = collect_metrics(list(snakemake.input))

@@ -1,10 +1,10 @@
-"""Snakemake adapter: clean one object (actvh.dataset.prepare_object)."""
+"""Snakemake adapter: clean one object (actvh.data.dataset.prepare_object)."""
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
-from actvh.dataset import prepare_object  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.data.dataset import prepare_object  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 rep = prepare_object(

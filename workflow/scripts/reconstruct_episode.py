@@ -6,8 +6,8 @@ from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", str(snakemake.threads))
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
-from actvh.dataset import split_run  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.data.dataset import split_run  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 from actvh.methods import evaluate_episode_methods, get_method  # noqa: E402
 
 log = setup_logging(snakemake.log[0])

@@ -1,4 +1,4 @@
-"""Snakemake adapter: where the run's time went (actvh.run_account), from results/ once the rest is made."""
+"""Snakemake adapter: where the run's time went (actvh.analysis.run_account), from results/ once the rest is made."""
 import sys
 from pathlib import Path
 
@@ -6,8 +6,8 @@ sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 import pandas as pd  # noqa: E402
 
 from actvh.igr.precision import TIMING_FLAGS, cpu_flags  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
-from actvh.run_account import cost_markdown, cost_tables  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
+from actvh.analysis.run_account import cost_markdown, cost_tables  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 tables = cost_tables(Path("results"), snakemake.params.long_folder)

@@ -1,10 +1,10 @@
-"""Snakemake adapter: surface samples of one object in every rotation (actvh.dataset.write_samples)."""
+"""Snakemake adapter: surface samples of one object in every rotation (actvh.data.dataset.write_samples)."""
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
-from actvh.dataset import write_samples  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.data.dataset import write_samples  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 write_samples(

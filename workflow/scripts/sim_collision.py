@@ -3,8 +3,8 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
-from actvh.dataset import load_clean_mesh  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.data.dataset import load_clean_mesh  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 from actvh.sim.collision import load_or_compute  # noqa: E402
 
 log = setup_logging(snakemake.log[0])

@@ -5,8 +5,8 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen pictures; must precede the mujoco import
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
-from actvh.dataset import load_clean_mesh  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.data.dataset import load_clean_mesh  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 from actvh.sim.report import scene_check  # noqa: E402
 
 log = setup_logging(snakemake.log[0])

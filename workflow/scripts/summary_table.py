@@ -1,12 +1,12 @@
-"""Snakemake adapter: the summary table behind Fig. 5a (actvh.figures.summary_table)."""
+"""Snakemake adapter: the summary table behind Fig. 5a (actvh.analysis.figures.summary_table)."""
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 import pandas as pd  # noqa: E402
 
-from actvh.figures import summary_markdown, summary_table  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.analysis.figures import summary_markdown, summary_table  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 table = pd.read_csv(snakemake.input[0], keep_default_na=True)

@@ -6,7 +6,7 @@ sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 import torch  # noqa: E402
 
 from actvh.igr.train import train, write_model_info  # noqa: E402
-from actvh.logs import setup_logging  # noqa: E402
+from actvh.pipeline.logs import setup_logging  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 torch.set_num_threads(snakemake.threads)

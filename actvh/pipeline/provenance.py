@@ -16,7 +16,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from actvh.assets import sha256_file
+from actvh.data.assets import sha256_file
 
 #: Job resource keys: config ``resources.<rule>``; kept out of params where a caller passes them in a
 #: science block.
@@ -34,8 +34,8 @@ IGR_NOT_TRAINING: tuple[str, ...] = (RESOURCE_KEYS + ("checkpoint_every", "pretr
                                      + IGR_EVALUATION_KEYS)
 #: The library files that a reconstruction method's results depend on besides its own module
 #: (``actvh/``-relative), and the libraries whose versions count (:func:`method_code`).
-EVALUATION_CODE: tuple[str, ...] = ("methods/_episode.py", "methods/_base.py", "metrics.py", "sample.py",
-                                    "episode_files.py")
+EVALUATION_CODE: tuple[str, ...] = ("methods/_episode.py", "methods/_base.py", "core/metrics.py", "core/sample.py",
+                                    "data/episode_files.py")
 EVALUATION_LIBRARIES: tuple[str, ...] = ("numpy", "scipy", "trimesh", "open3d-cpu", "open3d", "scikit-image",
                                          "torch")
 #: The per-policy sub-blocks of ``episodes:``: the built-in policies (equal to the registry's
@@ -63,7 +63,7 @@ def episode_params(episodes: dict[str, Any], policy: str, policy_params: dict[st
     """The ``episodes:`` block as an episode of ``policy`` sees it: the shared settings without the
     resources, its own policy block only, and ``uncertainty_policies`` reduced to ``[policy]`` or
     ``[]`` (whether this episode computes the shape-sample variance). A change of another policy's
-    settings then reruns none of this policy's episodes; :func:`actvh.episode.run_episode_from_files`
+    settings then reruns none of this policy's episodes; :func:`actvh.episode.run.run_episode_from_files`
     takes the result as its ``episodes`` argument.
 
     A user's policy (not in :data:`POLICY_BLOCKS`) gets ``policy_params[policy]`` as its block and
@@ -100,7 +100,7 @@ def method_module_file(method: str, method_params: dict[str, Any], method_packag
     import importlib.util
 
     module = (method_params.get(method) or {}).get("module", method)
-    builtin = Path(__file__).parent / "methods" / f"{module}.py"
+    builtin = Path(__file__).parents[1] / "methods" / f"{module}.py"
     if builtin.is_file():
         return builtin
     for pkg in method_packages or []:
@@ -115,7 +115,7 @@ def method_module_file(method: str, method_params: dict[str, Any], method_packag
 
 def evaluation_code() -> dict[str, str]:
     """sha256 of each file of :data:`EVALUATION_CODE`, by its ``actvh/``-relative name."""
-    root = Path(__file__).parent
+    root = Path(__file__).parents[1]  # actvh/
     return {name: sha256_file(root / name) for name in EVALUATION_CODE}
 
 

@@ -6,7 +6,7 @@ up to the first policy call (the capture, the first completion), and after it th
 for the same labels (common random numbers), so their difference is the policies' and not the seeds'.
 Every random draw of the episode (the capture, each completion, each policy call, each touch, each disc)
 gets its own seed from it with :func:`sub_seed`, e.g. ``sub_seed(seed, "complete", k)``. The simulated episodes
-(:mod:`actvh.episode`) and ``python -m actvh next-touch`` (:mod:`actvh.next_touch`) use the same labels,
+(:mod:`actvh.episode.run`) and ``python -m actvh next-touch`` (:mod:`actvh.episode.next_touch`) use the same labels,
 so a replayed episode draws the same numbers.
 
 Every seed of the project is made here. The dataset's samples (:func:`dataset_seed`) and the grasp
@@ -40,7 +40,7 @@ def sub_seed(seed: int, *label: Any) -> int:
 
 def dataset_seed(*parts: Any) -> int:
     """A 32-bit seed of a dataset draw (object, rotation label, base seed): SHA-256 of the parts
-    joined by "/" (the dataset stage's mix, :func:`actvh.dataset.stable_seed`)."""
+    joined by "/" (the dataset stage's mix, :func:`actvh.data.dataset.stable_seed`)."""
     digest = hashlib.sha256("/".join(str(p) for p in parts).encode()).digest()
     return int.from_bytes(digest[:4], "little")
 

@@ -1,6 +1,6 @@
 """Act-VH on a real robot, without ROS: the next touch from a point cloud and the touches so far.
 
-One call is one step of Algorithm 1 (:func:`actvh.step.run_step`, the code path of the simulated
+One call is one step of Algorithm 1 (:func:`actvh.episode.step.run_step`, the code path of the simulated
 episodes): the camera cloud (PLY, metres) with its camera position, the contacts made so far (CSV),
 the IGR checkpoint, the config and the previous call's state file go in; the next touch (target,
 approach, start pose, score, ranked alternatives) comes out as JSON, with the current reconstruction
@@ -17,10 +17,10 @@ Frames and units: one world frame for everything, metres, with the table top at 
 skip targets lower than ``min_height_m`` above it and contacts lower than ``episodes.table_margin_m``
 are table hits, kept out of the cloud). The approach is the direction of the finger's motion.
 Every input is checked before anything runs (:func:`cloud_problem`, :func:`check_touch_rows`): the cloud
-holds one object's points in metres, at most :data:`actvh.dataset.MAX_SIZE_M` across (the dataset
+holds one object's points in metres, at most :data:`actvh.data.dataset.MAX_SIZE_M` across (the dataset
 stage's rule; a cloud in millimetres is told to scale by 0.001), within :data:`MAX_CAMERA_DISTANCE_M` of
 the camera and in front of it, not degenerate; every contact and free path lies within
-:data:`MAX_TOUCH_DISTANCE_M` of it. Files are read completely (:mod:`actvh.files`).
+:data:`MAX_TOUCH_DISTANCE_M` of it. Files are read completely (:mod:`actvh.core.files`).
 
 Touches CSV (``--touches``), one row per touch attempt, in the order they were made:
 
@@ -39,7 +39,7 @@ column                                      meaning
                                             the contact (needed for a row without contact)
 =========================================== =========================================================
 
-A row with a free path adds it to :class:`actvh.free_space.FreePaths` (the tip sphere's centre,
+A row with a free path adds it to :class:`actvh.shape.free_space.FreePaths` (the tip sphere's centre,
 ``sim.robot.finger_radius_m``): the completion uses them with ``igr.completion.free_space``, the
 policies with ``episodes.<policy>.exclude_free_space`` and ``retry_distance_m``.
 
@@ -64,17 +64,17 @@ from typing import Any
 import numpy as np
 
 from actvh import igr
-from actvh.config_check import load_config
-from actvh.dataset import MAX_SIZE_M, SIZE_RTOL
-from actvh.episode import episode_settings
-from actvh.files import DamagedFile, read_cloud, read_npz
-from actvh.free_space import FreePaths, free_segment, unit
+from actvh.pipeline.config_check import load_config
+from actvh.data.dataset import MAX_SIZE_M, SIZE_RTOL
+from actvh.episode.run import episode_settings
+from actvh.core.files import DamagedFile, read_cloud, read_npz
+from actvh.shape.free_space import FreePaths, free_segment, unit
 from actvh.policies import BUILTIN_POLICIES, make_policy, policy_settings
-from actvh.seeds import episode_seed, sub_seed
+from actvh.core.seeds import episode_seed, sub_seed
 from actvh.sim.camera import filter_cloud as filter_camera_cloud
 from actvh.sim.planning import TouchPlanner
-from actvh.step import Camera, Cloud, CompletionState, StepResult, jsonable as _jsonable, run_step
-from actvh.touch_cloud import disc_size, write_cloud
+from actvh.episode.step import Camera, Cloud, CompletionState, StepResult, jsonable as _jsonable, run_step
+from actvh.shape.touch_cloud import disc_size, write_cloud
 
 #: the files one ``next-touch`` call writes into its output folder
 OUTPUT_FILES = {"touch": "next_touch.json", "mesh": "reconstruction.ply", "mesh_failed": "reconstruction.failed.json",
@@ -163,7 +163,7 @@ def read_touches_csv(path: str | Path) -> list[TouchRow]:
 
 
 def read_camera_cloud(path: str | Path) -> np.ndarray:
-    """Points (n, 3) metres of a point-cloud PLY, read completely (:func:`actvh.files.read_cloud`: a
+    """Points (n, 3) metres of a point-cloud PLY, read completely (:func:`actvh.core.files.read_cloud`: a
     truncated file is an error, not half a cloud); any normals in it are ignored: they are re-estimated
     towards the camera, as the episodes do."""
     path = Path(path)
@@ -186,7 +186,7 @@ MAX_TOUCH_DISTANCE_M = 1.0
 
 def cloud_problem(points_m: np.ndarray, camera: Camera) -> str | None:
     """Why a camera cloud (n, 3) cannot be the robot's view of one object in metres, or None: the dataset
-    stage's size rule (its longest side at most :data:`actvh.dataset.MAX_SIZE_M`, with the scale to apply
+    stage's size rule (its longest side at most :data:`actvh.data.dataset.MAX_SIZE_M`, with the scale to apply
     when millimetres or centimetres would explain it), points farther than :data:`MAX_CAMERA_DISTANCE_M`
     from the camera or behind it (depth along the view direction <= 0), and a degenerate cloud (fewer
     than three distinct points, or all on one line)."""
@@ -386,8 +386,8 @@ def next_touch(model, points_m: np.ndarray, camera: Camera, touches: list[TouchR
     (``igr.completion``).
     points_m : (n, 3) the camera cloud, metres. camera : :class:`Camera` (position, view direction).
     touches : the attempts so far (:func:`read_touches_csv`), or None.
-    seed : the episode seed (:func:`actvh.seeds.episode_seed`). settings : the resolved ``episodes:``
-    block (:func:`actvh.episode.episode_settings`). policy : an :class:`actvh.policies.Policy`.
+    seed : the episode seed (:func:`actvh.core.seeds.episode_seed`). settings : the resolved ``episodes:``
+    block (:func:`actvh.episode.run.episode_settings`). policy : an :class:`actvh.policies.Policy`.
     previous : the state of the step before (None: this is step 0). finger_radius_m : the finger tip's
     radius (``sim.robot.finger_radius_m``). reachable : ``(target_m, approach) -> bool`` or None.
     planner : the robot's touch planner (:class:`actvh.sim.planning.TouchPlanner`) or None.

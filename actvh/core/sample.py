@@ -3,8 +3,8 @@
 :func:`sample_surface` draws with ``trimesh.sample.sample_surface`` from
 ``np.random.default_rng(seed)``, so an int seed gives the same points as passing it to trimesh
 itself (the authors' ``distance_utils`` call). The dataset casts the samples to float32
-(:func:`actvh.dataset.rotated_samples`); the Chamfer distance uses the float64 points alone
-(:func:`sample_points`, :func:`actvh.metrics.chamfer_mm`).
+(:func:`actvh.data.dataset.rotated_samples`); the Chamfer distance uses the float64 points alone
+(:func:`sample_points`, :func:`actvh.core.metrics.chamfer_mm`).
 """
 
 from __future__ import annotations

@@ -39,7 +39,7 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import ConstantKernel, Matern
 
-from actvh.frame import NormFrame, to_metres, to_norm
+from actvh.core.frame import NormFrame, to_metres, to_norm
 
 log = logging.getLogger(__name__)
 

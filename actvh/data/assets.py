@@ -6,7 +6,7 @@ The arm (``models/assets/robots/kinova3/robot.xml``) and the gripper
 Perception and Learning Lab). robosuite itself is never installed: its requirements
 (``mink==0.0.5`` among them) conflict with ours. :func:`fetch_robosuite_assets` downloads the wheel
 with ``pip download --no-deps``, checks its SHA-256 and extracts only those files (about 6 MB) and
-the licence into a cache folder; ``setup.sh`` runs it (``python -m actvh.assets``).
+the licence into a cache folder; ``setup.sh`` runs it (``python -m actvh.data.assets``).
 
 :func:`robosuite_root` finds the files, in this order:
 
@@ -81,7 +81,7 @@ def robosuite_root() -> Path:
         tried.append(str(installed))
     raise FileNotFoundError(
         "the Kinova Gen3 and Robotiq 2F-85 models (robosuite's asset files) were not found in "
-        + ", ".join(tried) + f". Fetch them with: {sys.executable} -m actvh.assets (setup.sh does)")
+        + ", ".join(tried) + f". Fetch them with: {sys.executable} -m actvh.data.assets (setup.sh does)")
 
 
 def referenced_files(xml_text: str, xml_path: str) -> list[str]:
@@ -173,7 +173,7 @@ def fetch_robosuite_assets(dest: str | Path | None = None, wheel: str | Path | N
 
 
 def main(argv=None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m actvh.assets",
+    parser = argparse.ArgumentParser(prog="python -m actvh.data.assets",
                                      description=fetch_robosuite_assets.__doc__.split("\n")[0])
     parser.add_argument("--dest", help=f"cache folder (default {default_cache_dir()})")
     parser.add_argument("--wheel", help="a robosuite-1.5.2 wheel on disk instead of pip download")

@@ -5,9 +5,9 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
-from actvh.dataset import MESH_SUFFIXES, ObjectError, catalogue, check_split, family, split_run
-from actvh.provenance import POLICY_BLOCKS
-from actvh.rotations import rotation_matrix
+from actvh.data.dataset import MESH_SUFFIXES, ObjectError, catalogue, check_split, family, split_run
+from actvh.pipeline.provenance import POLICY_BLOCKS
+from actvh.core.rotations import rotation_matrix
 
 
 class ConfigError(ValueError):
@@ -74,7 +74,7 @@ def check_pretrained(path: str | Path, igr_config: dict) -> None:
 
     from actvh.igr.network import NETWORK_KEYS, load_model, network_config
 
-    from actvh.files import DamagedFile, check_torch_file
+    from actvh.core.files import DamagedFile, check_torch_file
 
     path = Path(path)
     try:
@@ -111,10 +111,10 @@ def check_pretrained(path: str | Path, igr_config: dict) -> None:
 
 def check_trained_model(path: str | Path = "results/igr/model.pt") -> None:
     """ConfigError when the trained model the episodes would use (``results/igr/model.pt``, relative to
-    the working directory) exists but is damaged (:func:`actvh.files.check_torch_file`, no torch
+    the working directory) exists but is damaged (:func:`actvh.core.files.check_torch_file`, no torch
     import): checked while planning, before any episode job deletes its finished outputs. A missing
     file is no problem (the training rule makes it)."""
-    from actvh.files import DamagedFile, check_torch_file
+    from actvh.core.files import DamagedFile, check_torch_file
 
     path = Path(path)
     if not path.is_file():
@@ -307,7 +307,7 @@ def _long_exploration_problems(config: dict, tests: list, known: set[str] | None
 
 #: the workflow's config schema, the one source of every default (found next to the package: a
 #: source checkout or an editable install)
-SCHEMA_PATH = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
+SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
 
 
 #: top-level lists the workflow needs non-empty (schema ``minItems``) but a single step does not

@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from actvh.sample import sample_points
+from actvh.core.sample import sample_points
 
 #: Defaults of config ``metrics`` (protocol.md "Metrics").
 DEFAULTS = {
@@ -81,7 +81,7 @@ def chamfer_mm(rec: trimesh.Trimesh, gt: trimesh.Trimesh, n_samples: int = 10000
     """Chamfer distance in millimetres between two meshes in metres (protocol: 100,000 samples each).
 
     The two meshes are sampled with seeds ``seed`` and ``seed + 1``; pass ``gt_points`` (m, 3)
-    (e.g. ``actvh.sample.sample_points(gt, n_samples, seed + 1)``) to reuse the ground truth's samples.
+    (e.g. ``actvh.core.sample.sample_points(gt, n_samples, seed + 1)``) to reuse the ground truth's samples.
     """
     _check_mesh(rec, "reconstructed")
     if gt_points is None:
@@ -245,7 +245,7 @@ def evaluate(rec: trimesh.Trimesh, gt: trimesh.Trimesh, params: dict | None = No
              gt_points: np.ndarray | None = None, gt_voxels: dict | None = None) -> dict:
     """``{"chamfer_mm": float, "jaccard": float}`` with config ``metrics`` settings ``params``.
 
-    gt_points : optional cached ``actvh.sample.sample_points(gt, chamfer_samples, seed + 1)``;
+    gt_points : optional cached ``actvh.core.sample.sample_points(gt, chamfer_samples, seed + 1)``;
     gt_voxels : optional dict caching ``gt``'s voxels per grid (:func:`jaccard`).
     """
     p = metric_params(params)

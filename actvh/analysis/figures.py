@@ -27,7 +27,7 @@ import pandas as pd  # noqa: E402
 import trimesh  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
-from actvh import episode_files as files  # noqa: E402
+from actvh.data import episode_files as files  # noqa: E402
 
 POLICY_STYLES = {"actvh": "-", "random": ":", "gpis": "--", "actvh_paper": "-.", "random_free": (0, (1, 1)),
                  "oracle": (0, (5, 1))}

@@ -1,6 +1,6 @@
 """The layout of an episode's and a reconstruction's files (docs/architecture.md).
 
-One place for their names: :mod:`actvh.episode` and :mod:`actvh.step` write and clear an episode's
+One place for their names: :mod:`actvh.episode.run` and :mod:`actvh.episode.step` write and clear an episode's
 files, :mod:`actvh.methods` reads them and writes a method's, the figures and the grasping experiment
 read both, the workflow's rules declare them (``workflow/rules/common.smk``) and the tests fabricate
 them. Kept free of numpy and torch: the workflow imports it while planning.

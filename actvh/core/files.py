@@ -19,7 +19,7 @@ how to rebuild the file (``fix``; by default :data:`REBUILD`: start the same com
 - :func:`problem` -- what is wrong with any file of the kinds above (None when it is whole), and
   :func:`verify`, which lists the damaged files under a folder::
 
-      .venv/bin/python -m actvh.files verify results     # or quick/results
+      .venv/bin/python -m actvh.core.files verify results     # or quick/results
 
 Kept free of torch, Open3D and trimesh at import time: the workflow imports it while planning.
 """
@@ -38,7 +38,7 @@ import numpy as np
 #: how a damaged output of the workflow is rebuilt (the end of a :class:`DamagedFile` message; ``{path}``
 #: is the file). Deleting it alone is not enough: Snakemake sees the finished jobs after it as up to date.
 REBUILD = ("rebuild it: start the same command again with `-R {path}` added (Snakemake reruns the job that "
-           "writes it and the jobs after it; `.venv/bin/python -m actvh.files verify results` lists every "
+           "writes it and the jobs after it; `.venv/bin/python -m actvh.core.files verify results` lists every "
            "damaged file)")
 
 
@@ -416,12 +416,12 @@ def verify(root) -> list[tuple[str, str]]:
 
 
 def main(argv=None) -> int:
-    """``python -m actvh.files verify [FOLDER ...]``: list the damaged files (exit 1 when there are any) and
+    """``python -m actvh.core.files verify [FOLDER ...]``: list the damaged files (exit 1 when there are any) and
     the option that rebuilds them: ``-R`` with their paths relative to the working directory (the folder
     holding ``results/``, which ``--directory`` sets)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] != "verify":
-        print("usage: python -m actvh.files verify [FOLDER ...]   (default: results)", file=sys.stderr)
+        print("usage: python -m actvh.core.files verify [FOLDER ...]   (default: results)", file=sys.stderr)
         return 2
     folders = argv[1:] or ["results"]
     damaged = [(f, d) for f in folders for d in verify(f)]

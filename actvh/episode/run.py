@@ -20,13 +20,13 @@ first completion's frame is kept for the whole episode. Contacts perceived lower
 ``table_margin_m`` above the table top (z = 0) are table hits: recorded, not added to the cloud
 (the table height is known to the robot).
 
-Each k is one :func:`actvh.step.run_step` (completion, reconstruction, variance, the policy's ranked
+Each k is one :func:`actvh.episode.step.run_step` (completion, reconstruction, variance, the policy's ranked
 touches); the simulator is just the source of the camera cloud and of the contacts, so
-``python -m actvh next-touch`` (:mod:`actvh.next_touch`) fed the same cloud and contacts gives the same
+``python -m actvh next-touch`` (:mod:`actvh.episode.next_touch`) fed the same cloud and contacts gives the same
 touches.
 
 Every attempt that moved the finger (``contact`` or ``no_contact``) also records its free path
-(:mod:`actvh.free_space`): the tip sphere's centre from the start pose to the perceived contact, or along
+(:mod:`actvh.shape.free_space`): the tip sphere's centre from the start pose to the perceived contact, or along
 the whole line; ``free_space.npz`` holds them, ``episode.json`` their counts. The completion uses them
 with ``igr.completion.free_space``, the policies with ``episodes.<policy>.exclude_free_space``.
 
@@ -55,19 +55,19 @@ from typing import Any
 
 import numpy as np
 
-from actvh import episode_files as files
+from actvh.data import episode_files as files
 from actvh import igr, sim
-from actvh.dataset import require_usable
-from actvh.files import read_mesh
-from actvh.free_space import FreePaths, free_segment
-from actvh.object_motion import DEFAULTS as MOTION_DEFAULTS
-from actvh.object_motion import ObjectFrame, PosedPlanner, check_settings, displacement_mm
+from actvh.data.dataset import require_usable
+from actvh.core.files import read_mesh
+from actvh.shape.free_space import FreePaths, free_segment
+from actvh.episode.object_motion import DEFAULTS as MOTION_DEFAULTS
+from actvh.episode.object_motion import ObjectFrame, PosedPlanner, check_settings, displacement_mm
 from actvh.policies import BUILTIN_POLICIES, make_policy
-from actvh.seeds import episode_seed, stable_hash, sub_seed
-from actvh.step import Camera, Cloud, completion_normals, run_step
-from actvh.step import jsonable as _jsonable
-from actvh.touch_cloud import DEFAULTS as DISC_DEFAULTS
-from actvh.touch_cloud import disc_size
+from actvh.core.seeds import episode_seed, stable_hash, sub_seed
+from actvh.episode.step import Camera, Cloud, completion_normals, run_step
+from actvh.episode.step import jsonable as _jsonable
+from actvh.shape.touch_cloud import DEFAULTS as DISC_DEFAULTS
+from actvh.shape.touch_cloud import disc_size
 
 __all__ = ["CSV_COLUMNS", "DEFAULTS", "ObjectNotSeenError", "completion_normals", "episode_seed", "episode_settings",
            "run_episode", "run_episode_from_files", "stable_hash", "sub_seed"]
@@ -94,13 +94,13 @@ CSV_COLUMNS = [
     "k", "attempt", "target_x_m", "target_y_m", "target_z_m", "approach_x", "approach_y", "approach_z",
     "perceived_x_m", "perceived_y_m", "perceived_z_m", "true_x_m", "true_y_m", "true_z_m", "error_mm",
     "outcome", "touched", "added", "reason", "score",
-    # the finger tip's free motion (actvh.free_space): from the start pose to where it stopped; NaN when
+    # the finger tip's free motion (actvh.shape.free_space): from the start pose to where it stopped; NaN when
     # the finger did not move (unreachable, timeout, no candidate)
     "path_start_x_m", "path_start_y_m", "path_start_z_m", "path_end_x_m", "path_end_y_m", "path_end_z_m",
 ]
 #: Columns of ``timings.csv``: the same rows' wall-clock seconds (per-step phases on attempt 0 only).
 TIMING_COLUMNS = ["k", "attempt", "seconds_completion", "seconds_uncertainty", "seconds_policy", "seconds_touch"]
-#: Every file name (glob) an episode writes in its folder (actvh.episode_files).
+#: Every file name (glob) an episode writes in its folder (actvh.data.episode_files).
 OUTPUT_PATTERNS = files.PATTERNS
 
 
@@ -229,7 +229,7 @@ def _episode_steps(scene, model, policy, cloud: Cloud, view: Camera, out_dir: Pa
     """Steps k = 0..N of an episode (each written into ``out_dir``), the touch after every step but the
     last (none after ``motion`` stopped the episode). Everything is kept in frame 0 (the first look):
     with an estimate of the object's motion the planner and the touch work in the world through it
-    (:mod:`actvh.object_motion`). Returns (the steps' records, the touch rows, the contacts, the free
+    (:mod:`actvh.episode.object_motion`). Returns (the steps' records, the touch rows, the contacts, the free
     paths, the last frame)."""
     s, bounds, disc = settings, float(settings["bounds"]), settings["touch_disc"]
     where = f"{policy_name}/{run}/{rep}"
@@ -323,7 +323,7 @@ def _step_record(step, n_points: int, with_variance: bool, n_free_paths: int) ->
 def _look_again(scene, motion: ObjectFrame, shift_mm: float, *, seed: int, k: int) -> dict:
     """After touch k: the simulator's record of how far the object moved (``true_shift_mm``, ``shift_mm``,
     the touch's attempts summed; ``true_offset_mm``, from frame 0; for scoring only) and, when the robot checks
-    (``episodes.object_motion.handling``), its second look (:meth:`actvh.object_motion.ObjectFrame.look`)
+    (``episodes.object_motion.handling``), its second look (:meth:`actvh.episode.object_motion.ObjectFrame.look`)
     and how far its estimate then lies from the truth (``estimate_error_mm``)."""
     out = {"true_shift_mm": float(shift_mm),
            "true_offset_mm": displacement_mm(scene.object_pose(), np.eye(4), motion.reference_m)}
@@ -365,7 +365,7 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
     """Try the step's candidates in order (at most ``episodes.max_attempts``) until one makes contact
     above the table; append one ``touches.csv`` row per attempt to ``rows`` (a ``no_candidate`` row when
     the policy proposed none) and the step's outcome, attempts and touch times to ``record``. With a
-    :class:`actvh.object_motion.PosedPlanner` as ``planner`` (an estimate of the object's motion) the
+    :class:`actvh.episode.object_motion.PosedPlanner` as ``planner`` (an estimate of the object's motion) the
     candidates (frame 0) are executed through it and the results moved back into frame 0.
 
     Returns ``(result, free, shift_mm)``: the touch result that made contact (None when none did), the free
@@ -477,8 +477,8 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     mesh_path : ``results/dataset/<object>/mesh.ply`` (metres); model_path : ``results/igr/model.pt``.
     info_path : the object's ``results/dataset/<object>/info.json``: an object that cleaning
     excluded (not watertight, not in metres, ...) is refused with the manifest's reason
-    (:class:`actvh.dataset.ObjectError`) before anything is loaded, so it has no episode to score.
-    episodes : the block :func:`actvh.provenance.episode_params` gives: the shared settings, the
+    (:class:`actvh.data.dataset.ObjectError`) before anything is loaded, so it has no episode to score.
+    episodes : the block :func:`actvh.pipeline.provenance.episode_params` gives: the shared settings, the
     policy's own settings as ``episodes[policy]`` (a built-in's ``episodes.<policy>``, a user policy's
     ``policy_params.<policy>``) and, for a user policy, ``episodes["policy_packages"]``.
     """
@@ -489,7 +489,7 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
         require_usable(Path(info_path).parent, use=f"test_objects (run {run!r})")
     if not Path(mesh_path).is_file():
         raise FileNotFoundError(f"episode {policy}/{run}/{rep}: object mesh {mesh_path} does not exist")
-    mesh = read_mesh(mesh_path)  # read completely: a damaged mesh.ply is named (actvh.files)
+    mesh = read_mesh(mesh_path)  # read completely: a damaged mesh.ply is named (actvh.core.files)
     # Denormals are flushed to zero only inside the network's own work (igr.denormals_flushed in
     # complete, sdf, sign_sdf): scipy's KD-trees and the policies' geometry run in the default mode.
     model = igr.load_model(model_path, igr_config)

@@ -10,7 +10,7 @@ input: estimated from the cloud and oriented consistently."
 * the camera points' normals come from :func:`actvh.igr.estimate_normals` (Open3D, oriented
   towards the camera: a single view sees only surfaces that face it);
 * :func:`write_cloud` / :func:`read_cloud` -- PLY with normals (world frame, metres); read completely
-  (:mod:`actvh.files`).
+  (:mod:`actvh.core.files`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from actvh.files import read_cloud as read_whole_cloud
+from actvh.core.files import read_cloud as read_whole_cloud
 
 DEFAULTS = {"radius_m": 0.006, "rings": 25, "fraction": 0.075, "noise_m": 0.0005, "min_points": 26}
 
@@ -82,8 +82,8 @@ def write_cloud(path: str | Path, points_m: np.ndarray, normals_m: np.ndarray) -
 
 def read_cloud(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Read a PLY written by :func:`write_cloud`: ``points (n, 3)``, ``normals (n, 3)``, completely
-    (:func:`actvh.files.read_cloud`: a truncated file or one without normals raises
-    :class:`actvh.files.DamagedFile` naming it)."""
+    (:func:`actvh.core.files.read_cloud`: a truncated file or one without normals raises
+    :class:`actvh.core.files.DamagedFile` naming it)."""
     if not Path(path).is_file():
         raise FileNotFoundError(f"point cloud {path} does not exist")
     return read_whole_cloud(path)

@@ -38,7 +38,7 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
-from actvh.frame import to_metres
+from actvh.core.frame import to_metres
 
 #: Settings of the Act-VH choice (config ``episodes.actvh``), protocol values.
 DEFAULTS = {

@@ -5,9 +5,9 @@
     reconstruct the mesh; voxelise the shape samples; per-voxel occupancy variance
     the policy ranks the next touches (best first)
 
-:func:`run_step` is that step. The simulated episode (:func:`actvh.episode.run_episode`) calls it once per
+:func:`run_step` is that step. The simulated episode (:func:`actvh.episode.run.run_episode`) calls it once per
 k with the simulator's camera cloud and contacts; ``python -m actvh next-touch``
-(:mod:`actvh.next_touch`) calls it once per invocation with a robot's cloud and contacts from files, so a
+(:mod:`actvh.episode.next_touch`) calls it once per invocation with a robot's cloud and contacts from files, so a
 replayed episode gives the same touches. What one step hands to the next is a :class:`CompletionState`
 (chain latents and frames), which ``next-touch`` keeps in a state file between calls.
 
@@ -29,17 +29,18 @@ from typing import Any, Callable
 
 import numpy as np
 
-from actvh import episode_files as files
-from actvh import igr, uncertainty
-from actvh.frame import NormFrame
-from actvh.free_space import free_segment, outside_hull
-from actvh.metrics import chamfer_mm
+from actvh.data import episode_files as files
+from actvh import igr
+from actvh.shape import uncertainty
+from actvh.core.frame import NormFrame
+from actvh.shape.free_space import free_segment, outside_hull
+from actvh.core.metrics import chamfer_mm
 from actvh.policies import PolicyState
 from actvh.policies.base import checked_candidates
-from actvh.sample import sample_points
-from actvh.seeds import sub_seed
+from actvh.core.sample import sample_points
+from actvh.core.seeds import sub_seed
 from actvh.sim.planning import RobotPicture
-from actvh.touch_cloud import disc_size, touch_disc, write_cloud
+from actvh.shape.touch_cloud import disc_size, touch_disc, write_cloud
 
 #: format tag of :class:`CompletionState` files
 STATE_FORMAT = "actvh-completion-state-1"
@@ -240,7 +241,7 @@ class StepResult:
         return CompletionState.from_completion(self.completion, self.k, meta)
 
     def write(self, out_dir: Path, cloud: Cloud, bounds: float) -> None:
-        """The episode's files of step k (:mod:`actvh.episode_files`): the cloud, its touch mask, the IGR
+        """The episode's files of step k (:mod:`actvh.data.episode_files`): the cloud, its touch mask, the IGR
         mesh (or the record of its failure) and the uncertainty grids."""
         k = self.k
         write_cloud(out_dir / files.cloud(k), cloud.points_m, cloud.normals_m)
@@ -316,17 +317,17 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     k : the step (touch steps so far): k = 0 completes from random latents with ``steps``, k > 0
         with ``steps_after_touch``, from new random latents (``warm_start: false``) or warm-started
         from ``previous``.
-    seed : the episode's seed (:func:`actvh.seeds.episode_seed`); the completion draws with
+    seed : the episode's seed (:func:`actvh.core.seeds.episode_seed`); the completion draws with
         ``sub_seed(seed, "complete", k)`` (its extra shape-sample chains with ``sub_seed(seed, "samples",
         k)``; with ``common_seed`` step 0's, :func:`completion_seed`), the policy with ``sub_seed(seed,
         "policy", k)``.
-    settings : the resolved ``episodes:`` block (:func:`actvh.episode.episode_settings`): resolution, bounds.
+    settings : the resolved ``episodes:`` block (:func:`actvh.episode.run.episode_settings`): resolution, bounds.
     completion_settings : :class:`actvh.igr.CompletionSettings` (``igr.completion``), built once by the caller.
     previous : the previous step's :class:`CompletionState` (None at k = 0).
     with_variance : run the extra chains and their grids (the policy looks at the variance).
     policy : an :class:`actvh.policies.Policy`, or None to stop after the uncertainty (the last step).
     contacts_m : (t, 3) metres, the contacts added to the cloud so far (the policy keeps away from them).
-    free_paths : :class:`actvh.free_space.FreePaths` of earlier attempts, or None: the completion uses them
+    free_paths : :class:`actvh.shape.free_space.FreePaths` of earlier attempts, or None: the completion uses them
         with ``igr.completion.free_space``, the policies with their ``exclude_free_space``.
     reachable : ``(target_m, approach) -> bool`` or None (everything reachable), e.g. a workspace box.
     planner : the robot's own touch planner (:class:`actvh.sim.planning.TouchPlanner`: its kinematics and
@@ -488,7 +489,7 @@ def refits_frame(setting, frame, cloud: Cloud) -> bool:
 def completion_segments(cfg: igr.CompletionSettings, segments_m: np.ndarray, cloud: Cloud) -> np.ndarray:
     """The free paths (m, 2, 3) metres the completion's hinge uses under ``igr.completion``
     ``free_space_region``: ``all`` of them, or (``outside_camera_hull``) their parts outside the convex
-    hull of the cloud's camera points (:func:`actvh.free_space.outside_hull`)."""
+    hull of the cloud's camera points (:func:`actvh.shape.free_space.outside_hull`)."""
     region = cfg.free_space_region
     if region == "all":
         return segments_m

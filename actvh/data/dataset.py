@@ -18,7 +18,7 @@ Several watertight bodies are allowed (documented multi-body exception: ``022_wi
 ``028_skillet_lid`` are two closed shells each in YCB); ``bodies`` in the manifest says how many.
 
 Frames: the cleaned mesh stays in metres in its source frame; the normalised frame
-(:class:`actvh.frame.NormFrame`) is ``x_norm = (x_m - centre_m) * scale`` with ``centre_m`` the
+(:class:`actvh.core.frame.NormFrame`) is ``x_norm = (x_m - centre_m) * scale`` with ``centre_m`` the
 bounding-box centre and ``scale = 2 / longest side``, so the mesh spans [-1, 1] along its longest side.
 """
 
@@ -33,13 +33,13 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from actvh.families import family
-from actvh.files import DamagedFile, read_json
-from actvh.files import read_mesh as read_whole_mesh
-from actvh.frame import NormFrame
-from actvh.rotations import rotation_matrix
-from actvh.sample import sample_surface
-from actvh.seeds import dataset_seed
+from actvh.data.families import family
+from actvh.core.files import DamagedFile, read_json
+from actvh.core.files import read_mesh as read_whole_mesh
+from actvh.core.frame import NormFrame
+from actvh.core.rotations import rotation_matrix
+from actvh.core.sample import sample_surface
+from actvh.core.seeds import dataset_seed
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply")
 
@@ -88,7 +88,7 @@ def split_run(run: str, rotation: str = "r0") -> tuple[str, str]:
     """A test run ``'<object>[@<rotation>]'`` -> (object, rotation label), e.g.
     ``"021_bleach_cleanser@y90"`` -> ``("021_bleach_cleanser", "y90")``; a plain name gets ``rotation``
     (default ``"r0"``). A run that carries a label other than a given ``rotation`` raises ValueError,
-    as does an unknown label (:func:`actvh.rotations.rotation_matrix`)."""
+    as does an unknown label (:func:`actvh.core.rotations.rotation_matrix`)."""
     obj, sep, label = run.partition("@")
     if sep:
         if rotation not in ("r0", "", label):
@@ -234,7 +234,7 @@ def clean_mesh(mesh: trimesh.Trimesh, name: str, min_component_faces: int = 20) 
 
 def stable_seed(*parts: object) -> int:
     """A seed from any parts (names, numbers) that is the same on every run and machine
-    (:func:`actvh.seeds.dataset_seed`)."""
+    (:func:`actvh.core.seeds.dataset_seed`)."""
     return dataset_seed(*parts)
 
 
@@ -245,7 +245,7 @@ def rotated_samples(
 
     A 90-degree rotation about the origin keeps the bounding box centred with the same longest
     side, so the rotated samples stay normalised. Each rotation draws its own samples
-    (:func:`actvh.sample.sample_surface`, cast to float32 before the rotation).
+    (:func:`actvh.core.sample.sample_surface`, cast to float32 before the rotation).
     """
     pts = np.empty((len(rotations), count, 3), np.float32)
     nrm = np.empty_like(pts)
@@ -309,7 +309,7 @@ def read_info(obj_dir: Path | str) -> dict:
     if not path.is_file():
         raise ObjectError(f"{str(path)!r} is missing: run the dataset stage for this object first")
 
-    return read_json(path)  # read completely: a damaged info.json is named (actvh.files.DamagedFile)
+    return read_json(path)  # read completely: a damaged info.json is named (actvh.core.files.DamagedFile)
 
 
 def load_clean_mesh(obj_dir: Path | str, normalised: bool = False) -> trimesh.Trimesh:
@@ -370,7 +370,7 @@ def check_split(train: list[str], test_runs: list[str], known: set[str],
     """Problems with a split, each naming the config key; empty when the split is sound.
 
     Checks: every name is known, rotation labels are valid, no object is both trained and tested or
-    validated, no training object shares a family (:func:`actvh.families.family`) with a test or
+    validated, no training object shares a family (:func:`actvh.data.families.family`) with a test or
     validation object, and no validation object is a test object or shares a family with one.
     """
     problems = []

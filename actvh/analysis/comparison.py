@@ -5,7 +5,7 @@ One row per policy (:data:`POLICIES` order, then any other): the object means of
 (per object: the mean over objects of each object's mean difference, a 95 % interval that resamples
 objects, the Wilcoxon signed-rank p over the object means, the objects better; and per (run,
 repetition) pair beside it), and the share of the random-to-oracle Chamfer gap the policy closes
-(:func:`actvh.stats.gap_share`). The oracle reads the true mesh: it is the ceiling, marked in every
+(:func:`actvh.analysis.stats.gap_share`). The oracle reads the true mesh: it is the ceiling, marked in every
 row and figure, never a robot's policy.
 
 :func:`policy_table` is the table, :func:`comparison_markdown` the page the workflow writes
@@ -18,11 +18,11 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from actvh.stats import clustered_table, gap_share, object_means, paired_values, stronger_random
+from actvh.analysis.stats import clustered_table, gap_share, object_means, paired_values, stronger_random
 
 #: The policies of the comparison, in its order (others follow in name order).
 POLICIES = ["actvh", "actvh_paper", "random", "random_free", "gpis", "oracle"]
-#: The random baselines; the headline compares with the stronger one (:func:`actvh.stats.stronger_random`).
+#: The random baselines; the headline compares with the stronger one (:func:`actvh.analysis.stats.stronger_random`).
 RANDOMS = ("random", "random_free")
 #: The analysis policy that reads the true mesh (the ceiling).
 ORACLE = "oracle"
@@ -47,7 +47,7 @@ def policy_table(metrics: pd.DataFrame, k: int, method: str = "igr", ref: str | 
     """The comparison of ``method`` after ``k`` touches, one row per policy, as numbers.
 
     metrics : the study's ``metrics.csv`` (columns policy, run, rep, touches, method, chamfer_mm,
-    jaccard, status). ref : the baseline of the differences (None: :func:`actvh.stats.stronger_random`
+    jaccard, status). ref : the baseline of the differences (None: :func:`actvh.analysis.stats.stronger_random`
     at ``k``). Columns: policy, note, objects, pairs, chamfer_k0, chamfer_k, jaccard_k0, jaccard_k (object
     means, mm and -), then against ``ref``: d_chamfer, d_chamfer_lo, d_chamfer_hi, p_chamfer,
     better_chamfer, d_jaccard, ..., pair_d_chamfer, pair_p_chamfer, and with an oracle gap, gap_lo,
@@ -151,7 +151,7 @@ def policy_curves_figure(metrics: pd.DataFrame, method: str = "igr", max_touches
     error over objects); the oracle dashed grey and labelled as reading the true mesh. The Figure."""
     import matplotlib.pyplot as plt
 
-    from actvh.figures import POLICY_LABELS
+    from actvh.analysis.figures import POLICY_LABELS
 
     curves = policy_curves(metrics, method, max_touches)
     if curves.empty:
@@ -183,7 +183,7 @@ def policy_curves_figure(metrics: pd.DataFrame, method: str = "igr", max_touches
 
 def _worse(v0: pd.DataFrame, vk: pd.DataFrame, column: str) -> tuple[int, int]:
     """(pairs whose ``column`` in ``vk`` is above its value in ``v0``, pairs in both): of
-    :func:`actvh.stats.paired_values` tables at k = 0 and after k touches."""
+    :func:`actvh.analysis.stats.paired_values` tables at k = 0 and after k touches."""
     both = v0[[column]].join(vk[[column]].rename(columns={column: "k"}), how="inner")
     return int((both["k"] > both[column]).sum()), int(len(both))
 

@@ -26,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from actvh import uncertainty
-from actvh.frame import to_metres
+from actvh.shape import uncertainty
+from actvh.core.frame import to_metres
 
 
 def unit(v) -> np.ndarray:
