@@ -1,6 +1,7 @@
 """Start-up checks of the configuration (actvh.pipeline.config_check) that the schema cannot express."""
 
 import shutil
+from pathlib import Path
 
 import pytest
 import yaml
@@ -151,6 +152,28 @@ def test_the_overlays_on_the_default_config_are_valid(repo):
     # half the points per step (cloud, Eikonal and free space) and, at k = 0, half the steps too
     assert fc["points_per_step"] * 2 == dc["points_per_step"] and fc["steps"] * 2 == dc["steps"]
     assert fc["free_space_points_per_step"] * 2 == dc["free_space_points_per_step"]
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in (Path(__file__).resolve().parents[1] / "config"
+                                                       / "ablations").glob("*.yaml")))
+def test_each_ablation_changes_a_setting_and_not_the_network(repo, name):
+    """config/ablations/*.yaml (config/ablations/README.md) merge onto config/config.yaml and pass the schema and
+    the start-up checks; each changes at least one setting, and none changes the training (so the default run's
+    network can be reused) or the study's lists (so the episodes pair)."""
+    from snakemake.utils import update_config, validate
+
+    schema = str(repo / "workflow" / "schemas" / "config.schema.yaml")
+    default = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    cfg = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    update_config(cfg, yaml.safe_load((repo / "config" / "ablations" / name).read_text()))
+    validate(default, schema, set_default=True)
+    validate(cfg, schema, set_default=True)
+    assert check_lists(cfg) == []
+    changed = {path for path, value in _leaves(cfg) if dict(_leaves(default)).get(path) != value}
+    assert changed, f"{name} changes nothing"
+    assert all(path[:2] == ("igr", "completion") or path[0] == "episodes" for path in changed), sorted(changed)
+    assert {k: cfg[k] for k in ("train_objects", "test_objects", "touches", "repetitions", "policies")} == \
+        {k: default[k] for k in ("train_objects", "test_objects", "touches", "repetitions", "policies")}
 
 
 def test_the_shipped_configs_pass(repo):
