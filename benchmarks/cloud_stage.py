@@ -40,15 +40,33 @@ def _label(voxel: float, std: float, crop: float) -> str:
     return f"{voxel:g}/{std:g}/{crop:g}"
 
 
+def _numbers(text: str, what: str) -> list[float]:
+    """``"0.002,0.003"`` -> [0.002, 0.003]; a ValueError naming ``what`` for anything else."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ValueError(f"{what}: {text!r} is not a comma-separated list of numbers") from None
+    if any(v < 0 for v in values):
+        raise ValueError(f"{what}: {text!r} has a negative value")
+    return values
+
+
+def _setting(text: str) -> tuple[float, float, float]:
+    """``"0.003/2/0.005"`` -> (voxel_m, outlier_std, table_crop_m); a ValueError naming ``--complete`` else."""
+    parts = text.split("/")
+    if len(parts) != 3:
+        raise ValueError(f"--complete: {text!r} is not voxel_m/outlier_std/table_crop_m (e.g. 0.003/2/0.005)")
+    return tuple(_numbers(",".join(parts), f"--complete {text!r}"))
+
+
 def _one(task: dict) -> list[dict]:
     import torch
-    from scipy.spatial import cKDTree
 
     from bench_episode import _config
     from actvh import igr, sim
     from actvh.core import metrics as M
     from actvh.core.files import read_mesh
-    from actvh.core.sample import sample_surface
+    from actvh.core.sample import sample_points, sample_surface
     from actvh.core.seeds import episode_seed, sub_seed
     from actvh.data.dataset import split_run
     from actvh.episode.run import episode_settings
@@ -71,7 +89,9 @@ def _one(task: dict) -> list[dict]:
                    "cloud": dict(cfg["sim"]["cloud"], table_crop_m=0.0)}
     perfect = sim.build_scene(mesh, run, perfect_sim, cache_dir=results / "sim").capture(seed=sub_seed(seed, "capture"))
     truth = scene.object_mesh_world
-    surface = cKDTree(sample_surface(truth, 200_000, seed=0)[0])
+    surface = sample_surface(truth, 200_000, seed=0)[0]
+    metrics = M.metric_params(cfg.get("metrics"))  # the truth's Chamfer samples and voxels, once per run
+    truth_points, truth_voxels = sample_points(truth, metrics["chamfer_samples"], metrics["seed"] + 1), {}
     model = settings = None
     if task["complete"]:
         model = igr.load_model(task["model"], cfg["igr"])
@@ -80,8 +100,8 @@ def _one(task: dict) -> list[dict]:
     for voxel, std, crop in task["grid"]:
         cloud_cfg = {**cfg["sim"]["cloud"], "voxel_m": voxel, "outlier_std": std, "table_crop_m": crop}
         pts = filter_cloud(raw.points_m, cloud_cfg)
-        err = surface.query(pts)[0] if len(pts) else np.array([np.nan])
-        cover = cKDTree(pts).query(perfect.points_m)[0] if len(pts) else np.array([np.inf])
+        err = M.nearest_distances(pts, surface) if len(pts) else np.array([np.nan])
+        cover = M.nearest_distances(perfect.points_m, pts) if len(pts) else np.array([np.inf])
         row = {"run": run, "setting": _label(voxel, std, crop), "voxel_m": voxel, "outlier_std": std,
                "table_crop_m": crop, "points": len(pts), "error_median_mm": float(np.median(err) * 1000),
                "wrong_share": float(np.mean(err > NEAR_M)), "coverage": float(np.mean(cover <= NEAR_M))}
@@ -93,7 +113,7 @@ def _one(task: dict) -> list[dict]:
             if step.mesh is None:
                 row.update(chamfer_mm=np.nan, jaccard=np.nan, status="failed")
             else:
-                scores = M.evaluate(step.mesh, truth, cfg.get("metrics"))
+                scores = M.evaluate(step.mesh, truth, metrics, truth_points, truth_voxels)
                 row.update(chamfer_mm=scores["chamfer_mm"], jaccard=scores["jaccard"], status="ok")
         rows.append(row)
     return rows
@@ -121,12 +141,17 @@ def main(argv=None) -> int:
 
     cfg = _config([Path(c) for c in args.config])
     runs = args.runs.split(",") if args.runs else list(cfg["test_objects"])
-    grid = list(itertools.product(*(sorted({float(v) for v in a.split(",")}) for a in (args.voxels, args.stds,
-                                                                                        args.crops))))
-    complete = [_label(*(float(v) for v in c.split("/"))) for c in args.complete]
-    if complete and not args.model:
+    try:
+        axes = [sorted(set(_numbers(text, flag))) for text, flag in
+                ((args.voxels, "--voxels"), (args.stds, "--stds"), (args.crops, "--crops"))]
+        chosen = [_setting(c) for c in args.complete]
+    except ValueError as err:
+        ap.error(str(err))
+    if chosen and not args.model:
         ap.error("--complete needs --model")
-    grid += [tuple(float(v) for v in c.split("/")) for c in complete if c not in {_label(*g) for g in grid}]
+    grid = list(itertools.product(*axes))
+    grid += [c for c in chosen if c not in grid]
+    complete = [_label(*c) for c in chosen]
     tasks = [{"config": args.config, "results": args.results, "model": args.model, "run": r, "grid": grid,
               "complete": complete} for r in runs]
     rows = []

@@ -169,7 +169,8 @@ def test_each_ablation_changes_a_setting_and_not_the_network(repo, name):
     validate(default, schema, set_default=True)
     validate(cfg, schema, set_default=True)
     assert check_lists(cfg) == []
-    changed = {path for path, value in _leaves(cfg) if dict(_leaves(default)).get(path) != value}
+    before = dict(_leaves(default))
+    changed = {path for path, value in _leaves(cfg) if before.get(path) != value}
     assert changed, f"{name} changes nothing"
     assert all(path[:2] == ("igr", "completion") or path[0] == "episodes" for path in changed), sorted(changed)
     assert {k: cfg[k] for k in ("train_objects", "test_objects", "touches", "repetitions", "policies")} == \

@@ -85,6 +85,13 @@ def test_an_upward_import_is_found(tmp_path, monkeypatch):
                                   "actvh.shape.rel (shape) imports actvh.igr (igr)"]
 
 
+def test_a_name_exported_twice_is_refused():
+    from actvh.core.lazy import lazy_exports
+
+    with pytest.raises(ValueError, match="dup exported by both .a and .b"):
+        lazy_exports("pkg", {"a": ["dup"], "b": ["dup"]})
+
+
 @pytest.mark.parametrize("package", ["core", "data", "shape", "pipeline", "episode", "analysis"])
 def test_each_exported_name_exists(package):
     pkg = importlib.import_module(f"actvh.{package}")
