@@ -30,13 +30,12 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(REPO / "benchmarks"))
 
 
 def _settings(config: list[str]) -> dict:
-    from bench_episode import _config  # the same merge and validation
+    from actvh.pipeline.config_check import load_config
 
-    return _config([Path(c) for c in config])
+    return load_config(config)  # merged in order, validated, the schema's defaults filled in
 
 
 def ensemble_mesh(model, completion, res: int, bounds: float):

@@ -30,7 +30,6 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(REPO / "benchmarks"))
 
 #: a point farther than this from the true surface is counted as wrong; coverage uses the same radius
 NEAR_M = 0.003
@@ -62,7 +61,6 @@ def _setting(text: str) -> tuple[float, float, float]:
 def _one(task: dict) -> list[dict]:
     import torch
 
-    from bench_episode import _config
     from actvh import igr, sim
     from actvh.core import metrics as M
     from actvh.core.files import read_mesh
@@ -71,10 +69,11 @@ def _one(task: dict) -> list[dict]:
     from actvh.data.dataset import split_run
     from actvh.episode.run import episode_settings
     from actvh.episode.step import Camera, Cloud, run_step
+    from actvh.pipeline.config_check import load_config
     from actvh.sim.camera import filter_cloud
 
     torch.set_num_threads(1)
-    cfg = _config([Path(c) for c in task["config"]])
+    cfg = load_config(task["config"])
     run, results = task["run"], Path(task["results"])
     obj, _ = split_run(run)
     mesh = read_mesh(results / "dataset" / obj / "mesh.ply")
@@ -135,11 +134,11 @@ def main(argv=None) -> int:
 
     import pandas as pd
 
-    from bench_episode import _config
     from actvh.analysis.stats import object_of
     from actvh.igr.precision import TIMING_FLAGS, cpu_flags
+    from actvh.pipeline.config_check import load_config
 
-    cfg = _config([Path(c) for c in args.config])
+    cfg = load_config(args.config)
     runs = args.runs.split(",") if args.runs else list(cfg["test_objects"])
     try:
         axes = [sorted(set(_numbers(text, flag))) for text, flag in

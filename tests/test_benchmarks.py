@@ -51,3 +51,48 @@ def test_the_object_motion_summary_counts_hits_misses_and_false_alarms():
     s = summary(rows, 2.0).iloc[0]
     assert (s["seen (hits)"], s["missed"], s["false alarms"]) == (1, 1, 1)
     assert s["moved > thr"] == "2 (50 %)" and s["objects"] == 2 and s["push max mm"] == 5.0
+
+
+@pytest.fixture(scope="module")
+def speed():
+    return runpy.run_path(str(REPO / "benchmarks" / "speed.py"))
+
+
+def test_each_part_of_the_timing_script_prints_its_usage(speed):
+    ap, parts = speed["parser"]()
+    assert set(parts) == set(speed["PARTS"]) and len(parts) == 8
+    for name in parts:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out), pytest.raises(SystemExit) as done:
+            ap.parse_args([name, "--help"])
+        assert done.value.code == 0 and f" {name} [-h]" in out.getvalue() and "--csv CSV" in out.getvalue(), name
+
+
+def test_the_timing_harness_drops_the_warm_up_round_and_gives_ratios_to_the_first(speed):
+    calls = {"a": iter([9.0, 2.0, 4.0]), "b": iter([9.0, 1.0, 1.0])}
+    order = []
+
+    def timed(name):
+        def fn():
+            order.append(name)
+            return next(calls[name])
+        return fn
+
+    times = speed["interleaved"]({"a": timed("a"), "b": timed("b")}, rounds=2)
+    assert order == ["a", "b"] * 3 and times == {"a": [2.0, 4.0], "b": [1.0, 1.0]}
+    table = speed["medians_table"](times, "s").set_index("variant")
+    assert table.loc["a", "median_s"] == 3.0 and table.loc["b", "first / this"] == 3.0
+    assert table.loc["a", "first / this"] == 1.0 and table.loc["b", "rounds"] == 2
+
+
+def test_the_step_part_times_the_reference_and_ours_and_writes_its_rows(speed, tmp_path, capsys):
+    import pandas as pd
+
+    csv = tmp_path / "step.csv"
+    speed["main"](["step", "--size", "default", "--points", "64", "--rounds", "1", "--steps", "1",
+                   "--variants", "plain,ours fp32 man", "--csv", str(csv)])
+    out = capsys.readouterr().out
+    assert out.startswith("# CPU: ") and "flags: " in out
+    table = pd.read_csv(csv)
+    assert list(table.variant) == ["reference", "plain", "ours fp32 man"]
+    assert (table.median_ms > 0).all() and table["first / this"].iloc[0] == 1.0

@@ -233,3 +233,22 @@ def test_the_default_config_holds_the_study_and_the_schema_the_science(repo):
         if value == block and path[0] not in STUDY_KEYS:
             same.append(".".join(path))
     assert not same, f"config/config.yaml repeats the schema's defaults: {same}"
+
+
+@pytest.mark.parametrize("overlay", ["paper.yaml", "fast.yaml", "quick.yaml", "validation.yaml", "unseen.yaml",
+                                     "ablations/warm_start.yaml"])
+def test_layers_merge_as_snakemake_merges_them(repo, overlay):
+    """load_config([A, B]) (the benchmarks' and one-step callers' merge) gives what snakemake --configfile A B
+    gives: nested blocks key by key, the schema's defaults filled in."""
+    ours = load_config([repo / "config" / "config.yaml", repo / "config" / overlay])
+    assert ours == _merged(repo, overlay)
+    assert ours != load_config(repo / "config" / "config.yaml")
+
+
+def test_a_bad_layer_is_named_with_the_key(tmp_path, repo):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("igr:\n  completion:\n    steps: many\n")
+    with pytest.raises(ConfigError, match=r"bad\.yaml.*\n.*igr\.completion\.steps: 'many'"):
+        load_config([repo / "config" / "config.yaml", bad])
+    with pytest.raises(ConfigError, match=r"missing\.yaml does not exist"):
+        load_config([repo / "config" / "config.yaml", tmp_path / "missing.yaml"])

@@ -32,7 +32,7 @@ def grid_points(resolution: int = 40, bounds: float = 1.2) -> np.ndarray:
 
 #: ``igr.grid: band``'s bound on the SDF's slope (normalised units per normalised unit). An SDF has slope
 #: 1 and IGR's Eikonal term holds the network near it; on the 40^3 grids of 131 training latents of the
-#: default checkpoint the steepest step between neighbouring voxel centres was 1.52 (benchmarks/bench_grid.py).
+#: default checkpoint the steepest step between neighbouring voxel centres was 1.52 (benchmarks/speed.py grid).
 GRID_LIPSCHITZ = 2.0
 
 

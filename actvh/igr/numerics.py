@@ -154,7 +154,7 @@ def denormals_flushed():
 
     Softplus with beta 100 drives activations and their gradients into the denormal range far from
     the surface; without flushing, the first 300-step completion of an episode took 26.8 s instead
-    of 6.4 s on one core here (benchmarks/bench_episode.py, 2026-12-15). Values below 1.2e-38
+    of 6.4 s on one core here (benchmarks/speed.py episode, 2026-12-15). Values below 1.2e-38
     become 0, far below any SDF we resolve. Used around network evaluations only (completion,
     :meth:`IGRModel.sdf`, :meth:`IGRModel.sign_sdf`, the training steps): scipy's
     ``cKDTree.query_pairs`` crashes under flush-to-zero (seen in trimesh's ``sample_surface_even``);

@@ -314,15 +314,40 @@ SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "co
 WORKFLOW_LISTS = ("test_objects", "policies", "methods")
 
 
-def load_config(path: str | Path | None, schema_path: str | Path | None = None, workflow: bool = True) -> dict:
+def _read_layer(path: Path) -> dict:
+    """One config file's mapping; :class:`ConfigError` naming the file where it is missing or not a mapping."""
+    import yaml
+
+    if not path.is_file():
+        raise ConfigError(f"config file {path} does not exist")
+    try:
+        layer = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"config file {path} is not valid YAML: {exc}") from exc
+    if not isinstance(layer, dict):
+        raise ConfigError(f"config file {path} must hold a mapping of keys, got {type(layer).__name__}")
+    return layer
+
+
+def _merge(into: dict, layer: dict) -> None:
+    """``layer``'s keys over ``into``'s, nested mappings key by key (as ``snakemake --configfile A B``)."""
+    for key, value in layer.items():
+        if isinstance(value, dict) and isinstance(into.get(key), dict):
+            _merge(into[key], value)
+        else:
+            into[key] = copy.deepcopy(value)
+
+
+def load_config(path, schema_path: str | Path | None = None, workflow: bool = True) -> dict:
     """A config YAML validated against the workflow's schema, with every default filled in (as
     ``snakemake.utils.validate(config, schema, set_default=True)`` does, without importing Snakemake).
 
-    path : the YAML file, or None for the schema's defaults alone. Raises :class:`ConfigError` naming
-    the file and the key (``igr.completion.steps: 'x' is not of type 'integer'``) for a file that is
-    missing, not a mapping, or does not match the schema. workflow : False for a caller that runs
-    one step outside the workflow (``python -m actvh next-touch``): the lists only the workflow uses
-    (:data:`WORKFLOW_LISTS`: test objects, policies, methods) may then be empty.
+    path : the YAML file, a list of them (overlays merged in order, nested blocks key by key, as
+    ``snakemake --configfile A B`` merges them), or None for the schema's defaults alone. Raises
+    :class:`ConfigError` naming the file and the key (``igr.completion.steps: 'x' is not of type
+    'integer'``) for a file that is missing, not a mapping, or does not match the schema. workflow :
+    False for a caller that runs one step outside the workflow (``python -m actvh next-touch``): the
+    lists only the workflow uses (:data:`WORKFLOW_LISTS`: test objects, policies, methods) may then be empty.
     """
     import jsonschema
     import yaml
@@ -336,17 +361,10 @@ def load_config(path: str | Path | None, schema_path: str | Path | None = None, 
     if not workflow:
         for key in WORKFLOW_LISTS:
             schema["properties"].get(key, {}).pop("minItems", None)
+    paths = [] if path is None else [Path(p) for p in path] if isinstance(path, (list, tuple)) else [Path(path)]
     config: dict = {}
-    if path is not None:
-        path = Path(path)
-        if not path.is_file():
-            raise ConfigError(f"config file {path} does not exist")
-        try:
-            config = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as exc:
-            raise ConfigError(f"config file {path} is not valid YAML: {exc}") from exc
-        if not isinstance(config, dict):
-            raise ConfigError(f"config file {path} must hold a mapping of keys, got {type(config).__name__}")
+    for layer in paths:
+        _merge(config, _read_layer(layer))
     base = validators.validator_for(schema)
     validate_properties = base.VALIDATORS["properties"]
 
@@ -360,7 +378,7 @@ def load_config(path: str | Path | None, schema_path: str | Path | None = None, 
     filling = validators.extend(base, {"properties": set_defaults})
     errors = sorted(filling(schema).iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:
-        where = path if path is not None else "the defaults"
+        where = " + ".join(str(p) for p in paths) if paths else "the defaults"
         lines = [f"{'.'.join(str(p) for p in e.absolute_path) or '(top level)'}: {e.message}" for e in errors]
         raise ConfigError(f"invalid configuration {where} (schema {schema_path}):\n  " + "\n  ".join(lines))
     return normalise_integers(config, schema)
