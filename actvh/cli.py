@@ -55,7 +55,7 @@ def _add_next_touch(sub) -> None:
 
 
 def _next_touch(args) -> int:
-    import torch
+    import torch  # the command's imports wait until it runs, so --help answers at once
 
     from actvh.pipeline.config_check import ConfigError
     from actvh.episode.next_touch import InputError, next_touch_from_files

@@ -151,7 +151,7 @@ def policy_curves_figure(metrics: pd.DataFrame, method: str = "igr", max_touches
     error over objects); the oracle dashed grey and labelled as reading the true mesh. The Figure."""
     import matplotlib.pyplot as plt
 
-    from actvh.analysis.figures import POLICY_LABELS
+    from actvh.analysis.figures import POLICY_LABELS  # matplotlib only when a figure is drawn
 
     curves = policy_curves(metrics, method, max_touches)
     if curves.empty:

@@ -28,6 +28,7 @@ import trimesh  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 from actvh.data import episode_files as files  # noqa: E402
+from actvh.methods import episode_ks, load_mesh, read_cloud  # noqa: E402
 
 POLICY_STYLES = {"actvh": "-", "random": ":", "gpis": "--", "actvh_paper": "-.", "random_free": (0, (1, 1)),
                  "oracle": (0, (5, 1))}
@@ -243,8 +244,6 @@ def draw_mesh(ax, mesh: trimesh.Trimesh | None, bounds: np.ndarray, colour=(0.7,
 
 def read_touch_points(episode_dir: str | Path, k: int) -> np.ndarray:
     """The touch points (n, 3) metres of ``cloud_k{k}.ply``, from ``touch_points_k{k}.npy``."""
-    from actvh.methods import read_cloud
-
     episode_dir = Path(episode_dir)
     mask_path = episode_dir / files.touch_mask(k)
     pts, _ = read_cloud(episode_dir / files.cloud(k))
@@ -284,8 +283,6 @@ def plot_mesh_grid(rows: list[dict], methods: list[str], out_base: str | Path, k
     n_cols = len(methods) + 1
     fig = plt.figure(figsize=(1.9 * n_cols, 2.0 * len(rows)))
     for r, row in enumerate(rows):
-        from actvh.methods import load_mesh
-
         gt = load_mesh(Path(row["episode_dir"]) / files.OBJECT_WORLD)
         touches = read_touch_points(row["episode_dir"], k)
         bounds = gt.bounds.copy()
@@ -310,8 +307,6 @@ def plot_mesh_grid(rows: list[dict], methods: list[str], out_base: str | Path, k
 def plot_sequence(episode_dir: str | Path, method_dir: str | Path, out_base: str | Path, run: str = "",
                   ks: list[int] | None = None, max_faces: int = 4000) -> list[Path]:
     """Fig. 7: the reconstruction in ``method_dir`` after each touch k (and the truth), touches in green."""
-    from actvh.methods import episode_ks, load_mesh
-
     ks = list(ks) if ks is not None else episode_ks(episode_dir)
     if not ks:
         raise ValueError(f"episode {episode_dir} has no clouds to draw")

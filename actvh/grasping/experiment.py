@@ -28,6 +28,7 @@ from actvh.data import episode_files as files
 from actvh.grasping.execute import ExecutionSettings, GraspScene, execute_grasp
 from actvh.grasping.objects import DEFAULT_OBJECTS  # noqa: F401  (re-exported)
 from actvh.grasping.planner import PlannerSettings, plan_grasps
+from actvh.sim import cache_is_fresh, load_or_compute, placement_transform, resolve_sim_config
 from actvh.core.seeds import trial_seed  # the grasp trials' seeds (re-exported)
 
 log = logging.getLogger(__name__)
@@ -63,8 +64,6 @@ def collision_parts_for(object_world: trimesh.Trimesh, mesh_m: trimesh.Trimesh |
     list of trimesh.Trimesh
         Convex parts in the world frame.
     """
-    from actvh.sim import cache_is_fresh, load_or_compute, placement_transform, resolve_sim_config
-
     cfg = resolve_sim_config(sim_config)
     params = cfg["collision"]
     if mesh_m is not None:

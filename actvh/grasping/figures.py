@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from actvh.analysis.figures import METHOD_LABELS, method_colours
+
 __all__ = ["success_summary", "plot_grasping", "grasping_figure"]
 
 #: the paper's real-robot success rates after 5 touches (section IV-C)
@@ -55,8 +57,6 @@ def grasping_figure(table: pd.DataFrame, per_object_touches: int | None = None):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-
-    from actvh.analysis.figures import METHOD_LABELS, method_colours
 
     if table.empty:
         raise ValueError("plot_grasping: the grasping table is empty")

@@ -38,6 +38,7 @@ from .adam import Adam
 from .loss import LossWeights, eikonal_points, igr_loss, igr_loss_manual
 from .network import IGRModel
 from .numerics import Products, denormals_flushed
+from .precision import resolve_precision
 from .settings import CompletionSettings
 
 #: values of ``igr.completion.gradient`` (docs/igr.md): autograd with ``create_graph`` (IGR's own
@@ -266,8 +267,6 @@ def complete(model: IGRModel, observation: Observation, settings: CompletionSett
     if mode not in ("chains", "trajectory"):
         raise ValueError(f"igr.completion.shape_samples must be 'chains' or 'trajectory', got {mode!r}")
     chains = max(1, int(cfg.chains)) if mode == "chains" else 1
-    from .precision import resolve_precision
-
     precision, _ = resolve_precision(str(cfg.precision), str(model.device), "igr.completion.precision")
     pts_m, nrm = _check_cloud(obs.points_m, obs.normals_m, batch)
     if nrm is None:

@@ -15,6 +15,7 @@ import numpy as np
 from actvh.core.frame import NormFrame
 
 from .network import IGRModel
+from .precision import bf16_is_fast
 
 
 class NoSurfaceError(RuntimeError):
@@ -185,8 +186,6 @@ def occupancy_grids(model: IGRModel, latents: np.ndarray, resolution: int = 40, 
     offs = np.zeros((len(lat), 3)) if offsets_norm is None else np.asarray(offsets_norm, dtype=float).reshape(-1, 3)
     if len(offs) != len(lat):
         raise ValueError(f"occupancy_grids: {len(offs)} offsets for {len(lat)} latents")
-    from .precision import bf16_is_fast
-
     if model.grid == "band" and not bf16_is_fast(str(model.device))[0]:
         return np.stack([band_sdf_grid(model, z, resolution, bounds, offset_norm=o) < 0 for z, o in zip(lat, offs)])
     return np.stack([model.sign_sdf(z, (pts - o).astype(np.float32)).reshape(resolution, resolution, resolution) < 0

@@ -17,7 +17,10 @@ import numpy as np
 import torch
 from torch import nn
 
+from actvh.core.files import DamagedFile, check_torch_file
+
 from .numerics import DEFAULT, Products, denormals_flushed, resolve_blas
+from .precision import bf16_is_fast
 from .tape import GradientTape, sdf_gradient_tape
 
 #: the network keys of the ``igr:`` config block; a checkpoint must match them all.
@@ -276,8 +279,6 @@ class IGRModel:
         0.008 on these networks, so the sign (an occupancy) is the fp32 one; values farther than
         ``band`` from the surface keep their bf16 precision. Elsewhere it is :meth:`sdf` (fp32).
         """
-        from .precision import bf16_is_fast
-
         if not bf16_is_fast(str(self.device))[0]:  # no fast bf16 here: one fp32 pass is quicker
             return self.sdf(latent, points_norm, chunk)
         z = torch.as_tensor(np.asarray(latent, dtype=np.float32), device=self.device)
@@ -306,8 +307,6 @@ def load_model(path, igr_config: dict[str, Any], device: str = "cpu") -> IGRMode
     when it is truncated or not a torch checkpoint.
     """
     import os
-
-    from actvh.core.files import DamagedFile, check_torch_file
 
     if not os.path.exists(path):
         raise FileNotFoundError(f"IGR checkpoint {path} does not exist")

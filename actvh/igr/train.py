@@ -27,6 +27,8 @@ from typing import Any, Sequence
 import numpy as np
 import torch
 
+from actvh.core.files import DamagedFile, check_torch_file
+
 from .loss import LossWeights, eikonal_points, igr_loss
 from .network import NETWORK_KEYS, IGRNetwork, build_network, network_config
 from .numerics import denormals_flushed
@@ -221,8 +223,6 @@ def _new_state(full_cfg: dict[str, Any], cfg: dict[str, Any], names: list[str], 
 def _resume(state: _TrainingState, checkpoint_path: Path, device: torch.device) -> None:
     """Load the network, latents, optimiser states and history of ``checkpoint_path`` into ``state``
     when it was made with the same resume keys and shapes; else leave ``state`` as it is (and say so)."""
-    from actvh.core.files import DamagedFile, check_torch_file
-
     if not checkpoint_path.exists():
         return
     try:

@@ -8,6 +8,7 @@ from pathlib import Path
 from actvh.data.dataset import MESH_SUFFIXES, ObjectError, catalogue, check_split, family, split_run
 from actvh.pipeline.provenance import POLICY_BLOCKS
 from actvh.core.rotations import rotation_matrix
+from actvh.core.files import DamagedFile, check_torch_file
 
 
 class ConfigError(ValueError):
@@ -72,9 +73,7 @@ def check_pretrained(path: str | Path, igr_config: dict) -> None:
     (the ``igr:`` block); a mismatch lists the keys with the checkpoint's values to set."""
     import torch
 
-    from actvh.igr.network import NETWORK_KEYS, load_model, network_config
-
-    from actvh.core.files import DamagedFile, check_torch_file
+    from actvh.igr.network import NETWORK_KEYS, load_model, network_config  # torch only for a pretrained model
 
     path = Path(path)
     try:
@@ -114,8 +113,6 @@ def check_trained_model(path: str | Path = "results/igr/model.pt") -> None:
     the working directory) exists but is damaged (:func:`actvh.core.files.check_torch_file`, no torch
     import): checked while planning, before any episode job deletes its finished outputs. A missing
     file is no problem (the training rule makes it)."""
-    from actvh.core.files import DamagedFile, check_torch_file
-
     path = Path(path)
     if not path.is_file():
         return

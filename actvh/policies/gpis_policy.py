@@ -97,7 +97,7 @@ class GPISPolicy(PolicyBase):
 
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
         """Candidates ranked by GPIS std on its surface (heuristic ones before the first touch)."""
-        from actvh.shape.gpis import fit_gpis
+        from actvh.shape.gpis import fit_gpis  # scikit-learn only when GPIS runs
 
         p = self.params
         self.last_info = {}

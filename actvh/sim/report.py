@@ -66,7 +66,7 @@ def scene_check(mesh_m: trimesh.Trimesh, run: str, sim_config: dict | None, cach
         if shown is None and res.outcome == "contact":
             shown = res
     if camera_png is not None and touch_png is not None:
-        from .pictures import render_pictures
+        from .pictures import render_pictures  # the renderer only when pictures are asked for
 
         render_pictures(scene, camera_png, touch_png, touch_result=shown, seed=seed)
     out["total_seconds"] = round(time.perf_counter() - t0, 3)
