@@ -136,36 +136,41 @@ def grasp_episode(recon_dir, object_world_path, *, run: str, rep: int | str, met
     for k in touches:
         base = {"object": obj, "run": run, "rotation": rotation, "rep": int(rep), "method": method,
                 "touches": int(k), "mass_kg": scene.object_mass_kg}
-        ply = recon_dir / files.method_mesh(k)
-        if not ply.is_file():
-            if (recon_dir / files.method_failed(k)).is_file():
-                rows.append(_failed_row(base, "no_reconstruction"))
-                log.info("%s/%s %s k=%d: no reconstruction", run, rep, method, k)
-                continue
-            raise FileNotFoundError(f"grasp_episode({run}/{rep}, {method}): neither {ply} nor "
-                                    f"{files.method_failed(k)} exists "
-                                    "(is grasping.touches within the episode's touches?)")
-        recon = trimesh.load(ply, force="mesh")
-        if not isinstance(recon, trimesh.Trimesh) or len(recon.faces) == 0:
-            rows.append(_failed_row(base, "no_reconstruction"))
-            continue
-        seed = trial_seed(run, rep, method, k)
-        t0, c0 = time.perf_counter(), time.process_time()
-        grasps = plan_grasps(recon, p_settings, seed=seed, name=f"{run}/{rep}/{method}/k{k}")
-        t_plan = time.perf_counter() - t0
-        outcome = execute_grasp(scene, grasps, seed=seed)
-        cpu = time.process_time() - c0
-        executed = grasps[outcome.grasp_index] if outcome.grasp_index >= 0 else None
-        rows.append({**base, "success": bool(outcome.success), "reason": outcome.reason,
-                     "quality": outcome.quality, "grasps": len(grasps), "grasp_index": outcome.grasp_index,
-                     "width_mm": executed.width_m * 1000 if executed else float("nan"),
-                     "lift_mm": outcome.lift_height_m * 1000, "seconds_plan": t_plan,
-                     "seconds_execute": outcome.seconds, "seconds": t_plan + outcome.seconds,
-                     "cpu_seconds": cpu})
-        log.info("%s/%s %s k=%d: %s (quality %.4f, %d grasps) in %.1f s", run, rep, method, k,
-                 outcome.reason, outcome.quality, len(grasps), t_plan + outcome.seconds)
+        rows.append(_trial(scene, p_settings, recon_dir, base))
     table = pd.DataFrame(rows, columns=COLUMNS)
     if out_csv is not None:
         Path(out_csv).parent.mkdir(parents=True, exist_ok=True)
         table.to_csv(out_csv, index=False)
     return table
+
+
+def _trial(scene: GraspScene, p_settings: PlannerSettings, recon_dir: Path, base: dict) -> dict:
+    """One trial's row: the grasps planned on ``recon_dir``'s mesh after ``base["touches"]`` touches, executed
+    on the true object in ``scene``; a failed row where that reconstruction failed or is empty."""
+    run, rep, method, k = base["run"], base["rep"], base["method"], base["touches"]
+    ply = recon_dir / files.method_mesh(k)
+    if not ply.is_file():
+        if (recon_dir / files.method_failed(k)).is_file():
+            log.info("%s/%s %s k=%d: no reconstruction", run, rep, method, k)
+            return _failed_row(base, "no_reconstruction")
+        raise FileNotFoundError(f"grasp_episode({run}/{rep}, {method}): neither {ply} nor "
+                                f"{files.method_failed(k)} exists "
+                                "(is grasping.touches within the episode's touches?)")
+    recon = trimesh.load(ply, force="mesh")
+    if not isinstance(recon, trimesh.Trimesh) or len(recon.faces) == 0:
+        return _failed_row(base, "no_reconstruction")
+    seed = trial_seed(run, rep, method, k)
+    t0, c0 = time.perf_counter(), time.process_time()
+    grasps = plan_grasps(recon, p_settings, seed=seed, name=f"{run}/{rep}/{method}/k{k}")
+    t_plan = time.perf_counter() - t0
+    outcome = execute_grasp(scene, grasps, seed=seed)
+    cpu = time.process_time() - c0
+    executed = grasps[outcome.grasp_index] if outcome.grasp_index >= 0 else None
+    log.info("%s/%s %s k=%d: %s (quality %.4f, %d grasps) in %.1f s", run, rep, method, k,
+             outcome.reason, outcome.quality, len(grasps), t_plan + outcome.seconds)
+    return {**base, "success": bool(outcome.success), "reason": outcome.reason,
+            "quality": outcome.quality, "grasps": len(grasps), "grasp_index": outcome.grasp_index,
+            "width_mm": executed.width_m * 1000 if executed else float("nan"),
+            "lift_mm": outcome.lift_height_m * 1000, "seconds_plan": t_plan,
+            "seconds_execute": outcome.seconds, "seconds": t_plan + outcome.seconds,
+            "cpu_seconds": cpu}

@@ -69,7 +69,22 @@ def grasping_figure(table: pd.DataFrame, per_object_touches: int | None = None):
     k_last = int(per_object_touches if per_object_touches is not None else max(touches))
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4), gridspec_kw={"width_ratios": [1, 2]})
 
-    # left: the rate against touches, the paper's values in a column right of the last touch count
+    show_paper = _rate_panel(ax1, table, methods, label, colours, touches)
+    _object_panel(ax2, table, methods, colours, k_last)
+
+    handles = [matplotlib.patches.Patch(color=colours[m], label=label[m]) for m in methods]
+    if show_paper:
+        handles.append(matplotlib.lines.Line2D([], [], marker="*", ms=11, mfc="white", mec="0.3", linestyle="",
+                                               label="paper (real robot)"))
+    fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False, fontsize=9,
+               bbox_to_anchor=(0.5, 1.0))
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    return fig
+
+
+def _rate_panel(ax1, table: pd.DataFrame, methods: list[str], label: dict, colours: dict, touches: list[int]) -> bool:
+    """Fig. 9 left: the rate against touches, the paper's values in a column right of the last touch count;
+    whether the paper's column is drawn."""
     span = max(max(touches) - min(touches), 1)
     paper_x = max(touches) + max(1.5, 0.3 * span)
     show_paper = 5 in touches and any(m in PAPER_SUCCESS_5 for m in methods)
@@ -96,8 +111,11 @@ def grasping_figure(table: pd.DataFrame, per_object_touches: int | None = None):
     ax1.set_ylim(-0.03, 1.03)
     ax1.grid(True, axis="y", alpha=0.3)
     ax1.set_title("Success against touches", fontsize=10)
+    return show_paper
 
-    # right: per object, every bar labelled successes/trials
+
+def _object_panel(ax2, table: pd.DataFrame, methods: list[str], colours: dict, k_last: int) -> None:
+    """Fig. 9 right: the rate per object after ``k_last`` touches, every bar labelled successes/trials."""
     last = table[table.touches == k_last]
     objects = sorted(table.object.unique())
     width = 0.8 / max(len(methods), 1)
@@ -123,12 +141,3 @@ def grasping_figure(table: pd.DataFrame, per_object_touches: int | None = None):
     ax2.set_ylabel(f"success rate after {k_last} touches")
     ax2.grid(True, axis="y", alpha=0.3)
     ax2.set_title(f"Per object, {k_last} touches (labels: successes/trials)", fontsize=10)
-
-    handles = [matplotlib.patches.Patch(color=colours[m], label=label[m]) for m in methods]
-    if show_paper:
-        handles.append(matplotlib.lines.Line2D([], [], marker="*", ms=11, mfc="white", mec="0.3", linestyle="",
-                                               label="paper (real robot)"))
-    fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False, fontsize=9,
-               bbox_to_anchor=(0.5, 1.0))
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
-    return fig
