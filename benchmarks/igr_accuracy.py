@@ -28,17 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from actvh.core.metrics import chamfer_mm as evaluation_chamfer_mm  # noqa: E402
+from actvh.core.sample import sample_surface  # noqa: E402
 from actvh.pipeline.config_check import load_config  # noqa: E402
 from actvh.igr import (CompletionSettings, NoSurfaceError, Observation, complete, load_model,  # noqa: E402
                        reconstruct_mesh)
-
-
-def sample_cloud(mesh, n: int, seed: int):
-    """(n, 3) points and face normals on a mesh."""
-    import trimesh
-
-    pts, face = trimesh.sample.sample_surface(mesh, n, seed=seed)
-    return np.asarray(pts), np.asarray(mesh.face_normals[face])
 
 
 def chamfer_mm(rec, gt) -> float:
@@ -81,7 +74,7 @@ def accuracy(args) -> None:
     rows = []
     for obj in objects:
         gt = trimesh.load(ROOT / "results/dataset" / obj / "mesh.ply", process=False)
-        pts, nrm = sample_cloud(gt, args.points, seed=0)
+        pts, nrm = sample_surface(gt, args.points, seed=0)  # points and their faces' normals
         centre = (gt.bounds[0] + gt.bounds[1]) / 2
         front = (pts - centre) @ view <= 0
         for kind, p, n, v in [("complete", pts, nrm, None), ("partial", pts[front], nrm[front], view)]:

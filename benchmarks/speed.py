@@ -239,15 +239,15 @@ def part_step(args, ap) -> None:
 
 
 # ---------------------------------------------------------------------------------------------- sizes
-def training_rate(cfg: dict, steps: int) -> tuple[float, float]:
-    """Training steps/s (wall, and per CPU second) of the configured batch and precision on synthetic shapes."""
+def training_rate(cfg: dict, prec: str, steps: int) -> tuple[float, float]:
+    """Training steps/s (wall, and per CPU second) of the configured batch in precision ``prec`` (fp32 or bf16)
+    on synthetic shapes."""
     from actvh.igr import igr_loss
     from actvh.igr.loss import LossWeights, eikonal_points
     from actvh.igr.synthetic import synthetic_dataset
     from actvh.igr.train import training_config
 
     tcfg = training_config(cfg)
-    prec = resolve_precision(str(tcfg["precision"]), "cpu", "igr.train.precision")[0]  # as train() resolves it
     net = build_network(cfg)
     b, p = int(tcfg["shapes_per_batch"]), int(tcfg["points_per_shape"])
     z = torch.nn.Embedding(b, net.latent_size, sparse=True)
@@ -301,11 +301,12 @@ def part_sizes(args, ap) -> None:
         cfg = load_config(layers[name])["igr"]
         cfg["device"] = "cpu"
         tc, cc = training_config(cfg), CompletionSettings.from_config(cfg).record()
-        train_wall, train_cpu = training_rate(cfg, args.train_steps)
+        prec = resolve_precision(str(tc["precision"]), "cpu", "igr.train.precision")[0]  # as train() resolves it
+        train_wall, train_cpu = training_rate(cfg, prec, args.train_steps)
         compl_wall, compl_cpu = completion_rate(cfg, args.completion_steps)
         rows.append({"size": name, "network": network_size(cfg),
                      "batch": f"{tc['shapes_per_batch']}x{tc['points_per_shape']}",
-                     "train_precision": resolve_precision(str(tc["precision"]), "cpu", "igr.train.precision")[0],
+                     "train_precision": prec,
                      "train_steps_s": train_wall, "train_steps_cpu_s": train_cpu,
                      "completion_points": cc["points_per_step"], "completion_precision": cc["precision"],
                      "completion_steps_s": compl_wall, "completion_steps_cpu_s": compl_cpu,
