@@ -438,10 +438,10 @@ def part_episode(args, ap) -> None:
     import trimesh
 
     from actvh import sim
-    from actvh.episode.run import run_episode
+    from actvh.episode.run import BUILTIN_POLICIES, run_episode
 
     cfg = load_config(args.config)
-    threads = int(cfg["episodes"]["threads"]) if args.threads is None else args.threads
+    threads = int(cfg["resources"]["episode"]["threads"]) if args.threads is None else args.threads
     torch.set_num_threads(threads)
     logging.basicConfig(level=logging.WARNING)
     if Path(args.model).is_file():
@@ -464,7 +464,7 @@ def part_episode(args, ap) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         info = run_episode(scene, model, args.policy, tmp, run=name, rep=0, touches=args.touches,
                            completion_settings=CompletionSettings.from_config(cfg["igr"]),
-                           settings={k: v for k, v in episodes.items() if k not in ("actvh", "random", "gpis")},
+                           settings={k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES},
                            policy_params=episodes.get(args.policy, {}))
     c, rec = cfg["igr"]["completion"], info["completion"]
     print(cpu_line())
@@ -741,7 +741,7 @@ def parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser
     p.add_argument("--model", default=str(REPO / "results/igr/model.pt"))
     p.add_argument("--policy", default="actvh")
     p.add_argument("--touches", type=int, default=2)
-    p.add_argument("--threads", type=int, default=None, help="torch threads (default episodes.threads)")
+    p.add_argument("--threads", type=int, default=None, help="torch threads (default resources.episode.threads)")
     p = part("sim")
     p.add_argument("--config", nargs="+", default=[CONFIG], help="config files, merged in order")
     p.add_argument("--runs", nargs="*", default=None, help="test runs (default: the config's test_objects)")

@@ -794,6 +794,53 @@ def test_spread_candidates_puts_a_retry_away_from_failed_paths_and_earlier_candi
     assert spread_candidates([a, b, c, d], np.zeros((0, 2, 3)), 0.05, 2) == [a, b]  # a first, c near b
 
 
+def test_lazy_candidates_read_only_as_far_as_needed_and_equal_the_full_spread():
+    from actvh.policies.base import LazyCandidates, spread_candidates
+
+    rng = np.random.default_rng(0)
+    cands = [TouchCandidate([0.5 + rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.05], [0, 0, -1], score=-i)
+             for i in range(40)]
+    failed = np.array([[[0.5, 0.0, 0.2], [0.5, 0.0, 0.07]]])
+    for fail, distance in ((failed, 0.05), (np.zeros((0, 2, 3)), 0.05), (failed, 0.0)):
+        read = []
+
+        def stream():
+            for c in cands:
+                read.append(c)  # the expensive check of a real policy would run here
+                yield c
+
+        lazy = LazyCandidates(stream(), fail, distance, 10, 30)
+        first = lazy[0]
+        assert len(read) < 30  # only up to the first candidate that goes first
+        assert first is spread_candidates(cands[:30], fail, distance, 10)[0]
+        assert list(lazy) == spread_candidates(cands[:30], fail, distance, 10)  # the same, in the same order
+        assert len(read) == 30 and lazy.complete and lazy.read == 30  # never past ``wanted``
+    empty = LazyCandidates(iter(()), failed, 0.05, 10, 30)
+    assert not empty and list(empty) == [] and empty == []
+
+
+@pytest.mark.parametrize("name,settings,touched", [("actvh", {}, False), ("random_free", {"max_checks": 4000}, False),
+                                                   ("gpis", {"resolution": 16}, True)])
+def test_a_policy_checks_reachability_only_for_the_candidates_read(name, settings, touched):
+    pts, nrm = camera_cloud()
+    mask = np.zeros(len(pts), bool)
+    mask[:20] = touched  # GPIS fits its surface once the cloud holds a touch
+    checks = []
+
+    def counting(target, approach):
+        checks.append(1)
+        return reachable(target, approach)
+
+    lazy = make_policy(name, settings).propose(make_state(pts, nrm, mask, reach=counting), np.random.default_rng(3))
+    first_checks = len(checks)
+    first = lazy[0]
+    assert len(checks) == first_checks  # the first was read by propose already
+    full = list(lazy)  # read to the end: every check of the full gathering
+    assert len(checks) > first_checks and full[0] is first
+    again = make_policy(name, settings).propose(make_state(pts, nrm, mask, reach=counting), np.random.default_rng(3))
+    assert [c.target_m.tolist() for c in again] == [c.target_m.tolist() for c in full]
+
+
 @pytest.mark.parametrize("name,settings", [("actvh", {}), ("random_free", {"max_checks": 4000})])
 def test_a_retry_after_a_failed_attempt_goes_elsewhere(name, settings):
     from actvh.shape.free_space import FreePaths
@@ -817,6 +864,7 @@ def test_a_retry_after_a_failed_attempt_goes_elsewhere(name, settings):
     from actvh.shape.free_space import segment_distances
 
     assert segment_distances(again_on[0].target_m[None], state.free_paths.segments_m)[0] >= 0.05
-    assert on.last_info["failed_paths"] == 1 and on.last_info["gathered"] > len(again_on) // 3
+    returned = len(again_on)  # reads the candidates to the end, so the counts are the whole gathering's
+    assert on.last_info["failed_paths"] == 1 and on.last_info["gathered"] > returned // 3
     if name == "actvh":  # deterministic: without the spread it proposes about the same place again
         assert np.linalg.norm(off.propose(state, np.random.default_rng(3))[0].target_m - t) < 0.01

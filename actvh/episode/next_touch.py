@@ -421,6 +421,7 @@ def next_touch(model, points_m: np.ndarray, camera: Camera, touches: list[TouchR
                     completion_settings=completion_settings, previous=previous,
                     with_variance=with_variance, policy=policy, contacts_m=contacts, free_paths=free,
                     reachable=reachable, planner=planner)
+    len(step.candidates)  # the robot is given the whole ranking: read it now (a LazyCandidates checks as it reads)
     return NextTouch(k=k, seed=int(seed), cloud=cloud, step=step, contacts_m=contacts, free_paths=free,
                      table_hits=table_hits, state=step.state(meta), seconds=time.perf_counter() - t0, meta=meta)
 
@@ -455,12 +456,13 @@ def write_outputs(result: NextTouch, out_dir: str | Path, *, start_offset_m: flo
     result.state.save(out / OUTPUT_FILES["state"])
     write_cloud(out / OUTPUT_FILES["cloud"], result.cloud.points_m, result.cloud.normals_m)
     cands = [_touch_json(c, start_offset_m, beyond_m) for c in step.candidates]
+    seconds_policy = step.policy_seconds()[0]
     record: dict[str, Any] = {
         "k": result.k, "seed": result.seed, "policy": result.meta.get("policy"),
         "units": "metres, the cloud's world frame (table top at z = 0); approach: unit direction of motion",
         "next_touch": cands[0] if cands else None, "alternatives": cands[1:],
         "reason": None if cands else step.policy_info.get("reason", "the policy proposed no touch"),
-        "policy_info": _jsonable(step.policy_info),
+        "policy_info": _jsonable(step.policy_counts()),
         "reconstruction": OUTPUT_FILES["mesh"] if step.mesh is not None else None,
         "reconstruction_failure": step.failure, "state": OUTPUT_FILES["state"], "cloud": OUTPUT_FILES["cloud"],
         "camera_points": result.meta.get("camera_points"), "cloud_points": int(len(result.cloud.points_m)),
@@ -470,7 +472,7 @@ def write_outputs(result: NextTouch, out_dir: str | Path, *, start_offset_m: flo
         "max_variance": None if not np.isfinite(step.variance).any() else float(np.nanmax(step.variance)),
         "completion": _jsonable(step.completion.info),
         "seconds": {"completion": step.seconds_completion, "uncertainty": step.seconds_uncertainty,
-                    "policy": step.seconds_policy, "total": result.seconds},
+                    "policy": seconds_policy, "total": result.seconds},
         "inputs": _jsonable(inputs or {}),
     }
     (out / OUTPUT_FILES["touch"]).write_text(json.dumps(_jsonable(record), indent=2))

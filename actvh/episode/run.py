@@ -49,6 +49,7 @@ import csv
 import dataclasses
 import json
 import logging
+import itertools
 import time
 from pathlib import Path
 from typing import Any
@@ -63,6 +64,7 @@ from actvh.shape.free_space import FreePaths, free_segment
 from actvh.episode.object_motion import DEFAULTS as MOTION_DEFAULTS
 from actvh.episode.object_motion import ObjectFrame, PosedPlanner, check_settings, displacement_mm
 from actvh.policies import BUILTIN_POLICIES, make_policy
+from actvh.policies.base import LazyCandidates
 from actvh.core.seeds import episode_seed, stable_hash, sub_seed
 from actvh.episode.step import Camera, Cloud, completion_normals, run_step
 from actvh.episode.step import jsonable as _jsonable
@@ -376,13 +378,17 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
     per_step = {"seconds_completion": step.seconds_completion, "seconds_uncertainty": step.seconds_uncertainty,
                 "seconds_policy": step.seconds_policy}
     record.update(seconds_policy=step.seconds_policy, cpu_seconds_policy=step.cpu_seconds_policy,
-                  policy_info=step.policy_info, candidates=len(cands))
+                  policy_info=step.policy_info, candidates=0)
+    # the candidates are read one attempt at a time: a LazyCandidates checks the reachability of the next
+    # one only when an attempt needs it (that time is the policy's, added below)
+    lazy = isinstance(cands, LazyCandidates)
+    attempts = itertools.islice(cands, int(s["max_attempts"]))
     if step.cpu_seconds_trials:  # an analysis policy's trial completions, part of its policy time
         record.update(seconds_trials=step.seconds_trials, cpu_seconds_trials=step.cpu_seconds_trials)
     added = None
     reasons = []
     seconds_touch = cpu_touch = shift_mm = 0.0
-    for attempt, cand in enumerate(cands[: int(s["max_attempts"])]):
+    for attempt, cand in enumerate(attempts):
         t0, c0 = time.perf_counter(), time.process_time()
         if isinstance(planner, PosedPlanner):
             target, approach = planner.world_request(cand.target_m, cand.approach)
@@ -413,6 +419,12 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
             added = res
             break
         reasons.append(f"attempt {attempt}: {res.outcome} ({reason})")
+    seconds_policy, cpu_policy = step.policy_seconds()  # what the attempts read is the policy's too
+    record.update(seconds_policy=seconds_policy, cpu_seconds_policy=cpu_policy, policy_info=step.policy_counts(),
+                  candidates=cands.read if lazy else len(cands))
+    for r in rows:
+        if r["k"] == k and r["attempt"] == 0:
+            r["seconds_policy"] = seconds_policy
     if not cands:
         why = step.policy_info.get("reason", "the policy proposed no touch")
         rows.append({"k": k, "attempt": -1, **_xyz("target", "_m", None), **_xyz("approach", "", None),

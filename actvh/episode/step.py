@@ -36,7 +36,7 @@ from actvh.core.frame import NormFrame
 from actvh.shape.free_space import free_segment, outside_hull
 from actvh.core.metrics import chamfer_mm
 from actvh.policies import PolicyState
-from actvh.policies.base import checked_candidates
+from actvh.policies.base import LazyCandidates, checked_candidates
 from actvh.core.sample import sample_points
 from actvh.core.seeds import sub_seed
 from actvh.sim.planning import RobotPicture
@@ -207,8 +207,9 @@ class StepResult:
     completion : :class:`actvh.igr.Completion`; frame : its NormFrame. mesh : trimesh.Trimesh (metres) or
     None with ``failure`` (why there is no surface). occupied : (R, R, R) bool, the reconstruction's
     occupancy; variance : (R, R, R) float, the shape samples' occupancy variance (NaN without
-    variance). candidates : list of :class:`actvh.policies.TouchCandidate`, best first; policy_info :
-    the policy's diagnostics. Times in seconds (wall and CPU) per phase; ``seconds_trials`` /
+    variance). candidates : a sequence of :class:`actvh.policies.TouchCandidate`, best first (a list, or
+    a :class:`actvh.policies.base.LazyCandidates` that checks reachability as it is read); policy_info :
+    the policy's diagnostics when ``propose`` returned. Times in seconds (wall and CPU) per phase; ``seconds_trials`` /
     ``cpu_seconds_trials``: the part of the policy's spent in trial completions
     (``PolicyState.trial_touch``, analysis policies only; 0 for every other policy).
     """
@@ -235,6 +236,19 @@ class StepResult:
     @property
     def frame(self):
         return self.completion.frame
+
+    def policy_seconds(self) -> tuple[float, float]:
+        """(wall, CPU) seconds of the policy: ``propose`` and what has been read of lazily checked
+        candidates since (:class:`actvh.policies.base.LazyCandidates`)."""
+        c = self.candidates
+        late = (c.read_seconds, c.read_cpu_seconds) if isinstance(c, LazyCandidates) else (0.0, 0.0)
+        return self.seconds_policy + late[0], self.cpu_seconds_policy + late[1]
+
+    def policy_counts(self) -> dict:
+        """The policy's diagnostics as they stand now: with lazily checked candidates, its counts of what
+        has been read so far; else ``policy_info``."""
+        c = self.candidates
+        return dict(c.info) if isinstance(c, LazyCandidates) and c.info is not None else self.policy_info
 
     def state(self, meta: dict | None = None) -> CompletionState:
         """The :class:`CompletionState` the next step warm-starts from."""
@@ -469,6 +483,8 @@ def _decide(out: StepResult, model, cfg: igr.CompletionSettings, cloud: Cloud, c
     out.policy_info = dict(policy.last_info)
     out.seconds_policy = time.perf_counter() - t0
     out.cpu_seconds_policy = time.process_time() - c0
+    if isinstance(out.candidates, LazyCandidates):  # what is read from here on is timed by the candidates
+        out.candidates.mark()
     if trial is not None:
         out.seconds_trials, out.cpu_seconds_trials = trial.seconds, trial.cpu_seconds
 

@@ -43,8 +43,8 @@ from __future__ import annotations
 import numpy as np
 
 from actvh.shape import uncertainty
-from actvh.policies.base import (RETRY_GATHER_FACTOR, PolicyBase, PolicyState, TouchCandidate, far_from_touches,
-                                 spread_candidates)
+from actvh.policies.base import (RETRY_GATHER_FACTOR, LazyCandidates, PolicyBase, PolicyState, TouchCandidate,
+                                 far_from_touches)
 
 DEFAULTS = {**uncertainty.DEFAULTS, "min_touch_distance_m": 0.05, "max_candidates": 10, "min_height_m": 0.01,
             "fallback": True, "min_touch_distance_floor_m": 0.0125, "exclude_free_space": True,
@@ -112,27 +112,34 @@ class ActVHPolicy(PolicyBase):
             spacings.append(spacings[-1] / 2)
         retry = float(p["retry_distance_m"])
         # with retry_distance_m, more candidates than returned are gathered (the same order, then the
-        # lower levels and spacings) and spread: a retry goes elsewhere than the failed attempts
+        # lower levels and spacings) and spread: a retry goes elsewhere than the failed attempts. They are
+        # read lazily: the reachability of a candidate is checked when the episode reaches it.
         wanted = int(p["max_candidates"]) * (RETRY_GATHER_FACTOR if retry > 0 else 1)
-        out, n, used_level, used_spacing = self._gather(state, grid, occupied, weights, levels, spacings, wanted,
-                                                        stop_at_first=retry <= 0)
-        gathered = len(out)
         failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
-        out = spread_candidates(out, failed, retry, int(p["max_candidates"]))
-        self.last_info = {"clusters": n["clusters"], "skipped_near_touch": n["near"],
-                          "skipped_unreachable": n["unreachable"], "skipped_low": n["low"],
-                          "levels_tried": levels.index(used_level) + 1 if out else len(levels),
-                          "fallback_level": used_level, "touch_spacing_m": used_spacing,
-                          **({"gathered": gathered, "failed_paths": int(len(failed))} if retry > 0 else {}),
-                          **({"candidates": "evidence"} if evidence else {})}
-        if p["exclude_free_space"]:
-            self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=n["on_path"])
+        n = {"clusters": 0, "near": 0, "unreachable": 0, "low": 0, "on_path": 0, "gathered": 0,
+             "level": None, "spacing": None}
+        info: dict = {}
+
+        def refresh() -> None:  # the counts so far, into the info the episode records
+            info.update({"clusters": n["clusters"], "skipped_near_touch": n["near"],
+                         "skipped_unreachable": n["unreachable"], "skipped_low": n["low"],
+                         "levels_tried": levels.index(n["level"]) + 1 if n["gathered"] else len(levels),
+                         "fallback_level": n["level"], "touch_spacing_m": n["spacing"],
+                         **({"gathered": n["gathered"], "failed_paths": int(len(failed))} if retry > 0 else {}),
+                         **({"candidates": "evidence"} if evidence else {})})
+            if p["exclude_free_space"]:
+                info.update(excluded_free_voxels=excluded, skipped_on_free_path=n["on_path"])
+
+        stream = self._gather(state, grid, occupied, weights, levels, spacings, n, refresh, stop_at_first=retry <= 0)
+        out = LazyCandidates(stream, failed, retry, int(p["max_candidates"]), wanted, info=info)
         if not out:
-            self.last_info["reason"] = (
+            info["reason"] = (
                 f"no usable cluster: {n['clusters']} clusters over {len(levels)} variance level(s) and "
                 f"{len(spacings)} spacing(s) down to {spacings[-1]} m, {n['near']} too near earlier touches, "
                 f"{n['low']} below {p['min_height_m']} m, {n['unreachable']} unreachable"
                 + (f", {n['on_path']} on free paths" if p["exclude_free_space"] else ""))
+        refresh()
+        self.last_info = info
         return out
 
     def _scores(self, state: PolicyState, occupied: np.ndarray, evidence: bool):
@@ -151,16 +158,15 @@ class ActVHPolicy(PolicyBase):
             levels += uncertainty.variance_levels(state.variance, occupied)[1:] + [0.0]
         return state.variance, occupied, None, levels
 
-    def _gather(self, state: PolicyState, grid, occupied, weights, levels: list, spacings: list[float], wanted: int,
-                stop_at_first: bool):
-        """Up to ``wanted`` usable candidates from the clusters ranked at each level, spacing by spacing (with
-        ``stop_at_first``, the first level and spacing that give any). Returns (candidates, the counts of
-        clusters seen and skipped, the level and spacing the first candidate came from)."""
+    def _gather(self, state: PolicyState, grid, occupied, weights, levels: list, spacings: list[float], n: dict,
+                refresh, stop_at_first: bool):
+        """Yield the usable candidates from the clusters ranked at each level, spacing by spacing (with
+        ``stop_at_first``, those of the first level and spacing that give any), counting the clusters seen
+        and skipped, the candidates yielded and the level and spacing of the first in ``n``; ``refresh()``
+        after each count. The reachability check comes last, so it runs only for a candidate that is read."""
         p = self.params
         faces = uncertainty.MeshFaces(state.mesh_m)
-        n = {"clusters": 0, "near": 0, "unreachable": 0, "low": 0, "on_path": 0}
         out: list[TouchCandidate] = []
-        used_level = used_spacing = None
         ranked = {}
         for spacing in spacings:
             for level in levels:
@@ -179,13 +185,14 @@ class ActVHPolicy(PolicyBase):
                     if any(np.array_equal(c.target_m, o.target_m) for o in out):
                         continue  # the same cluster again, at a lower level
                     out.append(TouchCandidate(c.target_m, c.approach, c.score, dict(c.info)))
-                    if len(out) >= wanted:
-                        break
-                if out and used_level is None:
-                    used_level, used_spacing = level, spacing
-                if len(out) >= wanted or (out and stop_at_first):
-                    return out, n, used_level, used_spacing
-        return out, n, used_level, used_spacing
+                    if n["level"] is None:
+                        n["level"], n["spacing"] = level, spacing
+                    n["gathered"] = len(out)
+                    refresh()
+                    yield out[-1]
+                refresh()
+                if out and stop_at_first:
+                    return
 
     def _skip(self, state: PolicyState, c, spacing: float) -> str:
         """Why cluster ``c`` is no candidate ('' when it is one): below ``min_height_m``, nearer than

@@ -12,6 +12,8 @@ of the episode (``x_norm = (x_m - frame.centre_m) * frame.scale``).
 
 from __future__ import annotations
 
+import time
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol, runtime_checkable
 
@@ -63,7 +65,8 @@ def checked_candidates(name: str, out: Any) -> tuple[list["TouchCandidate"], dic
     """What a policy's ``propose`` returned, checked where it leaves the policy: a list (or tuple, or
     ``(list, info dict)``, or None for none) of :class:`TouchCandidate` whose target, approach and score
     are finite (checked again here: a policy may change a candidate after making it). Returns
-    ``(candidates, info)``; anything else raises :class:`PolicyError` naming the policy ``name``."""
+    ``(candidates, info)``; anything else raises :class:`PolicyError` naming the policy ``name``. A
+    :class:`LazyCandidates` is returned as it is, its candidates checked as they are read."""
     info: dict = {}
     if isinstance(out, tuple) and len(out) == 2 and isinstance(out[1], dict):
         out, info = out
@@ -72,14 +75,22 @@ def checked_candidates(name: str, out: Any) -> tuple[list["TouchCandidate"], dic
     if isinstance(out, (TouchCandidate, str, bytes, dict)) or not hasattr(out, "__iter__"):
         raise PolicyError(f"policy {name}: propose returned a {type(out).__name__}; it must return a list of "
                           f"actvh.policies.TouchCandidate (best first), or (list, info dict)")
-    candidates = list(out)
-    for i, c in enumerate(candidates):
+    def check(i: int, c) -> None:
         if not isinstance(c, TouchCandidate):
             raise PolicyError(f"policy {name}: propose returned a {type(c).__name__} as candidate {i}; it must "
                               f"return actvh.policies.TouchCandidate objects")
         why = _candidate_problem(c)  # the checks of TouchCandidate, without changing the candidate
         if why:
             raise PolicyError(f"policy {name}: candidate {i}: touch candidate {why}")
+
+    if isinstance(out, LazyCandidates):  # checked as it is read (the ones read already, now)
+        for i, c in enumerate(out._read):
+            check(i, c)
+        out.check = check
+        return out, info
+    candidates = list(out)
+    for i, c in enumerate(candidates):
+        check(i, c)
     return candidates, info
 
 
@@ -181,7 +192,9 @@ class Policy(Protocol):
 
     Implementations return at most their ``max_candidates`` setting, already filtered for
     reachability (``state.is_reachable``) where the policy's definition asks for it; an empty
-    list means the policy found nothing to touch (the reason goes in ``last_info``).
+    list means the policy found nothing to touch (the reason goes in ``last_info``). The built-in
+    policies return a :class:`LazyCandidates`, which checks reachability as the episode reads it;
+    a list is as good (the episode reads both the same way).
 
     needs_variance : bool -- the policy reads ``state.variance`` (the shape samples' occupancy
         variance), so its episode must compute it even when the policy is not listed in
@@ -252,17 +265,121 @@ def spread_candidates(candidates: list[TouchCandidate], failed_m: np.ndarray, di
     """The first ``max_n`` of ``candidates`` reordered so that a retry goes elsewhere: taken in their
     order, a candidate comes first when it lies at least ``distance_m`` from every failed path
     ``failed_m`` (f, 2, 3; :meth:`PolicyState.failed_paths_m`) and from the candidates already taken
-    this way; the others follow in their order. ``distance_m <= 0`` keeps the order. Metres."""
-    if distance_m <= 0:
-        return list(candidates[:max_n])
+    this way; the others follow in their order. ``distance_m <= 0`` keeps the order. Metres.
+    (:class:`LazyCandidates` read to its end, so the two cannot differ.)"""
+    return list(LazyCandidates(candidates, failed_m, distance_m, max_n, len(candidates)))
 
-    targets = np.array([c.target_m for c in candidates]).reshape(-1, 3)
-    off_failed = segment_distances(targets, failed_m) >= distance_m  # all True without failed paths
-    first, rest = [], []
-    for c, off in zip(candidates, off_failed):
-        apart = off and far_from_touches(c.target_m, [o.target_m for o in first], distance_m)
-        (first if apart else rest).append(c)
-    return (first + rest)[:max_n]
+
+def _apart(target_m: np.ndarray, failed_m: np.ndarray, taken: list[TouchCandidate], distance_m: float) -> bool:
+    """:func:`spread_candidates`'s test for one candidate: at least ``distance_m`` from every failed path and
+    from the candidates ``taken`` first before it (always true with ``distance_m <= 0``)."""
+    if distance_m <= 0:
+        return True
+    off = bool(segment_distances(target_m[None], failed_m)[0] >= distance_m)
+    return off and far_from_touches(target_m, [o.target_m for o in taken], distance_m)
+
+
+class LazyCandidates(Sequence):
+    """A policy's ranked candidates, checked for reachability only as far as they are read.
+
+    ``stream`` yields the policy's usable (reachable) candidates in its order, doing the expensive checks as
+    it goes. The sequence is :func:`spread_candidates` of the first ``wanted`` of them, cut to ``max_n``:
+    the same candidates in the same order as the list gathered in full, because that function decides each
+    candidate from the ones before it only. It reads the stream until the candidate asked for is settled,
+    so an episode whose first attempt makes contact pays for the checks up to the first usable candidate,
+    not for all ``wanted`` (about 30 candidates with ``retry_distance_m``, 90 reachability checks a step).
+    ``len``, equality, slices and negative indices read the stream to its end. ``check(i, candidate)`` is
+    called on every candidate as it is read (e.g. :func:`checked_candidates`'s checks); ``read_seconds``
+    and ``read_cpu_seconds`` sum the time spent reading after :meth:`mark`, the part of the policy's time
+    spent after ``propose`` returned. ``info`` is the policy's ``last_info`` when its stream keeps its
+    counts up to date as it is read (the episode records it after the step's attempts), else None.
+    """
+
+    def __init__(self, stream: Iterable[TouchCandidate], failed_m: np.ndarray, distance_m: float, max_n: int,
+                 wanted: int, info: dict | None = None):
+        self.info = info
+        self._stream: Iterator[TouchCandidate] | None = iter(stream)
+        self._failed = np.asarray(failed_m, dtype=float).reshape(-1, 2, 3)
+        self._distance = float(distance_m)
+        self._max_n = int(max_n)
+        self._wanted = max(int(wanted), self._max_n)
+        self._read: list[TouchCandidate] = []  # the stream's candidates read so far (at most wanted)
+        self._first: list[TouchCandidate] = []  # of those, the ones spread_candidates puts first, in order
+        self.check: Callable[[int, TouchCandidate], None] | None = None
+        self.read_seconds = self.read_cpu_seconds = 0.0
+        self._timing = False
+
+    @property
+    def complete(self) -> bool:
+        """Whether the stream has been read to its end (or to ``wanted``): the sequence is then fixed."""
+        return self._stream is None
+
+    @property
+    def read(self) -> int:
+        """How many usable candidates have been read from the stream so far."""
+        return len(self._read)
+
+    def mark(self) -> None:
+        """Count the reading time from now on in ``read_seconds`` / ``read_cpu_seconds``."""
+        self._timing = True
+
+    def _pull(self) -> bool:
+        """Read one more candidate; False when the stream is done."""
+        if self._stream is None:
+            return False
+        t0, c0 = time.perf_counter(), time.process_time()
+        c = next(self._stream, None) if len(self._read) < self._wanted else None
+        if c is None:
+            self._stream = None
+        else:
+            if self.check is not None:
+                self.check(len(self._read), c)
+            if _apart(c.target_m, self._failed, self._first, self._distance):
+                self._first.append(c)
+            self._read.append(c)
+        if self._timing:
+            self.read_seconds += time.perf_counter() - t0
+            self.read_cpu_seconds += time.process_time() - c0
+        return c is not None
+
+    def _all(self) -> list[TouchCandidate]:
+        while self._pull():
+            pass
+        taken = {id(c) for c in self._first}
+        return (self._first + [c for c in self._read if id(c) not in taken])[: self._max_n]
+
+    def __getitem__(self, i):
+        if isinstance(i, slice) or i < 0:
+            return self._all()[i]
+        if i < self._max_n:
+            while len(self._first) <= i and self._pull():
+                pass
+            if i < len(self._first):
+                return self._first[i]
+        return self._all()[i]
+
+    def __len__(self) -> int:
+        return len(self._all())
+
+    def __iter__(self):
+        i = 0
+        while True:
+            try:
+                yield self[i]
+            except IndexError:
+                return
+            i += 1
+
+    def __bool__(self) -> bool:
+        return bool(self._read) or self._pull()
+
+    def __eq__(self, other):
+        if isinstance(other, (list, tuple, LazyCandidates)):
+            return self._all() == list(other)
+        return NotImplemented
+
+    def __repr__(self) -> str:
+        return f"LazyCandidates({self._read!r}{'' if self.complete else ', ...'})"
 
 
 def check_params(name: str, params: dict, defaults: dict) -> dict:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from actvh.policies.base import PolicyBase, PolicyState, TouchCandidate
+from actvh.policies.base import LazyCandidates, PolicyBase, PolicyState, TouchCandidate
 
 DEFAULTS = {
     "resolution": 40,
@@ -82,41 +82,52 @@ class GPISPolicy(PolicyBase):
 
     defaults = DEFAULTS
 
-    def _filter(self, cands, state):
-        """The first ``max_candidates`` reachable candidates of an iterable, checking <= ``max_checks``."""
-        out, unreachable, checked = [], 0, 0
+    def _filter(self, cands, state, n: dict):
+        """Yield the reachable candidates of an iterable, checking <= ``max_checks``; counts into ``n``."""
+        checked = 0
         for c in cands:
             checked += 1
+            n["checked"] += 1
             if not state.is_reachable(c.target_m, c.approach):
-                unreachable += 1
+                n["unreachable"] += 1
             else:
-                out.append(c)
-            if len(out) >= self.params["max_candidates"] or checked >= self.params["max_checks"]:
-                break
-        return out, checked, unreachable
+                yield c
+            if checked >= self.params["max_checks"]:
+                return
 
     def propose(self, state: PolicyState, rng: np.random.Generator) -> list[TouchCandidate]:
-        """Candidates ranked by GPIS std on its surface (heuristic ones before the first touch)."""
-        from actvh.shape.gpis import fit_gpis  # scikit-learn only when GPIS runs
-
+        """Candidates ranked by GPIS std on its surface (heuristic ones before the first touch), checked for
+        reachability as they are read (:class:`actvh.policies.base.LazyCandidates`)."""
         p = self.params
-        self.last_info = {}
-        out, checked, unreachable, mode = [], 0, 0, "heuristic"
-        if np.any(state.touch_mask):
-            gp = fit_gpis(state.points_m, state.normals_m, seed=int(rng.integers(2**31)), **p["gpis"])
-            gen = self._gp_candidates(gp)
-            first = next(gen, None)
-            if first is not None:
-                mode = "gpis"
-                out, checked, unreachable = self._filter(_chain(first, gen), state)
-        if not out:  # no touch yet, no GP surface, or none of its points reachable
-            h_out, h_checked, h_unreachable = self._filter(
-                heuristic_candidates(state.points_m, state.view_direction), state)
-            out, checked, unreachable = h_out, checked + h_checked, unreachable + h_unreachable
-            mode = "heuristic" if mode == "heuristic" else "gpis, then heuristic"
-        self.last_info = {"mode": mode, "checked": checked, "skipped_unreachable": unreachable}
+        info = {"mode": "heuristic", "checked": 0, "skipped_unreachable": 0}
+        n = {"checked": 0, "unreachable": 0}
+
+        def stream():
+            from actvh.shape.gpis import fit_gpis  # scikit-learn only when GPIS runs
+
+            read = 0
+            if np.any(state.touch_mask):
+                gp = fit_gpis(state.points_m, state.normals_m, seed=int(rng.integers(2**31)), **p["gpis"])
+                gen = self._gp_candidates(gp)
+                first = next(gen, None)
+                if first is not None:
+                    info["mode"] = "gpis"
+                    for c in self._filter(_chain(first, gen), state, n):
+                        read += 1
+                        info.update(checked=n["checked"], skipped_unreachable=n["unreachable"])
+                        yield c
+            if not read:  # no touch yet, no GP surface, or none of its points reachable
+                info["mode"] = "heuristic" if info["mode"] == "heuristic" else "gpis, then heuristic"
+                for c in self._filter(heuristic_candidates(state.points_m, state.view_direction), state, n):
+                    info.update(checked=n["checked"], skipped_unreachable=n["unreachable"])
+                    yield c
+            info.update(checked=n["checked"], skipped_unreachable=n["unreachable"])
+
+        max_n = int(p["max_candidates"])
+        out = LazyCandidates(stream(), np.zeros((0, 2, 3)), 0.0, max_n, max_n, info=info)
         if not out:
-            self.last_info["reason"] = f"none of {checked} {mode} candidates is reachable"
+            info["reason"] = f"none of {n['checked']} {info['mode']} candidates is reachable"
+        self.last_info = info
         return out
 
     def _gp_candidates(self, gp):

@@ -22,8 +22,7 @@ import numpy as np
 
 from actvh.shape import uncertainty
 from actvh.core.frame import to_metres
-from actvh.policies.base import (RETRY_GATHER_FACTOR, PolicyBase, PolicyState, TouchCandidate,
-                                 spread_candidates)
+from actvh.policies.base import RETRY_GATHER_FACTOR, LazyCandidates, PolicyBase, PolicyState, TouchCandidate
 
 DEFAULTS = {"n_faces": 10, "max_candidates": 10, "max_checks": 200, "min_height_m": 0.01,
             "exclude_free_space": False, "retry_distance_m": 0.0}
@@ -54,41 +53,54 @@ class RandomPolicy(PolicyBase):
             surf_mask = surf_mask & ~passed
         surf = np.argwhere(surf_mask)
         order = rng.permutation(len(surf))
-        faces = uncertainty.MeshFaces(state.mesh_m)
-        resolution = state.occupied.shape[0]
-        out: list[TouchCandidate] = []
-        checked = unreachable = on_path = 0
         retry = float(p["retry_distance_m"])
         wanted = int(p["max_candidates"]) * (RETRY_GATHER_FACTOR if retry > 0 else 1)
+        failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
+        n = {"checked": 0, "unreachable": 0, "on_path": 0, "gathered": 0}
+        info: dict = {}
+
+        def refresh() -> None:  # the counts so far, into the info the episode records
+            info.update({"surface_voxels": int(len(surf)), "checked": n["checked"],
+                         "skipped_unreachable": n["unreachable"],
+                         **({"gathered": n["gathered"], "failed_paths": int(len(failed))} if retry > 0 else {})})
+            if p["exclude_free_space"]:
+                info.update(excluded_free_voxels=excluded, skipped_on_free_path=n["on_path"])
+
+        out = LazyCandidates(self._sample(state, surf, order, n, refresh), failed, retry, int(p["max_candidates"]),
+                             wanted, info=info)
+        if not out:
+            info["reason"] = f"none of {n['checked']} sampled surface voxels is reachable"
+        refresh()
+        self.last_info = info
+        return out
+
+    def _sample(self, state: PolicyState, surf: np.ndarray, order: np.ndarray, n: dict, refresh):
+        """Yield the usable surface points of the voxels ``surf[order]`` (at most ``max_checks`` of them),
+        counting the voxels checked and skipped and the points yielded in ``n``; ``refresh()`` after each."""
+        p = self.params
+        faces = uncertainty.MeshFaces(state.mesh_m)
+        resolution = state.occupied.shape[0]
         for i in order[: p["max_checks"]]:
-            checked += 1
-            centre = to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds),
-                                           state.frame)[0]
+            n["checked"] += 1
+            centre = to_metres(uncertainty.voxel_centres(surf[i], resolution, state.bounds), state.frame)[0]
             target = faces.closest_point(centre)[0]
             if target[2] < p["min_height_m"]:
+                refresh()
                 continue
             if p["exclude_free_space"] and state.on_free_path(target):
-                on_path += 1
+                n["on_path"] += 1
+                refresh()
                 continue
             approach, flat = faces.approach_and_flatness(target, p["n_faces"])
             if not state.is_reachable(target, approach):
-                unreachable += 1
+                n["unreachable"] += 1
+                refresh()
                 continue
-            out.append(TouchCandidate(target, approach, score=-float(len(out)),
-                                      info={"voxel": surf[i].tolist(), "flatness_rad": flat}))
-            if len(out) >= wanted:
-                break
-        failed = state.failed_paths_m(p["min_height_m"]) if retry > 0 else np.zeros((0, 2, 3))
-        gathered = len(out)
-        out = spread_candidates(out, failed, retry, int(p["max_candidates"]))
-        self.last_info = {"surface_voxels": int(len(surf)), "checked": checked,
-                          "skipped_unreachable": unreachable,
-                          **({"gathered": gathered, "failed_paths": int(len(failed))} if retry > 0 else {})}
-        if p["exclude_free_space"]:
-            self.last_info.update(excluded_free_voxels=excluded, skipped_on_free_path=on_path)
-        if not out:
-            self.last_info["reason"] = f"none of {checked} sampled surface voxels is reachable"
-        return out
+            n["gathered"] += 1
+            refresh()
+            yield TouchCandidate(target, approach, score=-float(n["gathered"] - 1),
+                                 info={"voxel": surf[i].tolist(), "flatness_rad": flat})
+        refresh()
 
 
 class RandomFreePolicy(RandomPolicy):
