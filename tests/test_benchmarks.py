@@ -53,6 +53,25 @@ def test_the_object_motion_summary_counts_hits_misses_and_false_alarms():
     assert s["moved > thr"] == "2 (50 %)" and s["objects"] == 2 and s["push max mm"] == 5.0
 
 
+def test_the_push_detection_reads_the_attempts_and_rates_each_group(tmp_path):
+    import pandas as pd
+
+    script = runpy.run_path(str(REPO / "benchmarks" / "push_detection.py"))
+    folder = tmp_path / "episodes" / "actvh" / "own_cup" / "0"
+    folder.mkdir(parents=True)
+    row = {"k": 0, "attempt": 0, "target_x_m": 0.5, "target_y_m": 0.0, "target_z_m": 0.05, "approach_x": 1.0,
+           "approach_y": 0.0, "approach_z": 0.0}
+    pd.DataFrame([row, {**row, "attempt": -1, "target_x_m": float("nan")}]).to_csv(folder / "touches.csv", index=False)
+    todo = script["attempts"](tmp_path, ["actvh"])
+    assert len(todo) == 1 and todo.iloc[0].run == "own_cup" and todo.iloc[0].target == (0.5, 0.0, 0.05)
+    assert script["attempts"](tmp_path, ["gpis"]).empty
+    t = pd.DataFrame({"outcome": ["contact"] * 5 + ["no_contact"], "touched": ["object"] * 5 + [""],
+                      "free": [True, True, True, False, False, True], "object_shift_mm": [5.0, 3.0, 0.5, 0, 0, 9.0],
+                      "alarm_rise_s": [0.06, 0.01, 0.03, 0.01, 0.02, float("nan")]})
+    rates = script["flag_rates"](t, 2.0, [0.02]).iloc[0]
+    assert (rates["free, pushed"], rates["free, not pushed"], rates["welded"]) == (0.5, 1.0, 0.5)
+
+
 @pytest.fixture(scope="module")
 def speed():
     return runpy.run_path(str(REPO / "benchmarks" / "speed.py"))

@@ -81,6 +81,19 @@ def test_a_welded_object_stays_and_keeps_the_arm_only_model(tiny_box_scene):
     assert np.allclose(scene.object_pose(), np.eye(4))
 
 
+def test_the_force_builds_slower_against_a_free_object_than_a_welded_one(light_scene, tiny_box_scene):
+    """The same side touch: the alarm's CUSUM rose for longer, with smaller torques, on the light free box
+    (it yields) than on the welded one (the robot's own reading, extras alarm_rise_s)."""
+    light_scene.reset_object()
+    free = _side_touch(light_scene)
+    lo, _ = tiny_box_scene.object_mesh_world.bounds
+    welded = tiny_box_scene.touch(np.array([lo[0], 0.0, 0.08]), SIDE, seed=0)
+    assert free.outcome == welded.outcome == "contact"
+    assert free.extras["alarm_rise_s"] > 2 * welded.extras["alarm_rise_s"] > 0
+    assert free.extras["max_deviation_nm"] < welded.extras["max_deviation_nm"]
+    light_scene.reset_object()
+
+
 def test_the_posed_planner_moves_the_request_and_the_picture(light_scene):
     from actvh.sim.planning import RobotPicture
 

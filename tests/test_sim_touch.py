@@ -103,6 +103,19 @@ def test_cusum_protocol_numbers():
     assert not any(scaled.update(np.array([2.0])) for _ in range(100))
 
 
+def test_cusum_rise_counts_the_samples_since_the_alarmed_sum_was_last_zero():
+    det = Cusum(2, threshold=1.25, drift=0.25)
+    det.update(np.array([0.5, 0.0]))  # rises once, then falls back to zero
+    det.update(np.array([0.0, 0.0]))
+    assert det.rise_samples() == 0  # no alarm
+    fired = [det.update(np.array([0.5, 0.3])) for _ in range(6)]
+    assert fired[-1] and not any(fired[:-1])
+    assert det.rise_samples() == 6  # the first channel: six samples of +0.25 since its zero
+    slow = Cusum(1, threshold=1.25, drift=0.25)
+    assert [slow.update(np.array([0.3])) for _ in range(26)][-1]  # +0.05 a sample: 26 samples to pass 1.25
+    assert slow.rise_samples() == 26
+
+
 def test_scene_cached_makes_a_helper_once(box_scene):
     calls = []
     first = box_scene.cached("test_helper", lambda: calls.append(1) or object())

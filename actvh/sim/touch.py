@@ -112,11 +112,19 @@ class Cusum:
     def __init__(self, channels: int, threshold: float, drift: float, unit: float = 1.0):
         self.threshold, self.drift, self.unit = float(threshold), float(drift), float(unit)
         self.sums = np.zeros(channels)
+        self.rising = np.zeros(channels, dtype=int)  # samples since each sum was last zero
 
     def update(self, residual: np.ndarray) -> bool:
         """Feed one sample (channels,); True when the alarm fires."""
         self.sums = np.maximum(0.0, self.sums + np.abs(residual) / self.unit - self.drift)
+        self.rising = np.where(self.sums > 0.0, self.rising + 1, 0)
         return bool(np.any(self.sums > self.threshold))
+
+    def rise_samples(self) -> int:
+        """Samples the first channel over the threshold has been rising since its sum was last zero: how
+        long the force built up before the alarm (a firm contact builds it fast, a yielding one slowly)."""
+        over = np.flatnonzero(self.sums > self.threshold)
+        return int(self.rising[over].max()) if len(over) else 0
 
 
 def _profile(length: float, speed: float, ramp_s: float = 0.15):
@@ -272,6 +280,7 @@ class _Forward:
     first_contact: _Contact | None = None
     max_deviation_nm: float = 0.0
     timed_out: bool = False
+    rise_s: float = float("nan")  # how long the alarmed CUSUM sum rose before the alarm (simulated s)
 
 
 class _Detector:
@@ -290,6 +299,8 @@ class _Detector:
         if self.steps % self.every == 0:
             out.max_deviation_nm = max(out.max_deviation_nm, float(np.max(np.abs(dev))))
             fired = self.cusum.update(dev)
+            if fired:
+                out.rise_s = self.cusum.rise_samples() * self.every * float(scene.model.opt.timestep)
         self.steps += 1
         return fired
 
@@ -435,7 +446,9 @@ def execute_touch(scene, target_m, approach, seed: int = 0, picture: RobotPictur
     Returns:
         :class:`TouchResult`. ``extras``: ``phase`` (``"transfer"`` | ``"line"``: where the touch
         ended), ``transfer_s`` (simulated seconds of the transfer), ``transfer_wall_s`` (its wall
-        time), ``max_deviation_nm``, ``planned_length_m``, ``sim_time_s``, and after an alarm with a
+        time), ``max_deviation_nm``, ``planned_length_m``, ``sim_time_s``, after an alarm
+        ``alarm_rise_s`` (how long, in simulated seconds, the alarmed joint's CUSUM sum had been rising:
+        the robot's own force-profile reading, :meth:`Cusum.rise_samples`), and after an alarm with a
         simulator contact ``link`` and ``geom`` (the arm's body and geom of the first contact), after
         a line alarm ``return_s``.
     """
@@ -467,6 +480,8 @@ def execute_touch(scene, target_m, approach, seed: int = 0, picture: RobotPictur
         fwd.max_deviation_nm = max(fwd.max_deviation_nm, max_dev)
         extras["phase"] = "line"
     extras.update(max_deviation_nm=fwd.max_deviation_nm, sim_time_s=float(scene.data.time))
+    if fwd.alarm is not None:
+        extras["alarm_rise_s"] = fwd.rise_s
     if fwd.timed_out:
         scene.set_arm(scene.arm.home_qpos)
         return result("timeout", f"wall-clock limit {tc['timeout_s']} s reached on the {extras['phase']}",

@@ -1,0 +1,146 @@
+"""Can the robot tell from its own joint torques that a touch pushed the object?
+
+    python benchmarks/push_detection.py RUN/results --config config/config.yaml config/validation.yaml \
+        config/studies/free_objects_validation.yaml [--policies actvh,random_free] [--runs R1,R2] [--jobs 2] \
+        [--csv touches.csv]
+    python benchmarks/push_detection.py --table touches.csv    # the report of a table written before
+
+Replays the attempts recorded in a run's ``touches.csv`` files (the policies' own targets and approaches,
+in the frame of the first look) on the same objects, each from the pose where the object first came to
+rest (``Scene.reset_object``), twice: free (``sim.object.free``, as the config says) and welded (the
+same scene with ``sim.object.free: false``). For every touch that raised the torque alarm it records the
+robot's own force-profile reading, ``alarm_rise_s`` (how long the alarmed joint's CUSUM sum had been
+rising: :meth:`actvh.sim.touch.Cusum.rise_samples`) and ``max_deviation_nm``, beside the simulator's truth
+(``object_shift_mm``, ``detection_delay_s``), which is for scoring only. Printed: the reading's
+quantiles for pushed (more than ``--moved-mm``), unmoved free and welded touches, and for thresholds
+on it the share of pushes it catches and of unmoved touches it flags. The replay plans each touch
+against the table and the arm alone (no picture of the object), so its paths can differ from the run's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from actvh.pipeline.config_check import load_config  # noqa: E402
+
+
+def attempts(results: Path, policies: list[str]) -> pd.DataFrame:
+    """Every attempt of the run's episodes with a target (policy, run, rep, k, attempt, target, approach)."""
+    rows = []
+    for path in sorted((results / "episodes").glob("*/*/*/touches.csv")):
+        policy, run, rep = path.parts[-4], path.parts[-3], path.parts[-2]
+        if policies and policy not in policies:
+            continue
+        t = pd.read_csv(path)
+        t = t[t["attempt"] >= 0].dropna(subset=["target_x_m"])
+        for r in t.itertuples():
+            rows.append({"policy": policy, "run": run, "rep": int(rep), "k": int(r.k), "attempt": int(r.attempt),
+                         "target": (r.target_x_m, r.target_y_m, r.target_z_m),
+                         "approach": (r.approach_x, r.approach_y, r.approach_z)})
+    return pd.DataFrame(rows)
+
+
+def replay_run(args) -> list[dict]:
+    """The attempts of one run replayed on its free and its welded scene."""
+    import trimesh
+
+    from actvh import sim
+
+    run, rows, sim_config, results = args
+    obj = run.split("@")[0]
+    mesh = trimesh.load(results / "dataset" / obj / "mesh.ply", force="mesh", process=False)
+    out = []
+    for free in (True, False):
+        cfg = {**sim_config, "object": {**sim_config.get("object", {}), "free": free}}
+        scene = sim.build_scene(mesh, run, cfg, cache_dir=results / "sim" / obj)
+        for i, r in enumerate(rows):
+            scene.reset_object()
+            res = scene.touch(np.array(r["target"]), np.array(r["approach"]), seed=i)
+            out.append({**{k: v for k, v in r.items() if k not in ("target", "approach")}, "free": free,
+                        "outcome": res.outcome, "touched": res.touched or "",
+                        "alarm_rise_s": res.extras.get("alarm_rise_s", np.nan),
+                        "max_deviation_nm": res.extras.get("max_deviation_nm", np.nan),
+                        "detection_delay_s": res.detection_delay_s,
+                        "object_shift_mm": res.extras.get("object_shift_mm", 0.0)})
+    print(f"# {run}: {len(rows)} attempts replayed free and welded", flush=True)
+    return out
+
+
+def groups(t: pd.DataFrame, moved_mm: float) -> dict[str, pd.DataFrame]:
+    """The touches whose alarm came from the object: free and pushed (more than ``moved_mm``), free and not
+    pushed, welded."""
+    obj = t[(t.outcome == "contact") & (t.touched == "object")]
+    return {"free, pushed": obj[obj.free & (obj.object_shift_mm > moved_mm)],
+            "free, not pushed": obj[obj.free & (obj.object_shift_mm <= moved_mm)],
+            "welded": obj[~obj.free]}
+
+
+def flag_rates(t: pd.DataFrame, moved_mm: float, thresholds) -> pd.DataFrame:
+    """Per threshold on ``alarm_rise_s``: the share of each group (:func:`groups`) it flags as pushed."""
+    g = groups(t, moved_mm)
+    return pd.DataFrame([{"rise_s": thr, **{name: float((part.alarm_rise_s >= thr).mean()) if len(part) else np.nan
+                                           for name, part in g.items()}} for thr in thresholds])
+
+
+def report(t: pd.DataFrame, moved_mm: float) -> None:
+    g = groups(t, moved_mm)
+    alarms = int((t.outcome == "contact").sum())
+    print(f"# {len(t)} touches replayed; {alarms} with a contact alarm, {sum(map(len, g.values()))} on the object; "
+          f"pushed: object_shift_mm > {moved_mm}")
+    print("| touches on the object | n | alarm_rise_s p10 / p50 / p90 | max_deviation_nm p10 / p50 / p90 | "
+          "detection_delay_s p50 (truth) |")
+    print("|---|---|---|---|---|")
+    for name, part in g.items():
+        q = part.alarm_rise_s.quantile([0.1, 0.5, 0.9]).round(3).tolist() if len(part) else []
+        d = part.max_deviation_nm.quantile([0.1, 0.5, 0.9]).round(2).tolist() if len(part) else []
+        print(f"| {name} | {len(part)} | {' / '.join(map(str, q))} | {' / '.join(map(str, d))} | "
+              f"{part.detection_delay_s.median():.3f} |")
+    obj = pd.concat(list(g.values()))
+    thresholds = sorted(set(np.round(obj.alarm_rise_s.quantile(np.linspace(0.1, 0.9, 9)), 3)))
+    print("\n| flag a push when alarm_rise_s >= | pushes caught | free, not pushed, flagged | welded flagged |")
+    print("|---|---|---|---|")
+    for r in flag_rates(t, moved_mm, thresholds).itertuples(index=False):
+        print(f"| {r[0]} | {r[1]:.0%} | {r[2]:.0%} | {r[3]:.0%} |")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("results", type=Path, nargs="?", help="a run's results/ (episodes, dataset, sim)")
+    ap.add_argument("--config", nargs="+", help="the run's config files, merged in order")
+    ap.add_argument("--table", type=Path, help="report a table written by --csv instead of replaying")
+    ap.add_argument("--policies", default="actvh,random_free")
+    ap.add_argument("--runs", default="", help="only these runs (comma-separated; default all)")
+    ap.add_argument("--moved-mm", type=float, default=2.0)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--csv", type=Path)
+    args = ap.parse_args(argv)
+    if args.table:
+        report(pd.read_csv(args.table), args.moved_mm)
+        return 0
+    if args.results is None or not args.config:
+        ap.error("give a run's results/ and its --config (or --table)")
+    cfg = load_config(args.config)
+    todo = attempts(args.results, [p for p in args.policies.split(",") if p])
+    if args.runs:
+        todo = todo[todo.run.isin(args.runs.split(","))]
+    if todo.empty:
+        raise SystemExit(f"no attempts with a target under {args.results / 'episodes'}")
+    work = [(run, g.to_dict("records"), cfg["sim"], args.results) for run, g in todo.groupby("run")]
+    with ProcessPoolExecutor(args.jobs) as pool:
+        rows = [r for part in pool.map(replay_run, work) for r in part]
+    table = pd.DataFrame(rows)
+    if args.csv:
+        table.to_csv(args.csv, index=False)
+    report(table, args.moved_mm)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
