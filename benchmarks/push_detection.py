@@ -53,23 +53,47 @@ def replay_run(args) -> list[dict]:
 
     from actvh import sim
 
-    run, rows, sim_config, results = args
+    run, rows, sim_config, results, icp = args
     obj = run.split("@")[0]
     mesh = trimesh.load(results / "dataset" / obj / "mesh.ply", force="mesh", process=False)
     out = []
     for free in (True, False):
         cfg = {**sim_config, "object": {**sim_config.get("object", {}), "free": free}}
         scene = sim.build_scene(mesh, run, cfg, cache_dir=results / "sim" / obj)
+        reference = scene.capture(seed=0).points_m if free and icp else None
         for i, r in enumerate(rows):
             scene.reset_object()
             res = scene.touch(np.array(r["target"]), np.array(r["approach"]), seed=i)
-            out.append({**{k: v for k, v in r.items() if k not in ("target", "approach")}, "free": free,
-                        "outcome": res.outcome, "touched": res.touched or "",
-                        "alarm_rise_s": res.extras.get("alarm_rise_s", np.nan),
-                        "max_deviation_nm": res.extras.get("max_deviation_nm", np.nan),
-                        "detection_delay_s": res.detection_delay_s,
-                        "object_shift_mm": res.extras.get("object_shift_mm", 0.0)})
+            row = {**{k: v for k, v in r.items() if k not in ("target", "approach")}, "free": free,
+                   "outcome": res.outcome, "touched": res.touched or "",
+                   "alarm_rise_s": res.extras.get("alarm_rise_s", np.nan),
+                   "max_deviation_nm": res.extras.get("max_deviation_nm", np.nan),
+                   "detection_delay_s": res.detection_delay_s,
+                   "object_shift_mm": res.extras.get("object_shift_mm", 0.0)}
+            if reference is not None:
+                row.update(look_errors(reference, scene.capture(seed=1 + i).points_m, scene.object_pose(), icp))
+            out.append(row)
     print(f"# {run}: {len(rows)} attempts replayed free and welded", flush=True)
+    return out
+
+
+def look_errors(reference_m: np.ndarray, look_m: np.ndarray, truth: np.ndarray, icp: dict) -> dict:
+    """The second look registered from the identity by each ICP method (``episodes.object_motion``'s
+    distance and iterations): per method the estimate's error against the simulator's pose (the mean
+    displacement of the first look's points, mm; for scoring), its ``rmse_mm``, ``fitness`` and
+    iterations; and ``true_offset_mm``, the error of not registering at all."""
+    from actvh.episode.object_motion import ICP_METHODS, displacement_mm, register
+
+    out = {"true_offset_mm": displacement_mm(np.eye(4), truth, reference_m), "look_points": len(look_m)}
+    for method in ICP_METHODS:
+        if len(look_m) < 3:
+            out.update({f"{method}_error_mm": np.nan, f"{method}_rmse_mm": np.nan, f"{method}_fitness": 0.0})
+            continue
+        reg = register(reference_m, look_m, None, max_distance_m=float(icp["icp_max_distance_m"]),
+                       iterations=int(icp["icp_iterations"]), method=method)
+        out.update({f"{method}_error_mm": displacement_mm(reg.transform, truth, reference_m),
+                    f"{method}_rmse_mm": reg.rmse_m * 1000.0, f"{method}_fitness": reg.fitness,
+                    f"{method}_iterations": reg.iterations})
     return out
 
 
@@ -87,6 +111,29 @@ def flag_rates(t: pd.DataFrame, moved_mm: float, thresholds) -> pd.DataFrame:
     g = groups(t, moved_mm)
     return pd.DataFrame([{"rise_s": thr, **{name: float((part.alarm_rise_s >= thr).mean()) if len(part) else np.nan
                                            for name, part in g.items()}} for thr in thresholds])
+
+
+def report_looks(t: pd.DataFrame, moved_mm: float) -> None:
+    """Per ICP method: the estimate's error after the touches that pushed the object and after the others."""
+    from actvh.episode.object_motion import ICP_METHODS, PLANE_RMSE_FACTOR
+
+    free = t[t.free & t.outcome.isin(["contact", "no_contact"])].copy()
+    pushed = free.object_shift_mm > moved_mm
+    # icp: point_to_plane keeps the plane result only where it fits as well (register_checked's rule)
+    keep = (free.point_to_plane_fitness >= free.point_to_point_fitness) & \
+        (free.point_to_plane_rmse_mm <= PLANE_RMSE_FACTOR * free.point_to_point_rmse_mm)
+    free["checked_error_mm"] = free.point_to_plane_error_mm.where(keep, free.point_to_point_error_mm)
+    free["checked_rmse_mm"] = free.point_to_plane_rmse_mm.where(keep, free.point_to_point_rmse_mm)
+    print("\n| second look, registered by | pushed: error p50 / p90 / max (mm) | not pushed: error p50 / p90 | "
+          "pushed: within 2 mm | rmse p50 (mm) |")
+    print("|---|---|---|---|---|")
+    for name, col in [("nothing (the error of not registering)", "true_offset_mm")] + \
+            [(m, f"{m}_error_mm") for m in ICP_METHODS] + \
+            [(f"point_to_plane, checked (icp: point_to_plane; {keep.mean():.0%} kept)", "checked_error_mm")]:
+        p, q = free[pushed][col], free[~pushed][col]
+        rm = free[col.replace("_error_mm", "_rmse_mm")].median() if col != "true_offset_mm" else np.nan
+        print(f"| {name} | {p.median():.2f} / {p.quantile(0.9):.2f} / {p.max():.1f} | {q.median():.2f} / "
+              f"{q.quantile(0.9):.2f} | {(p <= 2.0).mean():.0%} | {rm:.2f} |")
 
 
 def report(t: pd.DataFrame, moved_mm: float) -> None:
@@ -108,6 +155,8 @@ def report(t: pd.DataFrame, moved_mm: float) -> None:
     print("|---|---|---|---|")
     for r in flag_rates(t, moved_mm, thresholds).itertuples(index=False):
         print(f"| {r[0]} | {r[1]:.0%} | {r[2]:.0%} | {r[3]:.0%} |")
+    if "true_offset_mm" in t:
+        report_looks(t, moved_mm)
 
 
 def main(argv=None) -> int:
@@ -118,6 +167,8 @@ def main(argv=None) -> int:
     ap.add_argument("--policies", default="actvh,random_free")
     ap.add_argument("--runs", default="", help="only these runs (comma-separated; default all)")
     ap.add_argument("--moved-mm", type=float, default=2.0)
+    ap.add_argument("--looks", action="store_true",
+                    help="also look again after each free touch and register the first look to it by each ICP method")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--csv", type=Path)
     args = ap.parse_args(argv)
@@ -132,7 +183,8 @@ def main(argv=None) -> int:
         todo = todo[todo.run.isin(args.runs.split(","))]
     if todo.empty:
         raise SystemExit(f"no attempts with a target under {args.results / 'episodes'}")
-    work = [(run, g.to_dict("records"), cfg["sim"], args.results) for run, g in todo.groupby("run")]
+    icp = cfg["episodes"]["object_motion"] if args.looks else None
+    work = [(run, g.to_dict("records"), cfg["sim"], args.results, icp) for run, g in todo.groupby("run")]
     with ProcessPoolExecutor(args.jobs) as pool:
         rows = [r for part in pool.map(replay_run, work) for r in part]
     table = pd.DataFrame(rows)

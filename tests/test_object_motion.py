@@ -9,7 +9,8 @@ import trimesh
 
 from actvh import igr
 from actvh.episode.run import episode_settings, run_episode
-from actvh.episode.object_motion import ObjectFrame, PosedPlanner, check_settings, displacement_mm, register
+from actvh.episode.object_motion import (ObjectFrame, PosedPlanner, check_settings, cloud_normals, displacement_mm,
+                                         register, register_checked)
 from actvh.sim import build_scene
 from conftest import TINY_BOX, TINY_BOX_IGR, TINY_SIM
 
@@ -42,8 +43,33 @@ def test_register_recovers_a_known_motion():
     assert displacement_mm(reg.transform, T, pts) < 0.5  # recovered to half a millimetre
     assert displacement_mm(np.eye(4), T, pts) > 5
     assert reg.fitness > 0.99
+    plane = register(pts, moved, max_distance_m=0.02, method="point_to_plane")
+    assert displacement_mm(plane.transform, T, pts) < 0.5 and plane.iterations <= reg.iterations
     with pytest.raises(ValueError, match="at least 3 points"):
         register(pts[:2], moved)
+    with pytest.raises(ValueError, match="method 'nope'"):
+        register(pts, moved, method="nope")
+    kw = {"max_distance_m": 0.02, "iterations": 40}
+    assert np.array_equal(register_checked(pts, moved, None, method="point_to_point", **kw).transform, reg.transform)
+    assert np.array_equal(register_checked(pts, moved, None, method="point_to_plane", **kw).transform, plane.transform)
+
+
+def test_a_plane_registration_that_fits_worse_falls_back_to_point_to_point(monkeypatch):
+    import actvh.episode.object_motion as om
+
+    good = om.Registration(np.eye(4), 0.001, 1.0, 5)
+    ran_off = om.Registration(np.diag([1.0, 1.0, 1.0, 1.0]) + np.eye(4, k=3), 0.006, 0.0, 40)  # matched nothing
+    monkeypatch.setattr(om, "register", lambda *a, method, **kw: good if method == "point_to_point" else ran_off)
+    assert om.register_checked(None, None, None, method="point_to_plane", max_distance_m=0.01, iterations=40) is good
+
+
+def test_cloud_normals_are_the_faces_normals_on_a_box():
+    box = trimesh.creation.box(extents=(0.1, 0.1, 0.1))
+    pts, face = trimesh.sample.sample_surface(box, 4000, seed=0)
+    n = cloud_normals(pts)
+    true = box.face_normals[face]
+    inside = np.abs(pts).max(axis=1) - np.sort(np.abs(pts), axis=1)[:, 1] > 0.01  # away from the edges
+    assert np.median(np.abs(np.einsum("ij,ij->i", n[inside], true[inside]))) > 0.999
 
 
 def _yaw(deg):
@@ -116,6 +142,8 @@ def test_check_settings_names_a_bad_key_or_handling():
         check_settings({"handle": "stop"})
     with pytest.raises(ValueError, match="episodes.object_motion.handling: 'undo'"):
         episode_settings({"object_motion": {"handling": "undo"}})
+    with pytest.raises(ValueError, match="episodes.object_motion.icp: 'plane'"):
+        check_settings({"icp": "plane"})
 
 
 @pytest.fixture(scope="module")

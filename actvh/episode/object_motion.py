@@ -2,7 +2,8 @@
 
 With ``sim.object.free`` a touch may push or tip the object. The robot is not told; after a touch it
 looks again with the camera (``episodes.object_motion.handling`` other than ``none``) and registers its
-first camera cloud to the new look (:func:`register`, point-to-point ICP from the current estimate). The
+first camera cloud to the new look (:func:`register`, point-to-point ICP from the current estimate, or with
+``icp: point_to_plane`` the plane steps checked against it: :func:`register_checked`). The
 object counts as moved when the registration moves the first cloud's points by more than
 ``threshold_mm`` on average (:func:`displacement_mm`) from where the current estimate put them.
 
@@ -39,10 +40,14 @@ from trimesh.registration import procrustes
 from actvh.sim.planning import RobotPicture
 
 HANDLINGS = ("none", "ignore", "stop", "reregister")
+ICP_METHODS = ("point_to_point", "point_to_plane")
 
 #: ``episodes.object_motion`` and its schema defaults.
 DEFAULTS = {"handling": "none", "threshold_mm": 2.0, "icp_max_distance_m": 0.01, "icp_iterations": 40,
-            "min_fitness": 0.5, "max_rmse_mm": 2.5}
+            "icp": "point_to_point", "min_fitness": 0.5, "max_rmse_mm": 2.5}
+#: with ``icp: point_to_plane``, the plane result is kept when its pairs lie at most this many times as far
+#: apart as point-to-point's (and it matches at least as many): chosen offline on the validation runs' looks
+PLANE_RMSE_FACTOR = 1.25
 
 
 def check_settings(block: dict) -> dict:
@@ -54,7 +59,24 @@ def check_settings(block: dict) -> dict:
     out = {**DEFAULTS, **block}
     if out["handling"] not in HANDLINGS:
         raise ValueError(f"episodes.object_motion.handling: {out['handling']!r} is not one of {list(HANDLINGS)}")
+    if out["icp"] not in ICP_METHODS:
+        raise ValueError(f"episodes.object_motion.icp: {out['icp']!r} is not one of {list(ICP_METHODS)}")
     return out
+
+
+def register_checked(reference_m: np.ndarray, observed_m: np.ndarray, init: np.ndarray | None, *, method: str,
+                     max_distance_m: float, iterations: int) -> Registration:
+    """:func:`register` by ``method``; a point-to-plane result is kept only when it matches at least as many
+    points as point-to-point and its pairs lie at most :data:`PLANE_RMSE_FACTOR` times as far apart (a
+    linearised plane step can run off along a symmetric or flat surface), else point-to-point's."""
+    kw = {"max_distance_m": max_distance_m, "iterations": iterations}
+    point = register(reference_m, observed_m, init, method="point_to_point", **kw)
+    if method == "point_to_point":
+        return point
+    plane = register(reference_m, observed_m, init, method="point_to_plane", **kw)
+    if plane.fitness >= point.fitness and plane.rmse_m <= PLANE_RMSE_FACTOR * point.rmse_m:
+        return plane
+    return point
 
 
 @dataclass
@@ -70,17 +92,23 @@ class Registration:
 
 
 def register(reference_m: np.ndarray, observed_m: np.ndarray, init: np.ndarray | None = None, *,
-             max_distance_m: float = 0.01, iterations: int = 40, tolerance_m: float = 1e-6) -> Registration:
-    """Point-to-point ICP of ``reference_m`` (n, 3) onto ``observed_m`` (m, 3), metres, from ``init``
-    (4, 4; None: the identity): each reference point is paired with its nearest observed point, pairs
-    farther apart than ``max_distance_m`` are left out, and the rigid transform of the rest is solved in
-    closed form (trimesh's Procrustes without reflection or scale), until it changes by less than
-    ``tolerance_m`` or after ``iterations``."""
+             max_distance_m: float = 0.01, iterations: int = 40, tolerance_m: float = 1e-6,
+             method: str = "point_to_point") -> Registration:
+    """ICP of ``reference_m`` (n, 3) onto ``observed_m`` (m, 3), metres, from ``init`` (4, 4; None: the
+    identity): each reference point is paired with its nearest observed point, pairs farther apart than
+    ``max_distance_m`` are left out, and the rigid transform of the rest is solved, until it changes by
+    less than ``tolerance_m`` or after ``iterations``. ``method``: ``"point_to_point"`` solves it in closed
+    form (trimesh's Procrustes without reflection or scale); ``"point_to_plane"`` minimises the distances
+    along the observed cloud's normals (:func:`cloud_normals`), linearised in the rotation, so a pair may
+    slide along the surface. ``rmse_m`` is of the point-to-point distances either way."""
+    if method not in ICP_METHODS:
+        raise ValueError(f"register: method {method!r} is not one of {list(ICP_METHODS)}")
     ref = np.asarray(reference_m, dtype=float).reshape(-1, 3)
     obs = np.asarray(observed_m, dtype=float).reshape(-1, 3)
     if len(ref) < 3 or len(obs) < 3:
         raise ValueError(f"register: needs at least 3 points in each cloud, got {len(ref)} and {len(obs)}")
     tree = cKDTree(obs)
+    normals = cloud_normals(obs, tree) if method == "point_to_plane" else None
     T = np.eye(4) if init is None else np.asarray(init, dtype=float).copy()
     rmse, fitness, it = float("nan"), 0.0, 0
     for it in range(1, int(iterations) + 1):
@@ -88,14 +116,46 @@ def register(reference_m: np.ndarray, observed_m: np.ndarray, init: np.ndarray |
         dist, idx = tree.query(moved)
         keep = dist <= max_distance_m
         fitness = float(keep.mean())
-        if keep.sum() < 3:
+        if keep.sum() < (3 if normals is None else 6):
             break
         rmse = float(np.sqrt(np.mean(dist[keep] ** 2)))
-        step = procrustes(moved[keep], obs[idx[keep]], reflection=False, scale=False, return_cost=False)
+        if normals is None:
+            step = procrustes(moved[keep], obs[idx[keep]], reflection=False, scale=False, return_cost=False)
+        else:
+            step = _plane_step(moved[keep], obs[idx[keep]], normals[idx[keep]])
         T = step @ T
         if np.linalg.norm(transform_points(moved[keep], step) - moved[keep], axis=1).max() < tolerance_m:
             break
     return Registration(T, rmse, fitness, it)
+
+
+def cloud_normals(points_m: np.ndarray, tree: cKDTree | None = None, k: int = 12) -> np.ndarray:
+    """Unit normals (n, 3) of a cloud (n, 3): the least-variance axis of each point's ``k`` nearest
+    neighbours (the sign is arbitrary; point-to-plane distances do not depend on it)."""
+    pts = np.asarray(points_m, dtype=float).reshape(-1, 3)
+    tree = cKDTree(pts) if tree is None else tree
+    _, nb = tree.query(pts, k=min(k, len(pts)))
+    local = pts[nb] - pts[nb].mean(axis=1, keepdims=True)
+    _, vecs = np.linalg.eigh(np.einsum("nki,nkj->nij", local, local))
+    return vecs[:, :, 0]
+
+
+def _plane_step(src: np.ndarray, dst: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """The rigid step (4, 4) that minimises sum(((R src + t - dst) . n)^2) for small rotations (Rodrigues
+    of the solved rotation vector)."""
+    A = np.hstack([np.cross(src, n), n])  # (m, 6): d/d(omega, t) of the signed plane distance
+    b = np.einsum("ij,ij->i", dst - src, n)
+    x = np.linalg.lstsq(A, b, rcond=None)[0]
+    w, t = x[:3], x[3:]
+    angle = float(np.linalg.norm(w))
+    R = np.eye(3)
+    if angle > 1e-12:
+        k = w / angle
+        K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+        R = np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
+    step = np.eye(4)
+    step[:3, :3], step[:3, 3] = R, t
+    return step
 
 
 def displacement_mm(T_a: np.ndarray, T_b: np.ndarray, points_m: np.ndarray) -> float:
@@ -134,8 +194,8 @@ class ObjectFrame:
         if len(observed) < 3:
             reg, shift = Registration(self.pose.copy(), float("nan"), 0.0, 0), float("nan")
         else:
-            reg = register(self.reference_m, observed, self.pose, max_distance_m=float(s["icp_max_distance_m"]),
-                           iterations=int(s["icp_iterations"]))
+            reg = register_checked(self.reference_m, observed, self.pose, method=s["icp"],
+                                   max_distance_m=float(s["icp_max_distance_m"]), iterations=int(s["icp_iterations"]))
             shift = displacement_mm(reg.transform, self.pose, self.reference_m)
         lost = bool(reg.fitness < float(s["min_fitness"]) or not reg.rmse_m * 1000.0 <= float(s["max_rmse_mm"]))
         moved = bool(lost or shift > float(s["threshold_mm"]))

@@ -694,6 +694,15 @@ properties:
             default: 2.0
           icp_max_distance_m: {description: "ICP pairs farther apart than this (metres) are left out.", type: number, exclusiveMinimum: 0, default: 0.01}
           icp_iterations: {description: "At most this many ICP iterations.", type: integer, minimum: 1, default: 40}
+          icp:
+            description: >-
+              point_to_point (default): each ICP step in closed form. point_to_plane: the steps along the
+              look's normals, kept only when they match at least as many points as point-to-point and their
+              pairs lie at most 1.25 times as far apart (else the point-to-point result). Offline, on the
+              validation runs' pushes, point_to_plane halved the estimate's median error
+              (docs/studies/2026-12-25_push_detection_and_gate_validation.md); not run in closed loop.
+            enum: [point_to_point, point_to_plane]
+            default: point_to_point
           min_fitness:
             description: >-
               A look whose ICP matches less than this share of the first cloud's points (or that sees fewer
