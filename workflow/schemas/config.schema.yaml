@@ -699,8 +699,9 @@ properties:
               point_to_point (default): each ICP step in closed form. point_to_plane: the steps along the
               look's normals, kept only when they match at least as many points as point-to-point and their
               pairs lie at most 1.25 times as far apart (else the point-to-point result). Offline, on the
-              validation runs' pushes, point_to_plane halved the estimate's median error
-              (docs/studies/2026-12-25_push_detection_and_gate_validation.md); not run in closed loop.
+              validation runs' pushes, point_to_plane halved the estimate's median error; in closed loop (Act-VH,
+              one repetition) it saw 39 of 41 pushes against 33 of 42 and the IGR Chamfer after 5 touches moved by
+              -0.42 [-0.97, +0.03] mm (docs/studies/2026-12-25_push_detection_and_gate_validation.md): not the default.
             enum: [point_to_point, point_to_plane]
             default: point_to_point
           min_fitness:
