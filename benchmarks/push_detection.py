@@ -49,13 +49,12 @@ def attempts(results: Path, policies: list[str]) -> pd.DataFrame:
 
 def replay_run(args) -> list[dict]:
     """The attempts of one run replayed on its free and its welded scene."""
-    import trimesh
-
     from actvh import sim
+    from actvh.core.files import read_mesh
 
     run, rows, sim_config, results, icp = args
     obj = run.split("@")[0]
-    mesh = trimesh.load(results / "dataset" / obj / "mesh.ply", force="mesh", process=False)
+    mesh = read_mesh(results / "dataset" / obj / "mesh.ply")  # a missing or damaged mesh is named
     out = []
     for free in (True, False):
         cfg = {**sim_config, "object": {**sim_config.get("object", {}), "free": free}}

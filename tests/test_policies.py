@@ -819,6 +819,20 @@ def test_lazy_candidates_read_only_as_far_as_needed_and_equal_the_full_spread():
     assert not empty and list(empty) == [] and empty == []
 
 
+def test_lazy_candidates_are_checked_where_they_leave_the_policy_as_they_are_read():
+    from actvh.policies.base import LazyCandidates, PolicyError, checked_candidates
+
+    good = TouchCandidate([0.5, 0.0, 0.05], [0, 0, -1], score=1.0)
+    bad = TouchCandidate([0.6, 0.0, 0.05], [0, 0, -1], score=0.0)
+    bad.score = float("nan")  # changed after it was made
+    lazy = LazyCandidates(iter([good, bad]), np.zeros((0, 2, 3)), 0.0, 10, 10)
+    assert lazy[0] is good  # read before the check is set: checked when it is set
+    out, _ = checked_candidates("mine", lazy)
+    assert out is lazy and out[0] is good
+    with pytest.raises(PolicyError, match="policy mine: candidate 1: touch candidate .* non-finite score"):
+        out[1]
+
+
 @pytest.mark.parametrize("name,settings,touched", [("actvh", {}, False), ("random_free", {"max_checks": 4000}, False),
                                                    ("gpis", {"resolution": 16}, True)])
 def test_a_policy_checks_reachability_only_for_the_candidates_read(name, settings, touched):

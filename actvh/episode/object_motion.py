@@ -64,21 +64,6 @@ def check_settings(block: dict) -> dict:
     return out
 
 
-def register_checked(reference_m: np.ndarray, observed_m: np.ndarray, init: np.ndarray | None, *, method: str,
-                     max_distance_m: float, iterations: int) -> Registration:
-    """:func:`register` by ``method``; a point-to-plane result is kept only when it matches at least as many
-    points as point-to-point and its pairs lie at most :data:`PLANE_RMSE_FACTOR` times as far apart (a
-    linearised plane step can run off along a symmetric or flat surface), else point-to-point's."""
-    kw = {"max_distance_m": max_distance_m, "iterations": iterations}
-    point = register(reference_m, observed_m, init, method="point_to_point", **kw)
-    if method == "point_to_point":
-        return point
-    plane = register(reference_m, observed_m, init, method="point_to_plane", **kw)
-    if plane.fitness >= point.fitness and plane.rmse_m <= PLANE_RMSE_FACTOR * point.rmse_m:
-        return plane
-    return point
-
-
 @dataclass
 class Registration:
     """The result of :func:`register`: ``transform`` (4, 4) maps the reference onto the observation;
@@ -127,6 +112,21 @@ def register(reference_m: np.ndarray, observed_m: np.ndarray, init: np.ndarray |
         if np.linalg.norm(transform_points(moved[keep], step) - moved[keep], axis=1).max() < tolerance_m:
             break
     return Registration(T, rmse, fitness, it)
+
+
+def register_checked(reference_m: np.ndarray, observed_m: np.ndarray, init: np.ndarray | None, *, method: str,
+                     max_distance_m: float, iterations: int) -> Registration:
+    """:func:`register` by ``method``; a point-to-plane result is kept only when it matches at least as many
+    points as point-to-point and its pairs lie at most :data:`PLANE_RMSE_FACTOR` times as far apart (a
+    linearised plane step can run off along a symmetric or flat surface), else point-to-point's."""
+    kw = {"max_distance_m": max_distance_m, "iterations": iterations}
+    point = register(reference_m, observed_m, init, method="point_to_point", **kw)
+    if method == "point_to_point":
+        return point
+    plane = register(reference_m, observed_m, init, method="point_to_plane", **kw)
+    if plane.fitness >= point.fitness and plane.rmse_m <= PLANE_RMSE_FACTOR * point.rmse_m:
+        return plane
+    return point
 
 
 def cloud_normals(points_m: np.ndarray, tree: cKDTree | None = None, k: int = 12) -> np.ndarray:

@@ -377,12 +377,10 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
     cands = step.candidates
     per_step = {"seconds_completion": step.seconds_completion, "seconds_uncertainty": step.seconds_uncertainty,
                 "seconds_policy": step.seconds_policy}
-    record.update(seconds_policy=step.seconds_policy, cpu_seconds_policy=step.cpu_seconds_policy,
-                  policy_info=step.policy_info, candidates=0)
     # the candidates are read one attempt at a time: a LazyCandidates checks the reachability of the next
-    # one only when an attempt needs it (that time is the policy's, added below)
-    lazy = isinstance(cands, LazyCandidates)
+    # one only when an attempt needs it (that time is the policy's, recorded after the attempts)
     attempts = itertools.islice(cands, int(s["max_attempts"]))
+    first_row = len(rows)
     if step.cpu_seconds_trials:  # an analysis policy's trial completions, part of its policy time
         record.update(seconds_trials=step.seconds_trials, cpu_seconds_trials=step.cpu_seconds_trials)
     added = None
@@ -421,10 +419,9 @@ def _touch_step(scene, step, record: dict, rows: list[dict], free: FreePaths, *,
         reasons.append(f"attempt {attempt}: {res.outcome} ({reason})")
     seconds_policy, cpu_policy = step.policy_seconds()  # what the attempts read is the policy's too
     record.update(seconds_policy=seconds_policy, cpu_seconds_policy=cpu_policy, policy_info=step.policy_counts(),
-                  candidates=cands.read if lazy else len(cands))
-    for r in rows:
-        if r["k"] == k and r["attempt"] == 0:
-            r["seconds_policy"] = seconds_policy
+                  candidates=cands.read if isinstance(cands, LazyCandidates) else len(cands))
+    if len(rows) > first_row:  # the step's first attempt carries the step's times
+        rows[first_row]["seconds_policy"] = seconds_policy
     if not cands:
         why = step.policy_info.get("reason", "the policy proposed no touch")
         rows.append({"k": k, "attempt": -1, **_xyz("target", "_m", None), **_xyz("approach", "", None),

@@ -84,9 +84,7 @@ def checked_candidates(name: str, out: Any) -> tuple[list["TouchCandidate"], dic
             raise PolicyError(f"policy {name}: candidate {i}: touch candidate {why}")
 
     if isinstance(out, LazyCandidates):  # checked as it is read (the ones read already, now)
-        for i, c in enumerate(out._read):
-            check(i, c)
-        out.check = check
+        out.set_check(check)
         return out, info
     candidates = list(out)
     for i, c in enumerate(candidates):
@@ -288,10 +286,10 @@ class LazyCandidates(Sequence):
     candidate from the ones before it only. It reads the stream until the candidate asked for is settled,
     so an episode whose first attempt makes contact pays for the checks up to the first usable candidate,
     not for all ``wanted`` (about 30 candidates with ``retry_distance_m``, 90 reachability checks a step).
-    ``len``, equality, slices and negative indices read the stream to its end. ``check(i, candidate)`` is
-    called on every candidate as it is read (e.g. :func:`checked_candidates`'s checks); ``read_seconds``
-    and ``read_cpu_seconds`` sum the time spent reading after :meth:`mark`, the part of the policy's time
-    spent after ``propose`` returned. ``info`` is the policy's ``last_info`` when its stream keeps its
+    ``len``, equality, slices and negative indices read the stream to its end. ``check(i, candidate)``
+    (:meth:`set_check`) is called on every candidate as it is read (:func:`checked_candidates`'s checks);
+    ``read_seconds`` and ``read_cpu_seconds`` sum the time spent reading after :meth:`mark`, the part of the
+    policy's time spent after ``propose`` returned. ``info`` is the policy's ``last_info`` when its stream keeps its
     counts up to date as it is read (the episode records it after the step's attempts), else None.
     """
 
@@ -318,6 +316,12 @@ class LazyCandidates(Sequence):
     def read(self) -> int:
         """How many usable candidates have been read from the stream so far."""
         return len(self._read)
+
+    def set_check(self, check: Callable[[int, TouchCandidate], None]) -> None:
+        """Call ``check(i, candidate)`` on the candidates read so far and on every one read from now on."""
+        for i, c in enumerate(self._read):
+            check(i, c)
+        self.check = check
 
     def mark(self) -> None:
         """Count the reading time from now on in ``read_seconds`` / ``read_cpu_seconds``."""

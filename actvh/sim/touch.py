@@ -121,8 +121,9 @@ class Cusum:
         return bool(np.any(self.sums > self.threshold))
 
     def rise_samples(self) -> int:
-        """Samples the first channel over the threshold has been rising since its sum was last zero: how
-        long the force built up before the alarm (a firm contact builds it fast, a yielding one slowly)."""
+        """How many samples the channels over the threshold have been rising since their sums were last zero
+        (the longest of them; 0 without an alarm): how long the force built up before the alarm (a firm
+        contact builds it fast, a yielding one slowly)."""
         over = np.flatnonzero(self.sums > self.threshold)
         return int(self.rising[over].max()) if len(over) else 0
 
