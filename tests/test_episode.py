@@ -440,3 +440,29 @@ def test_the_oracle_gets_the_truth_and_tries_its_touches(tiny_model, box_scene, 
     assert 0 < step["seconds_trials"] <= step["seconds_policy"]
     rows = list(csv.DictReader(open(out / "touches.csv")))
     assert rows and float(rows[0]["score"]) < 0  # minus the tried completion's Chamfer (mm)
+
+
+def test_the_first_completion_is_read_from_the_memo_with_the_same_files(tiny_model, box_scene, tmp_path):
+    """The first completion, the same for every policy of one (run, repetition), is computed by the first
+    episode and read from results/memo by the next: that episode's files equal those of an episode that
+    computed everything (but its times); another repetition does not meet the entry."""
+    from actvh.methods._episode import _without_times
+    from actvh.pipeline.memo import Memo
+
+    memo = Memo(tmp_path / "memo")
+    kw = dict(run="tiny_box", touches=1, completion_settings=SETTINGS, settings=COARSE)
+    run_episode(box_scene, tiny_model, "actvh", tmp_path / "a", rep=0, memo=memo, **kw)
+    assert (memo.hits, memo.misses) == (0, 1) and len(list((tmp_path / "memo").rglob("*.npz"))) == 1
+    run_episode(box_scene, tiny_model, "random", tmp_path / "b", rep=0, memo=memo, **kw)
+    assert (memo.hits, memo.misses) == (1, 1)
+    run_episode(box_scene, tiny_model, "random", tmp_path / "plain", rep=0, **kw)
+    for f in sorted((tmp_path / "plain").iterdir()):
+        if f.name == "timings.csv":
+            continue
+        if f.name == "episode.json":
+            a, b = (json.loads((d / f.name).read_text()) for d in (tmp_path / "b", tmp_path / "plain"))
+            assert _without_times(a) == _without_times(b)
+        else:
+            assert (tmp_path / "b" / f.name).read_bytes() == f.read_bytes(), f.name
+    run_episode(box_scene, tiny_model, "random", tmp_path / "rep1", rep=1, memo=memo, **kw)
+    assert (memo.hits, memo.misses) == (1, 2)

@@ -433,3 +433,36 @@ def test_the_fingerprint_of_an_episode_ignores_its_times(tmp_path):
     rec["run"] = "other"  # anything else in episode.json still counts
     (ep / "episode.json").write_text(json.dumps(rec))
     assert episode_digest(ep)["episode.json"] != before["episode.json"]
+
+
+def test_the_camera_clouds_result_is_read_from_the_memo_by_the_other_episodes(tmp_path, monkeypatch):
+    """Two episodes of one run share the camera cloud (k = 0): the second's cloud-only methods read the
+    first's result from results/memo (the same mesh file and row, but the seconds) and run only on their own
+    clouds; a method that is not cloud-only (IGR) runs everywhere; a damaged entry is computed again."""
+    from actvh.pipeline.memo import Memo
+
+    a = make_episode(tmp_path / "episodes/actvh/box/0", touches=1, igr_fail_k=())
+    b = make_episode(tmp_path / "episodes/random/box/0", touches=1, igr_fail_k=())
+    shutil.copyfile(a / "cloud_k0.ply", b / "cloud_k0.ply")
+    write_cloud(b / "cloud_k1.ply", *partial_cloud(seed=5))  # its touch differs
+    params, ids = {"chamfer_samples": 3000}, {"policy": "p", "run": "box", "object": "box", "rotation": "", "rep": "0"}
+    hull, igr = get_method("hull"), get_method("igr")
+    calls = []
+    real = hull.module.reconstruct
+    monkeypatch.setattr(hull.module, "reconstruct", lambda *args: calls.append(1) or real(*args))
+    memo = Memo(tmp_path / "memo")
+    R.evaluate_episode_methods(a, [hull, igr], tmp_path / "rec_a", params, ids, memo=memo)
+    assert len(calls) == 2 and memo.hits == 0 and len(list((tmp_path / "memo").rglob("*.npz"))) == 1
+    with_memo = R.evaluate_episode_methods(b, [hull, igr], tmp_path / "rec_b", params, ids, memo=memo)
+    assert len(calls) == 3 and memo.hits == 1  # only cloud k = 1 of episode b
+    plain = R.evaluate_episode_methods(b, [hull, igr], tmp_path / "plain", params, ids)
+    times = ["seconds"]
+    pd.testing.assert_frame_equal(with_memo.drop(columns=times), plain.drop(columns=times))
+    for name in ("hull/k0.ply", "hull/k1.ply", "igr/k0.ply"):
+        assert (tmp_path / "rec_b" / name).read_bytes() == (tmp_path / "plain" / name).read_bytes(), name
+    entry = next((tmp_path / "memo").rglob("*.npz"))
+    entry.write_bytes(b"not a zip")
+    again = R.evaluate_episode_methods(b, [hull], tmp_path / "again", params, ids, memo=Memo(tmp_path / "memo"))
+    assert len(calls) == 7  # plain ran both clouds, and so does this one: the damaged entry is a miss
+    pd.testing.assert_frame_equal(again.drop(columns=times), plain[plain.method == "hull"].drop(columns=times))
+    assert Memo(tmp_path / "memo").load("camera_cloud_result", entry.stem) is not None  # written anew

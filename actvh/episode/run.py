@@ -66,6 +66,7 @@ from actvh.episode.object_motion import ObjectFrame, PosedPlanner, check_setting
 from actvh.policies import BUILTIN_POLICIES, make_policy
 from actvh.policies.base import LazyCandidates
 from actvh.core.seeds import episode_seed, stable_hash, sub_seed
+from actvh.pipeline.memo import Memo
 from actvh.episode.step import Camera, Cloud, completion_normals, run_step
 from actvh.episode.step import jsonable as _jsonable
 from actvh.shape.touch_cloud import DEFAULTS as DISC_DEFAULTS
@@ -148,7 +149,7 @@ def _vec(v, n=3):
 def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str, rep: int, touches: int,
                 completion_settings: igr.CompletionSettings, settings: dict | None = None,
                 policy_params: dict | None = None,
-                policy_packages: list[str] | tuple = ()) -> dict:
+                policy_packages: list[str] | tuple = (), memo=None) -> dict:
     """Run one episode and write every output into ``out_dir``.
 
     Parameters
@@ -163,6 +164,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     run : test run name (``"021_bleach_cleanser@y90"``), rep : repetition (0, 1, ...).
     touches : N, the number of touch steps.
     settings : the ``episodes:`` block (:data:`DEFAULTS`).
+    memo : an :class:`actvh.pipeline.memo.Memo` (the workflow's ``results/memo``) or None: the first
+        completion, the same for every policy, is read from it when another episode kept it there.
 
     Returns the ``episode.json`` record. Raises :class:`ObjectNotSeenError` naming the run when
     the camera sees fewer than ``min_camera_points`` points.
@@ -195,7 +198,10 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
     steps, rows, contacts, free, frame = _episode_steps(
         scene, model, policy, cloud, view, out_dir, completion_settings=completion_settings, settings=s,
         touches=touches, seed=seed, with_variance=with_variance, n_disc=n_disc, policy_name=policy_name, run=run,
-        rep=rep, motion=motion)
+        rep=rep, motion=motion, memo=memo)
+    if memo:
+        log.info("first completion: %s (%s)", "read from the memo" if memo.hits else "computed, kept in the memo",
+                 memo.root)
 
     _write_csv(out_dir / files.TOUCHES_CSV, rows, CSV_COLUMNS)
     _write_csv(out_dir / files.TIMINGS_CSV, rows, TIMING_COLUMNS)
@@ -227,7 +233,8 @@ def run_episode(scene, model, policy_name: str, out_dir: str | Path, *, run: str
 
 def _episode_steps(scene, model, policy, cloud: Cloud, view: Camera, out_dir: Path, *,
                    completion_settings: igr.CompletionSettings, settings: dict, touches: int, seed: int,
-                   with_variance: bool, n_disc: int, policy_name: str, run: str, rep: int, motion: ObjectFrame):
+                   with_variance: bool, n_disc: int, policy_name: str, run: str, rep: int, motion: ObjectFrame,
+                   memo=None):
     """Steps k = 0..N of an episode (each written into ``out_dir``), the touch after every step but the
     last (none after ``motion`` stopped the episode). Everything is kept in frame 0 (the first look):
     with an estimate of the object's motion the planner and the touch work in the world through it
@@ -249,7 +256,7 @@ def _episode_steps(scene, model, policy, cloud: Cloud, view: Camera, out_dir: Pa
             step = run_step(model, cloud, view, k=k, seed=seed, settings=s, completion_settings=completion_settings,
                             previous=previous, with_variance=with_variance, policy=policy if touching else None,
                             contacts_m=np.asarray(contacts).reshape(-1, 3), free_paths=free,
-                            planner=planner, ground_truth_mesh_m=truth)
+                            planner=planner, ground_truth_mesh_m=truth, memo=memo)
         except ValueError as exc:  # e.g. a cloud smaller than a completion mini-batch
             raise ValueError(f"episode {where}, step k = {k}: {exc}") from exc
         previous = step.state()
@@ -480,7 +487,7 @@ def _write_csv(path: Path, rows: list[dict], columns: list[str]) -> None:
 
 def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: str, rep: int, touches: int,
                            igr_config: dict, sim_config: dict | None, episodes: dict | None,
-                           sim_cache_dir=None, info_path=None) -> dict:
+                           sim_cache_dir=None, info_path=None, memo_dir=None) -> dict:
     """Load the object's mesh and the IGR checkpoint, build the scene, run :func:`run_episode`.
 
     mesh_path : ``results/dataset/<object>/mesh.ply`` (metres); model_path : ``results/igr/model.pt``.
@@ -490,6 +497,7 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     episodes : the block :func:`actvh.pipeline.provenance.episode_params` gives: the shared settings, the
     policy's own settings as ``episodes[policy]`` (a built-in's ``episodes.<policy>``, a user policy's
     ``policy_params.<policy>``) and, for a user policy, ``episodes["policy_packages"]``.
+    memo_dir : the run's ``results/memo`` (:mod:`actvh.pipeline.memo`), or None to compute everything here.
     """
     # the previous run's files go first: a failure below (a bad checkpoint, an unusable mesh)
     # must not leave its igr_k*.ply and clouds looking like this run's
@@ -510,4 +518,4 @@ def run_episode_from_files(mesh_path, model_path, out_dir, *, run: str, policy: 
     return run_episode(scene, model, policy, out_dir, run=run, rep=rep, touches=touches,
                        completion_settings=completion_settings,
                        settings={k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES},
-                       policy_params=own, policy_packages=packages)
+                       policy_params=own, policy_packages=packages, memo=Memo(memo_dir) if memo_dir else None)

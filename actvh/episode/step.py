@@ -278,8 +278,69 @@ def completion_seed(cfg: igr.CompletionSettings, seed: int, name: str, k: int) -
     return sub_seed(seed, name, 0 if bool(cfg.common_seed) else int(k))
 
 
+#: the memo's kind (:mod:`actvh.pipeline.memo`) of the first completion every policy's episode shares
+FIRST_COMPLETION = "first_completion"
+
+
+def _model_digest(model) -> str:
+    """sha256 of what a completion reads of ``model``: its weights, latents, training block and how it is
+    evaluated (kept on the model: computed once a process)."""
+    from actvh.pipeline import memo
+
+    if getattr(model, "_memo_digest", None) is None:
+        weights = {name: t.detach().cpu().float().numpy() for name, t in model.network.state_dict().items()}
+        model._memo_digest = memo.digest(weights=weights, latents=model.latents.detach().cpu().float().numpy(),
+                                         train_config=jsonable(model.train_config), device=str(model.device),
+                                         blas=model.blas_used, grid=model.grid)
+    return model._memo_digest
+
+
+def _completion_arrays(c) -> dict:
+    """A :class:`actvh.igr.Completion` as named arrays (every field, the info as JSON)."""
+    return {"latent": c.latent, "shape_samples": c.shape_samples, "sample_steps": c.sample_steps,
+            "frame_centre_m": c.frame.centre_m, "frame_scale": np.float64(c.frame.scale), "losses": c.losses,
+            "offset_norm": np.float64(c.offset_norm), "sample_offsets_norm": c.sample_offsets_norm,
+            "chain_latents": c.chain_latents, "chain_offsets_norm": c.chain_offsets_norm,
+            "chain_centres_m": c.chain_centres_m, "info": json.dumps(jsonable(c.info))}
+
+
+def _completion_from_arrays(a: dict):
+    return igr.Completion(
+        latent=a["latent"], shape_samples=a["shape_samples"], sample_steps=a["sample_steps"],
+        frame=NormFrame(a["frame_centre_m"], float(a["frame_scale"])), losses=a["losses"],
+        offset_norm=float(a["offset_norm"]), sample_offsets_norm=a["sample_offsets_norm"],
+        chain_latents=a["chain_latents"], chain_offsets_norm=a["chain_offsets_norm"],
+        chain_centres_m=a["chain_centres_m"], info=json.loads(str(a["info"])))
+
+
+def first_completion(model, cfg: igr.CompletionSettings, obs: igr.Observation, seed: int, memo=None):
+    """The reconstruction's chain of step 0 (``cfg.chains`` 1, a fresh start, no free paths), which every
+    policy's episode of one (run, repetition) computes alike: from ``memo`` (:class:`actvh.pipeline.memo.Memo`)
+    when an episode on this kind of machine has computed it from the same model, cloud, settings, seed and
+    completion code, else computed (and kept there)."""
+    from actvh.pipeline import memo as memo_mod
+
+    def compute():
+        return igr.complete(model, obs, cfg, start=igr.Start(), free=None, seed=seed)
+
+    if not memo:
+        return compute()
+    key = memo_mod.digest(model=_model_digest(model), settings=jsonable(cfg.__dict__), seed=int(seed),
+                          points=np.asarray(obs.points_m), normals=None if obs.normals_m is None else np.asarray(obs.normals_m),
+                          weights=None if obs.normal_weights is None else np.asarray(obs.normal_weights),
+                          view=None if obs.view_direction is None else np.asarray(obs.view_direction, dtype=float),
+                          camera=None if obs.camera_position_m is None else np.asarray(obs.camera_position_m, dtype=float),
+                          code=memo_mod.source_digest(igr), machine=memo_mod.machine())
+    kept = memo.load(FIRST_COMPLETION, key)
+    if kept is not None:
+        return _completion_from_arrays(kept)
+    completion = compute()
+    memo.save(FIRST_COMPLETION, key, _completion_arrays(completion))
+    return completion
+
+
 def _complete(model, cfg: igr.CompletionSettings, obs: igr.Observation, start: igr.Start,
-              free: igr.FreeSegments | None, with_variance: bool, seed: int, k: int):
+              free: igr.FreeSegments | None, with_variance: bool, seed: int, k: int, memo=None):
     """The step's completion: the reconstruction's chain alone, then (``with_variance`` and ``shape_samples:
     chains`` with C > 1) the other C - 1 chains in a completion of their own, seeded
     ``sub_seed(seed, "samples", k)``, merged into one :class:`actvh.igr.Completion` (chain 0 the
@@ -295,6 +356,9 @@ def _complete(model, cfg: igr.CompletionSettings, obs: igr.Observation, start: i
     def run(rows: slice, chains: int, chain_seed: int):
         part = igr.Start(latents=rows_of(start.latents, rows), frame=start.frame,
                          offsets_norm=rows_of(start.offsets_norm, rows), centres_m=rows_of(start.centres_m, rows))
+        fresh = all(a is None for a in (part.latents, part.frame, part.offsets_norm, part.centres_m))
+        if memo and k == 0 and chains == 1 and free is None and fresh:  # the step every policy shares
+            return first_completion(model, cfg.replace(chains=1), obs, chain_seed, memo)
         return igr.complete(model, obs, cfg.replace(chains=chains), start=part, free=free, seed=chain_seed)
 
     if not split:
@@ -321,7 +385,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
              completion_settings: igr.CompletionSettings, previous: CompletionState | None = None,
              with_variance: bool = True, policy=None, contacts_m: np.ndarray | None = None, free_paths=None,
              reachable: Callable[[np.ndarray, np.ndarray], bool] | None = None, planner=None,
-             ground_truth_mesh_m=None) -> StepResult:
+             ground_truth_mesh_m=None, memo=None) -> StepResult:
     """One step of Algorithm 1 (see the module docstring).
 
     Parameters
@@ -350,6 +414,8 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
         the true object. The picture is kept in ``StepResult.picture`` for the touch's execution.
     ground_truth_mesh_m : the true object (trimesh, world metres), handed only to a policy with
         ``uses_ground_truth`` (the analysis policy ``oracle``); never to any other.
+    memo : an :class:`actvh.pipeline.memo.Memo` or None: step 0's reconstruction chain, the same for every
+        policy, is read from it when kept there (:func:`first_completion`); the same bits either way.
     """
     res, bounds = int(settings["resolution"]), float(settings["bounds"])
     cfg = completion_settings
@@ -359,7 +425,7 @@ def run_step(model, cloud: Cloud, camera: Camera, *, k: int, seed: int, settings
     steps = cfg.steps if k == 0 else cfg.steps_after_touch
     obs, start, free = _completion_inputs(cfg, cloud, camera, k, previous, free_paths)
     all_chains = with_variance or cfg.reconstruction == "mean"
-    completion = _complete(model, cfg.replace(steps=int(steps)), obs, start, free, all_chains, seed, k)
+    completion = _complete(model, cfg.replace(steps=int(steps)), obs, start, free, all_chains, seed, k, memo)
     mesh, failure = None, None
     vol, chain_grids = _reconstruction_sdf(model, cfg, completion, res, bounds)  # fp32: the mesh and its occupancy
     try:

@@ -97,9 +97,54 @@ class EpisodeInputs:
         return tuple(a.copy() for a in self._clouds[k])
 
 
+#: the memo's kind (:mod:`actvh.pipeline.memo`) of a cloud-only method's result on a camera cloud
+CAMERA_CLOUD = "camera_cloud_result"
+
+
+def _camera_cloud_key(method: Method, p: dict, truth_sha: str, points: np.ndarray, normals: np.ndarray) -> str:
+    """The memo key of ``method``'s mesh and scores on a cloud (a method with ``cloud_only``): the cloud, the
+    true mesh, the method's module source and parameters, the metric settings, the evaluation code and
+    libraries and the machine; not the episode (every policy's and, with a perfect camera, every
+    repetition's episode of one run starts from the same camera cloud)."""
+    from actvh.pipeline import memo
+
+    src = getattr(method.module, "__file__", None)
+    return memo.digest(module=method.module.__name__, source=sha256_file(Path(src)) if src else "",
+                       params=method.params, metrics=p, truth=truth_sha, points=points, normals=normals,
+                       code=provenance.evaluation_code(), libraries=provenance.evaluation_libraries(),
+                       machine=memo.machine())
+
+
+def _kept_row(kept: dict, out_dir: Path, k: int, ids: dict, seconds: float) -> dict:
+    """The row and file of touch count ``k`` from a memo entry (:func:`_camera_cloud_key`)."""
+    stored = json.loads(str(kept["row"]))
+    row = dict(ids, **stored, seconds=seconds)
+    ply, failed = out_dir / files.method_mesh(k), out_dir / files.method_failed(k)
+    if stored["status"] in ("ok", "metric_failed"):
+        ply.write_bytes(kept["mesh"].tobytes())
+        failed.unlink(missing_ok=True)
+        row["mesh"] = ply.name
+    else:
+        ply.unlink(missing_ok=True)
+        failed.write_text(json.dumps({"status": row["status"], "reason": row["reason"], "seconds": seconds, "k": k},
+                                     indent=1))
+        row["mesh"] = failed.name
+    return row
+
+
+def _keep_row(memo, key: str, row: dict, out_dir: Path) -> None:
+    """Keep a fresh camera-cloud row (its result fields) and its mesh file's bytes in the memo."""
+    stored = {c: row[c] for c in ("chamfer_mm", "jaccard", "status", "reason", "n_points", "n_faces")}
+    stored = {c: (None if isinstance(v, float) and not np.isfinite(v) else v) for c, v in stored.items()}
+    mesh = out_dir / row["mesh"]
+    data = np.frombuffer(mesh.read_bytes(), dtype=np.uint8) if mesh.suffix == ".ply" else np.zeros(0, np.uint8)
+    memo.save(CAMERA_CLOUD, key, {"row": json.dumps(stored), "mesh": data})
+
+
 def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Path,
                      metric_params: dict | None = None, ids: dict | None = None, seed: int = 0,
-                     ks: list[int] | None = None, inputs: EpisodeInputs | None = None) -> pd.DataFrame:
+                     ks: list[int] | None = None, inputs: EpisodeInputs | None = None, memo=None,
+                     truth_sha: str | None = None) -> pd.DataFrame:
     """Reconstruct every ``cloud_k{k}.ply`` of ``episode_dir`` with ``method``, score, write files.
 
     ids : ``{"policy", "run", "object", "rotation", "rep"}`` copied into every row.
@@ -109,7 +154,10 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
     reason and empty metrics; a metric that cannot be computed gives status ``metric_failed``.
     For a method with ``cloud_only`` (see :mod:`actvh.methods`), a cloud identical to the previous
     k's (a step without contact) reuses that k's mesh and metrics: ``seconds`` 0 and the reason
-    ``cloud of k=... repeated``.
+    ``cloud of k=... repeated``. With ``memo`` (:class:`actvh.pipeline.memo.Memo`) such a method's result on
+    the camera cloud (k = 0), which other episodes of the run share, is read from it when kept there by
+    another episode's evaluation on this kind of machine (the same file and row, but the seconds); ``truth_sha``:
+    the true mesh file's sha256 (read here when not given).
     """
     episode_dir = Path(episode_dir)
     out_dir = Path(out_dir)
@@ -135,9 +183,23 @@ def evaluate_episode(episode_dir: str | Path, method: Method, out_dir: str | Pat
             log.info("%s k=%d: the cloud of k=%d again (no contact): its result reused", method.name, k, previous[0])
             rows.append(row)
             continue
-        row = _score_cloud(method, points, normals, k, out_dir, inputs, p,
-                           {**(ids or {}), "method": method.name, "touches": k},
+        row_ids = {**(ids or {}), "method": method.name, "touches": k}
+        key = None
+        if memo and reuse and k == 0:
+            t0 = time.perf_counter()
+            truth_sha = truth_sha or sha256_file(episode_dir / files.OBJECT_WORLD)
+            key = _camera_cloud_key(method, p, truth_sha, points, normals)
+            kept = memo.load(CAMERA_CLOUD, key)
+            if kept is not None:
+                row = _kept_row(kept, out_dir, k, row_ids, time.perf_counter() - t0)
+                log.info("%s k=%d: the camera cloud's result read from the memo (%s)", method.name, k, memo.root)
+                rows.append(row)
+                previous = (k, *inputs.cloud(k), row)
+                continue
+        row = _score_cloud(method, points, normals, k, out_dir, inputs, p, row_ids,
                            {"episode_dir": episode_dir, "k": k, "seed": seed + k})
+        if key is not None:
+            _keep_row(memo, key, row, out_dir)
         rows.append(row)
         previous = (k, *inputs.cloud(k), row)  # fresh copies: the method may have changed its input
     table = pd.DataFrame(rows).reindex(columns=COLUMNS)
@@ -272,7 +334,7 @@ def _score_cloud(method: Method, points: np.ndarray, normals: np.ndarray, k: int
 
 def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out_root: str | Path,
                              metric_params: dict | None = None, ids: dict | None = None,
-                             seed: int = 0, reuse: bool = True) -> pd.DataFrame:
+                             seed: int = 0, reuse: bool = True, memo=None) -> pd.DataFrame:
     """:func:`evaluate_episode` for each method, into ``out_root/<method.name>/``, in one process.
 
     The true mesh, its Chamfer samples and the clouds are read once for all methods (one job per
@@ -281,7 +343,8 @@ def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out
     :func:`method_fingerprint` (same episode files, module source, parameters, metric settings,
     seed and evaluation code) is not run again: its ``metrics.csv`` is restored from the copy kept
     beside it. So adding a method to ``methods:``, or changing one entry of ``method_params``,
-    costs that method's work only. Returns the methods' tables concatenated.
+    costs that method's work only. ``memo``: see :func:`evaluate_episode`. Returns the methods' tables
+    concatenated.
     """
     episode_dir = Path(episode_dir)
     p = M.metric_params(metric_params)
@@ -299,7 +362,8 @@ def evaluate_episode_methods(episode_dir: str | Path, methods: list[Method], out
             tables.append(table)
             continue
         (method_dir / files.FINGERPRINT).unlink(missing_ok=True)
-        table = evaluate_episode(episode_dir, method, method_dir, p, ids, seed, inputs=inputs)
+        table = evaluate_episode(episode_dir, method, method_dir, p, ids, seed, inputs=inputs, memo=memo,
+                                 truth_sha=digest.get(files.OBJECT_WORLD))
         shutil.copyfile(method_dir / files.METRICS_CSV, method_dir / files.KEPT_METRICS)
         (method_dir / files.FINGERPRINT).write_text(fingerprint + "\n")
         log.info("%s: %d clouds, %d ok, %.1f s", method.name, len(table), int((table.status == "ok").sum()),

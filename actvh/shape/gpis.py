@@ -109,19 +109,22 @@ def exponential_lml(theta: np.ndarray, x: np.ndarray, y: np.ndarray, noise_var: 
     xs = x / ls
     xs = xs - xs.mean(axis=0)  # distances do not change; the length-scale gradient's sums below stay small
     r = cdist(xs, xs)
-    kc = np.exp(-r)
+    kc = np.negative(r)
+    np.exp(kc, out=kc)
     kc *= c
     k = kc.copy()
     k[np.diag_indices_from(k)] += noise_var
-    chol, info = lapack.dpotrf(k, lower=1, clean=1)
+    chol, info = lapack.dpotrf(k, lower=1, clean=1, overwrite_a=1)  # clean: its upper triangle is 0
     if info != 0:
         return -np.inf, np.zeros_like(theta, dtype=float)
     alpha = cho_solve((chol, True), y)
     lml = -0.5 * float(y @ alpha) - float(np.log(np.diag(chol)).sum()) - 0.5 * len(y) * np.log(2 * np.pi)
-    kinv, info = lapack.dpotri(chol, lower=1, overwrite_c=1)
+    kinv, info = lapack.dpotri(chol, lower=1, overwrite_c=1)  # writes the lower triangle only
     if info != 0:
         return -np.inf, np.zeros_like(theta, dtype=float)
-    kinv = np.tril(kinv) + np.tril(kinv, -1).T
+    diagonal = np.diag(kinv).copy()
+    kinv += kinv.T  # the full inverse from its lower triangle (the upper is 0): one pass, the same bits
+    kinv[np.diag_indices_from(kinv)] = diagonal
     wk = np.outer(alpha, alpha)  # d lml / dK = W / 2, W = alpha alpha^T - K^-1; times K's constant part
     wk -= kinv
     wk *= kc
@@ -129,8 +132,9 @@ def exponential_lml(theta: np.ndarray, x: np.ndarray, y: np.ndarray, noise_var: 
     grad[0] = 0.5 * wk.sum()
     # d K_ij / d log l_d = K_ij (x_id - x_jd)^2 / (l_d^2 r_ij): with M = W K / r (0 where r = 0),
     # 0.5 sum_ij M_ij (xs_id - xs_jd)^2 = sum_i xs_id^2 (M 1)_i - xs_d^T M xs_d (M is symmetric)
-    np.divide(wk, r, out=wk, where=r > 0)
-    wk[r <= 0] = 0.0
+    zero = r <= 0
+    np.divide(wk, r, out=wk, where=~zero)
+    wk[zero] = 0.0
     grad[1:] = (xs * xs).T @ wk.sum(axis=1) - (xs * (wk @ xs)).sum(axis=0)
     return lml, grad
 

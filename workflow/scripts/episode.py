@@ -26,4 +26,6 @@ run_episode_from_files(
     episodes=dict(snakemake.params.episodes),
     sim_cache_dir=snakemake.params.sim_cache,
     info_path=snakemake.input.info,
+    # results/memo beside results/episodes: the first completion every policy of this run shares
+    memo_dir=Path(snakemake.output.episode).parents[4] / "memo",
 )

@@ -9,6 +9,7 @@ sys.path.insert(0, str(Path(snakemake.scriptdir).parents[1]))
 from actvh.data.dataset import split_run  # noqa: E402
 from actvh.pipeline.logs import setup_logging  # noqa: E402
 from actvh.methods import evaluate_episode_methods, get_method  # noqa: E402
+from actvh.pipeline.memo import Memo  # noqa: E402
 
 log = setup_logging(snakemake.log[0])
 wc = snakemake.wildcards
@@ -25,6 +26,8 @@ table = evaluate_episode_methods(
     params.metrics,
     ids={"policy": wc.policy, "run": wc.run, "object": obj, "rotation": rotation, "rep": wc.rep},
     seed=int(params.metrics.get("seed", 0)),
+    # results/memo beside results/reconstructions: the camera cloud's results, which other episodes share
+    memo=Memo(Path(snakemake.output.metrics[0]).parents[5] / "memo"),
 )
 log.info("%s/%s/%s: %d methods, %d clouds each, %d rows ok of %d", wc.policy, wc.run, wc.rep, len(methods),
          len(table) // max(1, len(methods)), int((table.status == "ok").sum()), len(table))
