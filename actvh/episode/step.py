@@ -318,6 +318,7 @@ def first_completion(model, cfg: igr.CompletionSettings, obs: igr.Observation, s
     policy's episode of one (run, repetition) computes alike: from ``memo`` (:class:`actvh.pipeline.memo.Memo`)
     when an episode on this kind of machine has computed it from the same model, cloud, settings, seed and
     completion code, else computed (and kept there)."""
+    from actvh import core
     from actvh.pipeline import memo as memo_mod
 
     def compute():
@@ -330,7 +331,7 @@ def first_completion(model, cfg: igr.CompletionSettings, obs: igr.Observation, s
                           weights=None if obs.normal_weights is None else np.asarray(obs.normal_weights),
                           view=None if obs.view_direction is None else np.asarray(obs.view_direction, dtype=float),
                           camera=None if obs.camera_position_m is None else np.asarray(obs.camera_position_m, dtype=float),
-                          code=memo_mod.source_digest(igr), machine=memo_mod.machine())
+                          code=memo_mod.source_digest(igr, core), machine=memo_mod.machine())
     kept = memo.load(FIRST_COMPLETION, key)
     if kept is not None:
         return _completion_from_arrays(kept)

@@ -106,13 +106,17 @@ def _camera_cloud_key(method: Method, p: dict, truth_sha: str, points: np.ndarra
     true mesh, the method's module source and parameters, the metric settings, the evaluation code and
     libraries and the machine; not the episode (every policy's and, with a perfect camera, every
     repetition's episode of one run starts from the same camera cloud)."""
+    import actvh.core
+    import actvh.methods
+    import actvh.shape
     from actvh.pipeline import memo
 
     src = getattr(method.module, "__file__", None)
     return memo.digest(module=method.module.__name__, source=sha256_file(Path(src)) if src else "",
                        params=method.params, metrics=p, truth=truth_sha, points=points, normals=normals,
-                       code=provenance.evaluation_code(), libraries=provenance.evaluation_libraries(),
-                       machine=memo.machine())
+                       # the whole of what a built-in method may import (the GPIS method's core is actvh.shape)
+                       code=memo.source_digest(actvh.methods, actvh.shape, actvh.core),
+                       libraries=provenance.evaluation_libraries(), machine=memo.machine())
 
 
 def _kept_row(kept: dict, out_dir: Path, k: int, ids: dict, seconds: float) -> dict:
