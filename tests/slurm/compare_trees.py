@@ -3,7 +3,8 @@
     python tests/slurm/compare_trees.py RUN_A RUN_B     # prints the counts and every difference
 
 Every file under ``results/`` except ``results/logs/`` and ``results/benchmarks/`` (times and memory of
-each job) is compared. Bytes first; a file whose bytes differ is compared again after leaving out what
+each job) and ``results/memo/`` (work shared between jobs, kept to be read again: actvh.pipeline.memo) is
+compared. Bytes first; a file whose bytes differ is compared again after leaving out what
 is a measured time or a date and so differs between any two runs:
 
 * CSV: columns named ``seconds``, ``seconds_*``, ``*_seconds``, ``*_seconds_*``, ``elapsed*`` or ``*_s``;
@@ -25,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-SKIPPED = ("results/logs/", "results/benchmarks/")
+SKIPPED = ("results/logs/", "results/benchmarks/", "results/memo/")
 TIMING = re.compile(r"^(seconds|elapsed.*|.*_seconds|seconds_.*|.*_seconds_.*|.*_s)$")
 #: JSON keys that name the code's commit: two runs of the same files may come from two commits
 #: (a finished run is reused while the workflow and library files are unchanged; test_slurm.py)
