@@ -9,6 +9,8 @@
     grid        the reconstruction's 40^3 SDF grid: dense against banded, torch's and numpy's BLAS
     episode     the touch steps of a short episode in the simulator, per phase (completion, uncertainty,
                 policy, touch)
+    memo        the episodes of one run for several policies and their evaluation, with and without
+                results/memo (the work they share done once)
     sim         scene build (with and without the cached decomposition), capture, touches, and the perceived
                 contact's error on a box
     evaluation  one episode's evaluation per method as the cloud grows (5, 20, 50 touches)
@@ -493,6 +495,79 @@ def part_episode(args, ap) -> None:
           f"{last['seconds_uncertainty']:.2f} s; episode {info['seconds']:.1f} s")
 
 
+def part_memo(args, ap) -> None:
+    """The episodes of one (run, repetition) for several policies, and their evaluation, with and without
+    results/memo (the first completion every policy shares and the baselines' results on the camera cloud,
+    computed once): CPU seconds of each episode's first completion, of each episode and of its evaluation, the
+    two variants alternating round by round, and whether the variants wrote the same files (times apart)."""
+    import json
+
+    import trimesh
+
+    from actvh import sim
+    from actvh.episode.run import BUILTIN_POLICIES, run_episode
+    from actvh.methods import evaluate_episode_methods, get_method
+    from actvh.methods._episode import _without_times
+    from actvh.pipeline.memo import Memo
+
+    cfg = load_config(args.config)
+    torch.set_num_threads(int(cfg["resources"]["episode"]["threads"]))
+    logging.basicConfig(level=logging.WARNING)
+    results = Path(args.results)
+    model = igr.load_model(args.model, cfg["igr"])
+    mesh = trimesh.load(results / "dataset" / args.object / "mesh.ply", force="mesh", process=False)
+    scene = sim.build_scene(mesh, args.object, cfg["sim"], cache_dir=results / "sim" / args.object)
+    episodes = dict(cfg["episodes"])
+    settings = {k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES}
+    methods = [get_method(m, cfg["method_params"].get(m, {})) for m in args.methods]
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for rnd in range(args.rounds):
+            order = ("without", "with") if rnd % 2 == 0 else ("with", "without")
+            for variant in order:
+                memo = Memo(Path(tmp) / f"memo{rnd}") if variant == "with" else None
+                for policy in args.policies:
+                    out = Path(tmp) / f"{variant}{rnd}" / policy
+                    c0 = time.process_time()
+                    info = run_episode(scene, model, policy, out / "episode", run=args.object, rep=args.rep,
+                                       touches=args.touches, completion_settings=CompletionSettings.from_config(cfg["igr"]),
+                                       settings=settings, policy_params=episodes.get(policy, {}), memo=memo)
+                    c1 = time.process_time()
+                    evaluate_episode_methods(out / "episode", methods, out / "rec", cfg["metrics"], {"policy": policy},
+                                             memo=memo)
+                    rows.append({"round": rnd, "variant": variant, "policy": policy,
+                                 "first_completion_cpu_s": info["steps"][0]["cpu_seconds_completion"],
+                                 "episode_cpu_s": c1 - c0, "evaluation_cpu_s": time.process_time() - c1})
+        same, compared = 0, 0
+        for rnd in range(args.rounds):
+            for policy in args.policies:
+                a, b = (Path(tmp) / f"{v}{rnd}" / policy for v in ("without", "with"))
+                for f in sorted(p for p in a.rglob("*") if p.is_file() and p.name != "timings.csv"):
+                    g = b / f.relative_to(a)
+                    compared += 1
+                    if f.name.endswith(".json"):
+                        same += _without_times(json.loads(f.read_text())) == _without_times(json.loads(g.read_text()))
+                    elif f.name.endswith(".csv"):  # the metrics tables: all but their seconds column
+                        ta, tb = (pd.read_csv(x).drop(columns=["seconds"], errors="ignore") for x in (f, g))
+                        same += ta.equals(tb)
+                    else:
+                        same += f.read_bytes() == g.read_bytes()
+    table = pd.DataFrame(rows)
+    print(cpu_line())
+    print(f"# {args.object} rep {args.rep}, {args.touches} touches, policies {', '.join(args.policies)}; methods "
+          f"{', '.join(args.methods)}; {args.rounds} rounds, variants alternating; CPU seconds of this process")
+    keep = table[table["round"] > 0] if args.rounds > 1 else table
+    per = keep.groupby(["variant", "policy"], sort=False)[["first_completion_cpu_s", "episode_cpu_s",
+                                                             "evaluation_cpu_s"]].median()
+    show(per.reset_index(), args.csv, 2)
+    sums = keep.groupby(["variant", "round"])[["episode_cpu_s", "evaluation_cpu_s"]].sum().groupby("variant").median()
+    for col in sums.columns:
+        print(f"# all policies, {col}: without {sums.loc['without', col]:.1f}, with {sums.loc['with', col]:.1f} "
+              f"(ratio {sums.loc['with', col] / sums.loc['without', col]:.3f})")
+    print(f"# the same files, times apart (timings.csv left out; episode.json without its times; the metrics tables "
+          f"without their seconds): {same} of {compared}")
+
+
 # ---------------------------------------------------------------------------------------------- sim
 def box_touch_errors(n: int = 30, seed: int = 0) -> pd.DataFrame:
     """Touches on an 8 x 16 x 20 cm box: random points of the robot-facing side and the top, the approach
@@ -693,7 +768,7 @@ def part_grasping(args, ap) -> None:
 
 # ---------------------------------------------------------------------------------------------- the command
 PARTS = {"step": part_step, "sizes": part_sizes, "train": part_train, "grid": part_grid, "episode": part_episode,
-         "sim": part_sim, "evaluation": part_evaluation, "grasping": part_grasping}
+         "memo": part_memo, "sim": part_sim, "evaluation": part_evaluation, "grasping": part_grasping}
 
 
 def parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser]]:
@@ -742,6 +817,16 @@ def parser() -> tuple[argparse.ArgumentParser, dict[str, argparse.ArgumentParser
     p.add_argument("--policy", default="actvh")
     p.add_argument("--touches", type=int, default=2)
     p.add_argument("--threads", type=int, default=None, help="torch threads (default resources.episode.threads)")
+    p = part("memo")
+    p.add_argument("--config", nargs="+", default=[CONFIG], help="config files, merged in order")
+    p.add_argument("--results", default=str(REPO / "results"), help="a run's results/ (its dataset and sim caches)")
+    p.add_argument("--model", default=str(REPO / "results/igr/model.pt"))
+    p.add_argument("--object", default="004_sugar_box", help="a test run whose results/dataset and results/sim exist")
+    p.add_argument("--rep", type=int, default=0)
+    p.add_argument("--policies", nargs="+", default=["actvh", "random", "random_free"])
+    p.add_argument("--methods", nargs="+", default=["igr", "bpa", "poisson", "hull", "alpha", "gpis"])
+    p.add_argument("--touches", type=int, default=5)
+    p.add_argument("--rounds", type=int, default=2)
     p = part("sim")
     p.add_argument("--config", nargs="+", default=[CONFIG], help="config files, merged in order")
     p.add_argument("--runs", nargs="*", default=None, help="test runs (default: the config's test_objects)")
