@@ -520,6 +520,7 @@ def part_memo(args, ap) -> None:
     episodes = dict(cfg["episodes"])
     settings = {k: v for k, v in episodes.items() if k not in BUILTIN_POLICIES}
     methods = [get_method(m, cfg["method_params"].get(m, {})) for m in args.methods]
+    completion = CompletionSettings.from_config(cfg["igr"])
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for rnd in range(args.rounds):
@@ -530,7 +531,7 @@ def part_memo(args, ap) -> None:
                     out = Path(tmp) / f"{variant}{rnd}" / policy
                     c0 = time.process_time()
                     info = run_episode(scene, model, policy, out / "episode", run=args.object, rep=args.rep,
-                                       touches=args.touches, completion_settings=CompletionSettings.from_config(cfg["igr"]),
+                                       touches=args.touches, completion_settings=completion,
                                        settings=settings, policy_params=episodes.get(policy, {}), memo=memo)
                     c1 = time.process_time()
                     evaluate_episode_methods(out / "episode", methods, out / "rec", cfg["metrics"], {"policy": policy},

@@ -79,7 +79,7 @@ def speed():
 
 def test_each_part_of_the_timing_script_prints_its_usage(speed):
     ap, parts = speed["parser"]()
-    assert set(parts) == set(speed["PARTS"]) and len(parts) == 8
+    assert set(parts) == set(speed["PARTS"]) and len(parts) == 9
     for name in parts:
         out = io.StringIO()
         with contextlib.redirect_stdout(out), pytest.raises(SystemExit) as done:

@@ -326,11 +326,12 @@ def first_completion(model, cfg: igr.CompletionSettings, obs: igr.Observation, s
 
     if not memo:
         return compute()
+    def array(a, dtype=None):
+        return None if a is None else np.asarray(a, dtype=dtype)
+
     key = memo_mod.digest(model=_model_digest(model), settings=jsonable(cfg.__dict__), seed=int(seed),
-                          points=np.asarray(obs.points_m), normals=None if obs.normals_m is None else np.asarray(obs.normals_m),
-                          weights=None if obs.normal_weights is None else np.asarray(obs.normal_weights),
-                          view=None if obs.view_direction is None else np.asarray(obs.view_direction, dtype=float),
-                          camera=None if obs.camera_position_m is None else np.asarray(obs.camera_position_m, dtype=float),
+                          points=array(obs.points_m), normals=array(obs.normals_m), weights=array(obs.normal_weights),
+                          view=array(obs.view_direction, float), camera=array(obs.camera_position_m, float),
                           code=memo_mod.source_digest(igr, core), machine=memo_mod.machine())
     kept = memo.load(FIRST_COMPLETION, key)
     if kept is not None:

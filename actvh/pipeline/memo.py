@@ -41,7 +41,8 @@ def _canonical(value: Any) -> Any:
     """A JSON-serialisable stand-in for ``value``: an array by its dtype, shape and bytes' sha256."""
     if isinstance(value, np.ndarray):
         data = np.ascontiguousarray(value)
-        return {"array": str(data.dtype), "shape": list(data.shape), "sha256": hashlib.sha256(data.tobytes()).hexdigest()}
+        return {"array": str(data.dtype), "shape": list(data.shape),
+                "sha256": hashlib.sha256(data.tobytes()).hexdigest()}
     if isinstance(value, dict):
         return {str(k): _canonical(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
     if isinstance(value, (list, tuple)):
