@@ -326,6 +326,7 @@ def first_completion(model, cfg: igr.CompletionSettings, obs: igr.Observation, s
 
     if not memo:
         return compute()
+
     def array(a, dtype=None):
         return None if a is None else np.asarray(a, dtype=dtype)
 

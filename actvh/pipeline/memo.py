@@ -17,12 +17,14 @@ and the entry written anew. Deleting ``results/memo`` loses nothing but the savi
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import json
 import logging
 import os
 import platform
+import sys
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -61,8 +63,10 @@ def digest(**parts: Any) -> str:
     return hashlib.sha256(json.dumps(_canonical(parts), sort_keys=True).encode()).hexdigest()
 
 
+@functools.lru_cache(maxsize=None)
 def source_digest(*modules) -> str:
-    """sha256 of the source files of the given modules (a package: every ``.py`` file under it)."""
+    """sha256 of the source files of the given modules (a package: every ``.py`` file under it); read once a
+    process (an evaluation job asks for it once per method)."""
     h = hashlib.sha256()
     for module in modules:
         path = Path(module.__file__)
@@ -73,9 +77,9 @@ def source_digest(*modules) -> str:
     return h.hexdigest()
 
 
-def machine() -> dict:
-    """What decides the bits of a numerical result on this machine: the CPU's model name and
-    :data:`CPU_FLAGS`, and torch's version, threads and CPU capability when torch is loaded."""
+@functools.lru_cache(maxsize=1)
+def _cpu() -> tuple[str, tuple[str, ...]]:
+    """The CPU's model name and which of :data:`CPU_FLAGS` it has (``/proc/cpuinfo``, read once a process)."""
     name, flags = platform.processor(), set()
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -86,9 +90,14 @@ def machine() -> dict:
                 break
     except OSError:
         pass
-    out = {"cpu": name, "flags": [f for f in CPU_FLAGS if f in flags], "machine": platform.machine()}
-    import sys
+    return name, tuple(f for f in CPU_FLAGS if f in flags)
 
+
+def machine() -> dict:
+    """What decides the bits of a numerical result on this machine: the CPU's model name and
+    :data:`CPU_FLAGS`, and torch's version, threads and CPU capability when torch is loaded."""
+    name, flags = _cpu()
+    out = {"cpu": name, "flags": list(flags), "machine": platform.machine()}
     torch = sys.modules.get("torch")
     if torch is not None:
         out["torch"] = {"version": torch.__version__, "threads": torch.get_num_threads(),
