@@ -62,7 +62,7 @@ STARTUP_IMPORTS = {
     "sim_scene": "import mujoco, trimesh, actvh.sim",
     "episode": "import torch, open3d, mujoco, mink, actvh.episode.run, actvh.igr, actvh.sim, actvh.policies",
     "long_episode": "import torch, open3d, mujoco, mink, actvh.episode.run, actvh.igr, actvh.sim, actvh.policies",
-    "reconstruct_episode": "import open3d, sklearn.gaussian_process, actvh.methods, actvh.shape.gpis",
+    "reconstruct_episode": "import open3d, actvh.methods, actvh.shape.gpis",
     "reconstruct_long_episode": "import open3d, actvh.methods",
     "grasp_episode": "import mujoco, mink, trimesh, actvh.grasping",
     "figures": "import matplotlib.pyplot, pandas, trimesh, actvh.analysis.figures",

@@ -53,12 +53,19 @@ def test_training_set_and_frame(full_sphere):
     assert np.allclose(g.to_metres(g.to_frame(CENTRE[None])), CENTRE)
 
 
+def _initial_theta():
+    """The protocol's starting hyper-parameters: signal std 0.5, length scales 0.5 (log variance, log scales)."""
+    return np.log([DEFAULTS["signal_std"] ** 2] + [DEFAULTS["length_scale"]] * 3)
+
+
 def test_hyperparameters_maximise_marginal_likelihood(full_sphere):
-    gp = full_sphere.gp
-    initial = gp.log_marginal_likelihood(gp.kernel.theta)
-    assert gp.log_marginal_likelihood_value_ > initial
-    assert not np.allclose(gp.kernel_.theta, gp.kernel.theta)
-    assert gp.alpha == pytest.approx(1e-6)  # noise std 1e-3
+    from actvh.shape.gpis import exponential_lml
+
+    g = full_sphere
+    initial, _ = exponential_lml(_initial_theta(), g.train_x, g.train_y - g.prior_mean, DEFAULTS["noise"] ** 2)
+    assert g.gp.log_marginal_likelihood_value_ > initial
+    assert not np.allclose(g.gp.theta, _initial_theta())
+    assert g.gp.noise_var == pytest.approx(1e-6)  # noise std 1e-3
 
 
 def test_mean_sign_and_std(full_sphere):
@@ -125,15 +132,81 @@ def test_exponential_lml_matches_scikit_learn():
         np.testing.assert_allclose(got_grad, want_grad, rtol=1e-7, atol=1e-9)
 
 
+def _scikit_learn_gp(optimizer="fmin_l_bfgs_b"):
+    """scikit-learn's regressor with the GPIS kernel and noise, the reference of actvh's own GP."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import ConstantKernel, Matern
+
+    kernel = ConstantKernel(DEFAULTS["signal_std"] ** 2, (1e-6, 1e3)) * Matern(
+        length_scale=[DEFAULTS["length_scale"]] * 3, length_scale_bounds=(1e-3, 1e2), nu=0.5)
+    return GaussianProcessRegressor(kernel=kernel, alpha=DEFAULTS["noise"] ** 2, optimizer=optimizer,
+                                    normalize_y=False, random_state=0)
+
+
 def test_fit_reaches_the_scikit_learn_optimum(full_sphere):
     """Same start, same L-BFGS-B, same objective: the same hyper-parameters as scikit-learn's optimiser."""
-    from sklearn.gaussian_process import GaussianProcessRegressor
-
     m = full_sphere
-    ref = GaussianProcessRegressor(kernel=m.gp.kernel, alpha=DEFAULTS["noise"] ** 2, random_state=0)
-    ref.fit(m.train_x, m.train_y - m.prior_mean)
-    np.testing.assert_allclose(m.gp.kernel_.theta, ref.kernel_.theta, rtol=1e-4, atol=1e-4)
+    ref = _scikit_learn_gp().fit(m.train_x, m.train_y - m.prior_mean)
+    np.testing.assert_allclose(m.gp.theta, ref.kernel_.theta, rtol=1e-4, atol=1e-4)
     assert m.gp.log_marginal_likelihood_value_ == pytest.approx(ref.log_marginal_likelihood_value_, rel=1e-6)
+
+
+@pytest.mark.parametrize("keep", [None, lambda p: p[:, 0] < 0.01])
+def test_the_gp_gives_scikit_learns_bits(keep):
+    """actvh's GP repeats scikit-learn's arithmetic: given the same objective for L-BFGS-B (exponential_lml),
+    the same hyper-parameters, factor, weights, means and stds, bit for bit, so GPIS meshes did not change
+    when scikit-learn was dropped from it."""
+    import warnings
+
+    from scipy.optimize import minimize
+    from sklearn.exceptions import ConvergenceWarning
+
+    from actvh.shape.gpis import exponential_lml
+
+    pts, nrm = sphere_cloud(keep=keep)
+    g = fit_gpis(pts, nrm, seed=0, max_points=150)
+    y = g.train_y - g.prior_mean
+
+    def optimizer(obj_func, initial_theta, bounds):
+        res = minimize(lambda t: tuple(-v for v in exponential_lml(t, g.train_x, y, DEFAULTS["noise"] ** 2)),
+                       initial_theta, method="L-BFGS-B", jac=True, bounds=bounds)
+        return res.x, res.fun
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        ref = _scikit_learn_gp(optimizer).fit(g.train_x, y)
+    assert np.array_equal(g.gp.theta, ref.kernel_.theta)
+    assert g.gp.log_marginal_likelihood_value_ == ref.log_marginal_likelihood_value_
+    assert np.array_equal(g.gp.L_, ref.L_) and np.array_equal(g.gp.alpha_, ref.alpha_)
+    q = np.random.default_rng(1).uniform(-1.5, 1.5, size=(500, 3))
+    mean, std = g.gp.predict(q, return_std=True)
+    want_mean, want_std = ref.predict(q, return_std=True)
+    assert np.array_equal(mean, want_mean) and np.array_equal(std, want_std)
+    assert np.array_equal(g.gp.predict(q), ref.predict(q))
+    assert std.min() >= 0 and std.max() > 0
+
+
+def test_the_gp_without_optimisation_keeps_the_initial_hyper_parameters():
+    pts, nrm = sphere_cloud(300)
+    g = fit_gpis(pts, nrm, optimise=False, max_points=100)
+    np.testing.assert_allclose(g.gp.theta, _initial_theta())
+    ref = _scikit_learn_gp(None).fit(g.train_x, g.train_y - g.prior_mean)
+    assert g.gp.log_marginal_likelihood_value_ == pytest.approx(ref.log_marginal_likelihood_value_, rel=1e-9)
+    q = np.random.default_rng(2).uniform(-1, 1, size=(50, 3))
+    assert np.array_equal(g.gp.predict(q, return_std=True)[1], ref.predict(q, return_std=True)[1])
+
+
+def test_the_gpis_fit_does_not_import_scikit_learn():
+    """scikit-learn's import is 1.1 s of a job's start-up; GPIS reconstructions and the GPIS policy use none."""
+    import subprocess
+    import sys
+
+    code = ("import sys, numpy as np; from actvh.shape.gpis import fit_gpis; "
+            "p = np.random.default_rng(0).normal(size=(60, 3)); "
+            "fit_gpis(p, p / np.linalg.norm(p, axis=1, keepdims=True), resolution=12).mesh(); "
+            "print(any(m == 'sklearn' or m.startswith('sklearn.') for m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
 
 
 def test_exact_mean_and_std_on_a_subset_equal_the_full_prediction(full_sphere):

@@ -103,7 +103,7 @@ class GPISPolicy(PolicyBase):
         n = {"checked": 0, "unreachable": 0}
 
         def stream():
-            from actvh.shape.gpis import fit_gpis  # scikit-learn only when GPIS runs
+            from actvh.shape.gpis import fit_gpis  # scipy's GP parts only when GPIS runs
 
             read = 0
             if np.any(state.touch_mask):

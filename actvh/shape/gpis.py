@@ -12,9 +12,10 @@ Protocol ("Baselines", from the authors' MATLAB code, ``GPIS/gpis.m`` with TacoP
   level set is the same.)
 * kernel: exponential (Matern nu = 1/2) with one length scale per axis times a signal variance,
   a constant prior mean equal to the mean target, fixed noise standard deviation 1e-3;
-  hyper-parameters by maximising the log marginal likelihood (scikit-learn, L-BFGS-B) starting
-  from length scales 0.5 and signal std 0.5 like the authors; the objective and its gradient come
-  from :func:`exponential_lml` (scikit-learn's values, 4x faster for 1050 training points);
+  hyper-parameters by maximising the log marginal likelihood (L-BFGS-B, scikit-learn's default)
+  starting from length scales 0.5 and signal std 0.5 like the authors; the objective and its gradient
+  come from :func:`exponential_lml` (scikit-learn's values, 4x faster for 1050 training points), the
+  regression from :class:`ExponentialGP` (scikit-learn's arithmetic and bits, without its import);
 * the mesh is the zero level set of the predictive mean on a ``resolution``^3 grid (100) over the
   training points' bounding box grown by ``padding`` (0.6) in the GPIS frame, by marching cubes.
   The GP does not assume a closed volume, so the surface may be open or have spurious pieces far
@@ -30,14 +31,10 @@ Public API (used by :mod:`actvh.methods.gpis` and the GPIS touch policy)::
 from __future__ import annotations
 
 import logging
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 import trimesh
-from sklearn.exceptions import ConvergenceWarning
-from sklearn.gaussian_process import GaussianProcessRegressor
-from sklearn.gaussian_process.kernels import ConstantKernel, Matern
 
 from actvh.core.frame import NormFrame, to_metres, to_norm
 
@@ -139,19 +136,87 @@ def exponential_lml(theta: np.ndarray, x: np.ndarray, y: np.ndarray, noise_var: 
     return lml, grad
 
 
-def _fast_optimiser(x: np.ndarray, y: np.ndarray, noise_var: float):
-    """A scikit-learn ``optimizer`` callable: L-BFGS-B (as its default) on :func:`exponential_lml`."""
-    from scipy.optimize import minimize
+class ExponentialGP:
+    """A Gaussian process with the kernel ``c * exp(-|(x - x') / l|)`` (Matern nu = 1/2, one length scale
+    per axis) plus fixed noise, fitted to targets with zero prior mean.
 
-    def neg(theta):
-        lml, grad = exponential_lml(theta, x, y, noise_var)
-        return -lml, -grad
+    The arithmetic of scikit-learn's ``GaussianProcessRegressor`` with the kernel
+    ``ConstantKernel(c) * Matern(l, nu=0.5)``, ``alpha=noise_var`` and ``normalize_y=False``, step for
+    step, so its hyper-parameters, means and standard deviations are the same bits (a test compares them);
+    without importing scikit-learn (1.1 s of every job that reconstructs with GPIS).
 
-    def optimiser(obj_func, initial_theta, bounds):
-        res = minimize(neg, initial_theta, method="L-BFGS-B", jac=True, bounds=bounds)
-        return res.x, res.fun
+    Attributes: ``theta`` (4,) log signal variance and log length scales (scikit-learn's ``kernel_.theta``);
+    ``constant`` float; ``length_scale`` (3,); ``X_train_`` (n, 3); ``L_`` (n, n) lower Cholesky factor of
+    K + noise; ``alpha_`` (n,) ``(K + noise)^-1 y``; ``log_marginal_likelihood_value_`` float.
+    """
 
-    return optimiser
+    #: scikit-learn's bounds of the kernel built in :func:`fit_gpis`: signal variance, then length scales
+    BOUNDS = ((1e-6, 1e3), (1e-3, 1e2))
+
+    def __init__(self, noise_var: float):
+        self.noise_var = float(noise_var)
+
+    def fit(self, x: np.ndarray, y: np.ndarray, initial_theta: np.ndarray, optimise: bool = True):
+        """Fit to inputs ``x`` (n, 3) and targets ``y`` (n,); with ``optimise``, L-BFGS-B (scikit-learn's
+        default) from ``initial_theta`` on :func:`exponential_lml` within :attr:`BOUNDS`."""
+        from scipy.linalg import cho_solve, cholesky
+
+        self.X_train_ = np.array(x, dtype=float)
+        y = np.array(y, dtype=float)
+        theta = np.asarray(initial_theta, dtype=float)
+        if optimise:
+            from scipy.optimize import minimize
+
+            def neg(t):
+                lml, grad = exponential_lml(t, self.X_train_, y, self.noise_var)
+                return -lml, -grad
+
+            (c_lo, c_hi), (l_lo, l_hi) = self.BOUNDS
+            bounds = np.log([[c_lo, c_hi]] + [[l_lo, l_hi]] * (len(theta) - 1))
+            res = minimize(neg, theta, method="L-BFGS-B", jac=True, bounds=bounds)
+            theta, self.log_marginal_likelihood_value_ = res.x, -res.fun
+        else:
+            self.log_marginal_likelihood_value_ = exponential_lml(theta, self.X_train_, y, self.noise_var)[0]
+        self.theta = theta
+        self.constant = np.exp(theta[0])
+        self.length_scale = np.exp(theta[1:]).astype(float)
+        k = self.kernel(self.X_train_)
+        k[np.diag_indices_from(k)] += self.noise_var
+        try:
+            self.L_ = cholesky(k, lower=True, check_finite=False)
+        except np.linalg.LinAlgError as exc:
+            raise GPISError(f"the GPIS kernel {self} is not positive definite on its training points") from exc
+        self.alpha_ = cho_solve((self.L_, True), y, check_finite=False)
+        return self
+
+    def kernel(self, x: np.ndarray, y: np.ndarray | None = None) -> np.ndarray:
+        """The kernel matrix between ``x`` (n, 3) and ``y`` (m, 3), or ``x`` and itself."""
+        from scipy.spatial.distance import cdist, pdist, squareform
+
+        if y is None:
+            k = squareform(np.exp(-pdist(x / self.length_scale)))
+            np.fill_diagonal(k, 1)
+        else:
+            k = np.exp(-cdist(x / self.length_scale, y / self.length_scale))
+        return np.full(k.shape, self.constant) * k
+
+    def predict(self, x: np.ndarray, return_std: bool = False):
+        """Posterior mean (n,) at ``x`` (n, 3) and, with ``return_std``, the latent function's std (n,)."""
+        from scipy.linalg import solve_triangular
+
+        k_trans = self.kernel(x, self.X_train_)
+        mean = k_trans @ self.alpha_
+        if not return_std:
+            return mean
+        v = solve_triangular(self.L_, k_trans.T, lower=True, check_finite=False)
+        var = np.full(len(x), self.constant)
+        var -= np.einsum("ij,ji->i", v.T, v)
+        var[var < 0] = 0.0
+        return mean, np.sqrt(var)
+
+    def __repr__(self) -> str:
+        ls = ", ".join(f"{v:.3g}" for v in self.length_scale)
+        return f"{np.sqrt(self.constant):.3g}**2 * Exponential(length_scale=[{ls}])"
 
 
 @dataclass
@@ -160,7 +225,7 @@ class GPIS:
 
     Attributes
     ----------
-    gp : sklearn GaussianProcessRegressor, fitted in the GPIS frame.
+    gp : :class:`ExponentialGP`, fitted in the GPIS frame.
     centre_m : (3,) float, metres; the GPIS frame is ``x_g = (x_m - centre_m) * scale``.
     scale : float, 1 / metres.
     prior_mean : float, constant prior mean (GPIS-frame units).
@@ -169,7 +234,7 @@ class GPIS:
     params : dict, the settings used (DEFAULTS updated by the caller).
     """
 
-    gp: GaussianProcessRegressor
+    gp: ExponentialGP
     centre_m: np.ndarray
     scale: float
     prior_mean: float
@@ -185,11 +250,6 @@ class GPIS:
         """GPIS frame (n, 3) -> world metres (n, 3)."""
         return to_metres(x_g, self)
 
-    @property
-    def kernel_(self):
-        """The fitted kernel (hyper-parameters after marginal-likelihood optimisation)."""
-        return self.gp.kernel_
-
     def predict_frame(self, x_g: np.ndarray, return_std: bool = True, batch: int | None = None,
                       exact: bool = False):
         """Predictive mean and std at points in the GPIS frame.
@@ -197,7 +257,7 @@ class GPIS:
         x_g : (n, 3) float, GPIS frame. Returns ``mean (n,)`` and, if ``return_std``, ``std (n,)``,
         both in GPIS-frame units (negative inside). Evaluated in batches of ``batch`` points so
         memory stays at ``batch * m`` floats. The mean alone comes from a faster formula (equal
-        to ~1e-12) unless ``exact``: then it is scikit-learn's, the same bits as with the std.
+        to ~1e-12) unless ``exact``: then it is the same bits as with the std.
         """
         x_g = np.asarray(x_g, dtype=float).reshape(-1, 3)
         batch = int(batch or self.params.get("batch", DEFAULTS["batch"]))
@@ -223,13 +283,11 @@ class GPIS:
         """
         from scipy.spatial.distance import cdist
 
-        kernel = self.gp.kernel_
-        constant = kernel.k1.constant_value
-        length = np.asarray(kernel.k2.length_scale, dtype=float)
+        length = self.gp.length_scale
         k = cdist(x_g / length, self.gp.X_train_ / length)
         np.negative(k, out=k)
         np.exp(k, out=k)
-        return constant * (k @ self.gp.alpha_)
+        return self.gp.constant * (k @ self.gp.alpha_)
 
     def predict(self, x_m: np.ndarray, return_std: bool = True, batch: int | None = None):
         """Predictive mean and std of the implicit function at world points.
@@ -324,21 +382,9 @@ def fit_gpis(points_m: np.ndarray, normals_m: np.ndarray, seed: int = 0, **param
     train_y = np.concatenate([np.zeros(len(xs)), np.full(len(xs), d), np.full(len(xs), -d)])
     prior_mean = float(train_y.mean())
 
-    kernel = ConstantKernel(float(p["signal_std"]) ** 2, (1e-6, 1e3)) * Matern(
-        length_scale=[float(p["length_scale"])] * 3, length_scale_bounds=(1e-3, 1e2), nu=0.5)
-    gp = GaussianProcessRegressor(
-        kernel=kernel,
-        alpha=float(p["noise"]) ** 2,
-        # scikit-learn's default optimiser (L-BFGS-B from the initial kernel) on the same objective,
-        # with a faster exact gradient for this kernel (exponential_lml)
-        optimizer=_fast_optimiser(train_x, train_y - prior_mean, float(p["noise"]) ** 2) if p["optimise"] else None,
-        normalize_y=False,
-        random_state=seed,
-    )
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        gp.fit(train_x, train_y - prior_mean)
+    initial_theta = np.log(np.hstack([float(p["signal_std"]) ** 2, [float(p["length_scale"])] * 3]))
+    gp = ExponentialGP(float(p["noise"]) ** 2).fit(train_x, train_y - prior_mean, initial_theta, bool(p["optimise"]))
     log.info("GPIS fitted on %d points (%d surface): kernel %s, log-ML %.1f",
-             len(train_x), len(xs), gp.kernel_, gp.log_marginal_likelihood_value_)
+             len(train_x), len(xs), gp, gp.log_marginal_likelihood_value_)
     return GPIS(gp=gp, centre_m=centre, scale=scale, prior_mean=prior_mean,
                 train_x=train_x, train_y=train_y, params=p)
