@@ -109,6 +109,27 @@ def test_method_code_follows_the_module_and_its_settings():
     assert provenance.method_code("nope", {}, [], {})["source"] == ""
 
 
+def test_method_code_counts_the_library_modules_a_method_imports(tmp_path, monkeypatch):
+    """A change to shape/gpis.py reruns the GPIS method (its fingerprint holds that file's sha256), not the
+    methods that import no library module (their fingerprints have no ``uses``)."""
+    from pathlib import Path
+
+    from actvh.data.assets import sha256_file
+
+    root = Path(provenance.__file__).parents[1]
+    gpis = provenance.method_code("gpis", {}, [], {})
+    assert set(gpis["uses"]) == {"shape/gpis.py", "core/frame.py"}  # core/frame.py: through shape/gpis.py
+    assert gpis["uses"]["shape/gpis.py"] == sha256_file(root / "shape" / "gpis.py")
+    assert "uses" not in provenance.method_code("hull", {}, [], {})
+    assert "data/episode_files.py" not in provenance.method_code("igr", {}, [], {})["uses"]  # in EVALUATION_CODE
+    pkg = tmp_path / "my_methods"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "mine.py").write_text("import numpy\nfrom actvh.shape import gpis\nfrom actvh.methods import MethodFailed\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert provenance.method_code("mine", {}, ["my_methods"], {})["uses"] == gpis["uses"]
+
+
 def test_episode_params_hold_the_science_and_no_resources():
     episodes = {"seed": 3, "threads": 2, "mem_mb": 10, "runtime_min": 5, "uncertainty_policies": ["actvh"],
                 "actvh": {"bandwidth_voxels": 2.0}, "random": {"n_faces": 5}, "gpis": {}}

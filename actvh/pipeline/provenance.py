@@ -113,6 +113,45 @@ def method_module_file(method: str, method_params: dict[str, Any], method_packag
     return None
 
 
+def library_files_used(src: Path) -> list[str]:
+    """The ``actvh/``-relative files of the library modules that ``src`` imports, directly or through them
+    (read from the import statements, none executed): the ones a method's results depend on beyond its
+    own source, such as ``shape/gpis.py`` for ``gpis``. The ``actvh.methods`` package and the files of
+    :data:`EVALUATION_CODE` are left out (they are counted already)."""
+    import ast
+
+    root = Path(__file__).parents[1]  # actvh/
+
+    def module_file(name: str) -> Path | None:
+        parts = name.split(".")[1:]
+        for candidate in (root.joinpath(*parts).with_suffix(".py"), root.joinpath(*parts, "__init__.py")):
+            if parts and candidate.is_file():
+                return candidate
+        return None
+
+    def imported(path: Path) -> set[str]:
+        names = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+            if isinstance(node, ast.Import):
+                names.update(a.name for a in node.names)
+            elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+                for a in node.names:  # `from actvh.shape import gpis` is the module; `import fit_gpis`, the package
+                    sub = f"{node.module}.{a.name}"
+                    names.add(sub if module_file(sub) else node.module)
+        return {n for n in names if n.startswith("actvh.") and not n.startswith(("actvh.methods.", "actvh.methods"))}
+
+    seen: dict[str, Path] = {}
+    todo = [src]
+    while todo:
+        for name in imported(todo.pop()):
+            path = module_file(name)
+            rel = path.relative_to(root).as_posix() if path else None
+            if rel and rel not in seen and rel not in EVALUATION_CODE:
+                seen[rel] = path
+                todo.append(path)
+    return sorted(seen)
+
+
 def evaluation_code() -> dict[str, str]:
     """sha256 of each file of :data:`EVALUATION_CODE`, by its ``actvh/``-relative name."""
     root = Path(__file__).parents[1]  # actvh/
@@ -133,9 +172,14 @@ def method_code(method: str, method_params: dict[str, Any], method_packages: lis
     not whenever an evaluation job reruns (adding a method reruns every evaluation job, each keeping
     the methods that did not change)."""
     src = method_module_file(method, method_params, method_packages)
-    return {"method": method, "params": dict(method_params.get(method) or {}),
-            "source": sha256_file(src) if src else "", "code": evaluation_code(),
-            "libraries": evaluation_libraries(), "seed": int((metrics or {}).get("seed", 0))}
+    out = {"method": method, "params": dict(method_params.get(method) or {}),
+           "source": sha256_file(src) if src else "", "code": evaluation_code(),
+           "libraries": evaluation_libraries(), "seed": int((metrics or {}).get("seed", 0))}
+    root = Path(__file__).parents[1]
+    uses = {rel: sha256_file(root / rel) for rel in library_files_used(src)} if src else {}
+    if uses:  # only where there are any: the fingerprints of methods that use no library module stay as they were
+        out["uses"] = uses
+    return out
 
 
 def custom_object_of(custom_objects: dict[str, str], name: str) -> dict[str, str]:
