@@ -16,6 +16,12 @@ scheduler: greedy
 # 10, may start later than the first free core). On a machine with many more cores, raise it on the command line
 # (e.g. --scheduler-subsample 64) so that each selection can fill them.
 scheduler-subsample: 8
+# Snakemake's job-rate limiter (default 100 jobs a second) re-runs the scheduling loop after each timespan, and every
+# pass schedules the next: each finished job (its own pass) starts one more such chain (snakemake PR #3744). With
+# 1-second chains, Snakemake's own process grew to 53 % of one of the two cores after 365 jobs of the default study,
+# 2,980 CPU-s over the 693 jobs (2026-12-25, 9.27.1). 5-second chains run a fifth as many passes, at the same
+# average limit; the price: a run ends up to 5 s after its last job (the pending timers are waited for).
+max-jobs-per-timespan: "500/5s"
 # A failed job's log is printed on the console (besides the one-line reason its script prints),
 # so the error is seen where the run is watched, not only in results/logs/.
 show-failed-logs: true
