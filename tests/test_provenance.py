@@ -201,3 +201,18 @@ def test_resources_are_their_own_block_and_a_key_that_no_longer_exists_is_named(
     assert cfg["resources"]["episode"] == {"threads": 1, "mem_mb": 3000, "runtime_min": 30}
     assert cfg["resources"]["train_igr"]["runtime_min"] == 90 and "threads" not in cfg["igr"]
 
+
+
+def test_an_episode_fingerprint_follows_the_library_modules_its_method_imports(monkeypatch):
+    """A forced rerun recomputes GPIS when shape/gpis.py changed (its kept results are not restored); the hull,
+    which imports no library module, keeps its fingerprint."""
+    from actvh.methods import _episode, get_method
+
+    args = ({"cloud_k0.ply": "abc"}, {"chamfer_samples": 10}, {"policy": "actvh"}, 0)
+    gpis, hull = get_method("gpis"), get_method("hull")
+    before = _episode.method_fingerprint(gpis, *args), _episode.method_fingerprint(hull, *args)
+    real = _episode.sha256_file
+    monkeypatch.setattr(_episode, "sha256_file",
+                        lambda path: "edited" if str(path).endswith("shape/gpis.py") else real(path))
+    assert _episode.method_fingerprint(gpis, *args) != before[0]
+    assert _episode.method_fingerprint(hull, *args) == before[1]

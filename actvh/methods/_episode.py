@@ -267,10 +267,16 @@ def method_fingerprint(method: Method, episode: dict[str, str], metric_params: d
                        seed: int) -> str:
     """A digest of everything one method's results on one episode depend on: the episode's files
     (:func:`episode_digest`), the method's module source and parameters, the metric settings, the
-    seed, the row ids and the evaluation code (this module, ``actvh.methods``, ``actvh.core.metrics``)."""
+    seed, the row ids and the evaluation code (this module, ``actvh.methods``, ``actvh.core.metrics``) and the
+    library modules the method imports (:func:`actvh.pipeline.provenance.library_files_used`; left out where
+    there are none, so those methods' fingerprints are as before)."""
     code = provenance.evaluation_code()
     src = getattr(method.module, "__file__", None)
     code["method"] = sha256_file(Path(src)) if src else method.module.__name__
+    uses = provenance.library_files_used(Path(src)) if src else []
+    if uses:
+        root = Path(provenance.__file__).parents[1]
+        code["uses"] = {rel: sha256_file(root / rel) for rel in uses}
     code["libraries"] = provenance.evaluation_libraries()
     blob = json.dumps({"method": method.name, "module": method.module.__name__, "params": method.params,
                        "metrics": metric_params, "ids": ids or {}, "seed": seed, "episode": episode, "code": code},
