@@ -211,8 +211,8 @@ def test_an_episode_fingerprint_follows_the_library_modules_its_method_imports(m
     args = ({"cloud_k0.ply": "abc"}, {"chamfer_samples": 10}, {"policy": "actvh"}, 0)
     gpis, hull = get_method("gpis"), get_method("hull")
     before = _episode.method_fingerprint(gpis, *args), _episode.method_fingerprint(hull, *args)
-    real = _episode.sha256_file
-    monkeypatch.setattr(_episode, "sha256_file",
+    real = provenance.sha256_file
+    monkeypatch.setattr(provenance, "sha256_file",
                         lambda path: "edited" if str(path).endswith("shape/gpis.py") else real(path))
     assert _episode.method_fingerprint(gpis, *args) != before[0]
     assert _episode.method_fingerprint(hull, *args) == before[1]

@@ -273,10 +273,9 @@ def method_fingerprint(method: Method, episode: dict[str, str], metric_params: d
     code = provenance.evaluation_code()
     src = getattr(method.module, "__file__", None)
     code["method"] = sha256_file(Path(src)) if src else method.module.__name__
-    uses = provenance.library_files_used(Path(src)) if src else []
+    uses = provenance.library_code(Path(src) if src else None)
     if uses:
-        root = Path(provenance.__file__).parents[1]
-        code["uses"] = {rel: sha256_file(root / rel) for rel in uses}
+        code["uses"] = uses
     code["libraries"] = provenance.evaluation_libraries()
     blob = json.dumps({"method": method.name, "module": method.module.__name__, "params": method.params,
                        "metrics": metric_params, "ids": ids or {}, "seed": seed, "episode": episode, "code": code},

@@ -138,7 +138,7 @@ def library_files_used(src: Path) -> list[str]:
                 for a in node.names:  # `from actvh.shape import gpis` is the module; `import fit_gpis`, the package
                     sub = f"{node.module}.{a.name}"
                     names.add(sub if module_file(sub) else node.module)
-        return {n for n in names if n.startswith("actvh.") and not n.startswith(("actvh.methods.", "actvh.methods"))}
+        return {n for n in names if n.startswith("actvh.") and n.split(".")[1] != "methods"}
 
     seen: dict[str, Path] = {}
     todo = [src]
@@ -150,6 +150,12 @@ def library_files_used(src: Path) -> list[str]:
                 seen[rel] = path
                 todo.append(path)
     return sorted(seen)
+
+
+def library_code(src: Path | None) -> dict[str, str]:
+    """sha256 of each file of :func:`library_files_used` by ``src`` (none without a source file)."""
+    root = Path(__file__).parents[1]  # actvh/
+    return {rel: sha256_file(root / rel) for rel in library_files_used(src)} if src else {}
 
 
 def evaluation_code() -> dict[str, str]:
@@ -175,8 +181,7 @@ def method_code(method: str, method_params: dict[str, Any], method_packages: lis
     out = {"method": method, "params": dict(method_params.get(method) or {}),
            "source": sha256_file(src) if src else "", "code": evaluation_code(),
            "libraries": evaluation_libraries(), "seed": int((metrics or {}).get("seed", 0))}
-    root = Path(__file__).parents[1]
-    uses = {rel: sha256_file(root / rel) for rel in library_files_used(src)} if src else {}
+    uses = library_code(src)
     if uses:  # only where there are any: the fingerprints of methods that use no library module stay as they were
         out["uses"] = uses
     return out
